@@ -1,0 +1,171 @@
+"""``drake-energy``: thin command line over the package.
+
+Exit codes: 0 verified success, 1 solver failure or failed verification, 2 bad input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+
+from .errors import InputError
+
+DEFAULT_GOAL = (4.0, 5.0, 6.0)
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="drake-energy",
+        description="Energy-optimal quadrotor trajectories (BLDC motor model) on Drake. "
+                    "Units: m, s, rad, rad/s, rad/s^2, J, kg.")
+    sub = p.add_subparsers(dest="command", required=True)
+    s = sub.add_parser(
+        "solve", help="solve one trajectory problem, verify it, print a summary",
+        description="Solve a hover-to-hover flight. With no --goal this is morbidi2016 "
+                    "scenario 1: Phantom 2 from the origin to [4, 5, 6] m, yaw pi/4 rad, "
+                    "tf = 20 s, 101 knots.",
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    s.add_argument("--vehicle", default="phantom2", help="vehicle preset")
+    s.add_argument("--mass", type=float, help="all-up mass [kg] (default: the preset's)")
+    s.add_argument("--start", type=float, nargs=3, default=(0.0, 0.0, 0.0),
+                   metavar=("X", "Y", "Z"), help="start position [m]")
+    s.add_argument("--goal", type=float, nargs=3, metavar=("X", "Y", "Z"),
+                   help="goal position [m] (default: scenario 1, [4 5 6] with yaw pi/4)")
+    s.add_argument("--start-yaw", type=float, default=0.0, help="start yaw [rad]")
+    s.add_argument("--goal-yaw", type=float, help="goal yaw [rad] (default 0; pi/4 without "
+                   "--goal)")
+    mode = s.add_mutually_exclusive_group()
+    mode.add_argument("--tf", type=float, help="fixed end time [s] (default 20)")
+    mode.add_argument("--free-time", action="store_true",
+                      help="minimum energy with free end time in [--tf-min, --tf-max]")
+    mode.add_argument("--energy-budget", type=float, metavar="J",
+                      help="fixed energy E_tot [J]: minimize int(eta + w a'a) dt, free end "
+                           "time (morbidi2016 eq. 12)")
+    s.add_argument("--tf-min", type=float, default=0.5, help="lower end-time bound [s]")
+    s.add_argument("--tf-max", type=float, default=60.0, help="upper end-time bound [s]")
+    s.add_argument("--eta", type=float, default=1.0, help="weight on time with --energy-budget")
+    s.add_argument("--effort-weight", type=float, default=0.0,
+                   help="Q = w I on rotor accelerations with --energy-budget [s^4/rad^2]")
+    s.add_argument("--knots", type=int, default=101, help="number of knots (N - 1 intervals)")
+    s.add_argument("--max-rotor-accel", type=float,
+                   help="bound on |rotor acceleration| [rad/s^2] (default: none)")
+    s.add_argument("--max-rotor-speed", type=float,
+                   help="bound on rotor speed [rad/s] (default: the preset's w_max)")
+    s.add_argument("--state-bound", nargs=3, action="append", default=[],
+                   metavar=("NAME", "LO", "HI"), help="bound a state, e.g. vx -10 10 (SI)")
+    s.add_argument("--solver", default="ipopt", choices=["ipopt", "snopt"])
+    s.add_argument("--method", default="collocation", choices=["collocation", "transcription"],
+                   help="Hermite-Simpson collocation (FOH input) or explicit Euler (ZOH)")
+    s.add_argument("--battery", action="store_true",
+                   help="also run the KiBaM battery (C = 18720 A s, gamma = 0.85, "
+                        "k = 4.5e-5 Hz)")
+    s.add_argument("--out", help="write the result JSON here")
+    return p
+
+
+def build_problem(args):
+    """Problem and SolveOptions from parsed arguments (raises InputError)."""
+    from .params import get_vehicle
+    from .problems import FixedEnergy, FixedTime, FreeTime, Problem
+    from .transcription import SolveOptions
+
+    vehicle = get_vehicle(args.vehicle, mass=args.mass)
+    if args.max_rotor_speed is not None:
+        vehicle = vehicle.with_limits(w_max=args.max_rotor_speed)
+    if args.free_time:
+        time_mode = FreeTime(args.tf_min, args.tf_max)
+    elif args.energy_budget is not None:
+        time_mode = FixedEnergy(args.energy_budget, eta=args.eta,
+                                effort_weight=args.effort_weight, tf_min=args.tf_min,
+                                tf_max=args.tf_max)
+    else:
+        time_mode = FixedTime(20.0 if args.tf is None else args.tf)
+    goal = tuple(args.goal) if args.goal is not None else DEFAULT_GOAL
+    goal_yaw = args.goal_yaw
+    if goal_yaw is None:
+        goal_yaw = math.pi / 4 if args.goal is None else 0.0
+    bounds = {}
+    for name, lo, hi in args.state_bound:
+        try:
+            bounds[name] = (float(lo), float(hi))
+        except ValueError:
+            raise InputError(f"--state-bound {name} {lo} {hi}: bounds must be numbers") from None
+    problem = Problem(vehicle=vehicle, goal=goal, time=time_mode, start=tuple(args.start),
+                      start_yaw=args.start_yaw, goal_yaw=goal_yaw,
+                      max_rotor_accel=args.max_rotor_accel, state_bounds=bounds)
+    options = SolveOptions(knots=args.knots, method=args.method, solver=args.solver)
+    return problem, options
+
+
+def summary(result) -> str:
+    """Human-readable lines for a result."""
+    v = result.verification
+    lines = [
+        f"vehicle        {result.vehicle}   problem {result.problem.get('kind')}   "
+        f"goal {result.problem.get('goal')} m",
+        f"energy         {result.energy_J:.2f} J  ({result.energy_J / 1e3:.4f} kJ)",
+        f"end time       {result.tf_s:.4f} s",
+        f"solver         {result.solver}: {result.solver_status}, "
+        f"{result.iterations} iterations, {result.solve_time_s:.2f} s "
+        f"({result.extra.get('knots')} knots, {result.extra.get('method')})",
+    ]
+    if v:
+        lines.append(
+            f"verification   {'PASSED' if v.get('passed') else 'FAILED'}: re-simulated energy "
+            f"{v.get('energy_resimulated_J', float('nan')):.2f} J (rel. error "
+            f"{v.get('energy_rel_error', float('nan')):.1e}), terminal position error "
+            f"{v.get('terminal_position_error_m', float('nan')):.2e} m, rotor speed "
+            f"{v.get('min_rotor_speed_rad_s', float('nan')):.1f}.."
+            f"{v.get('max_rotor_speed_rad_s', float('nan')):.1f} rad/s")
+        failed = [k for k, ok in v.get("checks", {}).items() if not ok]
+        if failed:
+            lines.append(f"               failed checks: {', '.join(failed)}")
+    if result.battery:
+        b = result.battery
+        lines.append(f"battery        y1 {b['y1_start_As']:.0f} -> {b['y1_end_As']:.0f} A s, "
+                     f"discharge {b['discharge_percent']:.2f} %")
+    lines.append(f"success        {result.success}")
+    return "\n".join(lines)
+
+
+def cmd_solve(args) -> int:
+    from .transcription import solve
+    from .verify import battery_summary
+
+    problem, options = build_problem(args)
+    result = solve(problem, options)
+    if args.battery and result.extra.get("solver_converged"):
+        from .scenarios import SCENARIO1_BATTERY
+        result.battery = battery_summary(result, problem.vehicle, SCENARIO1_BATTERY)
+    print(summary(result))
+    if not result.success:
+        why = ("the solver did not converge" if not result.extra.get("solver_converged")
+               else "the verification disagrees with the solver")
+        hint = ""
+        if problem.kind == "fixed_energy" and not result.extra.get("solver_converged"):
+            hint = (f"; the energy budget {problem.time.energy_J:g} J may be infeasible for "
+                    "this goal (try --free-time to see the least energy it needs)")
+        print(f"drake-energy: error: solve failed: {why} (status {result.solver_status}){hint}",
+              file=sys.stderr)
+    if args.out:
+        result.save(args.out)
+        print(f"wrote {args.out}" + ("" if result.success else " (marked success: false)"))
+    return 0 if result.success else 1
+
+
+def main(argv=None) -> int:
+    parser = _parser()
+    args = parser.parse_args(argv)
+    try:
+        if args.command == "solve":
+            return cmd_solve(args)
+    except InputError as e:
+        print(f"drake-energy: error: {e}", file=sys.stderr)
+        return 2
+    parser.error(f"unknown command {args.command}")
+    return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

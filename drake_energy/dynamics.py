@@ -1,0 +1,107 @@
+"""The equations, written once and scalar-generic (float, AutoDiffXd, symbolic Expression).
+
+Every path (LeafSystems, transcription, verification) calls these functions, so an equation
+changes in one place.  Arguments are sequences of one scalar type; results are numpy object
+arrays (or floats).  Units: SI (m, s, rad, rad/s, rad/s^2, W, A, V).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .params import Battery, EnergyCoefficients, MotorParams, Vehicle
+
+STATE_NAMES_3D = ("x vx y vy z vz phi phi_dot theta theta_dot psi psi_dot "
+                  "w1 w2 w3 w4").split()
+INPUT_NAMES_3D = ("a1", "a2", "a3", "a4")
+
+
+def _sin(v):
+    return np.sin(v)
+
+
+def _cos(v):
+    return np.cos(v)
+
+
+def quad3d_rhs(x, a, vehicle: Vehicle):
+    """Time derivative of the 16 states of morbidi2016 eq. (9).
+
+    x = [x vx y vy z vz phi phi_dot theta theta_dot psi psi_dot w1 w2 w3 w4] (m, m/s, rad,
+    rad/s), a = rotor accelerations [rad/s^2].
+
+    Reading of the paper: the theta_dot row of eq. (9) is printed with (I_z - I_y)/I_x; the
+    rigid-body equation (4) it comes from gives (I_z - I_x)/I_y, which is used here (the two
+    coincide for the Phantom 2, I_x = I_y).  Rotors 1 and 3 spin counter-clockwise,
+    u5 = w1 - w2 + w3 - w4.
+    """
+    af = vehicle.airframe
+    kb, kt, J, ell = vehicle.kappa_b, vehicle.kappa_tau, vehicle.J, af.ell
+    (px, vx, py, vy, pz, vz, phi, dphi, th, dth, psi, dpsi, w1, w2, w3, w4) = x
+    sphi, cphi = _sin(phi), _cos(phi)
+    sth, cth = _sin(th), _cos(th)
+    spsi, cpsi = _sin(psi), _cos(psi)
+    q1, q2, q3, q4 = w1 * w1, w2 * w2, w3 * w3, w4 * w4
+    u1 = kb * (q1 + q2 + q3 + q4)  # total thrust [N]
+    u2 = kb * (q2 - q4)  # roll force couple [N]
+    u3 = kb * (q3 - q1)  # pitch force couple [N]
+    u4 = kt * (q1 + q3 - q2 - q4)  # yaw torque [N m]
+    u5 = w1 - w2 + w3 - w4  # net rotor speed [rad/s]
+    m = af.m
+    return np.array([
+        vx,
+        (sphi * spsi + cphi * cpsi * sth) * u1 / m,
+        vy,
+        (cphi * sth * spsi - cpsi * sphi) * u1 / m,
+        vz,
+        cth * cphi * u1 / m - vehicle.g,
+        dphi,
+        ((af.I_y - af.I_z) * dth * dpsi + ell * u2 - J * dth * u5) / af.I_x,
+        dth,
+        ((af.I_z - af.I_x) * dphi * dpsi + ell * u3 + J * dphi * u5) / af.I_y,
+        dpsi,
+        ((af.I_x - af.I_y) * dphi * dth + u4) / af.I_z,
+        a[0], a[1], a[2], a[3],
+    ])
+
+
+def rotor_power(w, a, c: EnergyCoefficients):
+    """Electrical power of one motor [W], eq. (7): e*i expanded in w [rad/s], a [rad/s^2]."""
+    return (c.c1 + w * (c.c2 + w * (c.c3 + w * (c.c4 + w * c.c5)))
+            + a * (c.c6 + w * (c.c8 + w * c.c9)) + c.c7 * a * a)
+
+
+def total_power(ws, accels, c: EnergyCoefficients):
+    """Sum of the four motors' electrical power [W]."""
+    total = 0.0
+    for w, a in zip(ws, accels):
+        total = total + rotor_power(w, a, c)
+    return total
+
+
+def motor_current(w, a, vehicle: Vehicle):
+    """Motor current [A], eq. (1) with T_L = kappa_tau w^2."""
+    mot = _require_motor(vehicle)
+    return (mot.T_f + vehicle.kappa_tau * w * w + mot.D_f * w + vehicle.J * a) / mot.K_T
+
+
+def motor_voltage(w, i, motor: MotorParams):
+    """Motor voltage [V], steady-state eq. (3): e = R i + K_E w."""
+    return motor.R * i + motor.K_E * w
+
+
+def kibam_rhs(y1, y2, i_dis, battery: Battery):
+    """KiBaM eq. (11): d/dt of the available and bound charge [A s] for current i_dis [A]."""
+    h1 = y1 / battery.gamma
+    h2 = y2 / (1.0 - battery.gamma)
+    flow = battery.k_F * (h2 - h1)
+    return -i_dis + flow, -flow
+
+
+def _require_motor(vehicle: Vehicle) -> MotorParams:
+    if vehicle.motor is None:
+        from .errors import InputError
+        raise InputError(
+            f"vehicle '{vehicle.name}' is given by energy coefficients only; its motor "
+            "constants (K_V, R, T_f, D_f) are unknown, so current and voltage cannot be computed")
+    return vehicle.motor

@@ -1,0 +1,246 @@
+"""Vehicle parameters: BLDC motor, propeller, airframe, and the derived coefficients.
+
+Plain frozen dataclasses, SI units, no Drake. Every derived quantity (J_L, kappa_b,
+kappa_tau, c1..c9, hover speed) is computed here from the physical parameters of the
+source table, never typed in.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+from .errors import InputError
+
+G = 9.8066  # gravity [m/s^2], value used by morbidi2016 (eq. 4)
+RPM = math.pi / 30.0  # [rad/s] per rpm
+
+
+@dataclass(frozen=True)
+class MotorParams:
+    """Brushless DC motor, eqs. (1)-(3) of morbidi2016 (Table I for the Phantom 2)."""
+
+    K_V: float  # velocity constant [rpm/V]
+    T_f: float  # motor friction torque [N m]
+    D_f: float  # viscous damping [N m s/rad]
+    R: float  # phase resistance [Ohm]
+    m_rot: float  # mass of the rotating part (outrunner bell) [kg]
+    r_rot: float  # radius of the rotating part [m]
+
+    @property
+    def K_E(self) -> float:
+        """Voltage constant [V s/rad]: K_E = 9.5493 / K_V with 9.5493 = 60/(2 pi)."""
+        return 60.0 / (2.0 * math.pi * self.K_V)
+
+    @property
+    def K_T(self) -> float:
+        """Torque constant [N m/A]; equals K_E for a BLDC motor (morbidi2016, Sect. II-A)."""
+        return self.K_E
+
+    @property
+    def J_m(self) -> float:
+        """Rotor inertia [kg m^2]: thin cylindrical shell, J_m = m_rot r_rot^2 (Sect. IV)."""
+        return self.m_rot * self.r_rot**2
+
+
+@dataclass(frozen=True)
+class PropellerParams:
+    """Propeller geometry and aerodynamics, eq. (5) of morbidi2016 (Table I)."""
+
+    n_B: int  # number of blades [-]
+    m_B: float  # blade mass [kg]
+    r: float  # radius [m]
+    eps: float  # offset blade root to hub [m]
+    C_T: float  # thrust coefficient [-]
+    rho: float = 1.225  # air density [kg/m^3]
+
+    @property
+    def area(self) -> float:
+        """Disk area A = pi r^2 [m^2]."""
+        return math.pi * self.r**2
+
+    @property
+    def C_Q(self) -> float:
+        """Torque coefficient C_Q = C_T sqrt(C_T/2) [-] (eq. 5)."""
+        return self.C_T * math.sqrt(self.C_T / 2.0)
+
+    @property
+    def J_L(self) -> float:
+        """Load inertia J_L = n_B m_B (r - eps)^2 / 4 [kg m^2] (eq. 5)."""
+        return 0.25 * self.n_B * self.m_B * (self.r - self.eps) ** 2
+
+    @property
+    def kappa_b(self) -> float:
+        """Thrust factor kappa_b = C_T rho A r^2 [N s^2/rad^2] (eq. 5)."""
+        return self.C_T * self.rho * self.area * self.r**2
+
+    @property
+    def kappa_tau(self) -> float:
+        """Drag-torque factor kappa_tau = C_Q rho A r^3 [N m s^2/rad^2] (eq. 5)."""
+        return self.C_Q * self.rho * self.area * self.r**3
+
+
+@dataclass(frozen=True)
+class Airframe:
+    """Rigid body of the quadrotor (morbidi2016 Table I for the Phantom 2)."""
+
+    m: float  # mass [kg]
+    ell: float  # arm length, motor to centre of mass [m]
+    I_x: float  # roll inertia [kg m^2]
+    I_y: float  # pitch inertia [kg m^2]
+    I_z: float  # yaw inertia [kg m^2]
+
+
+@dataclass(frozen=True)
+class EnergyCoefficients:
+    """Motor electrical power per rotor, P = c1 + c2 w + ... + c9 w^2 a [W] (eq. 7)."""
+
+    c1: float  # [W]
+    c2: float  # [W/(rad/s)]
+    c3: float  # [W/(rad/s)^2]
+    c4: float  # [W/(rad/s)^3]
+    c5: float  # [W/(rad/s)^4]
+    c6: float  # [W/(rad/s^2)]
+    c7: float  # [W/(rad/s^2)^2]
+    c8: float  # [W/((rad/s)(rad/s^2))]
+    c9: float  # [W/((rad/s)^2(rad/s^2))]
+
+    def as_tuple(self) -> tuple[float, ...]:
+        return dataclasses.astuple(self)
+
+    @staticmethod
+    def from_motor(motor: MotorParams, kappa_tau: float, J: float) -> "EnergyCoefficients":
+        """c1..c9 of eq. (7) from the motor constants, drag factor and inertia J = J_m + J_L."""
+        R, T_f, D_f, K_T, K_E = motor.R, motor.T_f, motor.D_f, motor.K_T, motor.K_E
+        back = 2.0 * R * D_f / K_T + K_E
+        return EnergyCoefficients(
+            c1=R * T_f**2 / K_T**2,
+            c2=T_f / K_T * back,
+            c3=D_f / K_T * (R * D_f / K_T + K_E) + 2.0 * R * T_f * kappa_tau / K_T**2,
+            c4=kappa_tau / K_T * back,
+            c5=R * kappa_tau**2 / K_T**2,
+            c6=2.0 * R * J * T_f / K_T**2,
+            c7=R * J**2 / K_T**2,
+            c8=J / K_T * back,
+            c9=2.0 * R * J * kappa_tau / K_T**2,
+        )
+
+
+@dataclass(frozen=True)
+class Vehicle:
+    """Everything the dynamics and the energy model need, in SI units.
+
+    Build it from physical parameters with :func:`vehicle_from_physical` (morbidi2016) or give
+    the energy coefficients directly (ganchaudhuri Table I).  ``motor`` is ``None`` when only the
+    coefficients are known; the electrical quantities (current, voltage) then are unavailable.
+    """
+
+    name: str
+    airframe: Airframe
+    kappa_b: float  # thrust factor [N s^2/rad^2]
+    kappa_tau: float  # drag-torque factor [N m s^2/rad^2]
+    J: float  # motor + propeller inertia J_m + J_L [kg m^2]
+    energy: EnergyCoefficients
+    w_max: float  # maximum rotor speed [rad/s]
+    motor: MotorParams | None = None
+    propeller: PropellerParams | None = None
+    g: float = G  # gravity [m/s^2]
+    hover_rpm_step: float = 0.0  # round hover speed to this many rpm (0: exact) [rpm]
+    max_rotor_accel: float | None = None  # default |rotor acceleration| bound [rad/s^2]
+    source: str = ""
+
+    @property
+    def m(self) -> float:
+        return self.airframe.m
+
+    @property
+    def hover_speed_exact(self) -> float:
+        """Rotor speed [rad/s] at which 4 kappa_b w^2 = m g."""
+        return math.sqrt(self.m * self.g / (4.0 * self.kappa_b))
+
+    @property
+    def hover_speed(self) -> float:
+        """Boundary hover rotor speed [rad/s]: exact, or rounded to ``hover_rpm_step`` rpm."""
+        w = self.hover_speed_exact
+        if self.hover_rpm_step > 0:
+            step = self.hover_rpm_step * RPM
+            w = round(w / step) * step
+        return w
+
+    def with_mass(self, m: float) -> "Vehicle":
+        """The same vehicle with another all-up mass [kg]."""
+        if not (m > 0 and math.isfinite(m)):
+            raise InputError(f"mass must be a positive number of kg, got {m}")
+        return dataclasses.replace(self, airframe=dataclasses.replace(self.airframe, m=m))
+
+    def with_limits(self, *, w_max: float | None = None,
+                    max_rotor_accel: float | None = None) -> "Vehicle":
+        """The same vehicle with other rotor limits [rad/s], [rad/s^2]."""
+        v = self
+        if w_max is not None:
+            if not w_max > 0:
+                raise InputError(f"maximum rotor speed must be positive, got {w_max}")
+            v = dataclasses.replace(v, w_max=float(w_max))
+        if max_rotor_accel is not None:
+            if not max_rotor_accel > 0:
+                raise InputError(
+                    f"maximum rotor acceleration must be positive, got {max_rotor_accel}")
+            v = dataclasses.replace(v, max_rotor_accel=float(max_rotor_accel))
+        return v
+
+
+def vehicle_from_physical(name: str, motor: MotorParams, propeller: PropellerParams,
+                          airframe: Airframe, *, w_max: float, source: str = "",
+                          **kwargs) -> Vehicle:
+    """Derive kappa_b, kappa_tau, J and c1..c9 (eqs. 5, 7 of morbidi2016)."""
+    J = motor.J_m + propeller.J_L
+    return Vehicle(
+        name=name, airframe=airframe, kappa_b=propeller.kappa_b,
+        kappa_tau=propeller.kappa_tau, J=J,
+        energy=EnergyCoefficients.from_motor(motor, propeller.kappa_tau, J),
+        w_max=w_max, motor=motor, propeller=propeller, source=source, **kwargs)
+
+
+def phantom2(m: float = 1.3) -> Vehicle:
+    """DJI Phantom 2 with E300 2212/920KV motors, morbidi2016 Table I.
+
+    The paper quotes hover speeds rounded to 10 rpm (912.109 rad/s = 8710 rpm at 1.3 kg,
+    800.059 rad/s = 7640 rpm at 1.0 kg) while the exact equilibrium of eq. (9) is
+    912.168 rad/s at 1.3 kg.  The preset keeps the paper's rounding (``hover_rpm_step=10``)
+    so that its boundary states are the paper's; the vehicle then starts with a thrust
+    deficit of 0.013 % of its weight, which the optimizer absorbs.
+    """
+    v = vehicle_from_physical(
+        "phantom2",
+        MotorParams(K_V=920.0, T_f=4e-2, D_f=2e-4, R=0.2, m_rot=0.025, r_rot=0.014),
+        PropellerParams(n_B=2, m_B=0.0055, r=0.12, eps=0.004, C_T=0.0048, rho=1.225),
+        Airframe(m=1.3, ell=0.175, I_x=0.081, I_y=0.081, I_z=0.142),
+        w_max=1047.197,  # 10000 rpm [rad/s]
+        hover_rpm_step=10.0,
+        source="morbidi2016 Table I",
+    )
+    return v.with_mass(m) if m != 1.3 else v
+
+
+@dataclass(frozen=True)
+class Battery:
+    """Kinetic battery model (KiBaM), eq. (11) of morbidi2016, Sect. IV-A values."""
+
+    C: float = 18720.0  # capacity [A s]
+    gamma: float = 0.85  # available-charge fraction [-]
+    k_F: float = 4.5e-5  # well-to-well rate [1/s]
+
+
+PRESETS = {"phantom2": phantom2}
+
+
+def get_vehicle(name: str, *, mass: float | None = None) -> Vehicle:
+    """Look up a preset by name, optionally with another mass [kg]."""
+    key = name.strip().lower()
+    if key not in PRESETS:
+        known = ", ".join(sorted(PRESETS))
+        raise InputError(f"unknown vehicle '{name}'; known vehicles: {known}")
+    v = PRESETS[key]()
+    return v.with_mass(mass) if mass is not None else v
+

@@ -1,0 +1,120 @@
+"""The ``Result`` of a solve and its JSON schema (save/load with a version check)."""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .errors import InputError
+
+SCHEMA_VERSION = 1
+
+
+@dataclass
+class Result:
+    """Named time series and metadata of one trajectory (SI units).
+
+    ``x`` has one row per knot (columns ``state_names``), ``u`` likewise for
+    ``input_names``; ``input_interpolation`` says how u is meant between knots.
+    """
+
+    t: np.ndarray
+    state_names: list
+    x: np.ndarray
+    input_names: list
+    u: np.ndarray
+    input_interpolation: str
+    energy_J: float
+    tf_s: float
+    success: bool
+    solver: str
+    solver_status: str
+    iterations: int | None
+    solve_time_s: float
+    vehicle: str = ""
+    problem: dict = field(default_factory=dict)
+    verification: dict = field(default_factory=dict)
+    battery: dict | None = None
+    extra: dict = field(default_factory=dict)
+    schema_version: int = SCHEMA_VERSION
+
+    def state(self, name: str) -> np.ndarray:
+        """Knot values of one state by name."""
+        return self.x[:, self.state_names.index(name)]
+
+    def input(self, name: str) -> np.ndarray:
+        """Knot values of one input by name."""
+        return self.u[:, self.input_names.index(name)]
+
+    def to_dict(self) -> dict:
+        d = asdict(self)
+        d["t"] = self.t.tolist()
+        d["x"] = self.x.tolist()
+        d["u"] = self.u.tolist()
+        extra = d.pop("extra")
+        if d["battery"] is None:
+            d.pop("battery")
+        d.update(extra)
+        return _jsonable(d)
+
+    def save(self, path) -> None:
+        Path(path).write_text(json.dumps(self.to_dict(), indent=1))
+
+    @staticmethod
+    def from_dict(d: dict, source: str = "<dict>") -> "Result":
+        version = d.get("schema_version", 1)
+        if not isinstance(version, int) or version > SCHEMA_VERSION:
+            raise InputError(f"{source}: schema version {version} is newer than this "
+                             f"drake_energy understands ({SCHEMA_VERSION}); upgrade the package")
+        required = ["t", "state_names", "x", "input_names", "u", "energy_J", "tf_s", "success"]
+        missing = [k for k in required if k not in d]
+        if missing:
+            raise InputError(f"{source}: not a drake_energy result, missing keys: "
+                             + ", ".join(missing))
+        known = {f for f in Result.__dataclass_fields__ if f != "extra"}
+        extra = {k: v for k, v in d.items() if k not in known}
+        return Result(
+            t=np.asarray(d["t"], float), state_names=list(d["state_names"]),
+            x=np.asarray(d["x"], float), input_names=list(d["input_names"]),
+            u=np.asarray(d["u"], float),
+            input_interpolation=d.get("input_interpolation", "first_order_hold"),
+            energy_J=float(d["energy_J"]), tf_s=float(d["tf_s"]), success=bool(d["success"]),
+            solver=d.get("solver", ""), solver_status=d.get("solver_status", ""),
+            iterations=d.get("iterations"), solve_time_s=float(d.get("solve_time_s", 0.0)),
+            vehicle=d.get("vehicle", ""), problem=d.get("problem", {}),
+            verification=d.get("verification", {}), battery=d.get("battery"), extra=extra,
+            schema_version=version)
+
+    @staticmethod
+    def load(path) -> "Result":
+        p = Path(path)
+        if not p.exists():
+            raise InputError(f"result file {p} does not exist")
+        try:
+            d = json.loads(p.read_text())
+        except (json.JSONDecodeError, UnicodeDecodeError) as e:
+            raise InputError(f"result file {p} is not valid JSON: {e}") from None
+        if not isinstance(d, dict):
+            raise InputError(f"result file {p} holds a JSON {type(d).__name__}, not an object")
+        return Result.from_dict(d, source=str(p))
+
+
+def _jsonable(obj):
+    if isinstance(obj, dict):
+        return {k: _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return _jsonable(obj.tolist())
+    if isinstance(obj, (np.floating, float)):
+        v = float(obj)
+        return v if math.isfinite(v) else None
+    if isinstance(obj, (np.integer,)):
+        return int(obj)
+    if isinstance(obj, np.bool_):
+        return bool(obj)
+    return obj

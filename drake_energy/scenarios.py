@@ -1,0 +1,60 @@
+"""The papers' cases and published numbers, as data (used by tests, benchmarks, reports)."""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass
+
+from .params import Battery, phantom2
+from .problems import FixedEnergy, FixedTime, Problem
+
+
+@dataclass(frozen=True)
+class Published:
+    """A number printed in a paper, with where it is printed."""
+
+    value: float
+    unit: str
+    source: str
+
+
+MORBIDI2016 = {
+    "scenario1_energy": Published(26.2372e3, "J", "morbidi2016 Sect. IV-A, [4,5,6], psi_f=pi/4"),
+    "scenario1_y1_start": Published(15912.0, "A s", "morbidi2016 Sect. IV-A, KiBaM"),
+    "scenario1_y1_end": Published(14054.0, "A s", "morbidi2016 Sect. IV-A, KiBaM"),
+    "scenario1_discharge": Published(11.67, "%", "morbidi2016 Sect. IV-A, KiBaM"),
+    "scenario2_energy": Published(20.5513e3, "J", "morbidi2016 Sect. IV-B, m = 1.0 kg"),
+    "scenario3_tf": Published(16.7704, "s", "morbidi2016 Sect. IV-C, E_tot = 22 kJ"),
+    "baseline_energy": Published(27.0168e3, "J", "morbidi2016 Sect. IV-A, sliding mode"),
+    "hover_1300g": Published(912.109, "rad/s", "morbidi2016 Sect. IV-A (8710 rpm)"),
+    "hover_1000g": Published(800.059, "rad/s", "morbidi2016 Sect. IV-B (7640 rpm)"),
+}
+
+SCENARIO1_BATTERY = Battery(C=18720.0, gamma=0.85, k_F=4.5e-5)
+
+
+def scenario1(goal=(4.0, 5.0, 6.0), *, mass: float = 1.3) -> Problem:
+    """morbidi2016 scenario 1 (eq. 13): origin to a vertex, psi_f = pi/4, tf = 20 s."""
+    return Problem(vehicle=phantom2(mass), goal=tuple(goal), goal_yaw=math.pi / 4,
+                   time=FixedTime(20.0), name=f"morbidi2016 scenario 1 {list(goal)}")
+
+
+def scenario1_vertices() -> list[tuple]:
+    """The eight vertices x in {-4, 4}, y in {-5, 5}, z in {6, 12} [m]."""
+    return list(itertools.product((-4.0, 4.0), (-5.0, 5.0), (6.0, 12.0)))
+
+
+def scenario2() -> Problem:
+    """morbidi2016 scenario 2: scenario 1 to [4, 5, 6] with the dry mass 1.0 kg."""
+    p = scenario1(mass=1.0)
+    return Problem(vehicle=p.vehicle, goal=p.goal, goal_yaw=p.goal_yaw, time=p.time,
+                   name="morbidi2016 scenario 2 (m = 1.0 kg)")
+
+
+def scenario3(*, tf_min: float = 0.5, tf_max: float = 30.0) -> Problem:
+    """morbidi2016 scenario 3: E_tot = 22 kJ, eta = 1, Q = 0, free end time (eq. 12)."""
+    return Problem(vehicle=phantom2(), goal=(4.0, 5.0, 6.0), goal_yaw=math.pi / 4,
+                   time=FixedEnergy(22e3, eta=1.0, effort_weight=0.0, tf_min=tf_min,
+                                    tf_max=tf_max),
+                   name="morbidi2016 scenario 3 (E_tot = 22 kJ)")

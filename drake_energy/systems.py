@@ -1,0 +1,190 @@
+"""Drake LeafSystems wrapping :mod:`drake_energy.dynamics`, and the Diagram builders.
+
+Every system is a ``TemplateSystem`` (float, AutoDiffXd, Expression), and its vehicle /
+battery parameters travel through ``_construct_copy`` so scalar-converted copies never fall
+back to defaults.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.common.containers import namedview
+from pydrake.systems.framework import BasicVector_, DiagramBuilder, LeafSystem_
+from pydrake.systems.scalar_conversion import TemplateSystem
+from pydrake.systems.primitives import MatrixGain, TrajectorySource
+
+from . import dynamics as dyn
+from .params import Battery, Vehicle
+
+QuadState = namedview("QuadState", dyn.STATE_NAMES_3D)
+RotorAccel = namedview("RotorAccel", dyn.INPUT_NAMES_3D)
+
+
+@TemplateSystem.define("Quadrotor3D_")
+def Quadrotor3D_(T):
+    class Impl(LeafSystem_[T]):
+        """16-state quadrotor of morbidi2016 eq. (9); input rotor accelerations [rad/s^2].
+
+        Ports: input ``rotor_accel`` (4); outputs ``state`` (16, names of ``QuadState``) and
+        ``rotor_speed`` (4) [rad/s].
+        """
+
+        def _construct(self, vehicle: Vehicle, converter=None):
+            LeafSystem_[T].__init__(self, converter)
+            self.vehicle = vehicle
+            self.DeclareVectorInputPort("rotor_accel", 4)
+            state_index = self.DeclareContinuousState(16)
+            self.DeclareStateOutputPort("state", state_index)
+            self.DeclareVectorOutputPort("rotor_speed", 4, self._calc_rotor_speed,
+                                         prerequisites_of_calc={self.xc_ticket()})
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, other.vehicle, converter=converter)
+
+        def DoCalcTimeDerivatives(self, context, derivatives):
+            x = context.get_continuous_state_vector().CopyToVector()
+            a = self.get_input_port(0).Eval(context)
+            derivatives.get_mutable_vector().SetFromVector(dyn.quad3d_rhs(x, a, self.vehicle))
+
+        def _calc_rotor_speed(self, context, output):
+            x = context.get_continuous_state_vector().CopyToVector()
+            output.SetFromVector(x[12:16])
+
+    return Impl
+
+
+@TemplateSystem.define("BldcMotors_")
+def BldcMotors_(T):
+    class Impl(LeafSystem_[T]):
+        """Four identical BLDC motors, eqs. (1)-(3) of morbidi2016 (direct feedthrough).
+
+        Inputs ``rotor_speed`` [rad/s] and ``rotor_accel`` [rad/s^2] (4 each); outputs
+        ``current`` [A] and ``voltage`` [V] (4 each) and ``power`` = sum e_j i_j [W] (1).
+        """
+
+        def _construct(self, vehicle: Vehicle, converter=None):
+            LeafSystem_[T].__init__(self, converter)
+            dyn._require_motor(vehicle)
+            self.vehicle = vehicle
+            self.DeclareVectorInputPort("rotor_speed", 4)
+            self.DeclareVectorInputPort("rotor_accel", 4)
+            self.DeclareVectorOutputPort("current", 4, self._calc_current)
+            self.DeclareVectorOutputPort("voltage", 4, self._calc_voltage)
+            self.DeclareVectorOutputPort("power", 1, self._calc_power)
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, other.vehicle, converter=converter)
+
+        def _current(self, context):
+            w = self.get_input_port(0).Eval(context)
+            a = self.get_input_port(1).Eval(context)
+            return w, np.array([dyn.motor_current(w[j], a[j], self.vehicle) for j in range(4)])
+
+        def _calc_current(self, context, output):
+            output.SetFromVector(self._current(context)[1])
+
+        def _calc_voltage(self, context, output):
+            w, i = self._current(context)
+            output.SetFromVector(dyn.motor_voltage(w, i, self.vehicle.motor))
+
+        def _calc_power(self, context, output):
+            w, i = self._current(context)
+            e = dyn.motor_voltage(w, i, self.vehicle.motor)
+            output.SetFromVector([np.dot(e, i)])
+
+    return Impl
+
+
+@TemplateSystem.define("EnergyMeter_")
+def EnergyMeter_(T):
+    class Impl(LeafSystem_[T]):
+        """Integrates input ``power`` [W] into state and output ``energy`` [J]."""
+
+        def _construct(self, converter=None):
+            LeafSystem_[T].__init__(self, converter)
+            self.DeclareVectorInputPort("power", 1)
+            index = self.DeclareContinuousState(1)
+            self.DeclareStateOutputPort("energy", index)
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, converter=converter)
+
+        def DoCalcTimeDerivatives(self, context, derivatives):
+            derivatives.get_mutable_vector().SetFromVector(self.get_input_port(0).Eval(context))
+
+    return Impl
+
+
+@TemplateSystem.define("KiBaMBattery_")
+def KiBaMBattery_(T):
+    class Impl(LeafSystem_[T]):
+        """Two-well kinetic battery, morbidi2016 eq. (11).
+
+        Input ``current`` = discharge current [A]; state and output ``charge`` = (y1, y2)
+        [A s], starting at (gamma C, (1 - gamma) C).
+        """
+
+        def _construct(self, battery: Battery = Battery(), converter=None):
+            LeafSystem_[T].__init__(self, converter)
+            self.battery = battery
+            self.DeclareVectorInputPort("current", 1)
+            index = self.DeclareContinuousState(BasicVector_[T](self.initial_charge()))
+            self.DeclareStateOutputPort("charge", index)
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, other.battery, converter=converter)
+
+        def initial_charge(self):
+            b = self.battery
+            return np.array([b.gamma * b.C, (1.0 - b.gamma) * b.C])
+
+        def DoCalcTimeDerivatives(self, context, derivatives):
+            y1, y2 = context.get_continuous_state_vector().CopyToVector()
+            i_dis = self.get_input_port(0).Eval(context)[0]
+            derivatives.get_mutable_vector().SetFromVector(
+                dyn.kibam_rhs(y1, y2, i_dis, self.battery))
+
+    return Impl
+
+
+Quadrotor3D = Quadrotor3D_[None]
+BldcMotors = BldcMotors_[None]
+EnergyMeter = EnergyMeter_[None]
+KiBaMBattery = KiBaMBattery_[None]
+
+
+def build_flight_diagram(vehicle: Vehicle, *, input_trajectory=None, battery: Battery | None = None):
+    """Quadrotor + motors + energy meter (+ battery) driven by an input trajectory.
+
+    Returns ``(diagram, parts)`` where ``parts`` maps ``quad``, ``motors``, ``meter`` and
+    ``battery`` (or ``None``) to the subsystems, and ``source`` to the trajectory source.
+    Without ``input_trajectory`` the diagram exports ``rotor_accel`` as its input port.
+    """
+    builder = DiagramBuilder()
+    quad = builder.AddNamedSystem("quadrotor", Quadrotor3D(vehicle))
+    motors = builder.AddNamedSystem("motors", BldcMotors(vehicle))
+    meter = builder.AddNamedSystem("energy_meter", EnergyMeter())
+    builder.Connect(quad.GetOutputPort("rotor_speed"), motors.GetInputPort("rotor_speed"))
+    builder.Connect(motors.GetOutputPort("power"), meter.get_input_port(0))
+    source = None
+    if input_trajectory is not None:
+        source = builder.AddNamedSystem("rotor_accel_source", TrajectorySource(input_trajectory))
+        accel_port = source.get_output_port(0)
+        builder.Connect(accel_port, quad.get_input_port(0))
+        builder.Connect(accel_port, motors.GetInputPort("rotor_accel"))
+    else:
+        # One exported input feeding both the quadrotor and the motors.
+        builder.ExportInput(quad.get_input_port(0), "rotor_accel")
+        builder.ConnectToSame(quad.get_input_port(0), motors.GetInputPort("rotor_accel"))
+    kibam = None
+    if battery is not None:
+        kibam = builder.AddNamedSystem("battery", KiBaMBattery(battery))
+        total = builder.AddNamedSystem("discharge_current", MatrixGain(np.ones((1, 4))))
+        builder.Connect(motors.GetOutputPort("current"), total.get_input_port(0))
+        builder.Connect(total.get_output_port(0), kibam.get_input_port(0))
+        builder.ExportOutput(kibam.get_output_port(0), "charge")
+    builder.ExportOutput(quad.GetOutputPort("state"), "state")
+    builder.ExportOutput(meter.get_output_port(0), "energy")
+    builder.ExportOutput(motors.GetOutputPort("power"), "power")
+    diagram = builder.Build()
+    return diagram, dict(quad=quad, motors=motors, meter=meter, battery=kibam, source=source)

@@ -1,0 +1,407 @@
+"""Transcribe a :class:`~drake_energy.problems.Problem` with Drake and solve it.
+
+The transcribed plant is :class:`ScaledFlight`, a LeafSystem on the same
+:mod:`~drake_energy.dynamics` functions with scaled coordinates:
+
+* rotor speeds relative to the reference speed ``w_ref`` (hover), inputs ``a / w_ref`` [1/s];
+* the motors' electrical energy as a 17th state (x17 of morbidi2016) in kJ, so the
+  collocation constraints integrate it (a knot-summed running cost lets rotor-speed spikes
+  hide between knots).
+
+Solved with IPOPT by default (Drake's build: limited-memory Hessian, SPRAL); SNOPT optional.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import tempfile
+import time
+from dataclasses import dataclass, replace
+
+import numpy as np
+from pydrake.planning import DirectCollocation, DirectTranscription
+from pydrake.solvers import IpoptSolver, SnoptSolver, SolverOptions
+from pydrake.symbolic import Expression, MakeVectorContinuousVariable
+from pydrake.systems.framework import LeafSystem_
+from pydrake.systems.primitives import SymbolicVectorSystem
+from pydrake.systems.scalar_conversion import TemplateSystem
+from pydrake.trajectories import PiecewisePolynomial
+
+from . import dynamics as dyn
+from .errors import InputError
+from .params import Vehicle
+from .problems import FixedEnergy, FixedTime, FreeTime, Problem
+from .results import Result
+
+E_REF = 1000.0  # energy scale [J]: the energy state is in kJ
+
+
+@TemplateSystem.define("ScaledFlight_")
+def ScaledFlight_(T):
+    class Impl(LeafSystem_[T]):
+        """Quadrotor + motor energy in scaled units, for transcription.
+
+        State z = [x..psi_dot (SI), w / w_ref (4), E / E_REF]; input v = a / w_ref [1/s].
+        """
+
+        def _construct(self, vehicle: Vehicle, w_ref: float, converter=None):
+            LeafSystem_[T].__init__(self, converter)
+            self.vehicle = vehicle
+            self.w_ref = float(w_ref)
+            self.DeclareVectorInputPort("scaled_rotor_accel", 4)
+            self.DeclareContinuousState(17)
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, other.vehicle, other.w_ref, converter=converter)
+
+        def DoCalcTimeDerivatives(self, context, derivatives):
+            z = context.get_continuous_state_vector().CopyToVector()
+            v = self.get_input_port(0).Eval(context)
+            derivatives.get_mutable_vector().SetFromVector(
+                scaled_rhs(z, v, self.vehicle, self.w_ref))
+
+    return Impl
+
+
+ScaledFlight = ScaledFlight_[None]
+
+
+def scaled_rhs(z, v, vehicle: Vehicle, w_ref: float):
+    """d/dt of the scaled state (17) for scaled input (4); see :class:`ScaledFlight`."""
+    w = z[12:16] * w_ref
+    a = v * w_ref
+    f = dyn.quad3d_rhs(np.concatenate([z[:12], w]), a, vehicle)
+    p = dyn.total_power(w, a, vehicle.energy)
+    return np.concatenate([f[:12], v, [p / E_REF]])
+
+
+def symbolic_plant(vehicle: Vehicle, w_ref: float):
+    """:func:`scaled_rhs` traced once into a C++ ``SymbolicVectorSystem`` (same equations,
+    evaluated in C++ by the transcription)."""
+    z = MakeVectorContinuousVariable(17, "z")
+    v = MakeVectorContinuousVariable(4, "v")
+    f = scaled_rhs(np.array([Expression(s) for s in z]), np.array([Expression(s) for s in v]),
+                   vehicle, w_ref)
+    return SymbolicVectorSystem(state=z, input=v, dynamics=f)
+
+
+def scale_state(x, w_ref):
+    """SI state (..., 16) -> scaled rigid-body + rotor part (..., 16)."""
+    z = np.array(x, dtype=float, copy=True)
+    z[..., 12:16] /= w_ref
+    return z
+
+
+@dataclass(frozen=True)
+class SolveOptions:
+    """How to transcribe and solve.
+
+    ``coarse_knots``: solve first on this many knots and start the fine solve from that
+    solution (0: off; None: 31 knots when ``knots`` > 45).  IPOPT tolerances act on the scaled problem; the verification, not
+    the tolerance, decides ``success``.
+    """
+
+    knots: int = 101
+    method: str = "collocation"  # or "transcription" (explicit Euler, fixed time only)
+    solver: str = "ipopt"  # or "snopt"
+    max_iterations: int = 3000
+    tol: float = 1e-6
+    acceptable_tol: float = 1e-2
+    acceptable_obj_change_tol: float = 1e-7
+    constr_viol_tol: float = 1e-8
+    mu_init: float = 1e-8  # monotone barrier from a small mu: the guess is near feasible
+    memory: int = 50  # IPOPT limited_memory_max_history
+    coarse_knots: int | None = None
+    plant: str = "symbolic"  # "symbolic": SymbolicVectorSystem of scaled_rhs; "leaf": ScaledFlight
+    print_level: int = 0
+    log_file: str = ""  # keep the IPOPT iteration log here
+    solver_options: tuple = ()  # extra (name, value) pairs passed to the solver
+
+    def __post_init__(self):
+        if not isinstance(self.knots, int) or self.knots < 2:
+            raise InputError(f"--knots must be an integer >= 2, got {self.knots}")
+        if self.method not in ("collocation", "transcription"):
+            raise InputError(f"--method must be 'collocation' or 'transcription', got "
+                             f"'{self.method}'")
+        if self.solver not in SOLVERS:
+            raise InputError(f"--solver must be one of {', '.join(SOLVERS)}, got "
+                             f"'{self.solver}'")
+
+
+SOLVERS = ("ipopt", "snopt")
+
+
+class Transcription:
+    """A Drake trajectory program for one problem; ``prog`` is its MathematicalProgram."""
+
+    def __init__(self, problem: Problem, options: SolveOptions):
+        self.problem = problem
+        self.options = options
+        v = problem.vehicle
+        self.w_ref = v.hover_speed
+        self.plant = (symbolic_plant(v, self.w_ref) if options.plant == "symbolic"
+                      else ScaledFlight(v, self.w_ref))
+        context = self.plant.CreateDefaultContext()
+        N = options.knots
+        t = problem.time
+        if options.method == "collocation":
+            if isinstance(t, FixedTime):
+                h = t.tf / (N - 1)
+                self.mt = DirectCollocation(self.plant, context, N, h, h)
+            else:
+                self.mt = DirectCollocation(self.plant, context, N, t.tf_min / (N - 1),
+                                            t.tf_max / (N - 1))
+                self.mt.AddEqualTimeIntervalsConstraints()
+            self.interpolation = "first_order_hold"
+        else:
+            if not isinstance(t, FixedTime):
+                raise InputError("--method transcription supports a fixed end time (--tf) "
+                                 "only; use --method collocation for free time or a budget")
+            from pydrake.planning import TimeStep
+            self.mt = DirectTranscription(self.plant, context, N, TimeStep(t.tf / (N - 1)))
+            self.interpolation = "zero_order_hold"
+        self.prog = self.mt.prog()
+        self._add_constraints_and_cost()
+
+    # -- building ---------------------------------------------------------------------
+    def _add_constraints_and_cost(self):
+        p, mt, prog = self.problem, self.mt, self.prog
+        N = self.options.knots
+        z0 = np.append(scale_state(p.x_start, self.w_ref), 0.0)
+        zf = scale_state(p.x_goal, self.w_ref)
+        prog.AddBoundingBoxConstraint(z0, z0, mt.initial_state())
+        prog.AddBoundingBoxConstraint(zf, zf, mt.final_state()[:16])
+        lo, hi = p.state_lower_upper()
+        lo, hi = scale_state(lo, self.w_ref), scale_state(hi, self.w_ref)
+        amax = p.accel_bound
+        for k in range(N):
+            prog.AddBoundingBoxConstraint(lo, hi, mt.state(k)[:16])
+            if amax is not None:
+                bound = amax / self.w_ref
+                prog.AddBoundingBoxConstraint(-bound, bound, mt.input(k))
+        energy_final = mt.final_state()[16]
+        t = p.time
+        if isinstance(t, (FixedTime, FreeTime)):
+            prog.AddLinearCost(energy_final)
+        else:
+            e_tot = t.energy_J / E_REF
+            prog.AddBoundingBoxConstraint(e_tot, e_tot, energy_final)
+            vv = mt.input()
+            effort = t.effort_weight * self.w_ref**2 * vv.dot(vv)
+            mt.AddRunningCost(t.eta + effort)
+
+    def set_initial_guess(self, t, x, u):
+        """Initial guess from SI knots ``t`` (M), states ``x`` (M, 16), inputs ``u`` (M, 4)."""
+        z = scale_state(x, self.w_ref)
+        power = dyn.total_power(x[:, 12:16].T, u.T, self.problem.vehicle.energy)
+        energy = np.concatenate([[0.0], np.cumsum(0.5 * (power[1:] + power[:-1]) * np.diff(t))])
+        Z = np.column_stack([z, energy / E_REF]).T
+        V = (u / self.w_ref).T
+        x_traj = PiecewisePolynomial.FirstOrderHold(t, Z)
+        u_traj = PiecewisePolynomial.FirstOrderHold(t, V)
+        self.mt.SetInitialTrajectory(u_traj, x_traj)
+        if isinstance(self.mt, DirectTranscription):
+            return
+        N = self.options.knots
+        h = (t[-1] - t[0]) / (N - 1)
+        for k in range(N - 1):
+            self.prog.SetInitialGuess(self.mt.time_step(k)[0], h)
+
+    # -- solving ----------------------------------------------------------------------
+    def solve(self):
+        """Run the solver; return ``(mathematical_program_result, iterations, seconds)``."""
+        o = self.options
+        opts = SolverOptions()
+        log = None
+        if o.solver == "ipopt":
+            solver = IpoptSolver()
+            sid = solver.solver_id()
+            for k, val in (("limited_memory_max_history", o.memory), ("tol", o.tol),
+                           ("acceptable_tol", o.acceptable_tol), ("acceptable_iter", 5),
+                           ("acceptable_constr_viol_tol", o.constr_viol_tol * 100),
+                           ("acceptable_obj_change_tol", o.acceptable_obj_change_tol),
+                           ("constr_viol_tol", o.constr_viol_tol),
+                           ("max_iter", o.max_iterations), ("print_level", o.print_level),
+                           ("mu_strategy", "monotone"), ("mu_init", o.mu_init)):
+                opts.SetOption(sid, k, val)
+            if o.log_file:
+                log = o.log_file
+            else:
+                fd, log = tempfile.mkstemp(suffix=".ipopt.txt")
+                os.close(fd)
+            opts.SetOption(sid, "output_file", log)
+            opts.SetOption(sid, "file_print_level", 5 if o.log_file else 3)
+        else:
+            solver = SnoptSolver()
+            sid = solver.solver_id()
+            if not solver.available() or not solver.enabled():
+                raise InputError("SNOPT is not available in this Drake build; use --solver ipopt")
+            opts.SetOption(sid, "Major iterations limit", o.max_iterations)
+        for k, val in o.solver_options:
+            opts.SetOption(sid, k, val)
+        start = time.perf_counter()
+        result = solver.Solve(self.prog, None, opts)
+        seconds = time.perf_counter() - start
+        iterations = None
+        if log is not None:
+            text = open(log).read()
+            if not o.log_file:
+                os.unlink(log)
+            found = re.findall(r"Number of Iterations\.+:\s*(\d+)", text)
+            iterations = int(found[-1]) if found else None
+        return result, iterations, seconds
+
+    def extract(self, result, iterations, seconds) -> Result:
+        """Knot values in SI units as a (not yet verified) :class:`Result`."""
+        mt = self.mt
+        N = self.options.knots
+        if isinstance(mt, DirectCollocation):
+            t = mt.GetSampleTimes(result)
+        else:
+            t = np.linspace(0.0, self.problem.time.tf, N)
+        Z = np.column_stack([result.GetSolution(mt.state(k)) for k in range(N)]).T
+        V = np.column_stack([result.GetSolution(mt.input(k)) for k in range(N)]).T
+        x = Z[:, :16].copy()
+        x[:, 12:16] *= self.w_ref
+        energy = Z[:, 16] * E_REF
+        u = V * self.w_ref
+        status = _status_string(result)
+        return Result(
+            t=np.asarray(t, float), state_names=list(dyn.STATE_NAMES_3D) + ["energy_J"],
+            x=np.column_stack([x, energy]), input_names=list(dyn.INPUT_NAMES_3D), u=u,
+            input_interpolation=self.interpolation, energy_J=float(energy[-1]),
+            tf_s=float(t[-1]), success=bool(result.is_success()), solver=self.options.solver,
+            solver_status=status, iterations=iterations, solve_time_s=seconds,
+            vehicle=self.problem.vehicle.name, problem=describe(self.problem),
+            extra=dict(knots=N, method=self.options.method,
+                       solver_converged=bool(result.is_success())))
+
+
+def _status_string(result) -> str:
+    name = result.get_solution_result().name
+    try:
+        details = result.get_solver_details()
+        if hasattr(details, "ConvertStatusToString"):
+            return f"{name} ({details.ConvertStatusToString()})"
+        if hasattr(details, "info"):
+            return f"{name} (SNOPT info {details.info})"
+    except Exception:  # noqa: BLE001 - details are informative only
+        pass
+    return name
+
+
+def describe(problem: Problem) -> dict:
+    """A JSON-friendly description of a problem."""
+    t = problem.time
+    d = dict(kind=problem.kind, vehicle=problem.vehicle.name, mass_kg=problem.vehicle.m,
+             start=list(problem.start), goal=list(problem.goal), start_yaw=problem.start_yaw,
+             goal_yaw=problem.goal_yaw, hover_speed_rad_s=problem.vehicle.hover_speed,
+             w_max_rad_s=problem.vehicle.w_max, max_rotor_accel=problem.accel_bound)
+    d.update({k: getattr(t, k) for k in t.__dataclass_fields__})
+    if problem.state_bounds:
+        d["state_bounds"] = {k: list(v) for k, v in problem.state_bounds.items()}
+    return d
+
+
+# -- initial guess ----------------------------------------------------------------------
+def _smoothstep7(s):
+    """Septic rest-to-rest profile with zero velocity, acceleration and jerk at both ends."""
+    s = np.clip(s, 0.0, 1.0)
+    return s**4 * (35 - 84 * s + 70 * s**2 - 20 * s**3)
+
+
+def flat_guess(problem: Problem, tf: float, samples: int = 401):
+    """A dynamically consistent guess from differential flatness (position and yaw).
+
+    Position and yaw follow a septic rest-to-rest profile; thrust, attitude, torques and
+    rotor speeds follow from eq. (4) (gyroscopic rotor terms neglected), rotor
+    accelerations by differentiation.  Returns ``t`` (M), ``x`` (M, 16), ``u`` (M, 4), SI.
+    """
+    v = problem.vehicle
+    af = v.airframe
+    t = np.linspace(0.0, tf, samples)
+    s = _smoothstep7(t / tf)
+    p0, pf = np.array(problem.start), np.array(problem.goal)
+    pos = p0[None, :] + np.outer(s, pf - p0)
+    yaw = problem.start_yaw + s * (problem.goal_yaw - problem.start_yaw)
+
+    def d(f, n=1):
+        for _ in range(n):
+            f = np.gradient(f, t, axis=0, edge_order=2)
+        return f
+
+    vel, acc = d(pos), d(pos, 2)
+    force = af.m * (acc + np.array([0.0, 0.0, v.g]))
+    thrust = np.linalg.norm(force, axis=1)
+    b3 = force / thrust[:, None]
+    c, sn = np.cos(yaw), np.sin(yaw)
+    bx = c * b3[:, 0] + sn * b3[:, 1]
+    by = -sn * b3[:, 0] + c * b3[:, 1]
+    phi = np.arcsin(np.clip(-by, -1, 1))
+    theta = np.arctan2(bx, b3[:, 2])
+    dphi, dth, dpsi = d(phi), d(theta), d(yaw)
+    ddphi, ddth, ddpsi = d(dphi), d(dth), d(dpsi)
+    u2 = (af.I_x * ddphi - (af.I_y - af.I_z) * dth * dpsi) / af.ell
+    u3 = (af.I_y * ddth - (af.I_z - af.I_x) * dphi * dpsi) / af.ell
+    u4 = af.I_z * ddpsi - (af.I_x - af.I_y) * dphi * dth
+    kb, kt = v.kappa_b, v.kappa_tau
+    alloc = np.array([[kb, kb, kb, kb], [0, kb, 0, -kb], [-kb, 0, kb, 0], [kt, -kt, kt, -kt]])
+    squares = np.linalg.solve(alloc, np.vstack([thrust, u2, u3, u4])).T
+    w = np.sqrt(np.clip(squares, 0.0, v.w_max**2))
+    a = d(w)
+    x = np.column_stack([pos[:, 0], vel[:, 0], pos[:, 1], vel[:, 1], pos[:, 2], vel[:, 2],
+                         phi, dphi, theta, dth, yaw, dpsi, w])
+    return t, x, a
+
+
+def interpolate_result(result: Result, samples: int = 401):
+    """Resample a result's knots (states cubic-ish via FOH, inputs FOH) on a uniform grid."""
+    t = np.linspace(result.t[0], result.t[-1], samples)
+    x = np.column_stack([np.interp(t, result.t, result.x[:, i]) for i in range(16)])
+    u = np.column_stack([np.interp(t, result.t, result.u[:, i]) for i in range(4)])
+    return t, x, u
+
+
+# -- the entry point ----------------------------------------------------------------------
+def solve(problem: Problem, options: SolveOptions | None = None, *, guess: Result | None = None,
+          verify: bool = True) -> Result:
+    """Transcribe, solve and (by default) verify ``problem``; never raises on solver failure.
+
+    ``result.success`` is true only if the solver converged and the verification agrees.
+    """
+    options = options or SolveOptions()
+    total_start = time.perf_counter()
+    coarse = None
+    coarse_knots = options.coarse_knots
+    if coarse_knots is None:
+        coarse_knots = 31 if options.knots > 45 else 0
+    if guess is None and 2 < coarse_knots < options.knots:
+        coarse = solve(problem, replace(options, knots=coarse_knots, coarse_knots=0,
+                                        log_file=""), verify=False)
+        if coarse.extra.get("solver_converged"):
+            guess = coarse
+    tr = Transcription(problem, options)
+    if guess is not None:
+        tr.set_initial_guess(*interpolate_result(guess))
+    else:
+        tr.set_initial_guess(*flat_guess(problem, problem.tf_guess()))
+    build_time = time.perf_counter() - total_start
+    mp_result, iterations, seconds = tr.solve()
+    result = tr.extract(mp_result, iterations, seconds)
+    result.extra["build_and_guess_time_s"] = build_time
+    if coarse is not None:
+        result.extra["coarse"] = dict(knots=coarse.extra["knots"], iterations=coarse.iterations,
+                                      solve_time_s=coarse.solve_time_s,
+                                      energy_J=coarse.energy_J)
+        result.solve_time_s += coarse.solve_time_s
+    if verify:
+        from .verify import verify_result
+        verify_result(result, problem)
+    return result
+
+
+def hover_energy_rate(vehicle: Vehicle) -> float:
+    """Power of four motors holding hover [W]."""
+    return 4.0 * float(dyn.rotor_power(vehicle.hover_speed, 0.0, vehicle.energy))
+

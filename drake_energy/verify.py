@@ -1,0 +1,160 @@
+"""Independent checks of a result: re-simulation, energy from e*i, bounds, mesh study.
+
+The optimal input is replayed open loop through the flight Diagram (quadrotor, BLDC motors,
+energy meter, optional KiBaM battery) with Drake's error-controlled RK5 integrator at tight
+accuracy.  The energy is the integral of the motors' voltage times current, eqs. (1)-(3),
+not the c1..c9 polynomial the optimizer used.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
+from pydrake.trajectories import PiecewisePolynomial
+
+from .params import Battery, Vehicle
+from .problems import Problem
+from .results import Result
+from .systems import build_flight_diagram
+
+
+@dataclass(frozen=True)
+class Tolerances:
+    """What "verified" means (SI units)."""
+
+    energy_rel: float = 2e-3  # |E_sim - E_opt| / E_sim
+    position_m: float = 0.05  # terminal position error
+    velocity_m_s: float = 0.05  # terminal velocity error
+    attitude_rad: float = 0.02  # terminal roll/pitch/yaw error
+    rotor_speed_rad_s: float = 2.0  # terminal rotor speed error
+    bound_violation: float = 1.0  # rotor speed [rad/s] / accel [rad/s^2] beyond bounds
+    integrator_accuracy: float = 1e-10
+
+
+def input_trajectory(result: Result) -> PiecewisePolynomial:
+    """The optimal input as a trajectory, interpolated as the transcription meant it."""
+    u = np.asarray(result.u, float).T
+    if result.input_interpolation == "zero_order_hold":
+        return PiecewisePolynomial.ZeroOrderHold(result.t, u)
+    return PiecewisePolynomial.FirstOrderHold(result.t, u)
+
+
+def simulate(result: Result, vehicle: Vehicle, *, battery: Battery | None = None,
+             samples: int = 2001, accuracy: float = 1e-10) -> dict:
+    """Replay ``result``'s input from its initial state; dense samples of the flight.
+
+    Returns arrays ``t`` (M), ``x`` (M, 16), ``energy_J`` (M), ``power_W`` (M) and, with a
+    battery, ``charge_As`` (M, 2).
+    """
+    traj = input_trajectory(result)
+    diagram, parts = build_flight_diagram(vehicle, input_trajectory=traj, battery=battery)
+    simulator = Simulator(diagram)
+    ResetIntegratorFromFlags(simulator, "runge_kutta5", max(result.tf_s / 200.0, 1e-3))
+    integrator = simulator.get_mutable_integrator()
+    integrator.set_target_accuracy(accuracy)
+    context = simulator.get_mutable_context()
+    quad_context = parts["quad"].GetMyMutableContextFromRoot(context)
+    quad_context.SetContinuousState(np.asarray(result.x[0, :16], float))
+    parts["meter"].GetMyMutableContextFromRoot(context).SetContinuousState([0.0])
+    simulator.Initialize()
+    ts = np.linspace(result.t[0], result.t[-1], samples)
+    xs, es, ps, qs = [], [], [], []
+    state_port = diagram.GetOutputPort("state")
+    energy_port = diagram.GetOutputPort("energy")
+    power_port = diagram.GetOutputPort("power")
+    charge_port = diagram.GetOutputPort("charge") if battery is not None else None
+    for t in ts:
+        simulator.AdvanceTo(t)
+        xs.append(state_port.Eval(context).copy())
+        es.append(energy_port.Eval(context)[0])
+        ps.append(power_port.Eval(context)[0])
+        if charge_port is not None:
+            qs.append(charge_port.Eval(context).copy())
+    out = dict(t=ts, x=np.array(xs), energy_J=np.array(es), power_W=np.array(ps),
+               u=traj.vector_values(ts).T)
+    if charge_port is not None:
+        out["charge_As"] = np.array(qs)
+    return out
+
+
+def verify_result(result: Result, problem: Problem, tol: Tolerances = Tolerances()) -> dict:
+    """Fill ``result.verification`` and set ``result.success``; return the report."""
+    if not np.all(np.isfinite(result.x)) or not np.all(np.isfinite(result.u)):
+        report = dict(passed=False, reason="the solver returned non-finite values")
+        result.verification = report
+        result.success = False
+        return report
+    sim = simulate(result, problem.vehicle, accuracy=tol.integrator_accuracy)
+    xf = sim["x"][-1]
+    goal = problem.x_goal
+    err = xf - goal
+    e_sim = float(sim["energy_J"][-1])
+    lo, hi = problem.state_lower_upper()
+    x = sim["x"]
+    state_violation = float(np.max(np.maximum(lo - x, 0.0) + np.maximum(x - hi, 0.0)))
+    rotor_violation = float(np.max(np.maximum(-x[:, 12:16], 0.0)
+                                   + np.maximum(x[:, 12:16] - problem.vehicle.w_max, 0.0)))
+    accel_violation = 0.0
+    if problem.accel_bound is not None:
+        accel_violation = float(np.max(np.maximum(np.abs(sim["u"]) - problem.accel_bound, 0.0)))
+    report = dict(
+        integrator="runge_kutta5", integrator_accuracy=tol.integrator_accuracy,
+        samples=len(sim["t"]),
+        energy_optimizer_J=result.energy_J,
+        energy_resimulated_J=e_sim,
+        energy_rel_error=abs(e_sim - result.energy_J) / max(abs(e_sim), 1e-12),
+        terminal_position_error_m=float(np.linalg.norm(err[[0, 2, 4]])),
+        terminal_velocity_error_m_s=float(np.linalg.norm(err[[1, 3, 5]])),
+        terminal_attitude_error_rad=float(np.max(np.abs(err[[6, 8, 10]]))),
+        terminal_rate_error_rad_s=float(np.max(np.abs(err[[7, 9, 11]]))),
+        terminal_rotor_speed_error_rad_s=float(np.max(np.abs(err[12:16]))),
+        max_rotor_speed_rad_s=float(np.max(x[:, 12:16])),
+        min_rotor_speed_rad_s=float(np.min(x[:, 12:16])),
+        max_abs_rotor_accel_rad_s2=float(np.max(np.abs(sim["u"]))),
+        max_state_bound_violation=state_violation,
+        max_rotor_speed_bound_violation=rotor_violation,
+        max_rotor_accel_bound_violation=accel_violation,
+        tolerances=asdict(tol),
+    )
+    checks = dict(
+        energy=report["energy_rel_error"] <= tol.energy_rel,
+        position=report["terminal_position_error_m"] <= tol.position_m,
+        velocity=report["terminal_velocity_error_m_s"] <= tol.velocity_m_s,
+        attitude=report["terminal_attitude_error_rad"] <= tol.attitude_rad,
+        rotor_speed=report["terminal_rotor_speed_error_rad_s"] <= tol.rotor_speed_rad_s,
+        bounds=max(state_violation, rotor_violation, accel_violation) <= tol.bound_violation,
+    )
+    report["checks"] = checks
+    report["passed"] = all(checks.values())
+    result.verification = report
+    converged = bool(result.extra.get("solver_converged", result.success))
+    result.success = converged and report["passed"]
+    return report
+
+
+def battery_summary(result: Result, vehicle: Vehicle, battery: Battery = Battery()) -> dict:
+    """KiBaM state of charge along the flight (morbidi2016 eq. 11, Remark 3)."""
+    sim = simulate(result, vehicle, battery=battery, samples=201)
+    y1 = sim["charge_As"][:, 0]
+    return dict(y1_start_As=float(y1[0]), y1_end_As=float(y1[-1]),
+                y2_end_As=float(sim["charge_As"][-1, 1]),
+                discharge_percent=float(100.0 * (y1[0] - y1[-1]) / y1[0]),
+                capacity_As=battery.C, gamma=battery.gamma, k_F_Hz=battery.k_F)
+
+
+def mesh_study(problem: Problem, knots=(26, 51, 101), options=None) -> list[dict]:
+    """Solve on each mesh; energy (optimizer and re-simulated) as the mesh is refined."""
+    from dataclasses import replace
+
+    from .transcription import SolveOptions, solve
+    options = options or SolveOptions()
+    rows = []
+    for n in knots:
+        r = solve(problem, replace(options, knots=int(n)))
+        rows.append(dict(knots=int(n), energy_J=r.energy_J, tf_s=r.tf_s,
+                         energy_resimulated_J=r.verification.get("energy_resimulated_J"),
+                         success=r.success, iterations=r.iterations,
+                         solve_time_s=r.solve_time_s))
+    return rows

@@ -8,6 +8,7 @@ arrays (or floats).  Units: SI (m, s, rad, rad/s, rad/s^2, W, A, V).
 from __future__ import annotations
 
 import numpy as np
+from pydrake import math as drake_math
 
 from .params import Battery, EnergyCoefficients, MotorParams, Vehicle
 
@@ -17,11 +18,11 @@ INPUT_NAMES_3D = ("a1", "a2", "a3", "a4")
 
 
 def _sin(v):
-    return np.sin(v)
+    return drake_math.sin(v)  # dispatches on float, AutoDiffXd and Expression
 
 
 def _cos(v):
-    return np.cos(v)
+    return drake_math.cos(v)
 
 
 def quad3d_rhs(x, a, vehicle: Vehicle):

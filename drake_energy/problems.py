@@ -148,8 +148,14 @@ class Problem:
         t = self.time
         if isinstance(t, FixedTime):
             return t.tf
-        dist = float(np.linalg.norm(np.subtract(self.goal, self.start)))
-        guess = max(2.0, 2.0 * math.sqrt(max(dist, 1e-3)))  # gentle pace: ~1 m/s^2 peak
+        if isinstance(t, FixedEnergy):
+            # Hover dominates the power: the budget lasts about E_tot / P_hover seconds.
+            from .dynamics import total_power
+            w = self.vehicle.hover_speed
+            guess = t.energy_J / float(total_power([w] * 4, [0.0] * 4, self.vehicle.energy))
+        else:
+            dist = float(np.linalg.norm(np.subtract(self.goal, self.start)))
+            guess = max(2.0, 2.0 * math.sqrt(max(dist, 1e-3)))  # gentle pace
         return float(np.clip(guess, t.tf_min, t.tf_max))
 
 

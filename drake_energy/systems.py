@@ -83,14 +83,18 @@ def BldcMotors_(T):
         def _calc_current(self, context, output):
             output.SetFromVector(self._current(context)[1])
 
+        def _voltage(self, w, i):
+            return np.array([dyn.motor_voltage(w[j], i[j], self.vehicle.motor)
+                             for j in range(4)])
+
         def _calc_voltage(self, context, output):
             w, i = self._current(context)
-            output.SetFromVector(dyn.motor_voltage(w, i, self.vehicle.motor))
+            output.SetFromVector(self._voltage(w, i))
 
         def _calc_power(self, context, output):
             w, i = self._current(context)
-            e = dyn.motor_voltage(w, i, self.vehicle.motor)
-            output.SetFromVector([np.dot(e, i)])
+            e = self._voltage(w, i)
+            output.SetFromVector([sum(e[j] * i[j] for j in range(4))])
 
     return Impl
 

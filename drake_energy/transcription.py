@@ -69,11 +69,12 @@ ScaledFlight = ScaledFlight_[None]
 
 def scaled_rhs(z, v, vehicle: Vehicle, w_ref: float):
     """d/dt of the scaled state (17) for scaled input (4); see :class:`ScaledFlight`."""
-    w = z[12:16] * w_ref
-    a = v * w_ref
-    f = dyn.quad3d_rhs(np.concatenate([z[:12], w]), a, vehicle)
+    # Element-wise products: numpy's ufuncs warn on object arrays of Expressions.
+    w = [z[12 + j] * w_ref for j in range(4)]
+    a = [v[j] * w_ref for j in range(4)]
+    f = dyn.quad3d_rhs(list(z[:12]) + w, a, vehicle)
     p = dyn.total_power(w, a, vehicle.energy)
-    return np.concatenate([f[:12], v, [p / E_REF]])
+    return np.array(list(f[:12]) + list(v) + [p / E_REF])
 
 
 def symbolic_plant(vehicle: Vehicle, w_ref: float):
@@ -117,6 +118,7 @@ class SolveOptions:
     print_level: int = 0
     log_file: str = ""  # keep the IPOPT iteration log here
     solver_options: tuple = ()  # extra (name, value) pairs passed to the solver
+    bound_between_knots: bool = False  # set by solve() when the knots-only solve overshoots
 
     def __post_init__(self):
         if not isinstance(self.knots, int) or self.knots < 2:
@@ -180,6 +182,8 @@ class Transcription:
             if amax is not None:
                 bound = amax / self.w_ref
                 prog.AddBoundingBoxConstraint(-bound, bound, mt.input(k))
+        if isinstance(mt, DirectCollocation) and self.options.bound_between_knots:
+            self._bound_rotor_speed_between_knots(lo[12:16], hi[12:16])
         energy_final = mt.final_state()[16]
         t = p.time
         if isinstance(t, (FixedTime, FreeTime)):
@@ -190,6 +194,28 @@ class Transcription:
             vv = mt.input()
             effort = t.effort_weight * self.w_ref**2 * vv.dot(vv)
             mt.AddRunningCost(t.eta + effort)
+
+    def _bound_rotor_speed_between_knots(self, lo, hi, fractions=(0.25, 0.5, 0.75)):
+        """Rotor speed bounds inside each interval, not only at the knots.
+
+        With a first-order-hold input the rotor speed is exactly quadratic between knots,
+        w(c h) = w_k + h (a_k c + (a_k+1 - a_k) c^2 / 2); bounding only the knots let the
+        optimizer overshoot w_max between them (seen: +28 rad/s at 31 knots on a free-time
+        Phantom 2 flight).  Three interior samples bound the overshoot by |da| h / 128.
+        """
+        mt, prog = self.mt, self.prog
+        t = self.problem.time
+        fixed_h = t.tf / (self.options.knots - 1) if isinstance(t, FixedTime) else None
+        for k in range(self.options.knots - 1):
+            # With a fixed end time h is a constant and the constraints are linear.
+            h = fixed_h if fixed_h is not None else mt.time_step(k)[0]
+            w0, a0, a1 = mt.state(k)[12:16], mt.input(k), mt.input(k + 1)
+            exprs = [w0[j] + h * (a0[j] * c + (a1[j] - a0[j]) * c * c / 2)
+                     for c in fractions for j in range(4)]
+            bounds = np.tile(np.column_stack([lo, hi]), (len(fractions), 1))
+            formulas = [e >= b[0] for e, b in zip(exprs, bounds)] + [
+                e <= b[1] for e, b in zip(exprs, bounds)]
+            prog.AddConstraint(np.array(formulas).reshape(-1, 1))
 
     def set_initial_guess(self, t, x, u):
         """Initial guess from SI knots ``t`` (M), states ``x`` (M, 16), inputs ``u`` (M, 4)."""
@@ -395,10 +421,41 @@ def solve(problem: Problem, options: SolveOptions | None = None, *, guess: Resul
                                       solve_time_s=coarse.solve_time_s,
                                       energy_J=coarse.energy_J)
         result.solve_time_s += coarse.solve_time_s
+    overshoot = rotor_speed_overshoot(result, problem)
+    result.extra["rotor_speed_overshoot_between_knots_rad_s"] = overshoot
+    if (overshoot > 0.1 and not options.bound_between_knots
+            and isinstance(tr.mt, DirectCollocation) and result.extra["solver_converged"]):
+        # Re-solve from this solution with the rotor-speed bounds inside the intervals too.
+        again = solve(problem, replace(options, bound_between_knots=True, coarse_knots=0),
+                      guess=result, verify=False)
+        again.solve_time_s += result.solve_time_s
+        again.extra["first_pass"] = dict(iterations=result.iterations, energy_J=result.energy_J,
+                                         overshoot_rad_s=overshoot)
+        for key in ("coarse", "build_and_guess_time_s"):
+            if key in result.extra:
+                again.extra[key] = result.extra[key]
+        result = again
     if verify:
         from .verify import verify_result
         verify_result(result, problem)
     return result
+
+
+def rotor_speed_overshoot(result: Result, problem: Problem) -> float:
+    """Largest excursion [rad/s] of the rotor speeds beyond [0, w_max] inside intervals.
+
+    Exact for a first-order-hold input: in each interval w is a quadratic whose extremum is
+    where the interpolated acceleration crosses zero.
+    """
+    if result.input_interpolation != "first_order_hold" or not np.all(np.isfinite(result.u)):
+        return 0.0
+    lo, hi = problem.state_lower_upper()
+    w, a, h = result.x[:-1, 12:16], result.u, np.diff(result.t)[:, None]
+    a0, a1 = a[:-1], a[1:]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        c = np.where(a0 * a1 < 0, a0 / (a0 - a1), 0.0)
+    peak = w + h * (a0 * c + (a1 - a0) * c * c / 2)
+    return float(max(np.max(peak - hi[12:16]), np.max(lo[12:16] - peak), 0.0))
 
 
 def hover_energy_rate(vehicle: Vehicle) -> float:

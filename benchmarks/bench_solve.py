@@ -1,0 +1,37 @@
+"""Solve-time benchmark: prints scenario, knots, solver, energy, tf, iterations, wall time.
+
+    python benchmarks/bench_solve.py            # scenario 1 and 2 at 31/101 knots, IPOPT
+    python benchmarks/bench_solve.py --snopt    # also SNOPT, where the Drake build has it
+"""
+
+import argparse
+import time
+
+from drake_energy import scenarios
+from drake_energy.transcription import SolveOptions, solve
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--snopt", action="store_true")
+    ap.add_argument("--knots", type=int, nargs="+", default=[31, 101])
+    args = ap.parse_args()
+    cases = [("scenario1 [4,5,6]", scenarios.scenario1()), ("scenario2 m=1.0", scenarios.scenario2())]
+    solvers = ["ipopt"] + (["snopt"] if args.snopt else [])
+    print(f"{'case':20s} {'knots':>5s} {'solver':>6s} {'energy_J':>11s} {'tf_s':>7s} "
+          f"{'iters':>11s} {'solve_s':>8s} {'wall_s':>7s} verified")
+    for name, problem in cases:
+        for n in args.knots:
+            for s in solvers:
+                start = time.perf_counter()
+                r = solve(problem, SolveOptions(knots=n, solver=s))
+                wall = time.perf_counter() - start
+                coarse = r.extra.get("coarse")
+                iters = f"{r.iterations}" + (f"+{coarse['iterations']}c" if coarse else "")
+                print(f"{name:20s} {n:5d} {s:>6s} {r.energy_J:11.2f} {r.tf_s:7.3f} {iters:>11s} "
+                      f"{r.solve_time_s:8.2f} {wall:7.2f} {r.verification.get('passed')}",
+                      flush=True)
+
+
+if __name__ == "__main__":
+    main()

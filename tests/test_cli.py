@@ -1,0 +1,59 @@
+import json
+import subprocess
+import sys
+
+import pytest
+
+from drake_energy.cli import main
+
+
+def _run(*args):
+    return subprocess.run([sys.executable, "-m", "drake_energy.cli", *args],
+                          capture_output=True, text=True, timeout=600)
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--vehicle", "falcon"], "unknown vehicle 'falcon'; known vehicles: phantom2"),
+    (["--tf", "-3"], "end time --tf must be a positive number"),
+    (["--tf", "0"], "end time --tf must be a positive number"),
+    (["--free-time", "--tf-min", "9", "--tf-max", "3"], "--tf-min (9.0 s) is larger"),
+    (["--knots", "1"], "--knots must be an integer >= 2"),
+    (["--energy-budget", "-5"], "energy budget --energy-budget must be a positive"),
+    (["--mass", "0"], "mass must be a positive"),
+    (["--goal", "1", "2", "30", "--state-bound", "z", "0", "10"],
+     "goal state is outside the state bounds: z = 30"),
+    (["--state-bound", "altitude", "0", "1"], "unknown state 'altitude'"),
+    (["--free-time", "--method", "transcription"], "supports a fixed end time"),
+])
+def test_bad_input_is_one_line_and_exit_2(args, message, capsys):
+    assert main(["solve", *args]) == 2
+    err = capsys.readouterr().err
+    assert message in err
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+
+
+def test_solve_writes_the_schema(tmp_path):
+    out = tmp_path / "s.json"
+    proc = _run("solve", "--goal", "1", "1", "2", "--tf", "6", "--knots", "21", "--out",
+                str(out))
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "verification   PASSED" in proc.stdout
+    d = json.loads(out.read_text())
+    assert d["state_names"][:16] == ("x vx y vy z vz phi phi_dot theta theta_dot psi psi_dot "
+                                     "w1 w2 w3 w4").split()
+    assert len(d["x"]) == len(d["t"]) == len(d["u"]) == 21
+    assert d["input_interpolation"] == "first_order_hold"
+    assert d["success"] is True and d["solver"] == "ipopt"
+    assert d["tf_s"] == pytest.approx(6.0)
+    assert d["verification"]["passed"] is True
+
+
+def test_infeasible_budget_fails_with_status_and_exit_1(tmp_path):
+    out = tmp_path / "f.json"
+    # Hovering alone needs ~1.3 kW; 500 J cannot carry the vehicle 5 m in any time >= 0.5 s.
+    proc = _run("solve", "--goal", "0", "0", "5", "--energy-budget", "500", "--knots", "21",
+                "--out", str(out))
+    assert proc.returncode == 1
+    assert "solve failed" in proc.stderr and "status" in proc.stderr
+    assert "Traceback" not in proc.stderr
+    assert json.loads(out.read_text())["success"] is False

@@ -1,0 +1,117 @@
+"""Reproduce morbidi2016 (first paper): scenario 1 energy and battery, scenario 2, mesh study."""
+
+import numpy as np
+import pytest
+
+from drake_energy import FixedEnergy, FixedTime, FreeTime, Problem, phantom2, scenarios
+from drake_energy.scenarios import MORBIDI2016, SCENARIO1_BATTERY
+from drake_energy.transcription import SolveOptions, solve
+from drake_energy.verify import battery_summary
+
+
+def _assert_verified(result):
+    v = result.verification
+    assert v["passed"], {k: ok for k, ok in v["checks"].items() if not ok}
+    assert result.success
+    assert v["energy_rel_error"] < 1e-4  # optimizer energy vs e*i of the re-simulation
+    assert v["terminal_position_error_m"] < 0.05
+    assert v["max_rotor_speed_bound_violation"] < 1.0  # rad/s, on a 2001-point grid
+
+
+def test_scenario1_energy(scenario1_result):
+    r = scenario1_result
+    _assert_verified(r)
+    assert r.energy_J == pytest.approx(MORBIDI2016["scenario1_energy"].value, rel=5e-4)
+    # Rotor speeds stay well inside [0, w_max]: the bounds are inactive in scenario 1.
+    assert 850 < r.verification["min_rotor_speed_rad_s"] < r.verification[
+        "max_rotor_speed_rad_s"] < 1000
+
+
+def test_scenario1_knots_and_boundary_states(scenario1_result):
+    r = scenario1_result
+    p = scenarios.scenario1()
+    np.testing.assert_allclose(r.x[0, :16], p.x_start, atol=1e-9)
+    np.testing.assert_allclose(r.x[-1, :16], p.x_goal, atol=1e-7)
+    assert r.x[0, 16] == 0.0 and r.x[-1, 16] == pytest.approx(r.energy_J)
+    assert np.all(np.diff(r.t) > 0) and r.tf_s == pytest.approx(20.0)
+
+
+def test_scenario1_battery(scenario1_result):
+    b = battery_summary(scenario1_result, phantom2(), SCENARIO1_BATTERY)
+    assert b["y1_start_As"] == pytest.approx(MORBIDI2016["scenario1_y1_start"].value, abs=0.5)
+    assert b["y1_end_As"] == pytest.approx(MORBIDI2016["scenario1_y1_end"].value, abs=2.0)
+    assert b["discharge_percent"] == pytest.approx(MORBIDI2016["scenario1_discharge"].value,
+                                                   abs=0.02)
+
+
+def test_scenario2_lighter_vehicle_needs_less_energy():
+    r = solve(scenarios.scenario2(), SolveOptions(knots=101))
+    _assert_verified(r)
+    assert r.energy_J == pytest.approx(MORBIDI2016["scenario2_energy"].value, rel=5e-4)
+    assert r.x[0, 12] == pytest.approx(MORBIDI2016["hover_1000g"].value, abs=1e-3)
+
+
+def test_energy_settles_as_the_mesh_is_refined(scenario1_result):
+    coarse = solve(scenarios.scenario1(), SolveOptions(knots=26))
+    medium = solve(scenarios.scenario1(), SolveOptions(knots=51))
+    fine = scenario1_result
+    e = [coarse.energy_J, medium.energy_J, fine.energy_J]
+    assert abs(e[2] - e[1]) < abs(e[1] - e[0]) + 1e-3
+    assert abs(e[2] - e[1]) / e[2] < 1e-5
+    # The terminal error of the open-loop replay shrinks with the mesh (collocation error).
+    errors = [r.verification["terminal_position_error_m"] for r in (coarse, medium, fine)]
+    assert errors[2] < errors[1] < errors[0]
+
+
+def _to_456(time_mode):
+    # +-1000 rad/s^2 is ganchaudhuri's rotor-acceleration bound for this motor (Q1).
+    return Problem(vehicle=phantom2(), goal=(4, 5, 6), goal_yaw=np.pi / 4, time=time_mode,
+                   max_rotor_accel=1000.0)
+
+
+@pytest.fixture(scope="module")
+def free_time_result():
+    return solve(_to_456(FreeTime(2.0, 20.0)), SolveOptions(knots=31))
+
+
+def test_free_end_time_never_costs_more_than_a_fixed_time_in_its_range(
+        free_time_result, scenario1_result):
+    r = free_time_result
+    _assert_verified(r)
+    assert 2.5 < r.tf_s < 19.0  # interior optimum: neither time bound is active
+    assert r.energy_J < scenario1_result.energy_J
+    for tf in (r.tf_s - 1.0, r.tf_s + 1.0):
+        fixed = solve(_to_456(FixedTime(tf)), SolveOptions(knots=31))
+        assert fixed.extra["solver_converged"], fixed.solver_status
+        assert r.energy_J <= fixed.energy_J * (1 + 1e-6)
+    # The optimizer keeps the rotor speeds within w_max between the knots, not only at them.
+    assert r.verification["max_rotor_speed_rad_s"] <= phantom2().w_max + 1.0
+
+
+def test_fixed_energy_budget_gives_the_time_that_spends_it(free_time_result):
+    # A budget equal to the least energy of a 3.5 s flight (faster than the free-time
+    # optimum) cannot be flown faster than 3.5 s, and must be spent exactly.
+    tf = 3.5
+    assert tf < free_time_result.tf_s
+    fixed = solve(_to_456(FixedTime(tf)), SolveOptions(knots=31))
+    assert fixed.success, fixed.solver_status
+    r = solve(_to_456(FixedEnergy(fixed.energy_J, eta=1.0, tf_min=1.0, tf_max=10.0)),
+              SolveOptions(knots=31))
+    _assert_verified(r)
+    assert r.energy_J == pytest.approx(fixed.energy_J, rel=1e-6)
+    assert r.tf_s == pytest.approx(tf, abs=0.02)
+
+
+def test_direct_transcription_agrees_with_collocation(scenario1_result):
+    r = solve(scenarios.scenario1(), SolveOptions(knots=101, method="transcription"))
+    assert r.extra["solver_converged"], r.solver_status
+    assert r.input_interpolation == "zero_order_hold"
+    # Explicit Euler is first order: within 0.5 % of the collocation optimum at 101 knots.
+    assert r.energy_J == pytest.approx(scenario1_result.energy_J, rel=5e-3)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("goal", scenarios.scenario1_vertices())
+def test_scenario1_all_vertices_verify(goal):
+    r = solve(scenarios.scenario1(goal), SolveOptions(knots=101))
+    _assert_verified(r)

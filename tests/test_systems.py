@@ -1,0 +1,111 @@
+import numpy as np
+import pytest
+from pydrake.autodiffutils import AutoDiffXd, ExtractGradient, InitializeAutoDiff
+from pydrake.systems.analysis import Simulator
+
+from drake_energy import Battery, phantom2
+from drake_energy import dynamics as dyn
+from drake_energy.systems import (BldcMotors, KiBaMBattery, QuadState, Quadrotor3D,
+                                  build_flight_diagram)
+from drake_energy.transcription import ScaledFlight, scaled_rhs, symbolic_plant
+
+
+def _derivatives(system, x, u):
+    context = system.CreateDefaultContext()
+    context.SetContinuousState(x)
+    system.get_input_port(0).FixValue(context, u)
+    return system.EvalTimeDerivatives(context).CopyToVector()
+
+
+def test_exact_hover_is_an_equilibrium():
+    v = phantom2()
+    x = np.zeros(16)
+    x[12:16] = v.hover_speed_exact
+    assert np.max(np.abs(_derivatives(Quadrotor3D(v), x, np.zeros(4)))) < 1e-12
+
+
+def test_scalar_conversion_keeps_the_vehicle():
+    v = phantom2(1.0)
+    quad = Quadrotor3D(v)
+    ad = quad.ToAutoDiffXd()
+    sym = quad.ToSymbolic()
+    assert ad.vehicle is v and sym.vehicle is v
+    rng = np.random.default_rng(1)
+    x = rng.normal(size=16)
+    x[12:16] = 800 + 50 * rng.normal(size=4)
+    u = rng.normal(size=4)
+    ctx = ad.CreateDefaultContext()
+    xa = InitializeAutoDiff(x).flatten()
+    ctx.SetContinuousState(xa)
+    ad.get_input_port(0).FixValue(ctx, np.array([AutoDiffXd(ui) for ui in u]))
+    d = ad.EvalTimeDerivatives(ctx).CopyToVector()
+    value = np.array([di.value() for di in d])
+    np.testing.assert_allclose(value, _derivatives(quad, x, u), rtol=1e-12)
+    # d(vz_dot)/d(w1) = 2 kappa_b w1 cos(theta) cos(phi) / m with the 1.0 kg mass.
+    grad = ExtractGradient(d)
+    expected = 2 * v.kappa_b * x[12] * np.cos(x[8]) * np.cos(x[6]) / v.m
+    assert grad[5, 12] == pytest.approx(expected, rel=1e-10)
+
+
+def test_transcription_plants_share_the_equations():
+    v = phantom2()
+    w = v.hover_speed
+    rng = np.random.default_rng(2)
+    z = np.concatenate([rng.normal(size=12) * 0.3, 1 + 0.05 * rng.normal(size=4), [3.0]])
+    u = 0.05 * rng.normal(size=4)
+    leaf = _derivatives(ScaledFlight(v, w), z, u)
+    symbolic = _derivatives(symbolic_plant(v, w), z, u)
+    np.testing.assert_allclose(leaf, symbolic, rtol=1e-12, atol=1e-14)
+    np.testing.assert_allclose(leaf, scaled_rhs(z, u, v, w), rtol=1e-12)
+    x = np.concatenate([z[:12], z[12:16] * w])
+    quad = _derivatives(Quadrotor3D(v), x, u * w)
+    np.testing.assert_allclose(leaf[:12], quad[:12], rtol=1e-12)
+    assert leaf[16] * 1e3 == pytest.approx(dyn.total_power(x[12:], u * w, v.energy), rel=1e-12)
+
+
+def test_motor_block_outputs_voltage_times_current():
+    v = phantom2()
+    motors = BldcMotors(v)
+    ctx = motors.CreateDefaultContext()
+    w = np.array([900.0, 910.0, 920.0, 930.0])
+    a = np.array([10.0, -20.0, 30.0, -40.0])
+    motors.GetInputPort("rotor_speed").FixValue(ctx, w)
+    motors.GetInputPort("rotor_accel").FixValue(ctx, a)
+    i = motors.GetOutputPort("current").Eval(ctx)
+    e = motors.GetOutputPort("voltage").Eval(ctx)
+    p = motors.GetOutputPort("power").Eval(ctx)[0]
+    assert p == pytest.approx(np.dot(e, i), rel=1e-12)
+    assert p == pytest.approx(dyn.total_power(w, a, v.energy), rel=1e-10)
+    assert i[0] == pytest.approx((0.04 + v.kappa_tau * 900**2 + 2e-4 * 900 + v.J * 10)
+                                 / v.motor.K_T, rel=1e-12)
+
+
+def test_kibam_conserves_charge_and_starts_at_gamma_c():
+    b = Battery(C=18720.0, gamma=0.85, k_F=4.5e-5)
+    battery = KiBaMBattery(b)
+    ctx = battery.CreateDefaultContext()
+    y = ctx.get_continuous_state_vector().CopyToVector()
+    np.testing.assert_allclose(y, [15912.0, 2808.0])
+    ctx.SetContinuousState([10000.0, 2808.0])
+    battery.get_input_port(0).FixValue(ctx, [50.0])
+    dy = battery.EvalTimeDerivatives(ctx).CopyToVector()
+    assert dy.sum() == pytest.approx(-50.0, rel=1e-12)
+    assert dy[1] == pytest.approx(-4.5e-5 * (2808 / 0.15 - 10000 / 0.85), rel=1e-12)
+    assert battery.ToAutoDiffXd().battery is b
+
+
+def test_hovering_diagram_meters_hover_power():
+    v = phantom2()
+    diagram, parts = build_flight_diagram(v, battery=Battery())
+    sim = Simulator(diagram)
+    ctx = sim.get_mutable_context()
+    x = np.zeros(16)
+    x[12:16] = v.hover_speed_exact
+    parts["quad"].GetMyMutableContextFromRoot(ctx).SetContinuousState(x)
+    diagram.get_input_port(0).FixValue(ctx, np.zeros(4))
+    sim.AdvanceTo(2.0)
+    hover_power = dyn.total_power([v.hover_speed_exact] * 4, [0.0] * 4, v.energy)
+    assert diagram.GetOutputPort("energy").Eval(ctx)[0] == pytest.approx(2 * hover_power,
+                                                                          rel=1e-9)
+    state = QuadState(diagram.GetOutputPort("state").Eval(ctx))
+    assert abs(state.z) < 1e-9 and abs(state.vz) < 1e-9

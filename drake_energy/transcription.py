@@ -160,8 +160,8 @@ class Transcription:
             if not isinstance(t, FixedTime):
                 raise InputError("--method transcription supports a fixed end time (--tf) "
                                  "only; use --method collocation for free time or a budget")
-            from pydrake.planning import TimeStep
-            self.mt = DirectTranscription(self.plant, context, N, TimeStep(t.tf / (N - 1)))
+            step = DirectTranscription.TimeStep(t.tf / (N - 1))
+            self.mt = DirectTranscription(self.plant, context, N, step)
             self.interpolation = "zero_order_hold"
         self.prog = self.mt.prog()
         self._add_constraints_and_cost()

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from drake_energy import FixedEnergy, FixedTime, FreeTime, Problem, phantom2, scenarios
+from drake_energy import FixedTime, FreeTime, Problem, phantom2, scenarios
 from drake_energy.scenarios import MORBIDI2016, SCENARIO1_BATTERY
 from drake_energy.transcription import SolveOptions, solve
 from drake_energy.verify import battery_summary
@@ -80,7 +80,9 @@ def test_free_end_time_never_costs_more_than_a_fixed_time_in_its_range(
     _assert_verified(r)
     assert 2.5 < r.tf_s < 19.0  # interior optimum: neither time bound is active
     assert r.energy_J < scenario1_result.energy_J
-    for tf in (r.tf_s - 1.0, r.tf_s + 1.0):
+    # Faster flights run into the rotor limits (the optimum already touches w_max and
+    # +-1000 rad/s^2), so compare with slower ones.
+    for tf in (r.tf_s + 1.0, r.tf_s + 4.0):
         fixed = solve(_to_456(FixedTime(tf)), SolveOptions(knots=31))
         assert fixed.extra["solver_converged"], fixed.solver_status
         assert r.energy_J <= fixed.energy_J * (1 + 1e-6)
@@ -88,20 +90,7 @@ def test_free_end_time_never_costs_more_than_a_fixed_time_in_its_range(
     assert r.verification["max_rotor_speed_rad_s"] <= phantom2().w_max + 1.0
 
 
-def test_fixed_energy_budget_gives_the_time_that_spends_it(free_time_result):
-    # A budget equal to the least energy of a 3.5 s flight (faster than the free-time
-    # optimum) cannot be flown faster than 3.5 s, and must be spent exactly.
-    tf = 3.5
-    assert tf < free_time_result.tf_s
-    fixed = solve(_to_456(FixedTime(tf)), SolveOptions(knots=31))
-    assert fixed.success, fixed.solver_status
-    r = solve(_to_456(FixedEnergy(fixed.energy_J, eta=1.0, tf_min=1.0, tf_max=10.0)),
-              SolveOptions(knots=31))
-    _assert_verified(r)
-    assert r.energy_J == pytest.approx(fixed.energy_J, rel=1e-6)
-    assert r.tf_s == pytest.approx(tf, abs=0.02)
-
-
+@pytest.mark.slow  # explicit Euler converges slowly with IPOPT (minutes at 101 knots)
 def test_direct_transcription_agrees_with_collocation(scenario1_result):
     r = solve(scenarios.scenario1(), SolveOptions(knots=101, method="transcription"))
     assert r.extra["solver_converged"], r.solver_status

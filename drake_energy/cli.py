@@ -60,6 +60,8 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--battery", action="store_true",
                    help="also run the KiBaM battery (C = 18720 A s, gamma = 0.85, "
                         "k = 4.5e-5 Hz)")
+    s.add_argument("--mesh-study", action="store_true",
+                   help="also solve on (N+1)/2 and 2N-1 knots and print how the energy settles")
     s.add_argument("--out", help="write the result JSON here")
     return p
 
@@ -107,7 +109,7 @@ def summary(result) -> str:
         f"energy         {result.energy_J:.2f} J  ({result.energy_J / 1e3:.4f} kJ)",
         f"end time       {result.tf_s:.4f} s",
         f"solver         {result.solver}: {result.solver_status}, "
-        f"{result.iterations} iterations, {result.solve_time_s:.2f} s "
+        f"{result.iterations} iterations{_coarse_note(result)}, {result.solve_time_s:.2f} s "
         f"({result.extra.get('knots')} knots, {result.extra.get('method')})",
     ]
     if v:
@@ -129,6 +131,23 @@ def summary(result) -> str:
     return "\n".join(lines)
 
 
+def _coarse_note(result) -> str:
+    c = result.extra.get("coarse")
+    return f" (after {c['iterations']} on {c['knots']} knots)" if c else ""
+
+
+def mesh_table(rows) -> str:
+    """The mesh study as text: knots, energy, re-simulated energy, change, verified."""
+    lines = [f"{'knots':>6s} {'energy_J':>12s} {'resimulated_J':>14s} {'change_J':>10s} verified"]
+    previous = None
+    for r in rows:
+        change = "" if previous is None else f"{r['energy_J'] - previous:10.3f}"
+        lines.append(f"{r['knots']:6d} {r['energy_J']:12.3f} {r['energy_resimulated_J']:14.3f} "
+                     f"{change:>10s} {r['success']}")
+        previous = r["energy_J"]
+    return "\n".join(lines)
+
+
 def cmd_solve(args) -> int:
     from .transcription import solve
     from .verify import battery_summary
@@ -139,6 +158,13 @@ def cmd_solve(args) -> int:
         from .scenarios import SCENARIO1_BATTERY
         result.battery = battery_summary(result, problem.vehicle, SCENARIO1_BATTERY)
     print(summary(result))
+    if args.mesh_study:
+        from .verify import mesh_study
+        n = options.knots
+        rows = mesh_study(problem, knots=((n + 1) // 2, n, 2 * n - 1), options=options,
+                          known={n: result})
+        result.extra["mesh_study"] = rows
+        print(mesh_table(rows))
     if not result.success:
         why = ("the solver did not converge" if not result.extra.get("solver_converged")
                else "the verification disagrees with the solver")

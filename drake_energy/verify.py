@@ -144,15 +144,20 @@ def battery_summary(result: Result, vehicle: Vehicle, battery: Battery = Battery
                 capacity_As=battery.C, gamma=battery.gamma, k_F_Hz=battery.k_F)
 
 
-def mesh_study(problem: Problem, knots=(26, 51, 101), options=None) -> list[dict]:
-    """Solve on each mesh; energy (optimizer and re-simulated) as the mesh is refined."""
+def mesh_study(problem: Problem, knots=(26, 51, 101), options=None,
+               known: dict | None = None) -> list[dict]:
+    """Solve on each mesh; energy (optimizer and re-simulated) as the mesh is refined.
+
+    ``known`` maps a knot count to a verified Result already at hand (not solved again).
+    """
     from dataclasses import replace
 
     from .transcription import SolveOptions, solve
     options = options or SolveOptions()
+    known = known or {}
     rows = []
     for n in knots:
-        r = solve(problem, replace(options, knots=int(n)))
+        r = known.get(int(n)) or solve(problem, replace(options, knots=int(n)))
         rows.append(dict(knots=int(n), energy_J=r.energy_J, tf_s=r.tf_s,
                          energy_resimulated_J=r.verification.get("energy_resimulated_J"),
                          success=r.success, iterations=r.iterations,

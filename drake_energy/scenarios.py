@@ -26,6 +26,7 @@ MORBIDI2016 = {
     "scenario1_discharge": Published(11.67, "%", "morbidi2016 Sect. IV-A, KiBaM"),
     "scenario2_energy": Published(20.5513e3, "J", "morbidi2016 Sect. IV-B, m = 1.0 kg"),
     "scenario3_tf": Published(16.7704, "s", "morbidi2016 Sect. IV-C, E_tot = 22 kJ"),
+    "scenario3_intervals": Published(60, "-", "morbidi2016 Sect. IV-C"),
     "baseline_energy": Published(27.0168e3, "J", "morbidi2016 Sect. IV-A, sliding mode"),
     "hover_1300g": Published(912.109, "rad/s", "morbidi2016 Sect. IV-A (8710 rpm)"),
     "hover_1000g": Published(800.059, "rad/s", "morbidi2016 Sect. IV-B (7640 rpm)"),
@@ -52,9 +53,17 @@ def scenario2() -> Problem:
                    name="morbidi2016 scenario 2 (m = 1.0 kg)")
 
 
-def scenario3(*, tf_min: float = 0.5, tf_max: float = 30.0) -> Problem:
-    """morbidi2016 scenario 3: E_tot = 22 kJ, eta = 1, Q = 0, free end time (eq. 12)."""
+def scenario3(*, tf_min: float = 0.5, tf_max: float = 30.0,
+              max_rotor_accel: float | None = 1000.0) -> Problem:
+    """morbidi2016 scenario 3: E_tot = 22 kJ, eta = 1, Q = 0, free end time (eq. 12).
+
+    The paper sets no rotor-acceleration bound.  Without one, with Q = 0, the c7 a^2 term
+    lets rotor-acceleration chattering burn any budget arbitrarily fast, so the minimum time
+    is not attained (IPOPT drifted to tf = 2.4 s with 3632 rad/s rotor speeds in the replay).
+    The default bound +-1000 rad/s^2 is ganchaudhuri's for this motor (Table I, Q1).
+    """
     return Problem(vehicle=phantom2(), goal=(4.0, 5.0, 6.0), goal_yaw=math.pi / 4,
                    time=FixedEnergy(22e3, eta=1.0, effort_weight=0.0, tf_min=tf_min,
                                     tf_max=tf_max),
+                   max_rotor_accel=max_rotor_accel,
                    name="morbidi2016 scenario 3 (E_tot = 22 kJ)")

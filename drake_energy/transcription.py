@@ -192,8 +192,8 @@ class Transcription:
             e_tot = t.energy_J / E_REF
             prog.AddBoundingBoxConstraint(e_tot, e_tot, energy_final)
             vv = mt.input()
-            effort = t.effort_weight * self.w_ref**2 * vv.dot(vv)
-            mt.AddRunningCost(t.eta + effort)
+            effort = sum(vv[j] * vv[j] for j in range(4))  # element-wise: no numpy warning
+            mt.AddRunningCost(t.eta + t.effort_weight * self.w_ref**2 * effort)
 
     def _bound_rotor_speed_between_knots(self, lo, hi, fractions=(0.25, 0.5, 0.75)):
         """Rotor speed bounds inside each interval, not only at the knots.

@@ -30,6 +30,8 @@ class Tolerances:
     attitude_rad: float = 0.02  # terminal roll/pitch/yaw error
     rotor_speed_rad_s: float = 2.0  # terminal rotor speed error
     bound_violation: float = 1.0  # rotor speed [rad/s] / accel [rad/s^2] beyond bounds
+    defect_position_m: float = 1e-3  # one interval replayed from its knot vs the next knot
+    defect_attitude_rad: float = 1e-3
     integrator_accuracy: float = 1e-10
 
 
@@ -79,6 +81,35 @@ def simulate(result: Result, vehicle: Vehicle, *, battery: Battery | None = None
     return out
 
 
+def interval_defects(result: Result, vehicle: Vehicle, accuracy: float = 1e-10) -> dict:
+    """Dynamics residual: replay each interval from its own knot, compare with the next knot.
+
+    Returns the largest position [m], velocity [m/s], attitude [rad] and rotor-speed
+    [rad/s] mismatch over all intervals.  Unlike the terminal error of the full replay,
+    these are not amplified by the open-loop drift of the vehicle.
+    """
+    traj = input_trajectory(result)
+    diagram, parts = build_flight_diagram(vehicle, input_trajectory=traj)
+    simulator = Simulator(diagram)
+    ResetIntegratorFromFlags(simulator, "runge_kutta5", max(result.tf_s / 200.0, 1e-3))
+    simulator.get_mutable_integrator().set_target_accuracy(accuracy)
+    context = simulator.get_mutable_context()
+    quad_context = parts["quad"].GetMyMutableContextFromRoot(context)
+    worst = np.zeros(16)
+    for k in range(len(result.t) - 1):
+        context.SetTime(result.t[k])
+        quad_context.SetContinuousState(np.asarray(result.x[k, :16], float))
+        simulator.Initialize()
+        simulator.AdvanceTo(result.t[k + 1])
+        x_next = quad_context.get_continuous_state_vector().CopyToVector()
+        worst = np.maximum(worst, np.abs(x_next - result.x[k + 1, :16]))
+    return dict(position_m=float(worst[[0, 2, 4]].max()),
+                velocity_m_s=float(worst[[1, 3, 5]].max()),
+                attitude_rad=float(worst[[6, 8, 10]].max()),
+                rate_rad_s=float(worst[[7, 9, 11]].max()),
+                rotor_speed_rad_s=float(worst[12:16].max()))
+
+
 def verify_result(result: Result, problem: Problem, tol: Tolerances = Tolerances()) -> dict:
     """Fill ``result.verification`` and set ``result.success``; return the report."""
     if not np.all(np.isfinite(result.x)) or not np.all(np.isfinite(result.u)):
@@ -116,6 +147,7 @@ def verify_result(result: Result, problem: Problem, tol: Tolerances = Tolerances
         max_state_bound_violation=state_violation,
         max_rotor_speed_bound_violation=rotor_violation,
         max_rotor_accel_bound_violation=accel_violation,
+        max_interval_defect=interval_defects(result, problem.vehicle, tol.integrator_accuracy),
         tolerances=asdict(tol),
     )
     checks = dict(
@@ -125,6 +157,8 @@ def verify_result(result: Result, problem: Problem, tol: Tolerances = Tolerances
         attitude=report["terminal_attitude_error_rad"] <= tol.attitude_rad,
         rotor_speed=report["terminal_rotor_speed_error_rad_s"] <= tol.rotor_speed_rad_s,
         bounds=max(state_violation, rotor_violation, accel_violation) <= tol.bound_violation,
+        defects=(report["max_interval_defect"]["position_m"] <= tol.defect_position_m
+                 and report["max_interval_defect"]["attitude_rad"] <= tol.defect_attitude_rad),
     )
     report["checks"] = checks
     report["passed"] = all(checks.values())

@@ -60,11 +60,11 @@ def test_infeasible_budget_fails_with_status_and_exit_1(tmp_path):
 
 
 def test_mesh_study_prints_the_energy_per_mesh(capsys):
-    assert main(["solve", "--goal", "1", "1", "2", "--tf", "6", "--knots", "11",
+    assert main(["solve", "--goal", "1", "1", "2", "--tf", "6", "--knots", "21",
                  "--mesh-study"]) == 0
     out = capsys.readouterr().out
-    rows = [line.split() for line in out.splitlines() if line.split()[:1] in (["6"], ["11"],
-                                                                               ["21"])]
-    assert [r[0] for r in rows] == ["6", "11", "21"]
+    rows = [line.split() for line in out.splitlines() if line.split()[:1] in (["11"], ["21"],
+                                                                               ["41"])]
+    assert [r[0] for r in rows] == ["11", "21", "41"]
     energies = [float(r[1]) for r in rows]
     assert abs(energies[2] - energies[1]) < abs(energies[1] - energies[0])

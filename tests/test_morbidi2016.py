@@ -1,6 +1,7 @@
 """Reproduce morbidi2016 (first paper): scenario 1 energy and battery, scenario 2, mesh study."""
 
 import numpy as np
+from pydrake.solvers import SnoptSolver
 import pytest
 
 from drake_energy import FixedTime, FreeTime, Problem, phantom2, scenarios
@@ -104,3 +105,32 @@ def test_direct_transcription_agrees_with_collocation(scenario1_result):
 def test_scenario1_all_vertices_verify(goal):
     r = solve(scenarios.scenario1(goal), SolveOptions(knots=101))
     _assert_verified(r)
+
+
+def test_each_interval_replays_onto_the_next_knot(scenario1_result):
+    d = scenario1_result.verification["max_interval_defect"]
+    # Hermite-Simpson local error at h = 0.2 s: micrometres, far below the replay drift.
+    assert d["position_m"] < 1e-4 and d["attitude_rad"] < 1e-4
+    assert d["rotor_speed_rad_s"] < 1e-6  # rotor speed is exactly quadratic under FOH input
+    assert d["position_m"] < scenario1_result.verification["terminal_position_error_m"]
+
+
+def test_scenario3_hover_paced_time_is_the_papers_end_time():
+    # E_tot / P_hover: how long the budget lasts when hovering; the paper's tf sits here.
+    from drake_energy.transcription import hover_energy_rate
+    lasts = 22e3 / hover_energy_rate(phantom2())
+    assert lasts == pytest.approx(MORBIDI2016["scenario3_tf"].value, abs=5e-3)
+
+
+@pytest.mark.skipif(not SnoptSolver().available(), reason="SNOPT not in this Drake build")
+def test_scenario3_minimum_time_spends_the_budget_faster_than_the_paper():
+    # IPOPT does not converge on this problem from the flatness guess (3000 iterations);
+    # SNOPT does, and IPOPT started from SNOPT's 61-knot solution returns the same tf.
+    r = solve(scenarios.scenario3(), SolveOptions(knots=61, solver="snopt"))
+    v = r.verification
+    assert r.extra["solver_converged"], r.solver_status
+    assert r.energy_J == pytest.approx(22e3, rel=1e-9)  # the isoperimetric constraint
+    assert v["energy_resimulated_J"] == pytest.approx(22e3, rel=1e-4)
+    assert v["checks"]["defects"] and v["checks"]["energy"]
+    assert v["max_rotor_speed_rad_s"] < phantom2().w_max + 2.0
+    assert 12.5 < r.tf_s < MORBIDI2016["scenario3_tf"].value - 3.0

@@ -154,6 +154,9 @@ def cmd_solve(args) -> int:
 
     problem, options = build_problem(args)
     result = solve(problem, options)
+    if args.battery and problem.vehicle.motor is None:
+        raise InputError(f"--battery needs motor constants; vehicle '{problem.vehicle.name}' "
+                         "is given by energy coefficients only")
     if args.battery and result.extra.get("solver_converged"):
         from .scenarios import SCENARIO1_BATTERY
         result.battery = battery_summary(result, problem.vehicle, SCENARIO1_BATTERY)

@@ -148,6 +148,7 @@ class Vehicle:
     g: float = G  # gravity [m/s^2]
     hover_rpm_step: float = 0.0  # round hover speed to this many rpm (0: exact) [rpm]
     max_rotor_accel: float | None = None  # default |rotor acceleration| bound [rad/s^2]
+    state_bounds: tuple = ()  # default ((state name, lower, upper), ...) in SI units
     source: str = ""
 
     @property
@@ -223,6 +224,59 @@ def phantom2(m: float = 1.3) -> Vehicle:
     return v.with_mass(m) if m != 1.3 else v
 
 
+def vehicle_from_coefficients(name: str, airframe: Airframe, *, kappa_b: float,
+                              kappa_tau: float, J: float, c1: float, c2: float, c3: float,
+                              c4: float, c5: float, c_accel2: float, w_max: float,
+                              **kwargs) -> Vehicle:
+    """A vehicle given by its energy coefficients (ganchaudhuri Table I).
+
+    ``c_accel2`` multiplies the squared rotor acceleration (ganchaudhuri's c6, morbidi's
+    c7); the terms linear in the acceleration (c6, c8, c9 of morbidi2016) are not given and
+    are zero, which is exact for hover-to-hover flights (Remark 2).
+    """
+    energy = EnergyCoefficients(c1=c1, c2=c2, c3=c3, c4=c4, c5=c5, c6=0.0, c7=c_accel2,
+                                c8=0.0, c9=0.0)
+    return Vehicle(name=name, airframe=airframe, kappa_b=kappa_b, kappa_tau=kappa_tau, J=J,
+                   energy=energy, w_max=w_max, **kwargs)
+
+
+def _ganchaudhuri_bounds(v_xy, vz_lo, vz_hi, angle, rate):
+    return (("x", 0.0, 60.0), ("vx", -v_xy, v_xy), ("y", 0.0, 60.0), ("vy", -v_xy, v_xy),
+            ("z", 0.0, 40.0), ("vz", vz_lo, vz_hi), ("phi", -angle, angle),
+            ("phi_dot", -rate, rate), ("theta", -angle, angle), ("theta_dot", -rate, rate),
+            ("psi", -math.pi, math.pi), ("psi_dot", -rate, rate))
+
+
+def q1(horizontal_speed: float = 10.0) -> Vehicle:
+    """Quadrotor Q1 of ganchaudhuri Table I (the Phantom 2 of morbidi2016), Table II bounds.
+
+    Readings of the paper: Table I bounds the horizontal speed by 15 m/s, Table II (the
+    OCP's constraint vector) by 10 m/s; the OCP's 10 m/s is the default, overridable.
+    The yaw-torque row of eq. (1) is printed with the thrust coefficient; the yaw torque
+    here is kappa_tau (w1^2 - w2^2 + w3^2 - w4^2) as in morbidi2016.  Table I's J = 3.9e-5
+    disagrees with its own c6 = R J^2 / K_T^2 = 3.259e-6, which needs J = 4.19e-5 (the
+    Phantom 2's J_m + J_L); the dynamics use Table I's printed J.
+    """
+    return vehicle_from_coefficients(
+        "q1", Airframe(m=1.3, ell=0.175, I_x=0.081, I_y=0.081, I_z=0.142),
+        kappa_b=3.8305e-6, kappa_tau=2.2518e-8, J=3.9e-5,
+        c1=2.9702, c2=0.069702, c3=0.0002776, c4=3.924e-8, c5=9.413e-13, c_accel2=3.259e-6,
+        w_max=1047.19, max_rotor_accel=1000.0,
+        state_bounds=_ganchaudhuri_bounds(horizontal_speed, -2.0, 6.0, math.radians(35), 1.5),
+        source="ganchaudhuri Table I (Q1), Table II bounds")
+
+
+def q2() -> Vehicle:
+    """Quadrotor Q2 of ganchaudhuri Table I, with its Table II bounds."""
+    return vehicle_from_coefficients(
+        "q2", Airframe(m=3.0, ell=0.3, I_x=0.0429, I_y=0.0429, I_z=0.077),
+        kappa_b=4.848e-5, kappa_tau=8.891e-7, J=8.02e-4,
+        c1=1.12, c2=0.0527, c3=0.00027281, c4=1.115e-6, c5=5.019e-10, c_accel2=0.00040838,
+        w_max=640.0, max_rotor_accel=600.0,
+        state_bounds=_ganchaudhuri_bounds(20.0, -8.0, 10.0, 1.0, 1.0),
+        source="ganchaudhuri Table I (Q2), Table II bounds")
+
+
 @dataclass(frozen=True)
 class Battery:
     """Kinetic battery model (KiBaM), eq. (11) of morbidi2016, Sect. IV-A values."""
@@ -232,7 +286,7 @@ class Battery:
     k_F: float = 4.5e-5  # well-to-well rate [1/s]
 
 
-PRESETS = {"phantom2": phantom2}
+PRESETS = {"phantom2": phantom2, "q1": q1, "q2": q2}
 
 
 def get_vehicle(name: str, *, mass: float | None = None) -> Vehicle:

@@ -100,8 +100,9 @@ class Problem:
                    if not lo[i] - 1e-9 <= x[i] <= hi[i] + 1e-9]
             if bad:
                 n, val, lo_i, hi_i = bad[0]
-                raise InputError(f"the {label} state is outside the state bounds: {n} = "
-                                 f"{val:g} not in [{lo_i:g}, {hi_i:g}]")
+                raise InputError(f"the {label} state is outside the state bounds of "
+                                 f"{self.vehicle.name}: {n} = {val:g} not in "
+                                 f"[{lo_i:g}, {hi_i:g}]")
 
     @property
     def accel_bound(self) -> float | None:
@@ -133,7 +134,9 @@ class Problem:
         hi = np.full(16, np.inf)
         lo[12:16] = 0.0
         hi[12:16] = self.vehicle.w_max
-        for name, (a, b) in self.state_bounds.items():
+        merged = {name: (a, b) for name, a, b in self.vehicle.state_bounds}
+        merged.update(self.state_bounds)  # the problem's bounds override the vehicle's
+        for name, (a, b) in merged.items():
             i = STATE_NAMES_3D.index(name)
             lo[i], hi[i] = max(lo[i], a), min(hi[i], b)
         return lo, hi

@@ -99,6 +99,33 @@ def BldcMotors_(T):
     return Impl
 
 
+@TemplateSystem.define("RotorPower_")
+def RotorPower_(T):
+    class Impl(LeafSystem_[T]):
+        """Electrical power of four motors from the c1..c9 polynomial, eq. (7) (direct
+        feedthrough), for vehicles given by energy coefficients only (no motor constants).
+
+        Inputs ``rotor_speed`` [rad/s], ``rotor_accel`` [rad/s^2]; output ``power`` [W].
+        """
+
+        def _construct(self, vehicle: Vehicle, converter=None):
+            LeafSystem_[T].__init__(self, converter)
+            self.vehicle = vehicle
+            self.DeclareVectorInputPort("rotor_speed", 4)
+            self.DeclareVectorInputPort("rotor_accel", 4)
+            self.DeclareVectorOutputPort("power", 1, self._calc_power)
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, other.vehicle, converter=converter)
+
+        def _calc_power(self, context, output):
+            w = self.get_input_port(0).Eval(context)
+            a = self.get_input_port(1).Eval(context)
+            output.SetFromVector([dyn.total_power(w, a, self.vehicle.energy)])
+
+    return Impl
+
+
 @TemplateSystem.define("EnergyMeter_")
 def EnergyMeter_(T):
     class Impl(LeafSystem_[T]):
@@ -153,20 +180,27 @@ def KiBaMBattery_(T):
 
 Quadrotor3D = Quadrotor3D_[None]
 BldcMotors = BldcMotors_[None]
+RotorPower = RotorPower_[None]
 EnergyMeter = EnergyMeter_[None]
 KiBaMBattery = KiBaMBattery_[None]
 
 
 def build_flight_diagram(vehicle: Vehicle, *, input_trajectory=None, battery: Battery | None = None):
-    """Quadrotor + motors + energy meter (+ battery) driven by an input trajectory.
+    """Quadrotor + motors (or the power polynomial) + energy meter (+ battery).
 
     Returns ``(diagram, parts)`` where ``parts`` maps ``quad``, ``motors``, ``meter`` and
     ``battery`` (or ``None``) to the subsystems, and ``source`` to the trajectory source.
     Without ``input_trajectory`` the diagram exports ``rotor_accel`` as its input port.
     """
+    if battery is not None and vehicle.motor is None:
+        from .errors import InputError
+        raise InputError(f"vehicle '{vehicle.name}' has no motor constants, so its battery "
+                         "current (and the KiBaM model) cannot be computed")
     builder = DiagramBuilder()
     quad = builder.AddNamedSystem("quadrotor", Quadrotor3D(vehicle))
-    motors = builder.AddNamedSystem("motors", BldcMotors(vehicle))
+    # With motor constants the energy is e*i of eqs. (1)-(3); without, the c1..c9 polynomial.
+    motors = builder.AddNamedSystem(
+        "motors", BldcMotors(vehicle) if vehicle.motor is not None else RotorPower(vehicle))
     meter = builder.AddNamedSystem("energy_meter", EnergyMeter())
     builder.Connect(quad.GetOutputPort("rotor_speed"), motors.GetInputPort("rotor_speed"))
     builder.Connect(motors.GetOutputPort("power"), meter.get_input_port(0))

@@ -21,7 +21,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 from pydrake.planning import DirectCollocation, DirectTranscription
-from pydrake.solvers import IpoptSolver, SnoptSolver, SolverOptions
+from pydrake.solvers import IpoptSolver, QuadraticConstraint, SnoptSolver, SolverOptions
 from pydrake.symbolic import Expression, MakeVectorContinuousVariable
 from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.primitives import SymbolicVectorSystem
@@ -207,15 +207,28 @@ class Transcription:
         t = self.problem.time
         fixed_h = t.tf / (self.options.knots - 1) if isinstance(t, FixedTime) else None
         for k in range(self.options.knots - 1):
-            # With a fixed end time h is a constant and the constraints are linear.
-            h = fixed_h if fixed_h is not None else mt.time_step(k)[0]
             w0, a0, a1 = mt.state(k)[12:16], mt.input(k), mt.input(k + 1)
-            exprs = [w0[j] + h * (a0[j] * c + (a1[j] - a0[j]) * c * c / 2)
-                     for c in fractions for j in range(4)]
-            bounds = np.tile(np.column_stack([lo, hi]), (len(fractions), 1))
-            formulas = [e >= b[0] for e, b in zip(exprs, bounds)] + [
-                e <= b[1] for e, b in zip(exprs, bounds)]
-            prog.AddConstraint(np.array(formulas).reshape(-1, 1))
+            if fixed_h is not None:  # h is a constant: linear constraints
+                h = fixed_h
+                exprs = [w0[j] + h * (a0[j] * c + (a1[j] - a0[j]) * c * c / 2)
+                         for c in fractions for j in range(4)]
+                bounds = np.tile(np.column_stack([lo, hi]), (len(fractions), 1))
+                formulas = [e >= b[0] for e, b in zip(exprs, bounds)] + [
+                    e <= b[1] for e, b in zip(exprs, bounds)]
+                prog.AddConstraint(np.array(formulas).reshape(-1, 1))
+                continue
+            # Free time: g = w0 + h a0 (c - c^2/2) + h a1 c^2/2 is quadratic in
+            # (h, w0, a0, a1); a QuadraticConstraint is evaluated in C++ (an expression
+            # constraint made the solve three times slower per iteration).
+            h = mt.time_step(k)[0]
+            for c in fractions:
+                Q = np.zeros((4, 4))
+                Q[0, 2] = Q[2, 0] = c - c * c / 2
+                Q[0, 3] = Q[3, 0] = c * c / 2
+                b = np.array([0.0, 1.0, 0.0, 0.0])
+                for j in range(4):
+                    constraint = QuadraticConstraint(Q, b, lo[j], hi[j])
+                    prog.AddConstraint(constraint, np.array([h, w0[j], a0[j], a1[j]]))
 
     def set_initial_guess(self, t, x, u):
         """Initial guess from SI knots ``t`` (M), states ``x`` (M, 16), inputs ``u`` (M, 4)."""
@@ -391,7 +404,7 @@ def interpolate_result(result: Result, samples: int = 401):
 
 # -- the entry point ----------------------------------------------------------------------
 def solve(problem: Problem, options: SolveOptions | None = None, *, guess: Result | None = None,
-          verify: bool = True) -> Result:
+          verify: bool = True, refine_bounds: bool = True) -> Result:
     """Transcribe, solve and (by default) verify ``problem``; never raises on solver failure.
 
     ``result.success`` is true only if the solver converged and the verification agrees.
@@ -404,9 +417,12 @@ def solve(problem: Problem, options: SolveOptions | None = None, *, guess: Resul
         coarse_knots = 31 if options.knots > 45 else 0
     if guess is None and 2 < coarse_knots < options.knots:
         coarse = solve(problem, replace(options, knots=coarse_knots, coarse_knots=0,
-                                        log_file=""), verify=False)
+                                        log_file=""), verify=False, refine_bounds=False)
         if coarse.extra.get("solver_converged"):
             guess = coarse
+            if coarse.extra["rotor_speed_overshoot_between_knots_rad_s"] > 0.1:
+                # The coarse optimum rides a rotor-speed bound: bound the intervals at once.
+                options = replace(options, bound_between_knots=True)
     tr = Transcription(problem, options)
     if guess is not None:
         tr.set_initial_guess(*interpolate_result(guess))
@@ -423,7 +439,7 @@ def solve(problem: Problem, options: SolveOptions | None = None, *, guess: Resul
         result.solve_time_s += coarse.solve_time_s
     overshoot = rotor_speed_overshoot(result, problem)
     result.extra["rotor_speed_overshoot_between_knots_rad_s"] = overshoot
-    if (overshoot > 0.1 and not options.bound_between_knots
+    if (refine_bounds and overshoot > 0.1 and not options.bound_between_knots
             and isinstance(tr.mt, DirectCollocation) and result.extra["solver_converged"]):
         # Re-solve from this solution with the rotor-speed bounds inside the intervals too.
         again = solve(problem, replace(options, bound_between_knots=True, coarse_knots=0),

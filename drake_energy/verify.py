@@ -132,6 +132,8 @@ def verify_result(result: Result, problem: Problem, tol: Tolerances = Tolerances
         accel_violation = float(np.max(np.maximum(np.abs(sim["u"]) - problem.accel_bound, 0.0)))
     report = dict(
         integrator="runge_kutta5", integrator_accuracy=tol.integrator_accuracy,
+        energy_model=("motor voltage x current, eqs. (1)-(3)" if problem.vehicle.motor
+                      else "c1..c9 power polynomial (vehicle has no motor constants)"),
         samples=len(sim["t"]),
         energy_optimizer_J=result.energy_J,
         energy_resimulated_J=e_sim,

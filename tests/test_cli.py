@@ -13,7 +13,7 @@ def _run(*args):
 
 
 @pytest.mark.parametrize("args, message", [
-    (["--vehicle", "falcon"], "unknown vehicle 'falcon'; known vehicles: phantom2"),
+    (["--vehicle", "falcon"], "unknown vehicle 'falcon'; known vehicles: phantom2, q1, q2"),
     (["--tf", "-3"], "end time --tf must be a positive number"),
     (["--tf", "0"], "end time --tf must be a positive number"),
     (["--free-time", "--tf-min", "9", "--tf-max", "3"], "--tf-min (9.0 s) is larger"),
@@ -21,7 +21,9 @@ def _run(*args):
     (["--energy-budget", "-5"], "energy budget --energy-budget must be a positive"),
     (["--mass", "0"], "mass must be a positive"),
     (["--goal", "1", "2", "30", "--state-bound", "z", "0", "10"],
-     "goal state is outside the state bounds: z = 30"),
+     "goal state is outside the state bounds of phantom2: z = 30"),
+    (["--vehicle", "q1", "--goal", "-5", "3", "2", "--free-time"],
+     "goal state is outside the state bounds of q1: x = -5 not in [0, 60]"),
     (["--state-bound", "altitude", "0", "1"], "unknown state 'altitude'"),
     (["--free-time", "--method", "transcription"], "supports a fixed end time"),
 ])

@@ -63,7 +63,48 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--mesh-study", action="store_true",
                    help="also solve on (N+1)/2 and 2N-1 knots and print how the energy settles")
     s.add_argument("--out", help="write the result JSON here")
+
+    w = sub.add_parser(
+        "sweep", help="sweep a vehicle parameter over missions (free end time), write a CSV",
+        description="Solve the open-final-time problem for every mission and value, in "
+                    "parallel worker processes (or on a Dask cluster); one CSV row per solve.",
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    w.add_argument("--vehicle", default="q1")
+    w.add_argument("--goal", type=float, nargs=3, action="append", metavar=("X", "Y", "Z"),
+                   help="a mission's goal [m]; repeat for more missions")
+    w.add_argument("--param", required=True, help="one of: " + ", ".join(
+        f"{k} ({v})" for k, v in _sweep_params().items()))
+    w.add_argument("--values", type=float, nargs="+", required=True)
+    w.add_argument("--knots", type=int, default=61)
+    w.add_argument("--workers", type=int, help="local worker processes (default: cores)")
+    w.add_argument("--dask-scheduler", metavar="ADDRESS",
+                   help="run the solves on this Dask distributed scheduler instead")
+    w.add_argument("--figure", help="also write the energy/time figure (PNG) here")
+    w.add_argument("--out", required=True, help="CSV file to write")
     return p
+
+
+def _sweep_params():
+    from .sweep import PARAMS
+    return PARAMS
+
+
+def cmd_sweep(args) -> int:
+    from .sweep import make_jobs, run_sweep, write_csv
+    jobs = make_jobs(args.vehicle, args.goal, args.param, args.values, knots=args.knots)
+    rows = run_sweep(jobs, workers=args.workers, dask_scheduler=args.dask_scheduler)
+    write_csv(rows, args.out)
+    failed = sum(not r["success"] for r in rows)
+    print(f"wrote {args.out}: {len(rows)} solves, {len(rows) - failed} verified, "
+          f"{failed} failed")
+    for r in rows:
+        print(f"  M({r['goal']}) {r['param']}={r['value']:g}: {r['energy_J']:.1f} J, "
+              f"{r['tf_s']:.3f} s, {r['status']}")
+    if args.figure:
+        from .plots import plot_sweep
+        plot_sweep(rows).savefig(args.figure, dpi=120)
+        print(f"wrote {args.figure}")
+    return 0 if failed == 0 else 1
 
 
 def build_problem(args):
@@ -189,6 +230,8 @@ def main(argv=None) -> int:
     try:
         if args.command == "solve":
             return cmd_solve(args)
+        if args.command == "sweep":
+            return cmd_sweep(args)
     except InputError as e:
         print(f"drake-energy: error: {e}", file=sys.stderr)
         return 2

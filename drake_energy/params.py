@@ -278,6 +278,45 @@ def q2() -> Vehicle:
 
 
 @dataclass(frozen=True)
+class ThrustTorqueBounds:
+    """Bounds on thrust [N], torques [N m] and their rates [N/s], [N m/s] (Theorem 1)."""
+
+    T: tuple
+    tau_phi: tuple
+    tau_theta: tuple
+    tau_psi: tuple
+    T_dot: tuple
+    tau_phi_dot: tuple
+    tau_theta_dot: tuple
+    tau_psi_dot: tuple
+
+
+def theorem1_bounds(vehicle: Vehicle, *, w_min: float = 0.0,
+                    accel: float | None = None) -> ThrustTorqueBounds:
+    """ganchaudhuri Theorem 1 for identical rotors w in [w_min, w_max], a in [-accel, accel].
+
+    Reading: item 4 prints the yaw-torque bounds with the lower rotor speeds on both sides,
+    which would pin tau_psi to 0 for w_min = 0; from tau_psi = kappa_tau (w1^2 - w2^2 +
+    w3^2 - w4^2) the bounds are +-kappa_tau (2 w_max^2 - 2 w_min^2), used here.
+    """
+    accel = vehicle.max_rotor_accel if accel is None else accel
+    if accel is None:
+        raise InputError(f"vehicle '{vehicle.name}' has no rotor-acceleration bound; pass accel")
+    kb, kt, d = vehicle.kappa_b, vehicle.kappa_tau, vehicle.airframe.ell
+    lo2, hi2, W, A = w_min**2, vehicle.w_max**2, vehicle.w_max, accel
+    return ThrustTorqueBounds(
+        T=(4 * kb * lo2, 4 * kb * hi2),
+        tau_phi=(d * kb * (lo2 - hi2), d * kb * (hi2 - lo2)),
+        tau_theta=(d * kb * (lo2 - hi2), d * kb * (hi2 - lo2)),
+        tau_psi=(kt * 2 * (lo2 - hi2), kt * 2 * (hi2 - lo2)),
+        T_dot=(-2 * kb * 4 * W * A, 2 * kb * 4 * W * A),
+        tau_phi_dot=(-2 * d * kb * 2 * W * A, 2 * d * kb * 2 * W * A),
+        tau_theta_dot=(-2 * d * kb * 2 * W * A, 2 * d * kb * 2 * W * A),
+        tau_psi_dot=(-2 * kt * 4 * W * A, 2 * kt * 4 * W * A),
+    )
+
+
+@dataclass(frozen=True)
 class Battery:
     """Kinetic battery model (KiBaM), eq. (11) of morbidi2016, Sect. IV-A values."""
 

@@ -32,6 +32,26 @@ MORBIDI2016 = {
     "hover_1000g": Published(800.059, "rad/s", "morbidi2016 Sect. IV-B (7640 rpm)"),
 }
 
+# ganchaudhuri Table III: mission -> {vehicle: (energy [J], optimal time [s])}.
+GANCHAUDHURI_TABLE3 = {
+    "M1": ((0.0, 0.0, 25.0), {"q1": (7624.0, 5.8), "q2": (2817.6, 4.2)}),
+    "M2": ((20.0, 0.0, 30.0), {"q1": (9079.1, 6.7), "q2": (3364.3, 5.0)}),
+    "M3": ((30.0, 0.0, 20.0), {"q1": (8507.4, 6.0), "q2": (3476.6, 5.0)}),
+    "M4": ((40.0, 30.0, 20.0), {"q1": (9896.8, 6.9), "q2": (4135.9, 5.8)}),
+}
+GANCHAUDHURI_THEOREM1_Q1 = {"T": 16.79, "T_dot": 32.08, "tau": 0.73, "tau_dot": 2.81}
+
+
+def mission(name: str, vehicle: str = "q1", *, tf_min: float = 0.5,
+            tf_max: float = 60.0) -> Problem:
+    """ganchaudhuri OCP-I: open final time, Table II bounds, hover to hover from the origin."""
+    from .params import get_vehicle
+    from .problems import FreeTime
+    goal, _ = GANCHAUDHURI_TABLE3[name]
+    return Problem(vehicle=get_vehicle(vehicle), goal=goal, time=FreeTime(tf_min, tf_max),
+                   name=f"ganchaudhuri {name} on {vehicle.upper()}")
+
+
 SCENARIO1_BATTERY = Battery(C=18720.0, gamma=0.85, k_F=4.5e-5)
 
 

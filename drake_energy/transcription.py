@@ -195,40 +195,48 @@ class Transcription:
             effort = sum(vv[j] * vv[j] for j in range(4))  # element-wise: no numpy warning
             mt.AddRunningCost(t.eta + t.effort_weight * self.w_ref**2 * effort)
 
-    def _bound_rotor_speed_between_knots(self, lo, hi, fractions=(0.25, 0.5, 0.75)):
-        """Rotor speed bounds inside each interval, not only at the knots.
+    def _bound_rotor_speed_between_knots(self, lo, hi):
+        """Rotor speed bounds that hold everywhere inside each interval, not only at knots.
 
-        With a first-order-hold input the rotor speed is exactly quadratic between knots,
-        w(c h) = w_k + h (a_k c + (a_k+1 - a_k) c^2 / 2); bounding only the knots let the
-        optimizer overshoot w_max between them (seen: +28 rad/s at 31 knots on a free-time
-        Phantom 2 flight).  Three interior samples bound the overshoot by |da| h / 128.
+        With a first-order-hold input the rotor speed is exactly quadratic in an interval,
+        w(c h) = w_k + h (a_k c + (a_k+1 - a_k) c^2 / 2), with curvature (a_k+1 - a_k) / h.
+        Bounding only the knots let the optimizer overshoot w_max between them (seen:
+        +28 rad/s at 31 knots on a free-time Phantom 2 flight).  Any point of the interval
+        lies within h/8 of one of c = 0, 1/4, 1/2, 3/4, 1, where the quadratic differs from
+        its extremum by at most |a_k+1 - a_k| h / 128; requiring
+        lo <= w(c h) +- (a_k+1 - a_k) h / 128 <= hi at those five points bounds the whole
+        interval (conservative by at most that margin).
         """
         mt, prog = self.mt, self.prog
         t = self.problem.time
         fixed_h = t.tf / (self.options.knots - 1) if isinstance(t, FixedTime) else None
+        terms = [(c, sigma) for c in (0.0, 0.25, 0.5, 0.75, 1.0) for sigma in (1.0, -1.0)]
         for k in range(self.options.knots - 1):
             w0, a0, a1 = mt.state(k)[12:16], mt.input(k), mt.input(k + 1)
+            # g = w0 + h a0 (c - c^2/2 - sigma/128) + h a1 (c^2/2 + sigma/128)
+            coef = [(c - c * c / 2 - sigma / 128, c * c / 2 + sigma / 128)
+                    for c, sigma in terms]
             if fixed_h is not None:  # h is a constant: linear constraints
-                h = fixed_h
-                exprs = [w0[j] + h * (a0[j] * c + (a1[j] - a0[j]) * c * c / 2)
-                         for c in fractions for j in range(4)]
-                bounds = np.tile(np.column_stack([lo, hi]), (len(fractions), 1))
-                formulas = [e >= b[0] for e, b in zip(exprs, bounds)] + [
-                    e <= b[1] for e, b in zip(exprs, bounds)]
-                prog.AddConstraint(np.array(formulas).reshape(-1, 1))
-                continue
-            # Free time: g = w0 + h a0 (c - c^2/2) + h a1 c^2/2 is quadratic in
-            # (h, w0, a0, a1); a QuadraticConstraint is evaluated in C++ (an expression
-            # constraint made the solve three times slower per iteration).
-            h = mt.time_step(k)[0]
-            for c in fractions:
-                Q = np.zeros((4, 4))
-                Q[0, 2] = Q[2, 0] = c - c * c / 2
-                Q[0, 3] = Q[3, 0] = c * c / 2
-                b = np.array([0.0, 1.0, 0.0, 0.0])
+                A = np.zeros((len(coef), 3))
+                A[:, 0] = 1.0
+                A[:, 1] = [fixed_h * p0 for p0, _ in coef]
+                A[:, 2] = [fixed_h * p1 for _, p1 in coef]
                 for j in range(4):
-                    constraint = QuadraticConstraint(Q, b, lo[j], hi[j])
-                    prog.AddConstraint(constraint, np.array([h, w0[j], a0[j], a1[j]]))
+                    prog.AddLinearConstraint(A, np.full(len(coef), lo[j]),
+                                             np.full(len(coef), hi[j]),
+                                             np.array([w0[j], a0[j], a1[j]]))
+                continue
+            # Free time: g is quadratic in (h, w0, a0, a1); QuadraticConstraint runs in C++
+            # (an expression constraint made the solve three times slower per iteration).
+            h = mt.time_step(k)[0]
+            b = np.array([0.0, 1.0, 0.0, 0.0])
+            for p0, p1 in coef:
+                Q = np.zeros((4, 4))
+                Q[0, 2] = Q[2, 0] = p0
+                Q[0, 3] = Q[3, 0] = p1
+                for j in range(4):
+                    prog.AddConstraint(QuadraticConstraint(Q, b, lo[j], hi[j]),
+                                       np.array([h, w0[j], a0[j], a1[j]]))
 
     def set_initial_guess(self, t, x, u):
         """Initial guess from SI knots ``t`` (M), states ``x`` (M, 16), inputs ``u`` (M, 4)."""

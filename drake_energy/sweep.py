@@ -1,0 +1,157 @@
+"""Sweeps of a vehicle parameter over a list of missions (ganchaudhuri Figs. 6, 7).
+
+Each solve runs in a worker process (local pool by default, or a Dask distributed cluster);
+a failed solve becomes a row with its status, never a crash of the sweep.
+"""
+
+from __future__ import annotations
+
+import csv
+import os
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+
+from .errors import InputError
+
+PARAMS = {
+    "max-rotor-speed": "maximum rotor speed w_max [rad/s]",
+    "max-rotor-accel": "maximum |rotor acceleration| [rad/s^2]",
+    "mass": "all-up mass [kg]",
+}
+COLUMNS = ["goal", "param", "value", "energy_J", "tf_s", "status", "success", "iterations",
+           "solve_time_s"]
+
+
+@dataclass(frozen=True)
+class SweepJob:
+    """One solve of a sweep: a mission and one parameter value (plain data, picklable)."""
+
+    vehicle: str
+    goal: tuple
+    param: str
+    value: float
+    knots: int = 61
+    tf_min: float = 0.5
+    tf_max: float = 60.0
+
+    def problem(self):
+        from .params import get_vehicle
+        from .problems import FreeTime, Problem
+        v = get_vehicle(self.vehicle)
+        if self.param == "max-rotor-speed":
+            v = v.with_limits(w_max=self.value)
+        elif self.param == "max-rotor-accel":
+            v = v.with_limits(max_rotor_accel=self.value)
+        elif self.param == "mass":
+            v = v.with_mass(self.value)
+        return Problem(vehicle=v, goal=self.goal, time=FreeTime(self.tf_min, self.tf_max))
+
+
+def run_job(job: SweepJob) -> dict:
+    """Solve one job; always returns a row (``status`` says what went wrong)."""
+    from .transcription import SolveOptions, solve
+    row = dict(goal=" ".join(f"{c:g}" for c in job.goal), param=job.param, value=job.value,
+               energy_J=float("nan"), tf_s=float("nan"), status="", success=False,
+               iterations=None, solve_time_s=float("nan"))
+    try:
+        r = solve(job.problem(), SolveOptions(knots=job.knots))
+    except InputError as e:
+        row["status"] = f"bad input: {e}"
+        return row
+    except Exception as e:  # noqa: BLE001 - a sweep reports, it does not crash
+        row["status"] = f"error: {type(e).__name__}: {e}"
+        return row
+    verified = "verified" if r.verification.get("passed") else "not verified"
+    row.update(energy_J=r.energy_J, tf_s=r.tf_s, status=f"{r.solver_status}; {verified}",
+               success=r.success, iterations=r.iterations, solve_time_s=r.solve_time_s)
+    return row
+
+
+def make_jobs(vehicle: str, goals, param: str, values, *, knots: int = 61) -> list[SweepJob]:
+    """Validate the sweep up front (bad input raises InputError before any solve)."""
+    if param not in PARAMS:
+        raise InputError(f"unknown sweep parameter '{param}'; known: {', '.join(PARAMS)}")
+    goals = [tuple(float(c) for c in g) for g in (goals or [])]
+    if not goals:
+        raise InputError("the mission list is empty: give at least one --goal X Y Z")
+    values = [float(v) for v in (values or [])]
+    if not values:
+        raise InputError("no --values to sweep over")
+    jobs = [SweepJob(vehicle, g, param, v, knots=knots) for g in goals for v in values]
+    for job in jobs:
+        job.problem()  # raises InputError naming the bad mission or value
+    return jobs
+
+
+class Progress:
+    """A one-line text progress bar on stderr."""
+
+    def __init__(self, total: int, stream=None, width: int = 30):
+        self.total, self.done, self.width = total, 0, width
+        self.stream = stream or sys.stderr
+        self.start = time.perf_counter()
+
+    def update(self, row: dict):
+        self.done += 1
+        filled = int(self.width * self.done / self.total)
+        bar = "#" * filled + "." * (self.width - filled)
+        elapsed = time.perf_counter() - self.start
+        self.stream.write(f"\r[{bar}] {self.done}/{self.total}  goal {row['goal']}  "
+                          f"{row['param']}={row['value']:g}  {elapsed:5.1f} s")
+        if self.done == self.total:
+            self.stream.write("\n")
+        self.stream.flush()
+
+
+def run_sweep(jobs: list[SweepJob], *, workers: int | None = None,
+              dask_scheduler: str | None = None, progress: bool = True) -> list[dict]:
+    """Run the jobs in parallel; rows come back in the order of ``jobs``."""
+    bar = Progress(len(jobs)) if progress else None
+    rows: list = [None] * len(jobs)
+    if dask_scheduler:
+        try:
+            from dask.distributed import Client, as_completed as dask_completed
+        except ImportError:
+            raise InputError("--dask-scheduler needs dask.distributed: "
+                             "pip install 'drake_energy[dask]'") from None
+        try:
+            client = Client(dask_scheduler, timeout=10)
+        except (OSError, TimeoutError) as e:
+            raise InputError(f"cannot reach the Dask scheduler at {dask_scheduler}: {e}") from None
+        with client:
+            futures = {client.submit(run_job, job, pure=False): i for i, job in enumerate(jobs)}
+            for future in dask_completed(futures):
+                i = futures[future]
+                rows[i] = future.result()
+                if bar:
+                    bar.update(rows[i])
+        return rows
+    workers = workers or max(1, min(len(jobs), os.cpu_count() or 1))
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        futures = {pool.submit(run_job, job): i for i, job in enumerate(jobs)}
+        for future in as_completed(futures):
+            i = futures[future]
+            rows[i] = future.result()
+            if bar:
+                bar.update(rows[i])
+    return rows
+
+
+def write_csv(rows: list[dict], path) -> None:
+    with open(path, "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=COLUMNS)
+        writer.writeheader()
+        for row in rows:
+            writer.writerow({k: row.get(k) for k in COLUMNS})
+
+
+def read_csv(path) -> list[dict]:
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    for row in rows:
+        for key in ("value", "energy_J", "tf_s", "solve_time_s"):
+            row[key] = float(row[key]) if row[key] not in ("", None) else float("nan")
+        row["success"] = row["success"] == "True"
+    return rows

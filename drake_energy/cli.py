@@ -54,6 +54,9 @@ def _parser() -> argparse.ArgumentParser:
                    help="bound on rotor speed [rad/s] (default: the preset's w_max)")
     s.add_argument("--state-bound", nargs=3, action="append", default=[],
                    metavar=("NAME", "LO", "HI"), help="bound a state, e.g. vx -10 10 (SI)")
+    s.add_argument("--inputs", default="rotor-accel", choices=["rotor-accel", "thrust-torque"],
+                   help="rotor accelerations (16 states, OCP-I) or thrust and torques "
+                        "(12 states, ganchaudhuri OCP-II, free time only)")
     s.add_argument("--solver", default="ipopt", choices=["ipopt", "snopt"])
     s.add_argument("--method", default="collocation", choices=["collocation", "transcription"],
                    help="Hermite-Simpson collocation (FOH input) or explicit Euler (ZOH)")
@@ -194,6 +197,8 @@ def cmd_solve(args) -> int:
     from .verify import battery_summary
 
     problem, options = build_problem(args)
+    if args.inputs == "thrust-torque":
+        return _solve_thrust_torque(args, problem, options)
     result = solve(problem, options)
     if args.battery and problem.vehicle.motor is None:
         raise InputError(f"--battery needs motor constants; vehicle '{problem.vehicle.name}' "
@@ -222,6 +227,35 @@ def cmd_solve(args) -> int:
         result.save(args.out)
         print(f"wrote {args.out}" + ("" if result.success else " (marked success: false)"))
     return 0 if result.success else 1
+
+
+def _solve_thrust_torque(args, problem, options) -> int:
+    from .thrust_torque import solve_thrust_torque
+    if args.battery:
+        raise InputError("--battery needs rotor states; not available with --inputs "
+                         "thrust-torque")
+    r = solve_thrust_torque(problem, options)
+    e = r.extra
+    accel = ("" if e["rotor_accel_limit"] is None
+             else f" (limit {e['rotor_accel_limit']:g})")
+    print(f"vehicle        {r.vehicle}   problem OCP-II thrust/torque inputs   goal "
+          f"{r.problem.get('goal')} m\n"
+          f"energy         {r.energy_J:.2f} J (eq. 9, no acceleration term); full model on "
+          f"the recovered rotors {e['energy_full_model_J']:.2f} J\n"
+          f"end time       {r.tf_s:.4f} s\n"
+          f"solver         {r.solver}: {r.solver_status}, {r.iterations} iterations, "
+          f"{r.solve_time_s:.2f} s ({e['knots']} knots)\n"
+          f"rotors (eq. 2) max speed {e['recovered_rotor_speed_max']:.1f} rad/s (limit "
+          f"{e['rotor_speed_limit']:g}), max |accel| {e['recovered_rotor_accel_max']:.0f} "
+          f"rad/s^2{accel}\n"
+          f"success        {r.success}")
+    if not r.success:
+        print(f"drake-energy: error: solve failed: the solver did not converge (status "
+              f"{r.solver_status})", file=sys.stderr)
+    if args.out:
+        r.save(args.out)
+        print(f"wrote {args.out}" + ("" if r.success else " (marked success: false)"))
+    return 0 if r.success else 1
 
 
 def main(argv=None) -> int:

@@ -25,45 +25,72 @@ def _cos(v):
     return drake_math.cos(v)
 
 
+def rigid_body_rhs(z, thrust, tau_phi, tau_theta, tau_psi, w5, vehicle: Vehicle):
+    """Time derivative of the 12 rigid-body states, morbidi2016 eq. (4).
+
+    z = [x vx y vy z vz phi phi_dot theta theta_dot psi psi_dot]; thrust [N], body torques
+    [N m], w5 = w1 - w2 + w3 - w4 [rad/s] for the rotors' gyroscopic term.
+
+    Reading of the paper: the theta_dot row of eq. (9) is printed with (I_z - I_y)/I_x; the
+    rigid-body equation (4) it comes from gives (I_z - I_x)/I_y, which is used here (the two
+    coincide for the Phantom 2, I_x = I_y).
+    """
+    af = vehicle.airframe
+    J = vehicle.J
+    (px, vx, py, vy, pz, vz, phi, dphi, th, dth, psi, dpsi) = z
+    sphi, cphi = _sin(phi), _cos(phi)
+    sth, cth = _sin(th), _cos(th)
+    spsi, cpsi = _sin(psi), _cos(psi)
+    m = af.m
+    return [
+        vx,
+        (sphi * spsi + cphi * cpsi * sth) * thrust / m,
+        vy,
+        (cphi * sth * spsi - cpsi * sphi) * thrust / m,
+        vz,
+        cth * cphi * thrust / m - vehicle.g,
+        dphi,
+        ((af.I_y - af.I_z) * dth * dpsi + tau_phi - J * dth * w5) / af.I_x,
+        dth,
+        ((af.I_z - af.I_x) * dphi * dpsi + tau_theta + J * dphi * w5) / af.I_y,
+        dpsi,
+        ((af.I_x - af.I_y) * dphi * dth + tau_psi) / af.I_z,
+    ]
+
+
+def thrust_torques(squares, vehicle: Vehicle):
+    """(T, tau_phi, tau_theta, tau_psi) from squared rotor speeds [rad^2/s^2], eq. (4).
+
+    T = kb sum q, tau_phi = l kb (q2 - q4), tau_theta = l kb (q3 - q1),
+    tau_psi = kt (q1 - q2 + q3 - q4).  ganchaudhuri eq. (1) prints the yaw row with the
+    thrust coefficient and the roll row with the opposite sign (another numbering of rotors
+    2 and 4); the drag factor and morbidi2016's numbering are used throughout.
+    """
+    q1, q2, q3, q4 = squares
+    kb, kt, ell = vehicle.kappa_b, vehicle.kappa_tau, vehicle.airframe.ell
+    return (kb * (q1 + q2 + q3 + q4), ell * kb * (q2 - q4), ell * kb * (q3 - q1),
+            kt * (q1 - q2 + q3 - q4))
+
+
+def allocation_inverse(vehicle: Vehicle) -> np.ndarray:
+    """The 4x4 matrix Lambda of ganchaudhuri eq. (2): squared rotor speeds = Lambda @ V."""
+    kb, kt, ell = vehicle.kappa_b, vehicle.kappa_tau, vehicle.airframe.ell
+    forward = np.array([[kb, kb, kb, kb], [0, ell * kb, 0, -ell * kb],
+                        [-ell * kb, 0, ell * kb, 0], [kt, -kt, kt, -kt]])
+    return np.linalg.inv(forward)
+
+
 def quad3d_rhs(x, a, vehicle: Vehicle):
     """Time derivative of the 16 states of morbidi2016 eq. (9).
 
     x = [x vx y vy z vz phi phi_dot theta theta_dot psi psi_dot w1 w2 w3 w4] (m, m/s, rad,
-    rad/s), a = rotor accelerations [rad/s^2].
-
-    Reading of the paper: the theta_dot row of eq. (9) is printed with (I_z - I_y)/I_x; the
-    rigid-body equation (4) it comes from gives (I_z - I_x)/I_y, which is used here (the two
-    coincide for the Phantom 2, I_x = I_y).  Rotors 1 and 3 spin counter-clockwise,
-    u5 = w1 - w2 + w3 - w4.
+    rad/s), a = rotor accelerations [rad/s^2].  Rotors 1 and 3 spin counter-clockwise.
     """
-    af = vehicle.airframe
-    kb, kt, J, ell = vehicle.kappa_b, vehicle.kappa_tau, vehicle.J, af.ell
-    (px, vx, py, vy, pz, vz, phi, dphi, th, dth, psi, dpsi, w1, w2, w3, w4) = x
-    sphi, cphi = _sin(phi), _cos(phi)
-    sth, cth = _sin(th), _cos(th)
-    spsi, cpsi = _sin(psi), _cos(psi)
-    q1, q2, q3, q4 = w1 * w1, w2 * w2, w3 * w3, w4 * w4
-    u1 = kb * (q1 + q2 + q3 + q4)  # total thrust [N]
-    u2 = kb * (q2 - q4)  # roll force couple [N]
-    u3 = kb * (q3 - q1)  # pitch force couple [N]
-    u4 = kt * (q1 + q3 - q2 - q4)  # yaw torque [N m]
-    u5 = w1 - w2 + w3 - w4  # net rotor speed [rad/s]
-    m = af.m
-    return np.array([
-        vx,
-        (sphi * spsi + cphi * cpsi * sth) * u1 / m,
-        vy,
-        (cphi * sth * spsi - cpsi * sphi) * u1 / m,
-        vz,
-        cth * cphi * u1 / m - vehicle.g,
-        dphi,
-        ((af.I_y - af.I_z) * dth * dpsi + ell * u2 - J * dth * u5) / af.I_x,
-        dth,
-        ((af.I_z - af.I_x) * dphi * dpsi + ell * u3 + J * dphi * u5) / af.I_y,
-        dpsi,
-        ((af.I_x - af.I_y) * dphi * dth + u4) / af.I_z,
-        a[0], a[1], a[2], a[3],
-    ])
+    w1, w2, w3, w4 = x[12], x[13], x[14], x[15]
+    T, tau_phi, tau_theta, tau_psi = thrust_torques((w1 * w1, w2 * w2, w3 * w3, w4 * w4),
+                                                    vehicle)
+    body = rigid_body_rhs(x[:12], T, tau_phi, tau_theta, tau_psi, w1 - w2 + w3 - w4, vehicle)
+    return np.array(body + [a[0], a[1], a[2], a[3]])
 
 
 def rotor_power(w, a, c: EnergyCoefficients):

@@ -258,46 +258,7 @@ class Transcription:
     # -- solving ----------------------------------------------------------------------
     def solve(self):
         """Run the solver; return ``(mathematical_program_result, iterations, seconds)``."""
-        o = self.options
-        opts = SolverOptions()
-        log = None
-        if o.solver == "ipopt":
-            solver = IpoptSolver()
-            sid = solver.solver_id()
-            for k, val in (("limited_memory_max_history", o.memory), ("tol", o.tol),
-                           ("acceptable_tol", o.acceptable_tol), ("acceptable_iter", 5),
-                           ("acceptable_constr_viol_tol", o.constr_viol_tol * 100),
-                           ("acceptable_obj_change_tol", o.acceptable_obj_change_tol),
-                           ("constr_viol_tol", o.constr_viol_tol),
-                           ("max_iter", o.max_iterations), ("print_level", o.print_level),
-                           ("mu_strategy", "monotone"), ("mu_init", o.mu_init)):
-                opts.SetOption(sid, k, val)
-            if o.log_file:
-                log = o.log_file
-            else:
-                fd, log = tempfile.mkstemp(suffix=".ipopt.txt")
-                os.close(fd)
-            opts.SetOption(sid, "output_file", log)
-            opts.SetOption(sid, "file_print_level", 5 if o.log_file else 3)
-        else:
-            solver = SnoptSolver()
-            sid = solver.solver_id()
-            if not solver.available() or not solver.enabled():
-                raise InputError("SNOPT is not available in this Drake build; use --solver ipopt")
-            opts.SetOption(sid, "Major iterations limit", o.max_iterations)
-        for k, val in o.solver_options:
-            opts.SetOption(sid, k, val)
-        start = time.perf_counter()
-        result = solver.Solve(self.prog, None, opts)
-        seconds = time.perf_counter() - start
-        iterations = None
-        if log is not None:
-            text = open(log).read()
-            if not o.log_file:
-                os.unlink(log)
-            found = re.findall(r"Number of Iterations\.+:\s*(\d+)", text)
-            iterations = int(found[-1]) if found else None
-        return result, iterations, seconds
+        return run_solver(self.prog, self.options)
 
     def extract(self, result, iterations, seconds) -> Result:
         """Knot values in SI units as a (not yet verified) :class:`Result`."""
@@ -323,6 +284,49 @@ class Transcription:
             vehicle=self.problem.vehicle.name, problem=describe(self.problem),
             extra=dict(knots=N, method=self.options.method,
                        solver_converged=bool(result.is_success())))
+
+
+def run_solver(prog, o: "SolveOptions"):
+    """Solve ``prog`` as ``o`` says; return ``(mathematical_program_result, iterations, s)``."""
+    opts = SolverOptions()
+    log = None
+    if o.solver == "ipopt":
+        solver = IpoptSolver()
+        sid = solver.solver_id()
+        for k, val in (("limited_memory_max_history", o.memory), ("tol", o.tol),
+                       ("acceptable_tol", o.acceptable_tol), ("acceptable_iter", 5),
+                       ("acceptable_constr_viol_tol", o.constr_viol_tol * 100),
+                       ("acceptable_obj_change_tol", o.acceptable_obj_change_tol),
+                       ("constr_viol_tol", o.constr_viol_tol),
+                       ("max_iter", o.max_iterations), ("print_level", o.print_level),
+                       ("mu_strategy", "monotone"), ("mu_init", o.mu_init)):
+            opts.SetOption(sid, k, val)
+        if o.log_file:
+            log = o.log_file
+        else:
+            fd, log = tempfile.mkstemp(suffix=".ipopt.txt")
+            os.close(fd)
+        opts.SetOption(sid, "output_file", log)
+        opts.SetOption(sid, "file_print_level", 5 if o.log_file else 3)
+    else:
+        solver = SnoptSolver()
+        sid = solver.solver_id()
+        if not solver.available() or not solver.enabled():
+            raise InputError("SNOPT is not available in this Drake build; use --solver ipopt")
+        opts.SetOption(sid, "Major iterations limit", o.max_iterations)
+    for k, val in o.solver_options:
+        opts.SetOption(sid, k, val)
+    start = time.perf_counter()
+    result = solver.Solve(prog, None, opts)
+    seconds = time.perf_counter() - start
+    iterations = None
+    if log is not None:
+        text = open(log).read()
+        if not o.log_file:
+            os.unlink(log)
+        found = re.findall(r"Number of Iterations\.+:\s*(\d+)", text)
+        iterations = int(found[-1]) if found else None
+    return result, iterations, seconds
 
 
 def _status_string(result) -> str:
@@ -392,9 +396,8 @@ def flat_guess(problem: Problem, tf: float, samples: int = 401):
     u2 = (af.I_x * ddphi - (af.I_y - af.I_z) * dth * dpsi) / af.ell
     u3 = (af.I_y * ddth - (af.I_z - af.I_x) * dphi * dpsi) / af.ell
     u4 = af.I_z * ddpsi - (af.I_x - af.I_y) * dphi * dth
-    kb, kt = v.kappa_b, v.kappa_tau
-    alloc = np.array([[kb, kb, kb, kb], [0, kb, 0, -kb], [-kb, 0, kb, 0], [kt, -kt, kt, -kt]])
-    squares = np.linalg.solve(alloc, np.vstack([thrust, u2, u3, u4])).T
+    torques = np.vstack([thrust, af.ell * u2, af.ell * u3, u4])
+    squares = (dyn.allocation_inverse(v) @ torques).T
     w = np.sqrt(np.clip(squares, 0.0, v.w_max**2))
     a = d(w)
     x = np.column_stack([pos[:, 0], vel[:, 0], pos[:, 1], vel[:, 1], pos[:, 2], vel[:, 2],

@@ -59,3 +59,23 @@ def test_preset_bounds_and_limits():
     assert get_vehicle("q2").hover_speed == pytest.approx(389.5, abs=0.1)
     with pytest.raises(InputError, match="outside the state bounds of q1: z = 50"):
         Problem(vehicle=q1, goal=(1, 1, 50), time=FreeTime(1, 10))
+
+
+def test_ocp2_thrust_torque_leaves_the_rotor_limits(tmp_path):
+    import json
+
+    from drake_energy.cli import main
+    out = tmp_path / "m4_ocp2.json"
+    assert main(["solve", "--vehicle", "q1", "--goal", "40", "30", "20", "--free-time",
+                 "--inputs", "thrust-torque", "--knots", "31", "--out", str(out)]) == 0
+    d = json.loads(out.read_text())
+    energy, tf = scenarios.GANCHAUDHURI_TABLE3["M4"][1]["q1"]
+    # Cheaper and faster than OCP-I (paper: 9346.9 J in 6.5 s vs 9896.8 J in 6.9 s) because
+    # the recovered rotors leave their limits (Fig. 5).
+    assert d["energy_J"] < energy and d["tf_s"] < tf
+    assert d["recovered_rotor_speed_max"] > 1.1 * 1047.19
+    assert d["recovered_rotor_accel_max"] > 5 * 1000.0
+    # Re-evaluated with the acceleration term, its energy rises above the eq. (9) value.
+    assert d["energy_full_model_J"] > d["energy_J"]
+    assert d["state_names"][:12] == ("x vx y vy z vz phi phi_dot theta theta_dot psi "
+                                     "psi_dot").split()

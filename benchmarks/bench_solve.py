@@ -2,6 +2,7 @@
 
     python benchmarks/bench_solve.py            # scenario 1 and 2 at 31/101 knots, IPOPT
     python benchmarks/bench_solve.py --snopt    # also SNOPT, where the Drake build has it
+    python benchmarks/bench_solve.py --table3 --knots 61   # ganchaudhuri Table III, 8 solves
 """
 
 import argparse
@@ -15,10 +16,18 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--snopt", action="store_true")
     ap.add_argument("--knots", type=int, nargs="+", default=[31, 101])
+    ap.add_argument("--table3", action="store_true", help="ganchaudhuri M1-M4 on Q1, Q2")
     args = ap.parse_args()
-    cases = [("scenario1 [4,5,6]", scenarios.scenario1()), ("scenario2 m=1.0", scenarios.scenario2())]
+    if args.table3:
+        cases = [(f"{m} {veh} paper {scenarios.GANCHAUDHURI_TABLE3[m][1][veh][0]:.1f} J "
+                  f"{scenarios.GANCHAUDHURI_TABLE3[m][1][veh][1]} s",
+                  scenarios.mission(m, veh))
+                 for veh in ("q1", "q2") for m in ("M1", "M2", "M3", "M4")]
+    else:
+        cases = [("scenario1 [4,5,6]", scenarios.scenario1()),
+                 ("scenario2 m=1.0", scenarios.scenario2())]
     solvers = ["ipopt"] + (["snopt"] if args.snopt else [])
-    print(f"{'case':20s} {'knots':>5s} {'solver':>6s} {'energy_J':>11s} {'tf_s':>7s} "
+    print(f"{'case':34s} {'knots':>5s} {'solver':>6s} {'energy_J':>11s} {'tf_s':>7s} "
           f"{'iters':>11s} {'solve_s':>8s} {'wall_s':>7s} verified")
     for name, problem in cases:
         for n in args.knots:
@@ -28,7 +37,7 @@ def main():
                 wall = time.perf_counter() - start
                 coarse = r.extra.get("coarse")
                 iters = f"{r.iterations}" + (f"+{coarse['iterations']}c" if coarse else "")
-                print(f"{name:20s} {n:5d} {s:>6s} {r.energy_J:11.2f} {r.tf_s:7.3f} {iters:>11s} "
+                print(f"{name:34s} {n:5d} {s:>6s} {r.energy_J:11.2f} {r.tf_s:7.3f} {iters:>11s} "
                       f"{r.solve_time_s:8.2f} {wall:7.2f} {r.verification.get('passed')}",
                       flush=True)
 

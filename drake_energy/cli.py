@@ -84,7 +84,27 @@ def _parser() -> argparse.ArgumentParser:
                    help="run the solves on this Dask distributed scheduler instead")
     w.add_argument("--figure", help="also write the energy/time figure (PNG) here")
     w.add_argument("--out", required=True, help="CSV file to write")
+
+    pl = sub.add_parser("plot", help="plot a result JSON: state/input histories and 3D path")
+    pl.add_argument("result", help="result JSON written by drake-energy solve --out")
+    pl.add_argument("--out", default=".", help="directory for the PNG files")
     return p
+
+
+def cmd_plot(args) -> int:
+    from pathlib import Path
+
+    from .plots import plot_path_3d, plot_states
+    from .results import Result
+    r = Result.load(args.result)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    stem = Path(args.result).stem
+    for name, fig in ((f"{stem}_states.png", plot_states(r)),
+                      (f"{stem}_path.png", plot_path_3d([r]))):
+        fig.savefig(out / name, dpi=110)
+        print(f"wrote {out / name}")
+    return 0
 
 
 def _sweep_params():
@@ -266,6 +286,8 @@ def main(argv=None) -> int:
             return cmd_solve(args)
         if args.command == "sweep":
             return cmd_sweep(args)
+        if args.command == "plot":
+            return cmd_plot(args)
     except InputError as e:
         print(f"drake-energy: error: {e}", file=sys.stderr)
         return 2

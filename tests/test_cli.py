@@ -70,3 +70,14 @@ def test_mesh_study_prints_the_energy_per_mesh(capsys):
     assert [r[0] for r in rows] == ["11", "21", "41"]
     energies = [float(r[1]) for r in rows]
     assert abs(energies[2] - energies[1]) < abs(energies[1] - energies[0])
+
+
+def test_plot_writes_figures_and_names_a_missing_file(tmp_path, capsys):
+    out = tmp_path / "r.json"
+    assert main(["solve", "--goal", "1", "1", "2", "--tf", "6", "--knots", "21", "--out",
+                 str(out)]) == 0
+    assert main(["plot", str(out), "--out", str(tmp_path / "figs")]) == 0
+    for name in ("r_states.png", "r_path.png"):
+        assert (tmp_path / "figs" / name).stat().st_size > 20_000
+    assert main(["plot", str(tmp_path / "missing.json")]) == 2
+    assert "missing.json does not exist" in capsys.readouterr().err

@@ -85,10 +85,45 @@ def _parser() -> argparse.ArgumentParser:
     w.add_argument("--figure", help="also write the energy/time figure (PNG) here")
     w.add_argument("--out", required=True, help="CSV file to write")
 
+    rp = sub.add_parser("replay", help="replay a result in MeshCat (browser) or write a page")
+    rp.add_argument("result", help="result JSON written by drake-energy solve --out")
+    rp.add_argument("--html", metavar="OUT.html",
+                    help="record the animation into a standalone page and exit")
+    rp.add_argument("--spin-scale", type=float, default=0.02,
+                    help="propeller animation rate relative to the true rotor speed")
+    rp.add_argument("--no-wait", action="store_true",
+                    help="exit after playing once instead of serving until Ctrl-C")
+
     pl = sub.add_parser("plot", help="plot a result JSON: state/input histories and 3D path")
     pl.add_argument("result", help="result JSON written by drake-energy solve --out")
     pl.add_argument("--out", default=".", help="directory for the PNG files")
     return p
+
+
+def cmd_replay(args) -> int:
+    from .replay import replay, start_meshcat, write_html
+    from .results import Result
+    r = Result.load(args.result)
+    if args.spin_scale < 0:
+        raise InputError(f"--spin-scale must be >= 0, got {args.spin_scale}")
+    if args.html:
+        write_html(r, args.html, spin_scale=args.spin_scale)
+        print(f"wrote {args.html} ({r.tf_s:.2f} s of flight; open it in any browser)")
+        return 0
+    meshcat = start_meshcat()
+    print(f"MeshCat: {meshcat.web_url()}  (open it; playing {r.tf_s:.2f} s in real time)",
+          flush=True)
+    replay(r, meshcat=meshcat, realtime=True, spin_scale=args.spin_scale)
+    if not args.no_wait:
+        import time
+        print("replay recorded; use the page's Animation controls to play it again. "
+              "Ctrl-C to quit.")
+        try:
+            while True:
+                time.sleep(1.0)
+        except KeyboardInterrupt:
+            pass
+    return 0
 
 
 def cmd_plot(args) -> int:
@@ -288,6 +323,8 @@ def main(argv=None) -> int:
             return cmd_sweep(args)
         if args.command == "plot":
             return cmd_plot(args)
+        if args.command == "replay":
+            return cmd_replay(args)
     except InputError as e:
         print(f"drake-energy: error: {e}", file=sys.stderr)
         return 2

@@ -1,0 +1,71 @@
+"""The replay page, tested the way a person sees it: headless Chromium screenshots."""
+
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+
+from drake_energy.cli import main
+from drake_energy.results import Result
+
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+
+
+@pytest.fixture(scope="module")
+def page(tmp_path_factory):
+    d = tmp_path_factory.mktemp("replay")
+    result = d / "r.json"
+    assert main(["solve", "--goal", "1", "1", "2", "--tf", "6", "--knots", "21", "--out",
+                 str(result)]) == 0
+    html = d / "r.html"
+    assert main(["replay", str(result), "--html", str(html)]) == 0
+    return d, html
+
+
+def test_page_is_standalone_and_holds_the_animation(page):
+    _, html = page
+    text = html.read_text()
+    # MeshCat's page with the scene and the recorded animation embedded (msgpack, base64):
+    # no server, no network.
+    assert text.lower().startswith("<!doctype html") and "embedded-json" in text
+    assert "http://localhost" not in text  # no link back to the recording server
+    assert html.stat().st_size > 1_000_000
+
+
+def test_missing_or_foreign_result_files_are_named(tmp_path, capsys):
+    assert main(["replay", str(tmp_path / "none.json"), "--html", str(tmp_path / "x.html")]) == 2
+    bad = tmp_path / "bad.json"
+    bad.write_text("[1, 2]")
+    assert main(["replay", str(bad)]) == 2
+    err = capsys.readouterr().err
+    assert "none.json does not exist" in err and "bad.json holds a JSON list" in err
+
+
+def _screenshot(html, out, virtual_ms):
+    subprocess.run([CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu",
+                    "--enable-unsafe-swiftshader", "--use-angle=swiftshader", "--disable-quic",
+                    "--no-first-run", "--disable-background-networking",
+                    "--disable-component-update", "--disable-sync",
+                    f"--user-data-dir={out.parent / ('profile%d' % virtual_ms)}",
+                    "--window-size=900,600", f"--virtual-time-budget={virtual_ms}",
+                    f"--screenshot={out}", html.as_uri()],
+                   check=True, capture_output=True, timeout=180)
+    from PIL import Image
+    return np.asarray(Image.open(out).convert("RGB")).astype(int)
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="Debian's chromium is not installed "
+                    "(apt-get install chromium)")
+def test_chromium_draws_the_drone_and_the_animation_advances(page):
+    d, html = page
+    early = _screenshot(html, d / "early.png", 1500)
+    late = _screenshot(html, d / "late.png", 6000)
+    # Not a blank page: the grey background has structure, and the dark airframe and the
+    # blue motor-1 propeller are drawn.
+    assert early.std() > 10
+    dark = (early.sum(axis=2) < 200).sum()
+    blue = ((early[:, :, 2] > 150) & (early[:, :, 0] < 90) & (early[:, :, 1] < 140)).sum()
+    assert dark > 50 and blue > 5, (dark, blue)
+    # The drone moved between the two moments.
+    assert (np.abs(early - late).sum(axis=2) > 30).sum() > 100

@@ -127,7 +127,7 @@ def replay(result: Result, *, meshcat: Meshcat | None = None, realtime: bool = T
         meshcat.SetTransform(f"/drake_energy/{name}", RigidTransform(path[:, k]))
     center = 0.5 * (path[:, 0] + path[:, -1])
     extent = max(float(np.ptp(path, axis=1).max()), 1.0)
-    meshcat.SetCameraPose(center + extent * np.array([1.2, -1.6, 0.9]), center)
+    meshcat.SetCameraPose(center + extent * np.array([0.8, -1.1, 0.6]), center)
     simulator = Simulator(diagram)
     if realtime:
         simulator.set_target_realtime_rate(1.0)

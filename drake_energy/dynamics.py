@@ -107,6 +107,12 @@ def total_power(ws, accels, c: EnergyCoefficients):
     return total
 
 
+def hover_power(vehicle: Vehicle) -> float:
+    """Electrical power of four motors at the boundary hover speed [W]."""
+    w = vehicle.hover_speed
+    return float(total_power([w] * 4, [0.0] * 4, vehicle.energy))
+
+
 def motor_current(w, a, vehicle: Vehicle):
     """Motor current [A], eq. (1) with T_L = kappa_tau w^2."""
     mot = _require_motor(vehicle)

@@ -153,9 +153,8 @@ class Problem:
             return t.tf
         if isinstance(t, FixedEnergy):
             # Hover dominates the power: the budget lasts about E_tot / P_hover seconds.
-            from .dynamics import total_power
-            w = self.vehicle.hover_speed
-            guess = t.energy_J / float(total_power([w] * 4, [0.0] * 4, self.vehicle.energy))
+            from .dynamics import hover_power
+            guess = t.energy_J / hover_power(self.vehicle)
         else:
             dist = float(np.linalg.norm(np.subtract(self.goal, self.start)))
             guess = max(2.0, 2.0 * math.sqrt(max(dist, 1e-3)))  # gentle pace

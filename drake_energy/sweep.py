@@ -110,6 +110,15 @@ def run_sweep(jobs: list[SweepJob], *, workers: int | None = None,
     """Run the jobs in parallel; rows come back in the order of ``jobs``."""
     bar = Progress(len(jobs)) if progress else None
     rows: list = [None] * len(jobs)
+
+    def collect(futures, completed):
+        for future in completed(futures):
+            i = futures[future]
+            rows[i] = future.result()
+            if bar:
+                bar.update(rows[i])
+        return rows
+
     if dask_scheduler:
         try:
             from dask.distributed import Client, as_completed as dask_completed
@@ -121,22 +130,12 @@ def run_sweep(jobs: list[SweepJob], *, workers: int | None = None,
         except (OSError, TimeoutError) as e:
             raise InputError(f"cannot reach the Dask scheduler at {dask_scheduler}: {e}") from None
         with client:
-            futures = {client.submit(run_job, job, pure=False): i for i, job in enumerate(jobs)}
-            for future in dask_completed(futures):
-                i = futures[future]
-                rows[i] = future.result()
-                if bar:
-                    bar.update(rows[i])
-        return rows
+            return collect({client.submit(run_job, job, pure=False): i
+                            for i, job in enumerate(jobs)}, dask_completed)
     workers = workers or max(1, min(len(jobs), os.cpu_count() or 1))
     with ProcessPoolExecutor(max_workers=workers) as pool:
-        futures = {pool.submit(run_job, job): i for i, job in enumerate(jobs)}
-        for future in as_completed(futures):
-            i = futures[future]
-            rows[i] = future.result()
-            if bar:
-                bar.update(rows[i])
-    return rows
+        return collect({pool.submit(run_job, job): i for i, job in enumerate(jobs)},
+                       as_completed)
 
 
 def write_csv(rows: list[dict], path) -> None:

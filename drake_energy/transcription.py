@@ -485,7 +485,4 @@ def rotor_speed_overshoot(result: Result, problem: Problem) -> float:
     return float(max(np.max(peak - hi[12:16]), np.max(lo[12:16] - peak), 0.0))
 
 
-def hover_energy_rate(vehicle: Vehicle) -> float:
-    """Power of four motors holding hover [W]."""
-    return 4.0 * float(dyn.rotor_power(vehicle.hover_speed, 0.0, vehicle.energy))
 

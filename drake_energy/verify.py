@@ -43,6 +43,16 @@ def input_trajectory(result: Result) -> PiecewisePolynomial:
     return PiecewisePolynomial.FirstOrderHold(result.t, u)
 
 
+def _replay_simulator(result: Result, vehicle: Vehicle, battery, accuracy: float):
+    """The flight Diagram driven by the result's input, in an error-controlled RK5 simulator."""
+    traj = input_trajectory(result)
+    diagram, parts = build_flight_diagram(vehicle, input_trajectory=traj, battery=battery)
+    simulator = Simulator(diagram)
+    ResetIntegratorFromFlags(simulator, "runge_kutta5", max(result.tf_s / 200.0, 1e-3))
+    simulator.get_mutable_integrator().set_target_accuracy(accuracy)
+    return traj, diagram, parts, simulator
+
+
 def simulate(result: Result, vehicle: Vehicle, *, battery: Battery | None = None,
              samples: int = 2001, accuracy: float = 1e-10) -> dict:
     """Replay ``result``'s input from its initial state; dense samples of the flight.
@@ -50,12 +60,7 @@ def simulate(result: Result, vehicle: Vehicle, *, battery: Battery | None = None
     Returns arrays ``t`` (M), ``x`` (M, 16), ``energy_J`` (M), ``power_W`` (M) and, with a
     battery, ``charge_As`` (M, 2).
     """
-    traj = input_trajectory(result)
-    diagram, parts = build_flight_diagram(vehicle, input_trajectory=traj, battery=battery)
-    simulator = Simulator(diagram)
-    ResetIntegratorFromFlags(simulator, "runge_kutta5", max(result.tf_s / 200.0, 1e-3))
-    integrator = simulator.get_mutable_integrator()
-    integrator.set_target_accuracy(accuracy)
+    traj, diagram, parts, simulator = _replay_simulator(result, vehicle, battery, accuracy)
     context = simulator.get_mutable_context()
     quad_context = parts["quad"].GetMyMutableContextFromRoot(context)
     quad_context.SetContinuousState(np.asarray(result.x[0, :16], float))
@@ -88,11 +93,7 @@ def interval_defects(result: Result, vehicle: Vehicle, accuracy: float = 1e-10) 
     [rad/s] mismatch over all intervals.  Unlike the terminal error of the full replay,
     these are not amplified by the open-loop drift of the vehicle.
     """
-    traj = input_trajectory(result)
-    diagram, parts = build_flight_diagram(vehicle, input_trajectory=traj)
-    simulator = Simulator(diagram)
-    ResetIntegratorFromFlags(simulator, "runge_kutta5", max(result.tf_s / 200.0, 1e-3))
-    simulator.get_mutable_integrator().set_target_accuracy(accuracy)
+    _, _, parts, simulator = _replay_simulator(result, vehicle, None, accuracy)
     context = simulator.get_mutable_context()
     quad_context = parts["quad"].GetMyMutableContextFromRoot(context)
     worst = np.zeros(16)

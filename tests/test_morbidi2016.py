@@ -117,8 +117,8 @@ def test_each_interval_replays_onto_the_next_knot(scenario1_result):
 
 def test_scenario3_hover_paced_time_is_the_papers_end_time():
     # E_tot / P_hover: how long the budget lasts when hovering; the paper's tf sits here.
-    from drake_energy.transcription import hover_energy_rate
-    lasts = 22e3 / hover_energy_rate(phantom2())
+    from drake_energy.dynamics import hover_power
+    lasts = 22e3 / hover_power(phantom2())
     assert lasts == pytest.approx(MORBIDI2016["scenario3_tf"].value, abs=5e-3)
 
 

@@ -94,6 +94,11 @@ def _parser() -> argparse.ArgumentParser:
     rp.add_argument("--no-wait", action="store_true",
                     help="exit after playing once instead of serving until Ctrl-C")
 
+    rr = sub.add_parser("reproduce", help="solve a paper's cases, write report.md and figures")
+    rr.add_argument("paper", help="morbidi2016 or ganchaudhuri")
+    rr.add_argument("--out", required=True, help="output directory")
+    rr.add_argument("--quick", action="store_true", help="fewer cases and knots")
+
     pl = sub.add_parser("plot", help="plot a result JSON: state/input histories and 3D path")
     pl.add_argument("result", help="result JSON written by drake-energy solve --out")
     pl.add_argument("--out", default=".", help="directory for the PNG files")
@@ -123,6 +128,14 @@ def cmd_replay(args) -> int:
                 time.sleep(1.0)
         except KeyboardInterrupt:
             pass
+    return 0
+
+
+def cmd_reproduce(args) -> int:
+    from .reports import reproduce
+    report = reproduce(args.paper, args.out, quick=args.quick)
+    print(report.read_text())
+    print(f"wrote {report}")
     return 0
 
 
@@ -325,6 +338,8 @@ def main(argv=None) -> int:
             return cmd_plot(args)
         if args.command == "replay":
             return cmd_replay(args)
+        if args.command == "reproduce":
+            return cmd_reproduce(args)
     except InputError as e:
         print(f"drake-energy: error: {e}", file=sys.stderr)
         return 2

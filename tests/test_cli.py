@@ -81,3 +81,14 @@ def test_plot_writes_figures_and_names_a_missing_file(tmp_path, capsys):
         assert (tmp_path / "figs" / name).stat().st_size > 20_000
     assert main(["plot", str(tmp_path / "missing.json")]) == 2
     assert "missing.json does not exist" in capsys.readouterr().err
+
+
+def test_reproduce_writes_a_report_with_paper_and_ours(tmp_path, capsys):
+    assert main(["reproduce", "morbidi2016", "--quick", "--out", str(tmp_path)]) == 0
+    report = (tmp_path / "report.md").read_text()
+    assert "| scenario 1 [4,5,6] | 26.2372 kJ | 26237." in report
+    assert report.count("passed (e*i energy") == 2
+    assert (tmp_path / "paths.png").stat().st_size > 20_000
+    assert main(["reproduce", "morbidi2099", "--out", str(tmp_path)]) == 2
+    assert "unknown paper 'morbidi2099'; known: morbidi2016, ganchaudhuri" in \
+        capsys.readouterr().err

@@ -1,0 +1,110 @@
+"""``drake-energy reproduce PAPER``: solve a paper's cases, write report.md and figures."""
+
+from __future__ import annotations
+
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from . import scenarios
+from .errors import InputError
+
+
+@dataclass
+class Case:
+    """One row of a report: what is solved and what the paper printed."""
+
+    name: str
+    problem: object
+    paper: str  # the published value, as printed
+    paper_energy_J: float | None = None
+    paper_tf_s: float | None = None
+    knots: int = 101
+    solver: str = "ipopt"
+    compare: str = "energy"  # which number to set against the paper: "energy" or "tf"
+
+
+def morbidi2016_cases(quick: bool) -> list[Case]:
+    m = scenarios.MORBIDI2016
+    knots = 101  # the 5 cm terminal check needs about 101 knots on these 20 s flights
+    cases = [Case("scenario 1 [4,5,6]", scenarios.scenario1(), "26.2372 kJ",
+                  m["scenario1_energy"].value, 20.0, knots),
+             Case("scenario 2 (1.0 kg)", scenarios.scenario2(), "20.5513 kJ",
+                  m["scenario2_energy"].value, 20.0, knots)]
+    if not quick:
+        cases += [Case(f"scenario 1 {list(g)}", scenarios.scenario1(g), "(Fig. 3)", None, 20.0,
+                       knots) for g in scenarios.scenario1_vertices() if g != (4.0, 5.0, 6.0)]
+        cases.append(Case("scenario 3 (22 kJ, +-1000 rad/s^2)", scenarios.scenario3(),
+                          "tf = 16.7704 s", 22e3, m["scenario3_tf"].value, 61, "snopt", "tf"))
+    return cases
+
+
+def ganchaudhuri_cases(quick: bool) -> list[Case]:
+    cases = []
+    missions = ("M1", "M4") if quick else ("M1", "M2", "M3", "M4")
+    for vehicle in ("q1", "q2"):
+        for name in missions:
+            energy, tf = scenarios.GANCHAUDHURI_TABLE3[name][1][vehicle]
+            cases.append(Case(f"{name} on {vehicle.upper()}", scenarios.mission(name, vehicle),
+                              f"{energy} J, {tf} s", energy, tf, 61 if quick else 101))
+    return cases
+
+
+PAPERS = {"morbidi2016": morbidi2016_cases, "ganchaudhuri": ganchaudhuri_cases}
+
+
+def reproduce(paper: str, out, *, quick: bool = False, progress: bool = True) -> Path:
+    """Solve the paper's cases; write ``out/report.md`` and figures; return the report path."""
+    from .plots import plot_path_3d, plot_states
+    from .sweep import Progress
+    from .transcription import SolveOptions, solve
+    if paper not in PAPERS:
+        raise InputError(f"unknown paper '{paper}'; known: {', '.join(PAPERS)}")
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    cases = PAPERS[paper](quick)
+    bar = Progress(len(cases)) if progress else None
+    rows, results = [], []
+    for case in cases:
+        if bar:
+            sys.stderr.write(f"\rsolving {case.name} ...".ljust(70))
+            sys.stderr.flush()
+        start = time.perf_counter()
+        try:
+            r = solve(case.problem, SolveOptions(knots=case.knots, solver=case.solver))
+        except InputError as e:  # e.g. SNOPT missing from this Drake build
+            rows.append((case, None, str(e), time.perf_counter() - start))
+            continue
+        results.append((case, r))
+        rows.append((case, r, "", time.perf_counter() - start))
+        if bar:
+            bar.update(dict(goal=case.name, param="knots", value=case.knots))
+    lines = [f"# Reproduction of {paper}", "",
+             "| case | paper | ours: energy | ours: tf | vs paper | verification | solver | "
+             "solve time |", "|---|---|---|---|---|---|---|---|"]
+    for case, r, error, seconds in rows:
+        if r is None:
+            lines.append(f"| {case.name} | {case.paper} | - | - | - | not run: {error} | "
+                         f"{case.solver} | - |")
+            continue
+        v = r.verification
+        ours, theirs = ((r.energy_J, case.paper_energy_J) if case.compare == "energy"
+                        else (r.tf_s, case.paper_tf_s))
+        rel = "" if theirs is None else f"{100 * (ours / theirs - 1):+.2f} % {case.compare}"
+        checks = v.get("checks", {})
+        failed = [k for k, ok in checks.items() if not ok]
+        verdict = "passed" if v.get("passed") else "failed: " + ", ".join(failed)
+        lines.append(
+            f"| {case.name} | {case.paper} | {r.energy_J:.1f} J | {r.tf_s:.3f} s | {rel} | "
+            f"{verdict} (e*i energy {v.get('energy_resimulated_J', float('nan')):.1f} J, "
+            f"end error {v.get('terminal_position_error_m', float('nan')):.3f} m) | "
+            f"{r.solver}, {r.extra.get('knots')} knots | {seconds:.1f} s |")
+    lines += ["", "Figures: " + ", ".join(f"`{n}`" for n in ("paths.png", "states.png"))]
+    if results:
+        plot_path_3d([r for _, r in results], labels=[c.name for c, _ in results]).savefig(
+            out / "paths.png", dpi=110)
+        plot_states(results[0][1]).savefig(out / "states.png", dpi=110)
+    report = out / "report.md"
+    report.write_text("\n".join(lines) + "\n")
+    return report

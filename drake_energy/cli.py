@@ -265,12 +265,15 @@ def cmd_solve(args) -> int:
     from .verify import battery_summary
 
     problem, options = build_problem(args)
+    if args.battery and args.inputs == "thrust-torque":
+        raise InputError("--battery needs rotor states; not available with --inputs "
+                         "thrust-torque")
+    if args.battery and problem.vehicle.motor is None:  # say so before solving, not after
+        raise InputError(f"--battery needs motor constants; vehicle '{problem.vehicle.name}' "
+                         "is given by energy coefficients only")
     if args.inputs == "thrust-torque":
         return _solve_thrust_torque(args, problem, options)
     result = solve(problem, options)
-    if args.battery and problem.vehicle.motor is None:
-        raise InputError(f"--battery needs motor constants; vehicle '{problem.vehicle.name}' "
-                         "is given by energy coefficients only")
     if args.battery and result.extra.get("solver_converged"):
         from .scenarios import SCENARIO1_BATTERY
         result.battery = battery_summary(result, problem.vehicle, SCENARIO1_BATTERY)
@@ -282,15 +285,22 @@ def cmd_solve(args) -> int:
                           known={n: result})
         result.extra["mesh_study"] = rows
         print(mesh_table(rows))
+    why = ""
     if not result.success:
-        why = ("the solver did not converge" if not result.extra.get("solver_converged")
+        converged = result.extra.get("solver_converged")
+        why = ("the solver did not converge" if not converged
                else "the verification disagrees with the solver")
-        hint = ""
-        if problem.kind == "fixed_energy" and not result.extra.get("solver_converged"):
-            hint = (f"; the energy budget {problem.time.energy_J:g} J may be infeasible for "
+        why += f" (status {result.solver_status})"
+        if problem.kind == "fixed_energy" and not converged:
+            why += (f"; the energy budget {problem.time.energy_J:g} J may be infeasible for "
                     "this goal (try --free-time to see the least energy it needs)")
-        print(f"drake-energy: error: solve failed: {why} (status {result.solver_status}){hint}",
-              file=sys.stderr)
+    return _finish(args, result, why)
+
+
+def _finish(args, result, why: str) -> int:
+    """Report a failure with its status, write ``--out`` (marked), return the exit code."""
+    if not result.success:
+        print(f"drake-energy: error: solve failed: {why}", file=sys.stderr)
     if args.out:
         result.save(args.out)
         print(f"wrote {args.out}" + ("" if result.success else " (marked success: false)"))
@@ -299,9 +309,6 @@ def cmd_solve(args) -> int:
 
 def _solve_thrust_torque(args, problem, options) -> int:
     from .thrust_torque import solve_thrust_torque
-    if args.battery:
-        raise InputError("--battery needs rotor states; not available with --inputs "
-                         "thrust-torque")
     r = solve_thrust_torque(problem, options)
     e = r.extra
     accel = ("" if e["rotor_accel_limit"] is None
@@ -317,13 +324,7 @@ def _solve_thrust_torque(args, problem, options) -> int:
           f"{e['rotor_speed_limit']:g}), max |accel| {e['recovered_rotor_accel_max']:.0f} "
           f"rad/s^2{accel}\n"
           f"success        {r.success}")
-    if not r.success:
-        print(f"drake-energy: error: solve failed: the solver did not converge (status "
-              f"{r.solver_status})", file=sys.stderr)
-    if args.out:
-        r.save(args.out)
-        print(f"wrote {args.out}" + ("" if r.success else " (marked success: false)"))
-    return 0 if r.success else 1
+    return _finish(args, r, f"the solver did not converge (status {r.solver_status})")
 
 
 def main(argv=None) -> int:

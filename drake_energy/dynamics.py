@@ -107,6 +107,13 @@ def total_power(ws, accels, c: EnergyCoefficients):
     return total
 
 
+def cumulative_trapezoid(y, t) -> np.ndarray:
+    """Running integral of samples ``y`` (last axis) over times ``t``, starting at 0."""
+    y = np.asarray(y, float)
+    steps = 0.5 * (y[..., 1:] + y[..., :-1]) * np.diff(t)
+    return np.concatenate([np.zeros(y.shape[:-1] + (1,)), np.cumsum(steps, axis=-1)], axis=-1)
+
+
 def hover_power(vehicle: Vehicle) -> float:
     """Electrical power of four motors at the boundary hover speed [W]."""
     w = vehicle.hover_speed

@@ -18,6 +18,7 @@ from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
+from . import dynamics as dyn
 from .errors import InputError
 from .results import Result
 
@@ -89,7 +90,7 @@ def pose_trajectory(result: Result, spin_scale: float = 0.02,
     spins = []
     for j, sign in zip(range(4), (1.0, -1.0, 1.0, -1.0)):  # 1, 3 counter-clockwise
         w = col[f"w{j + 1}"]
-        angle = np.concatenate([[0.0], np.cumsum(0.5 * (w[1:] + w[:-1]) * np.diff(t))])
+        angle = dyn.cumulative_trapezoid(w, t)
         spins.append(sign * spin_scale * angle)
     data = np.vstack([col["x"], col["y"], col["z"], col["phi"], col["theta"], col["psi"],
                       *spins])

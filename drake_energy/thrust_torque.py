@@ -70,7 +70,7 @@ def recover_rotors(t, V, vehicle: Vehicle, samples: int = 2001) -> dict:
     w = np.sqrt(np.clip(squares, 0.0, None))
     a = np.gradient(w, ts, axis=1)
     power = dyn.total_power(w, a, vehicle.energy)
-    energy = float(np.sum(0.5 * (power[1:] + power[:-1]) * np.diff(ts)))
+    energy = float(dyn.cumulative_trapezoid(power, ts)[-1])
     return dict(t=ts, w=w.T, a=a.T, energy_full_model_J=energy,
                 min_square=float(squares.min()))
 
@@ -112,7 +112,7 @@ def solve_thrust_torque(problem: Problem, options: SolveOptions | None = None) -
     T, tp, tt, ts = dyn.thrust_torques((xg[:, 12:16] ** 2).T, v)
     Vg = np.vstack([T, tp, tt, ts]) / scales[:, None]
     power = dyn.total_power(xg[:, 12:16].T, np.zeros((4, len(tg))), v.energy)
-    energy = np.concatenate([[0.0], np.cumsum(0.5 * (power[1:] + power[:-1]) * np.diff(tg))])
+    energy = dyn.cumulative_trapezoid(power, tg)
     dc.SetInitialTrajectory(PiecewisePolynomial.FirstOrderHold(tg, Vg),
                             PiecewisePolynomial.FirstOrderHold(
                                 tg, np.vstack([xg[:, :12].T, energy / E_REF])))

@@ -242,7 +242,7 @@ class Transcription:
         """Initial guess from SI knots ``t`` (M), states ``x`` (M, 16), inputs ``u`` (M, 4)."""
         z = scale_state(x, self.w_ref)
         power = dyn.total_power(x[:, 12:16].T, u.T, self.problem.vehicle.energy)
-        energy = np.concatenate([[0.0], np.cumsum(0.5 * (power[1:] + power[:-1]) * np.diff(t))])
+        energy = dyn.cumulative_trapezoid(power, t)
         Z = np.column_stack([z, energy / E_REF]).T
         V = (u / self.w_ref).T
         x_traj = PiecewisePolynomial.FirstOrderHold(t, Z)

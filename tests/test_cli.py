@@ -92,3 +92,15 @@ def test_reproduce_writes_a_report_with_paper_and_ours(tmp_path, capsys):
     assert main(["reproduce", "morbidi2099", "--out", str(tmp_path)]) == 2
     assert "unknown paper 'morbidi2099'; known: morbidi2016, ganchaudhuri" in \
         capsys.readouterr().err
+
+
+def test_battery_on_a_coefficient_vehicle_is_refused_before_solving(capsys, monkeypatch):
+    import drake_energy.transcription as transcription
+
+    def no_solve(*args, **kwargs):
+        raise AssertionError("solved before refusing --battery")
+
+    monkeypatch.setattr(transcription, "solve", no_solve)
+    assert main(["solve", "--vehicle", "q1", "--goal", "40", "30", "20", "--free-time",
+                 "--battery"]) == 2
+    assert "--battery needs motor constants; vehicle 'q1'" in capsys.readouterr().err

@@ -12,6 +12,7 @@ import sys
 from .errors import InputError
 
 DEFAULT_GOAL = (4.0, 5.0, 6.0)
+PLANAR_DEFAULT = dict(start=(0.0, 0.0), goal=(0.0, 10.0), tf=2.2)  # morbidi2021 Case 1, T_min
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -24,15 +25,18 @@ def _parser() -> argparse.ArgumentParser:
         "solve", help="solve one trajectory problem, verify it, print a summary",
         description="Solve a hover-to-hover flight. With no --goal this is morbidi2016 "
                     "scenario 1: Phantom 2 from the origin to [4, 5, 6] m, yaw pi/4 rad, "
-                    "tf = 20 s, 101 knots.",
+                    "tf = 20 s, 101 knots. A planar vehicle (planar-morbidi2021) takes 2D "
+                    "positions X Z; without --goal it flies morbidi2021 Case 1 (A -> B, "
+                    "T = 2.2 s).",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     s.add_argument("--vehicle", default="phantom2", help="vehicle preset")
     s.add_argument("--mass", type=float, help="all-up mass [kg] (default: the preset's)")
-    s.add_argument("--start", type=float, nargs=3, default=(0.0, 0.0, 0.0),
-                   metavar=("X", "Y", "Z"), help="start position [m]")
-    s.add_argument("--goal", type=float, nargs=3, metavar=("X", "Y", "Z"),
-                   help="goal position [m] (default: scenario 1, [4 5 6] with yaw pi/4)")
-    s.add_argument("--start-yaw", type=float, default=0.0, help="start yaw [rad]")
+    s.add_argument("--start", type=float, nargs="+", metavar="C",
+                   help="start position [m]: X Y Z (planar: X Z); default the origin")
+    s.add_argument("--goal", type=float, nargs="+", metavar="C",
+                   help="goal position [m]: X Y Z (planar: X Z) (default: scenario 1, "
+                        "[4 5 6] with yaw pi/4)")
+    s.add_argument("--start-yaw", type=float, help="start yaw [rad] (default 0)")
     s.add_argument("--goal-yaw", type=float, help="goal yaw [rad] (default 0; pi/4 without "
                    "--goal)")
     mode = s.add_mutually_exclusive_group()
@@ -58,8 +62,20 @@ def _parser() -> argparse.ArgumentParser:
                    help="rotor accelerations (16 states, OCP-I) or thrust and torques "
                         "(12 states, ganchaudhuri OCP-II, free time only)")
     s.add_argument("--solver", default="ipopt", choices=["ipopt", "snopt"])
-    s.add_argument("--method", default="collocation", choices=["collocation", "transcription"],
-                   help="Hermite-Simpson collocation (FOH input) or explicit Euler (ZOH)")
+    s.add_argument("--method", default="collocation",
+                   choices=["collocation", "transcription", "indirect"],
+                   help="Hermite-Simpson collocation (FOH input), explicit Euler (ZOH), or "
+                        "(planar only) morbidi2021's indirect projected gradient, Algorithm 1")
+    s.add_argument("--terminal-weight", type=float, default=4e5,
+                   help="planar: alpha of the terminal penalty alpha ||x(T) - x_T||^2 [J]")
+    s.add_argument("--hard-terminal", action="store_true",
+                   help="planar: impose x(T) = x_T (position, velocity, pitch rate) as "
+                        "constraints instead of the penalty")
+    s.add_argument("--indirect-steps", type=int, default=100,
+                   help="--method indirect: RK4 steps (control samples)")
+    s.add_argument("--step-rule", default="bb", choices=["bb", "paper"],
+                   help="--method indirect: Barzilai-Borwein trial steps with a non-monotone "
+                        "test (bb), or the paper's carried-over shrinking steps (paper)")
     s.add_argument("--battery", action="store_true",
                    help="also run the KiBaM battery (C = 18720 A s, gamma = 0.85, "
                         "k = 4.5e-5 Hz)")
@@ -95,7 +111,7 @@ def _parser() -> argparse.ArgumentParser:
                     help="exit after playing once instead of serving until Ctrl-C")
 
     rr = sub.add_parser("reproduce", help="solve a paper's cases, write report.md and figures")
-    rr.add_argument("paper", help="morbidi2016 or ganchaudhuri")
+    rr.add_argument("paper", help="morbidi2016, morbidi2021 or ganchaudhuri")
     rr.add_argument("--out", required=True, help="output directory")
     rr.add_argument("--quick", action="store_true", help="fewer cases and knots")
 
@@ -142,14 +158,19 @@ def cmd_reproduce(args) -> int:
 def cmd_plot(args) -> int:
     from pathlib import Path
 
-    from .plots import plot_path_3d, plot_states
+    from .plots import plot_convergence, plot_path_3d, plot_planar, plot_states
     from .results import Result
     r = Result.load(args.result)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     stem = Path(args.result).stem
-    for name, fig in ((f"{stem}_states.png", plot_states(r)),
-                      (f"{stem}_path.png", plot_path_3d([r]))):
+    if r.problem.get("model") == "planar":
+        figures = [(f"{stem}_planar.png", plot_planar([r]))]
+        if r.extra.get("history_J"):
+            figures.append((f"{stem}_convergence.png", plot_convergence(r)))
+    else:
+        figures = [(f"{stem}_states.png", plot_states(r)), (f"{stem}_path.png", plot_path_3d([r]))]
+    for name, fig in figures:
         fig.savefig(out / name, dpi=110)
         print(f"wrote {out / name}")
     return 0
@@ -181,12 +202,22 @@ def cmd_sweep(args) -> int:
 def build_problem(args):
     """Problem and SolveOptions from parsed arguments (raises InputError)."""
     from .params import get_vehicle
-    from .problems import FixedEnergy, FixedTime, FreeTime, Problem
+    from .problems import FixedEnergy, FixedTime, FreeTime, PlanarProblem, Problem
     from .transcription import SolveOptions
 
     vehicle = get_vehicle(args.vehicle, mass=args.mass)
     if args.max_rotor_speed is not None:
         vehicle = vehicle.with_limits(w_max=args.max_rotor_speed)
+    options = SolveOptions(knots=args.knots, method="collocation" if args.method == "indirect"
+                           else args.method, solver=args.solver)
+    if vehicle.planar:
+        return _planar_problem(args, vehicle), options
+    if args.method == "indirect":
+        raise InputError("--method indirect is morbidi2021's planar method; use "
+                         "--vehicle planar-morbidi2021 (or --method collocation)")
+    if args.hard_terminal:
+        raise InputError("--hard-terminal is for the planar vehicle; 3D goals are always "
+                         "imposed exactly")
     if args.free_time:
         time_mode = FreeTime(args.tf_min, args.tf_max)
     elif args.energy_budget is not None:
@@ -196,20 +227,45 @@ def build_problem(args):
     else:
         time_mode = FixedTime(20.0 if args.tf is None else args.tf)
     goal = tuple(args.goal) if args.goal is not None else DEFAULT_GOAL
+    start = tuple(args.start) if args.start is not None else (0.0, 0.0, 0.0)
     goal_yaw = args.goal_yaw
     if goal_yaw is None:
         goal_yaw = math.pi / 4 if args.goal is None else 0.0
+    problem = Problem(vehicle=vehicle, goal=goal, time=time_mode, start=start,
+                      start_yaw=args.start_yaw or 0.0, goal_yaw=goal_yaw,
+                      max_rotor_accel=args.max_rotor_accel, state_bounds=_state_bounds(args))
+    return problem, options
+
+
+def _state_bounds(args) -> dict:
     bounds = {}
     for name, lo, hi in args.state_bound:
         try:
             bounds[name] = (float(lo), float(hi))
         except ValueError:
             raise InputError(f"--state-bound {name} {lo} {hi}: bounds must be numbers") from None
-    problem = Problem(vehicle=vehicle, goal=goal, time=time_mode, start=tuple(args.start),
-                      start_yaw=args.start_yaw, goal_yaw=goal_yaw,
-                      max_rotor_accel=args.max_rotor_accel, state_bounds=bounds)
-    options = SolveOptions(knots=args.knots, method=args.method, solver=args.solver)
-    return problem, options
+    return bounds
+
+
+def _planar_problem(args, vehicle):
+    from .problems import FixedTime, FreeTime, PlanarProblem
+    for flag, value in (("--start-yaw", args.start_yaw), ("--goal-yaw", args.goal_yaw),
+                        ("--energy-budget", args.energy_budget)):
+        if value is not None:
+            raise InputError(f"{flag} does not apply to the planar vehicle '{vehicle.name}'")
+    if args.inputs != "rotor-accel":
+        raise InputError("--inputs thrust-torque is the 3D OCP-II; the planar model has "
+                         "rotor-acceleration inputs")
+    if args.free_time:
+        time_mode = FreeTime(args.tf_min, args.tf_max)
+    else:
+        time_mode = FixedTime(PLANAR_DEFAULT["tf"] if args.tf is None else args.tf)
+    goal = tuple(args.goal) if args.goal is not None else PLANAR_DEFAULT["goal"]
+    start = tuple(args.start) if args.start is not None else PLANAR_DEFAULT["start"]
+    return PlanarProblem(vehicle=vehicle, goal=goal, time=time_mode, start=start,
+                         terminal_weight=None if args.hard_terminal else args.terminal_weight,
+                         max_rotor_accel=args.max_rotor_accel,
+                         state_bounds=_state_bounds(args))
 
 
 def summary(result) -> str:
@@ -235,6 +291,19 @@ def summary(result) -> str:
         failed = [k for k, ok in v.get("checks", {}).items() if not ok]
         if failed:
             lines.append(f"               failed checks: {', '.join(failed)}")
+        opt = v.get("optimality")
+        if opt:
+            pg = opt.get("projected_gradient") or {}
+            text = ", ".join(f"{k} {val:.3g}" for k, val in pg.items())
+            ref = opt.get("reference_gradient_at_zero_input", {}).get("control")
+            lines.append(f"optimality     projected gradient (eq. 18) {text}"
+                         + (f" (at u = 0: {ref:.3g})" if ref else "")
+                         + (f"; collocation costates vs adjoint, max rel. diff "
+                            f"{opt['costate_max_rel_difference']:.2g}"
+                            if "costate_max_rel_difference" in opt else ""))
+    if "objective_J" in result.extra and result.problem.get("terminal_weight"):
+        lines.insert(2, f"objective      {result.extra['objective_J']:.4f} J (energy + terminal "
+                        f"penalty, alpha = {result.problem['terminal_weight']:g})")
     if result.battery:
         b = result.battery
         lines.append(f"battery        y1 {b['y1_start_As']:.0f} -> {b['y1_end_As']:.0f} A s, "
@@ -273,11 +342,18 @@ def cmd_solve(args) -> int:
                          "is given by energy coefficients only")
     if args.inputs == "thrust-torque":
         return _solve_thrust_torque(args, problem, options)
-    result = solve(problem, options)
+    if args.method == "indirect":
+        from .indirect import IndirectOptions, solve_indirect
+        result = solve_indirect(problem, IndirectOptions(steps=args.indirect_steps,
+                                                         step_rule=args.step_rule))
+    else:
+        result = solve(problem, options)
     if args.battery and result.extra.get("solver_converged"):
         from .scenarios import SCENARIO1_BATTERY
         result.battery = battery_summary(result, problem.vehicle, SCENARIO1_BATTERY)
     print(summary(result))
+    if args.mesh_study and args.method == "indirect":
+        raise InputError("--mesh-study is for the direct methods (collocation, transcription)")
     if args.mesh_study:
         from .verify import mesh_study
         n = options.knots

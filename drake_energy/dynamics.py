@@ -7,6 +7,9 @@ arrays (or floats).  Units: SI (m, s, rad, rad/s, rad/s^2, W, A, V).
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from typing import Callable
+
 import numpy as np
 from pydrake import math as drake_math
 
@@ -15,6 +18,8 @@ from .params import Battery, EnergyCoefficients, MotorParams, Vehicle
 STATE_NAMES_3D = ("x vx y vy z vz phi phi_dot theta theta_dot psi psi_dot "
                   "w1 w2 w3 w4").split()
 INPUT_NAMES_3D = ("a1", "a2", "a3", "a4")
+STATE_NAMES_PLANAR = ("x", "vx", "z", "vz", "theta", "theta_dot", "w_r", "w_l")
+INPUT_NAMES_PLANAR = ("a_r", "a_l")
 
 
 def _sin(v):
@@ -93,6 +98,68 @@ def quad3d_rhs(x, a, vehicle: Vehicle):
     return np.array(body + [a[0], a[1], a[2], a[3]])
 
 
+def planar_rhs(x, a, vehicle):
+    """Time derivative of the 8 states of morbidi2021 Sect. V, eqs. (21)-(22).
+
+    x = [x vx z vz theta theta_dot w_r w_l] (m, m/s, rad, rad/s), a = [a_r a_l] [rad/s^2].
+    Thrust f = c_f (w_r^2 + w_l^2), moment tau = d c_f (w_r^2 - w_l^2); body-frame drag
+    B(theta) v with B = R diag(beta_x, beta_z) R^T, expanded as printed in f(x, u).
+    """
+    px, vx, pz, vz, th, om, wr, wl = x
+    qr, ql = wr * wr, wl * wl
+    f = vehicle.kappa_b * (qr + ql)
+    tau = vehicle.d * vehicle.kappa_b * (qr - ql)
+    s, c = _sin(th), _cos(th)
+    bx, bz = vehicle.beta_x, vehicle.beta_z
+    b_xx = bx * c * c + bz * s * s
+    b_xz = (bx - bz) * c * s
+    b_zz = bz * c * c + bx * s * s
+    return np.array([
+        vx,
+        -f / vehicle.m * s - b_xx * vx - b_xz * vz,
+        vz,
+        -vehicle.g + f / vehicle.m * c - b_zz * vz - b_xz * vx,
+        om,
+        tau / vehicle.I,
+        a[0],
+        a[1],
+    ])
+
+
+@dataclass(frozen=True)
+class Model:
+    """Where things are in a model's state vector; ``rhs(x, a, vehicle)`` its dynamics."""
+
+    name: str
+    state_names: tuple
+    input_names: tuple
+    rotors: slice  # rotor speeds [rad/s]
+    position: tuple  # indices of positions [m]
+    velocity: tuple  # indices of velocities [m/s]
+    attitude: tuple  # indices of angles [rad]
+    rates: tuple  # indices of angular rates [rad/s]
+    rhs: Callable
+
+    @property
+    def n_x(self) -> int:
+        return len(self.state_names)
+
+    @property
+    def n_u(self) -> int:
+        return len(self.input_names)
+
+
+MODEL_3D = Model("quadrotor3d", tuple(STATE_NAMES_3D), INPUT_NAMES_3D, slice(12, 16),
+                 (0, 2, 4), (1, 3, 5), (6, 8, 10), (7, 9, 11), quad3d_rhs)
+MODEL_PLANAR = Model("planar", STATE_NAMES_PLANAR, INPUT_NAMES_PLANAR, slice(6, 8),
+                     (0, 2), (1, 3), (4,), (5,), planar_rhs)
+
+
+def model_of(vehicle) -> Model:
+    """The state layout and dynamics of a vehicle (3D or planar)."""
+    return MODEL_PLANAR if getattr(vehicle, "planar", False) else MODEL_3D
+
+
 def rotor_power(w, a, c: EnergyCoefficients):
     """Electrical power of one motor [W], eq. (7): e*i expanded in w [rad/s], a [rad/s^2]."""
     return (c.c1 + w * (c.c2 + w * (c.c3 + w * (c.c4 + w * c.c5)))
@@ -100,7 +167,7 @@ def rotor_power(w, a, c: EnergyCoefficients):
 
 
 def total_power(ws, accels, c: EnergyCoefficients):
-    """Sum of the four motors' electrical power [W]."""
+    """Sum of the motors' electrical power [W] (four, or two for the planar model)."""
     total = 0.0
     for w, a in zip(ws, accels):
         total = total + rotor_power(w, a, c)
@@ -114,10 +181,10 @@ def cumulative_trapezoid(y, t) -> np.ndarray:
     return np.concatenate([np.zeros(y.shape[:-1] + (1,)), np.cumsum(steps, axis=-1)], axis=-1)
 
 
-def hover_power(vehicle: Vehicle) -> float:
-    """Electrical power of four motors at the boundary hover speed [W]."""
-    w = vehicle.hover_speed
-    return float(total_power([w] * 4, [0.0] * 4, vehicle.energy))
+def hover_power(vehicle) -> float:
+    """Electrical power of all motors at the boundary hover speed [W]."""
+    n = vehicle.n_rotors
+    return float(total_power([vehicle.hover_speed] * n, [0.0] * n, vehicle.energy))
 
 
 def motor_current(w, a, vehicle: Vehicle):

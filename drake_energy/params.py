@@ -27,6 +27,7 @@ class MotorParams:
     R: float  # phase resistance [Ohm]
     m_rot: float  # mass of the rotating part (outrunner bell) [kg]
     r_rot: float  # radius of the rotating part [m]
+    inertia_shape: float = 1.0  # J_m = inertia_shape m_rot r_rot^2: 1 thin shell, 1/2 solid [-]
 
     @property
     def K_E(self) -> float:
@@ -40,8 +41,17 @@ class MotorParams:
 
     @property
     def J_m(self) -> float:
-        """Rotor inertia [kg m^2]: thin cylindrical shell, J_m = m_rot r_rot^2 (Sect. IV)."""
-        return self.m_rot * self.r_rot**2
+        """Rotor inertia [kg m^2]: J_m = inertia_shape m_rot r_rot^2.
+
+        morbidi2016 (Sect. IV) uses a thin cylindrical shell (shape 1); morbidi2021 Table I
+        a solid cylinder, J_m = M_mot r_rot^2 / 2 (shape 1/2).
+        """
+        return self.inertia_shape * self.m_rot * self.r_rot**2
+
+
+def load_inertia(n_B: int, m_B: float, r: float, eps: float) -> float:
+    """Propeller (load) inertia J_L = n_B m_B (r - eps)^2 / 4 [kg m^2], morbidi2016 eq. (5)."""
+    return 0.25 * n_B * m_B * (r - eps) ** 2
 
 
 @dataclass(frozen=True)
@@ -68,7 +78,7 @@ class PropellerParams:
     @property
     def J_L(self) -> float:
         """Load inertia J_L = n_B m_B (r - eps)^2 / 4 [kg m^2] (eq. 5)."""
-        return 0.25 * self.n_B * self.m_B * (self.r - self.eps) ** 2
+        return load_inertia(self.n_B, self.m_B, self.r, self.eps)
 
     @property
     def kappa_b(self) -> float:
@@ -127,8 +137,27 @@ class EnergyCoefficients:
         )
 
 
+class _RotorLimits:
+    """``with_limits`` shared by the 3D and the planar vehicle."""
+
+    def with_limits(self, *, w_max: float | None = None,
+                    max_rotor_accel: float | None = None):
+        """The same vehicle with other rotor limits [rad/s], [rad/s^2]."""
+        v = self
+        if w_max is not None:
+            if not w_max > 0:
+                raise InputError(f"maximum rotor speed must be positive, got {w_max}")
+            v = dataclasses.replace(v, w_max=float(w_max))
+        if max_rotor_accel is not None:
+            if not max_rotor_accel > 0:
+                raise InputError(
+                    f"maximum rotor acceleration must be positive, got {max_rotor_accel}")
+            v = dataclasses.replace(v, max_rotor_accel=float(max_rotor_accel))
+        return v
+
+
 @dataclass(frozen=True)
-class Vehicle:
+class Vehicle(_RotorLimits):
     """Everything the dynamics and the energy model need, in SI units.
 
     Build it from physical parameters with :func:`vehicle_from_physical` (morbidi2016) or give
@@ -150,6 +179,9 @@ class Vehicle:
     max_rotor_accel: float | None = None  # default |rotor acceleration| bound [rad/s^2]
     state_bounds: tuple = ()  # default ((state name, lower, upper), ...) in SI units
     source: str = ""
+
+    planar = False  # class constant: the 3D model (16 states, four rotors)
+    n_rotors = 4
 
     @property
     def m(self) -> float:
@@ -174,21 +206,6 @@ class Vehicle:
         if not (m > 0 and math.isfinite(m)):
             raise InputError(f"mass must be a positive number of kg, got {m}")
         return dataclasses.replace(self, airframe=dataclasses.replace(self.airframe, m=m))
-
-    def with_limits(self, *, w_max: float | None = None,
-                    max_rotor_accel: float | None = None) -> "Vehicle":
-        """The same vehicle with other rotor limits [rad/s], [rad/s^2]."""
-        v = self
-        if w_max is not None:
-            if not w_max > 0:
-                raise InputError(f"maximum rotor speed must be positive, got {w_max}")
-            v = dataclasses.replace(v, w_max=float(w_max))
-        if max_rotor_accel is not None:
-            if not max_rotor_accel > 0:
-                raise InputError(
-                    f"maximum rotor acceleration must be positive, got {max_rotor_accel}")
-            v = dataclasses.replace(v, max_rotor_accel=float(max_rotor_accel))
-        return v
 
 
 def vehicle_from_physical(name: str, motor: MotorParams, propeller: PropellerParams,
@@ -325,7 +342,72 @@ class Battery:
     k_F: float = 4.5e-5  # well-to-well rate [1/s]
 
 
-PRESETS = {"phantom2": phantom2, "q1": q1, "q2": q2}
+@dataclass(frozen=True)
+class PlanarVehicle(_RotorLimits):
+    """Quadrotor on the vertical xz-plane with two rotor pairs, morbidi2021 eqs. (21)-(22).
+
+    ``kappa_b`` is the paper's thrust factor c_f and ``kappa_tau`` its drag factor c_tau
+    (the names of the 3D vehicle, so the motor model is shared); ``energy`` holds b1..b9,
+    which have the formulas of morbidi2016's c1..c9 (morbidi2021 Sect. V).
+    """
+
+    name: str
+    m: float  # mass M [kg]
+    I: float  # pitch inertia [kg m^2]
+    d: float  # distance centre of mass to rotor [m]
+    kappa_b: float  # thrust factor c_f [N s^2/rad^2]
+    kappa_tau: float  # drag-torque factor c_tau [N m s^2/rad^2]
+    beta_x: float  # body-frame drag along x_B [1/s]
+    beta_z: float  # body-frame drag along z_B [1/s]
+    J: float  # motor + propeller inertia J_m + J_L [kg m^2]
+    energy: EnergyCoefficients
+    w_max: float  # maximum rotor speed [rad/s]
+    motor: MotorParams | None = None
+    g: float = G  # gravity [m/s^2]
+    max_rotor_accel: float | None = None  # default |rotor acceleration| bound [rad/s^2]
+    state_bounds: tuple = ()  # default ((state name, lower, upper), ...) in SI units
+    source: str = ""
+
+    planar = True  # class constant: the planar model (8 states, two rotors)
+    n_rotors = 2
+
+    @property
+    def hover_speed_exact(self) -> float:
+        """Rotor speed [rad/s] at which 2 c_f w^2 = M g."""
+        return math.sqrt(self.m * self.g / (2.0 * self.kappa_b))
+
+    @property
+    def hover_speed(self) -> float:
+        """Boundary rotor speed at t = 0 [rad/s] (exact hover)."""
+        return self.hover_speed_exact
+
+    def with_mass(self, m: float) -> "PlanarVehicle":
+        """The same vehicle with another mass [kg]."""
+        if not (m > 0 and math.isfinite(m)):
+            raise InputError(f"mass must be a positive number of kg, got {m}")
+        return dataclasses.replace(self, m=float(m))
+
+
+def planar_morbidi2021() -> PlanarVehicle:
+    """The planar quadrotor of morbidi2021 Table I (hover 357.89 rad/s, Sect. VI).
+
+    Table I gives c_f and c_tau directly; J_m = M_mot r_rot^2 / 2 (solid cylinder, unlike
+    morbidi2016's shell) and J_L = n_bl M_bl (r - eps_cl)^2 / 4.  Bounds of Sect. VI:
+    |u| <= 1e3 rad/s^2, 0 <= w <= 1e4 rpm.
+    """
+    motor = MotorParams(K_V=760.0, T_f=4e-2, D_f=2e-4, R=0.07, m_rot=0.1, r_rot=0.0175,
+                        inertia_shape=0.5)
+    kappa_tau = 4.0013e-7
+    J = motor.J_m + load_inertia(2, 0.056, 0.2134, 0.0056)
+    return PlanarVehicle(
+        name="planar-morbidi2021", m=1.0, I=0.081, d=0.175, kappa_b=3.8281e-5,
+        kappa_tau=kappa_tau, beta_x=0.3, beta_z=0.3, J=J,
+        energy=EnergyCoefficients.from_motor(motor, kappa_tau, J),
+        w_max=10000 * RPM, motor=motor, max_rotor_accel=1000.0,
+        source="morbidi2021 Table I, Sect. VI")
+
+
+PRESETS = {"phantom2": phantom2, "q1": q1, "q2": q2, "planar-morbidi2021": planar_morbidi2021}
 
 
 def get_vehicle(name: str, *, mass: float | None = None) -> Vehicle:

@@ -95,3 +95,56 @@ def plot_path_3d(results, ax=None, *, labels=None):
     ax.set_zlabel("z [m]")
     ax.legend(fontsize=7)
     return fig
+
+
+def plot_planar(results, axes=None, *, labels=None, styles=None):
+    """Planar results as morbidi2021 Fig. 3: x(t), z(t), u1(t), u2(t) and the xz path.
+
+    ``axes``: five axes or None for a new figure; one line per result (e.g. solid free T,
+    dashed T_min, dotted comparison T as in the paper).
+    """
+    if axes is None:
+        fig, grid = plt.subplots(2, 3, figsize=(13, 6.5))
+        axes = list(grid.flat)[:5]
+        grid.flat[5].axis("off")
+    else:
+        axes = list(getattr(axes, "flat", axes))
+        fig = axes[0].figure
+    styles = styles or ["-", "--", ":", "-."]
+    for i, r in enumerate(results):
+        lab = labels[i] if labels else f"T = {r.tf_s:.3f} s"
+        st = styles[i % len(styles)]
+        drawstyle = "steps-post" if r.input_interpolation == "zero_order_hold" else "default"
+        axes[0].plot(r.t, r.state("x"), st, label=lab)
+        axes[1].plot(r.t, r.state("z"), st, label=lab)
+        axes[2].plot(r.t, r.input("a_r"), st, label=lab, drawstyle=drawstyle)
+        axes[3].plot(r.t, r.input("a_l"), st, label=lab, drawstyle=drawstyle)
+        axes[4].plot(r.state("x"), r.state("z"), st, label=lab)
+    for ax, (xl, yl) in zip(axes, (("t [s]", "x [m]"), ("t [s]", "z [m]"),
+                                   ("t [s]", "u1 = dw_r/dt [rad/s^2]"),
+                                   ("t [s]", "u2 = dw_l/dt [rad/s^2]"), ("x [m]", "z [m]"))):
+        ax.set_xlabel(xl)
+        ax.set_ylabel(yl)
+        ax.grid(True, alpha=0.3)
+    axes[4].set_aspect("equal", adjustable="datalim")
+    axes[0].legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+def plot_convergence(result, ax=None):
+    """J(u^l, T^l) over the iterations of the indirect method (morbidi2021 Fig. 4a)."""
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(6, 4))
+    else:
+        fig = ax.figure
+    history = result.extra.get("history_J")
+    if not history:
+        raise ValueError("this result has no iteration history (not an indirect solve)")
+    ax.semilogy(range(len(history)), history)
+    ax.set_xlabel("iteration l")
+    ax.set_ylabel("J(u^l, T^l) [J]")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.set_title(f"indirect method: {result.solver_status}", fontsize=9)
+    fig.tight_layout()
+    return fig

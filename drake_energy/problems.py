@@ -13,9 +13,9 @@ from typing import Union
 
 import numpy as np
 
-from .dynamics import STATE_NAMES_3D
+from .dynamics import MODEL_3D, MODEL_PLANAR, STATE_NAMES_3D
 from .errors import InputError
-from .params import Vehicle
+from .params import PlanarVehicle, Vehicle
 
 
 @dataclass(frozen=True)
@@ -79,25 +79,23 @@ class Problem:
     state_bounds: dict = field(default_factory=dict)
     name: str = ""
 
+    model = MODEL_3D
+    terminal_weight = None  # the goal state is a hard constraint
+    terminal_indices = tuple(range(16))  # every state is fixed at tf
+
     def __post_init__(self):
-        for label, p in (("goal", self.goal), ("start", self.start)):
-            if len(p) != 3 or not all(math.isfinite(float(c)) for c in p):
-                raise InputError(f"--{label} needs three finite coordinates X Y Z in m, got {p}")
-        object.__setattr__(self, "goal", tuple(float(c) for c in self.goal))
-        object.__setattr__(self, "start", tuple(float(c) for c in self.start))
-        if self.max_rotor_accel is not None and not self.max_rotor_accel > 0:
-            raise InputError(
-                f"--max-rotor-accel must be positive (rad/s^2), got {self.max_rotor_accel}")
-        for name, (lo, hi) in self.state_bounds.items():
-            if name not in STATE_NAMES_3D:
-                raise InputError(f"unknown state '{name}' in state bounds; known: "
-                                 + " ".join(STATE_NAMES_3D))
-            if lo > hi:
-                raise InputError(f"state bound for {name} has lower {lo} > upper {hi}")
+        if getattr(self.vehicle, "planar", False):
+            raise InputError(f"vehicle '{self.vehicle.name}' is planar: give a 2D goal X Z "
+                             "(PlanarProblem), not a 3D one")
+        _check_common(self, 3, "X Y Z")
+
+    def _check_boundary_states(self):
+        names = self.model.state_names
+        lo, hi = self.state_lower_upper()
         for label, x in (("start", self.x_start), ("goal", self.x_goal)):
-            lo, hi = self.state_lower_upper()
-            bad = [(n, x[i], lo[i], hi[i]) for i, n in enumerate(STATE_NAMES_3D)
-                   if not lo[i] - 1e-9 <= x[i] <= hi[i] + 1e-9]
+            bad = [(names[i], x[i], lo[i], hi[i]) for i in range(len(names))
+                   if (label == "start" or i in self.terminal_indices)
+                   and not lo[i] - 1e-9 <= x[i] <= hi[i] + 1e-9]
             if bad:
                 n, val, lo_i, hi_i = bad[0]
                 raise InputError(f"the {label} state is outside the state bounds of "
@@ -130,16 +128,7 @@ class Problem:
 
     def state_lower_upper(self) -> tuple[np.ndarray, np.ndarray]:
         """Lower and upper state bounds (16): rotor speeds in [0, w_max] always."""
-        lo = np.full(16, -np.inf)
-        hi = np.full(16, np.inf)
-        lo[12:16] = 0.0
-        hi[12:16] = self.vehicle.w_max
-        merged = {name: (a, b) for name, a, b in self.vehicle.state_bounds}
-        merged.update(self.state_bounds)  # the problem's bounds override the vehicle's
-        for name, (a, b) in merged.items():
-            i = STATE_NAMES_3D.index(name)
-            lo[i], hi[i] = max(lo[i], a), min(hi[i], b)
-        return lo, hi
+        return _state_lower_upper(self)
 
     @property
     def kind(self) -> str:
@@ -159,6 +148,115 @@ class Problem:
             dist = float(np.linalg.norm(np.subtract(self.goal, self.start)))
             guess = max(2.0, 2.0 * math.sqrt(max(dist, 1e-3)))  # gentle pace
         return float(np.clip(guess, t.tf_min, t.tf_max))
+
+
+@dataclass(frozen=True)
+class PlanarProblem:
+    """Rest-to-rest flight of the planar quadrotor, morbidi2021 eqs. (27)-(28).
+
+    Positions (x, z) [m].  At t = 0: at rest, theta = 0, rotors at hover speed.  At T:
+    position, velocity and angular velocity reach the goal through the penalty
+    h = alpha ||x(T) - x_T||^2 (``terminal_weight`` = alpha [J per unit^2], 4e5 in the paper)
+    or, with ``terminal_weight=None``, as equality constraints; theta and the rotor speeds
+    are free at T.  Only fixed or free end time (no energy budget).
+    """
+
+    vehicle: PlanarVehicle
+    goal: tuple
+    time: Union[FixedTime, FreeTime]
+    start: tuple = (0.0, 0.0)
+    terminal_weight: float | None = 4e5
+    max_rotor_accel: float | None = None  # |u_j| bound [rad/s^2]; None: vehicle default
+    state_bounds: dict = field(default_factory=dict)
+    name: str = ""
+
+    model = MODEL_PLANAR
+    terminal_indices = (0, 1, 2, 3, 5)  # x, vx, z, vz, theta_dot (theta, w_r, w_l free)
+
+    def __post_init__(self):
+        if not getattr(self.vehicle, "planar", False):
+            raise InputError(f"vehicle '{self.vehicle.name}' is a 3D quadrotor: give a 3D goal "
+                             "X Y Z, not a planar X Z one")
+        if isinstance(self.time, FixedEnergy):
+            raise InputError("the planar problem (morbidi2021) has fixed or free end time, "
+                             "not an energy budget")
+        w = self.terminal_weight
+        if w is not None and not (isinstance(w, (int, float)) and math.isfinite(w) and w > 0):
+            raise InputError(f"terminal penalty weight --terminal-weight must be > 0, got {w} "
+                             "(use --hard-terminal for equality constraints)")
+        _check_common(self, 2, "X Z")
+
+    @property
+    def accel_bound(self) -> float | None:
+        """Effective |rotor acceleration| bound [rad/s^2] or None."""
+        return self.max_rotor_accel if self.max_rotor_accel is not None else \
+            self.vehicle.max_rotor_accel
+
+    def _boundary(self, p) -> np.ndarray:
+        x = np.zeros(8)
+        x[[0, 2]] = p
+        x[6:8] = self.vehicle.hover_speed
+        return x
+
+    @property
+    def x_start(self) -> np.ndarray:
+        """Initial state (8) in SI units: at rest, level, rotors at hover."""
+        return self._boundary(self.start)
+
+    @property
+    def x_goal(self) -> np.ndarray:
+        """Target state x_T (8); only ``terminal_indices`` are imposed."""
+        return self._boundary(self.goal)
+
+    def state_lower_upper(self) -> tuple[np.ndarray, np.ndarray]:
+        """Lower and upper state bounds (8): rotor speeds in [0, w_max] always."""
+        return _state_lower_upper(self)
+
+    _check_boundary_states = Problem._check_boundary_states
+    kind = Problem.kind
+
+    def tf_guess(self) -> float:
+        """End time [s] for the initial guess: the fixed T, else 1.2 T_min (the paper's
+        free-time optima are 1.08-1.3 T_min) within the bounds."""
+        t = self.time
+        if isinstance(t, FixedTime):
+            return t.tf
+        return float(np.clip(1.2 * t.tf_min, t.tf_min, t.tf_max))
+
+
+def _check_common(problem, dim: int, axes: str):
+    """Validate positions, accel bound and state bounds of a Problem / PlanarProblem."""
+    for label, p in (("goal", problem.goal), ("start", problem.start)):
+        if len(p) != dim or not all(math.isfinite(float(c)) for c in p):
+            raise InputError(f"--{label} needs {dim} finite coordinates {axes} in m for vehicle "
+                             f"'{problem.vehicle.name}', got {tuple(p)}")
+    object.__setattr__(problem, "goal", tuple(float(c) for c in problem.goal))
+    object.__setattr__(problem, "start", tuple(float(c) for c in problem.start))
+    if problem.max_rotor_accel is not None and not problem.max_rotor_accel > 0:
+        raise InputError(
+            f"--max-rotor-accel must be positive (rad/s^2), got {problem.max_rotor_accel}")
+    names = problem.model.state_names
+    for name, (lo, hi) in problem.state_bounds.items():
+        if name not in names:
+            raise InputError(f"unknown state '{name}' in state bounds; known: "
+                             + " ".join(names))
+        if lo > hi:
+            raise InputError(f"state bound for {name} has lower {lo} > upper {hi}")
+    problem._check_boundary_states()
+
+
+def _state_lower_upper(problem) -> tuple[np.ndarray, np.ndarray]:
+    m = problem.model
+    lo = np.full(m.n_x, -np.inf)
+    hi = np.full(m.n_x, np.inf)
+    lo[m.rotors] = 0.0
+    hi[m.rotors] = problem.vehicle.w_max
+    merged = {name: (a, b) for name, a, b in problem.vehicle.state_bounds}
+    merged.update(problem.state_bounds)  # the problem's bounds override the vehicle's
+    for name, (a, b) in merged.items():
+        i = m.state_names.index(name)
+        lo[i], hi[i] = max(lo[i], a), min(hi[i], b)
+    return lo, hi
 
 
 def _check_positive(label, value):

@@ -51,7 +51,83 @@ def ganchaudhuri_cases(quick: bool) -> list[Case]:
     return cases
 
 
-PAPERS = {"morbidi2016": morbidi2016_cases, "ganchaudhuri": ganchaudhuri_cases}
+PAPERS = {"morbidi2016": morbidi2016_cases, "ganchaudhuri": ganchaudhuri_cases,
+          "morbidi2021": None}
+
+
+def _verdict(r) -> str:
+    v = r.verification
+    failed = [k for k, ok in v.get("checks", {}).items() if not ok]
+    return "passed" if v.get("passed") else "failed: " + ", ".join(failed)
+
+
+def reproduce_morbidi2021(out: Path, *, quick: bool, progress: bool) -> Path:
+    """Table II, direct (collocation + IPOPT) and indirect (Algorithm 1) side by side."""
+    from .indirect import solve_indirect
+    from .plots import plot_convergence, plot_planar
+    from .sweep import Progress
+    from .transcription import SolveOptions, solve
+    table = scenarios.MORBIDI2021_TABLE2
+    runs = ([(1, "t_min"), (4, "t_min")] if quick
+            else [(n, m) for n in table for m in ("t_min", "free", "compare")])
+    bar = Progress(len(runs) + 1) if progress else None
+    rows, by_key = [], {}
+    for number, mode in runs:
+        problem = scenarios.planar_case(number, mode)
+        if bar:
+            sys.stderr.write(f"\rsolving {problem.name} ...".ljust(70))
+            sys.stderr.flush()
+        d = solve(problem, SolveOptions(knots=101))
+        i = solve_indirect(problem)
+        by_key[(number, mode)] = (d, i)
+        c = table[number]
+        paper_T, paper_E = {"t_min": c.fixed_t_min, "free": c.free,
+                            "compare": c.fixed_compare}[mode]
+        pg = i.extra["projected_gradient"]
+        rows.append(
+            f"| {c.name} | {mode} | {paper_T:.4f} s, {paper_E:.4f} J | "
+            f"{d.tf_s:.4f} s, {d.energy_J:.4f} J ({100 * (d.energy_J / paper_E - 1):+.2f} %) | "
+            f"{_verdict(d)} (e*i {d.verification.get('energy_resimulated_J', float('nan')):.3f}"
+            f" J) | {i.tf_s:.4f} s, {i.energy_J:.4f} J ({100 * (i.energy_J / paper_E - 1):+.2f}"
+            f" %), {i.iterations} it, gradient {max(pg.values()):.2g} | {_verdict(i)} | "
+            f"{d.solve_time_s:.2f} s / {i.solve_time_s:.2f} s |")
+        if bar:
+            bar.update(dict(goal=problem.name, param="case", value=number))
+    # The OpenOCL comparison: case 3, T = 2.5 s, 30 intervals (31 knots).
+    ocl = scenarios.planar_case(3, "compare")
+    d31 = solve(ocl, SolveOptions(knots=31, coarse_knots=0))
+    if bar:
+        bar.update(dict(goal="OpenOCL comparison", param="case", value=3))
+        sys.stderr.write("\n")
+    m = scenarios.MORBIDI2021
+    lines = ["# Reproduction of morbidi2021 (Table II)", "",
+             "Direct: Hermite-Simpson collocation, 101 knots, IPOPT, penalty alpha = 4e5. "
+             "Indirect: Algorithm 1 (100 RK4 steps, Barzilai-Borwein trial steps) from u = 0. "
+             "Energies are the motors' e*i integral; verification re-simulates with RK5.", "",
+             "| case | T | paper | direct | direct verification | indirect | "
+             "indirect verification | solve time direct / indirect |",
+             "|---|---|---|---|---|---|---|---|", *rows, "",
+             "## OpenOCL comparison (Case 3, T = 2.5 s, 30 intervals)", "",
+             "| method | objective J (energy + penalty) |", "|---|---|",
+             f"| OpenOCL (paper) | {m['openocl_case3_J'].value} |",
+             f"| Algorithm 1 (paper) | {m['algorithm1_case3_J'].value} |",
+             f"| ours, DirectCollocation 31 knots + IPOPT | {d31.extra['objective_J']:.4f} "
+             f"({_verdict(d31)}, {d31.solve_time_s:.2f} s) |"]
+    if (3, "compare") in by_key:
+        lines.append(f"| ours, Algorithm 1 | {by_key[(3, 'compare')][1].extra['objective_J']:.4f} |")
+    figures = []
+    focus = 2 if (2, "free") in by_key else min(n for n, _ in by_key)
+    group = [by_key[(focus, mo)][0] for mo in ("free", "t_min", "compare") if (focus, mo) in by_key]
+    plot_planar(group, labels=[f"T = {r.tf_s:.3f} s" for r in group]).savefig(
+        out / "planar.png", dpi=110)
+    figures.append("planar.png")
+    ind = by_key.get((2, "free"), by_key[(focus, "t_min")])[1]
+    plot_convergence(ind).savefig(out / "convergence.png", dpi=110)
+    figures.append("convergence.png")
+    lines += ["", "Figures: " + ", ".join(f"`{n}`" for n in figures)]
+    report = out / "report.md"
+    report.write_text("\n".join(lines) + "\n")
+    return report
 
 
 def reproduce(paper: str, out, *, quick: bool = False, progress: bool = True) -> Path:
@@ -63,6 +139,8 @@ def reproduce(paper: str, out, *, quick: bool = False, progress: bool = True) ->
         raise InputError(f"unknown paper '{paper}'; known: {', '.join(PAPERS)}")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
+    if paper == "morbidi2021":
+        return reproduce_morbidi2021(out, quick=quick, progress=progress)
     cases = PAPERS[paper](quick)
     bar = Progress(len(cases)) if progress else None
     rows, results = [], []

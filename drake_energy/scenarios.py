@@ -6,6 +6,7 @@ import itertools
 import math
 from dataclasses import dataclass
 
+from .errors import InputError
 from .params import Battery, phantom2
 from .problems import FixedEnergy, FixedTime, Problem
 
@@ -87,3 +88,63 @@ def scenario3(*, tf_min: float = 0.5, tf_max: float = 30.0,
                                     tf_max=tf_max),
                    max_rotor_accel=max_rotor_accel,
                    name="morbidi2016 scenario 3 (E_tot = 22 kJ)")
+
+
+# -- morbidi2021 (planar) -------------------------------------------------------------------
+MORBIDI2021_POINTS = {"A": (0.0, 0.0), "B": (0.0, 10.0), "C": (2.0, 10.0)}  # (x, z) [m]
+
+
+@dataclass(frozen=True)
+class PlanarCase:
+    """One case of morbidi2021 Table II: the route, T_min, the comparison T and the rows
+    (T [s], energy [J]) printed for fixed T_min, free T and fixed comparison T."""
+
+    name: str
+    start: str
+    goal: str
+    t_min: float
+    t_compare: float
+    fixed_t_min: tuple
+    free: tuple
+    fixed_compare: tuple
+
+
+MORBIDI2021_TABLE2 = {  # morbidi2021 Table II (T_max = 10 s for all cases)
+    1: PlanarCase("Case 1: A -> B", "A", "B", 2.2, 3.0, (2.2, 485.5764), (2.5454, 384.2163),
+                  (3.0, 402.1428)),
+    2: PlanarCase("Case 2: A -> C", "A", "C", 2.2, 3.0, (2.2, 502.4923), (2.8407, 395.4968),
+                  (3.0, 408.2454)),
+    3: PlanarCase("Case 3: B -> C", "B", "C", 1.8, 2.5, (1.8, 349.0976), (2.0845, 332.1295),
+                  (2.5, 354.0323)),
+    4: PlanarCase("Case 4: B -> A", "B", "A", 3.2, 4.0, (3.2, 518.2877), (3.4547, 506.5499),
+                  (4.0, 523.1461)),
+    5: PlanarCase("Case 5: C -> A", "C", "A", 3.2, 4.0, (3.2, 624.8669), (3.6483, 611.6205),
+                  (4.0, 626.0317)),
+}
+MORBIDI2021 = {
+    "hover": Published(357.89, "rad/s", "morbidi2021 Sect. VI"),
+    "openocl_case3_J": Published(362.5460, "J", "morbidi2021 Sect. VI, OpenOCL, 30 intervals, "
+                                 "degree 3, T = 2.5 s (objective J incl. penalty)"),
+    "algorithm1_case3_J": Published(354.0674, "J", "morbidi2021 Sect. VI, Algorithm 1, "
+                                    "T = 2.5 s (objective J incl. penalty)"),
+    "case2_iterations": Published(8212, "-", "morbidi2021 Sect. VI, Fig. 4(a)"),
+    "T_max": Published(10.0, "s", "morbidi2021 Sect. VI"),
+    "alpha": Published(4e5, "-", "morbidi2021 Sect. VI"),
+}
+
+
+def planar_case(number: int, mode: str = "t_min", *, hard_terminal: bool = False):
+    """The PlanarProblem of Table II case ``number``; mode "t_min", "free" or "compare"."""
+    from .params import planar_morbidi2021
+    from .problems import FreeTime, PlanarProblem
+    if number not in MORBIDI2021_TABLE2:
+        raise InputError(f"morbidi2021 has cases 1-5, not {number}")
+    c = MORBIDI2021_TABLE2[number]
+    time_mode = {"t_min": FixedTime(c.t_min), "compare": FixedTime(c.t_compare),
+                 "free": FreeTime(c.t_min, MORBIDI2021["T_max"].value)}.get(mode)
+    if time_mode is None:
+        raise InputError(f"mode must be t_min, free or compare, got '{mode}'")
+    return PlanarProblem(planar_morbidi2021(), MORBIDI2021_POINTS[c.goal], time_mode,
+                         start=MORBIDI2021_POINTS[c.start],
+                         terminal_weight=None if hard_terminal else MORBIDI2021["alpha"].value,
+                         name=f"{c.name} ({mode})")

@@ -18,6 +18,8 @@ from .params import Battery, Vehicle
 
 QuadState = namedview("QuadState", dyn.STATE_NAMES_3D)
 RotorAccel = namedview("RotorAccel", dyn.INPUT_NAMES_3D)
+PlanarState = namedview("PlanarState", dyn.STATE_NAMES_PLANAR)
+PlanarRotorAccel = namedview("PlanarRotorAccel", dyn.INPUT_NAMES_PLANAR)
 
 
 @TemplateSystem.define("Quadrotor3D_")
@@ -53,23 +55,59 @@ def Quadrotor3D_(T):
     return Impl
 
 
+@TemplateSystem.define("PlanarQuadrotor_")
+def PlanarQuadrotor_(T):
+    class Impl(LeafSystem_[T]):
+        """8-state planar quadrotor of morbidi2021 (eq. 22 with rotor speeds as states);
+        input rotor accelerations [rad/s^2].
+
+        Ports: input ``rotor_accel`` (2); outputs ``state`` (8, names of ``PlanarState``)
+        and ``rotor_speed`` (2) [rad/s].
+        """
+
+        def _construct(self, vehicle, converter=None):
+            LeafSystem_[T].__init__(self, converter)
+            self.vehicle = vehicle
+            self.DeclareVectorInputPort("rotor_accel", 2)
+            state_index = self.DeclareContinuousState(8)
+            self.DeclareStateOutputPort("state", state_index)
+            self.DeclareVectorOutputPort("rotor_speed", 2, self._calc_rotor_speed,
+                                         prerequisites_of_calc={self.xc_ticket()})
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, other.vehicle, converter=converter)
+
+        def DoCalcTimeDerivatives(self, context, derivatives):
+            x = context.get_continuous_state_vector().CopyToVector()
+            a = self.get_input_port(0).Eval(context)
+            derivatives.get_mutable_vector().SetFromVector(dyn.planar_rhs(x, a, self.vehicle))
+
+        def _calc_rotor_speed(self, context, output):
+            x = context.get_continuous_state_vector().CopyToVector()
+            output.SetFromVector(x[6:8])
+
+    return Impl
+
+
 @TemplateSystem.define("BldcMotors_")
 def BldcMotors_(T):
     class Impl(LeafSystem_[T]):
-        """Four identical BLDC motors, eqs. (1)-(3) of morbidi2016 (direct feedthrough).
+        """The vehicle's n identical BLDC motors (n = 4, or 2 planar), eqs. (1)-(3) of
+        morbidi2016, (23)-(25) of morbidi2021 (direct feedthrough).
 
-        Inputs ``rotor_speed`` [rad/s] and ``rotor_accel`` [rad/s^2] (4 each); outputs
-        ``current`` [A] and ``voltage`` [V] (4 each) and ``power`` = sum e_j i_j [W] (1).
+        Inputs ``rotor_speed`` [rad/s] and ``rotor_accel`` [rad/s^2] (n each); outputs
+        ``current`` [A] and ``voltage`` [V] (n each) and ``power`` = sum e_j i_j [W] (1).
         """
 
         def _construct(self, vehicle: Vehicle, converter=None):
             LeafSystem_[T].__init__(self, converter)
             dyn._require_motor(vehicle)
             self.vehicle = vehicle
-            self.DeclareVectorInputPort("rotor_speed", 4)
-            self.DeclareVectorInputPort("rotor_accel", 4)
-            self.DeclareVectorOutputPort("current", 4, self._calc_current)
-            self.DeclareVectorOutputPort("voltage", 4, self._calc_voltage)
+            self.n = n = vehicle.n_rotors
+            self.DeclareVectorInputPort("rotor_speed", n)
+            self.DeclareVectorInputPort("rotor_accel", n)
+            self.DeclareVectorOutputPort("current", n, self._calc_current)
+            self.DeclareVectorOutputPort("voltage", n, self._calc_voltage)
             self.DeclareVectorOutputPort("power", 1, self._calc_power)
 
         def _construct_copy(self, other, converter=None):
@@ -78,14 +116,15 @@ def BldcMotors_(T):
         def _current(self, context):
             w = self.get_input_port(0).Eval(context)
             a = self.get_input_port(1).Eval(context)
-            return w, np.array([dyn.motor_current(w[j], a[j], self.vehicle) for j in range(4)])
+            return w, np.array([dyn.motor_current(w[j], a[j], self.vehicle)
+                                for j in range(self.n)])
 
         def _calc_current(self, context, output):
             output.SetFromVector(self._current(context)[1])
 
         def _voltage(self, w, i):
             return np.array([dyn.motor_voltage(w[j], i[j], self.vehicle.motor)
-                             for j in range(4)])
+                             for j in range(self.n)])
 
         def _calc_voltage(self, context, output):
             w, i = self._current(context)
@@ -94,7 +133,7 @@ def BldcMotors_(T):
         def _calc_power(self, context, output):
             w, i = self._current(context)
             e = self._voltage(w, i)
-            output.SetFromVector([sum(e[j] * i[j] for j in range(4))])
+            output.SetFromVector([sum(e[j] * i[j] for j in range(self.n))])
 
     return Impl
 
@@ -102,7 +141,7 @@ def BldcMotors_(T):
 @TemplateSystem.define("RotorPower_")
 def RotorPower_(T):
     class Impl(LeafSystem_[T]):
-        """Electrical power of four motors from the c1..c9 polynomial, eq. (7) (direct
+        """Electrical power of the motors from the c1..c9 polynomial, eq. (7) (direct
         feedthrough), for vehicles given by energy coefficients only (no motor constants).
 
         Inputs ``rotor_speed`` [rad/s], ``rotor_accel`` [rad/s^2]; output ``power`` [W].
@@ -111,8 +150,8 @@ def RotorPower_(T):
         def _construct(self, vehicle: Vehicle, converter=None):
             LeafSystem_[T].__init__(self, converter)
             self.vehicle = vehicle
-            self.DeclareVectorInputPort("rotor_speed", 4)
-            self.DeclareVectorInputPort("rotor_accel", 4)
+            self.DeclareVectorInputPort("rotor_speed", vehicle.n_rotors)
+            self.DeclareVectorInputPort("rotor_accel", vehicle.n_rotors)
             self.DeclareVectorOutputPort("power", 1, self._calc_power)
 
         def _construct_copy(self, other, converter=None):
@@ -179,6 +218,7 @@ def KiBaMBattery_(T):
 
 
 Quadrotor3D = Quadrotor3D_[None]
+PlanarQuadrotor = PlanarQuadrotor_[None]
 BldcMotors = BldcMotors_[None]
 RotorPower = RotorPower_[None]
 EnergyMeter = EnergyMeter_[None]
@@ -186,7 +226,8 @@ KiBaMBattery = KiBaMBattery_[None]
 
 
 def build_flight_diagram(vehicle: Vehicle, *, input_trajectory=None, battery: Battery | None = None):
-    """Quadrotor + motors (or the power polynomial) + energy meter (+ battery).
+    """Quadrotor (3D or planar, by the vehicle) + motors (or the power polynomial) + energy
+    meter (+ battery).
 
     Returns ``(diagram, parts)`` where ``parts`` maps ``quad``, ``motors``, ``meter`` and
     ``battery`` (or ``None``) to the subsystems, and ``source`` to the trajectory source.
@@ -197,7 +238,8 @@ def build_flight_diagram(vehicle: Vehicle, *, input_trajectory=None, battery: Ba
         raise InputError(f"vehicle '{vehicle.name}' has no motor constants, so its battery "
                          "current (and the KiBaM model) cannot be computed")
     builder = DiagramBuilder()
-    quad = builder.AddNamedSystem("quadrotor", Quadrotor3D(vehicle))
+    quad = builder.AddNamedSystem(
+        "quadrotor", PlanarQuadrotor(vehicle) if vehicle.planar else Quadrotor3D(vehicle))
     # With motor constants the energy is e*i of eqs. (1)-(3); without, the c1..c9 polynomial.
     motors = builder.AddNamedSystem(
         "motors", BldcMotors(vehicle) if vehicle.motor is not None else RotorPower(vehicle))
@@ -217,7 +259,7 @@ def build_flight_diagram(vehicle: Vehicle, *, input_trajectory=None, battery: Ba
     kibam = None
     if battery is not None:
         kibam = builder.AddNamedSystem("battery", KiBaMBattery(battery))
-        total = builder.AddNamedSystem("discharge_current", MatrixGain(np.ones((1, 4))))
+        total = builder.AddNamedSystem("discharge_current", MatrixGain(np.ones((1, vehicle.n_rotors))))
         builder.Connect(motors.GetOutputPort("current"), total.get_input_port(0))
         builder.Connect(total.get_output_port(0), kibam.get_input_port(0))
         builder.ExportOutput(kibam.get_output_port(0), "charge")

@@ -4,9 +4,12 @@ The transcribed plant is :class:`ScaledFlight`, a LeafSystem on the same
 :mod:`~drake_energy.dynamics` functions with scaled coordinates:
 
 * rotor speeds relative to the reference speed ``w_ref`` (hover), inputs ``a / w_ref`` [1/s];
-* the motors' electrical energy as a 17th state (x17 of morbidi2016) in kJ, so the
+* the motors' electrical energy as an extra last state (x17 of morbidi2016) in kJ, so the
   collocation constraints integrate it (a knot-summed running cost lets rotor-speed spikes
   hide between knots).
+
+The same code transcribes the 3D quadrotor (16 + 1 states) and the planar one of morbidi2021
+(8 + 1 states); :class:`~drake_energy.dynamics.Model` says where the rotors are.
 
 Solved with IPOPT by default (Drake's build: limited-memory Hessian, SPRAL); SNOPT optional.
 """
@@ -40,17 +43,18 @@ E_REF = 1000.0  # energy scale [J]: the energy state is in kJ
 @TemplateSystem.define("ScaledFlight_")
 def ScaledFlight_(T):
     class Impl(LeafSystem_[T]):
-        """Quadrotor + motor energy in scaled units, for transcription.
+        """Quadrotor (3D or planar) + motor energy in scaled units, for transcription.
 
-        State z = [x..psi_dot (SI), w / w_ref (4), E / E_REF]; input v = a / w_ref [1/s].
+        State z = [rigid body (SI), w / w_ref, E / E_REF]; input v = a / w_ref [1/s].
         """
 
         def _construct(self, vehicle: Vehicle, w_ref: float, converter=None):
             LeafSystem_[T].__init__(self, converter)
             self.vehicle = vehicle
             self.w_ref = float(w_ref)
-            self.DeclareVectorInputPort("scaled_rotor_accel", 4)
-            self.DeclareContinuousState(17)
+            model = dyn.model_of(vehicle)
+            self.DeclareVectorInputPort("scaled_rotor_accel", model.n_u)
+            self.DeclareContinuousState(model.n_x + 1)
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other.vehicle, other.w_ref, converter=converter)
@@ -68,29 +72,32 @@ ScaledFlight = ScaledFlight_[None]
 
 
 def scaled_rhs(z, v, vehicle: Vehicle, w_ref: float):
-    """d/dt of the scaled state (17) for scaled input (4); see :class:`ScaledFlight`."""
+    """d/dt of the scaled state (n_x + 1) for scaled input (n_u); see :class:`ScaledFlight`."""
+    model = dyn.model_of(vehicle)
+    r0, nb = model.rotors.start, model.n_x - model.n_u
     # Element-wise products: numpy's ufuncs warn on object arrays of Expressions.
-    w = [z[12 + j] * w_ref for j in range(4)]
-    a = [v[j] * w_ref for j in range(4)]
-    f = dyn.quad3d_rhs(list(z[:12]) + w, a, vehicle)
+    w = [z[r0 + j] * w_ref for j in range(model.n_u)]
+    a = [v[j] * w_ref for j in range(model.n_u)]
+    f = model.rhs(list(z[:nb]) + w, a, vehicle)
     p = dyn.total_power(w, a, vehicle.energy)
-    return np.array(list(f[:12]) + list(v) + [p / E_REF])
+    return np.array(list(f[:nb]) + list(v) + [p / E_REF])
 
 
 def symbolic_plant(vehicle: Vehicle, w_ref: float):
     """:func:`scaled_rhs` traced once into a C++ ``SymbolicVectorSystem`` (same equations,
     evaluated in C++ by the transcription)."""
-    z = MakeVectorContinuousVariable(17, "z")
-    v = MakeVectorContinuousVariable(4, "v")
+    model = dyn.model_of(vehicle)
+    z = MakeVectorContinuousVariable(model.n_x + 1, "z")
+    v = MakeVectorContinuousVariable(model.n_u, "v")
     f = scaled_rhs(np.array([Expression(s) for s in z]), np.array([Expression(s) for s in v]),
                    vehicle, w_ref)
     return SymbolicVectorSystem(state=z, input=v, dynamics=f)
 
 
-def scale_state(x, w_ref):
-    """SI state (..., 16) -> scaled rigid-body + rotor part (..., 16)."""
+def scale_state(x, w_ref, model: dyn.Model = dyn.MODEL_3D):
+    """SI state (..., n_x) -> scaled rigid-body + rotor part (..., n_x)."""
     z = np.array(x, dtype=float, copy=True)
-    z[..., 12:16] /= w_ref
+    z[..., model.rotors] /= w_ref
     return z
 
 
@@ -141,6 +148,7 @@ class Transcription:
         self.problem = problem
         self.options = options
         v = problem.vehicle
+        self.model = problem.model
         self.w_ref = v.hover_speed
         self.plant = (symbolic_plant(v, self.w_ref) if options.plant == "symbolic"
                       else ScaledFlight(v, self.w_ref))
@@ -168,23 +176,30 @@ class Transcription:
 
     # -- building ---------------------------------------------------------------------
     def _add_constraints_and_cost(self):
-        p, mt, prog = self.problem, self.mt, self.prog
-        N = self.options.knots
-        z0 = np.append(scale_state(p.x_start, self.w_ref), 0.0)
-        zf = scale_state(p.x_goal, self.w_ref)
+        p, mt, prog, m = self.problem, self.mt, self.prog, self.model
+        N, n = self.options.knots, self.model.n_x
+        z0 = np.append(scale_state(p.x_start, self.w_ref, m), 0.0)
+        zf = scale_state(p.x_goal, self.w_ref, m)
         prog.AddBoundingBoxConstraint(z0, z0, mt.initial_state())
-        prog.AddBoundingBoxConstraint(zf, zf, mt.final_state()[:16])
+        fixed = list(p.terminal_indices)
+        final = mt.final_state()
+        if p.terminal_weight is None:
+            prog.AddBoundingBoxConstraint(zf[fixed], zf[fixed], final[fixed])
+        else:
+            # morbidi2021 eq. (3): h = alpha ||x(T) - x_T||^2 [J], here in kJ like the energy.
+            prog.AddQuadraticErrorCost(np.eye(len(fixed)) * p.terminal_weight / E_REF,
+                                       zf[fixed], final[fixed])
         lo, hi = p.state_lower_upper()
-        lo, hi = scale_state(lo, self.w_ref), scale_state(hi, self.w_ref)
+        lo, hi = scale_state(lo, self.w_ref, m), scale_state(hi, self.w_ref, m)
         amax = p.accel_bound
         for k in range(N):
-            prog.AddBoundingBoxConstraint(lo, hi, mt.state(k)[:16])
+            prog.AddBoundingBoxConstraint(lo, hi, mt.state(k)[:n])
             if amax is not None:
                 bound = amax / self.w_ref
                 prog.AddBoundingBoxConstraint(-bound, bound, mt.input(k))
         if isinstance(mt, DirectCollocation) and self.options.bound_between_knots:
-            self._bound_rotor_speed_between_knots(lo[12:16], hi[12:16])
-        energy_final = mt.final_state()[16]
+            self._bound_rotor_speed_between_knots(lo[m.rotors], hi[m.rotors])
+        energy_final = mt.final_state()[n]
         t = p.time
         if isinstance(t, (FixedTime, FreeTime)):
             prog.AddLinearCost(energy_final)
@@ -192,7 +207,7 @@ class Transcription:
             e_tot = t.energy_J / E_REF
             prog.AddBoundingBoxConstraint(e_tot, e_tot, energy_final)
             vv = mt.input()
-            effort = sum(vv[j] * vv[j] for j in range(4))  # element-wise: no numpy warning
+            effort = sum(vv[j] * vv[j] for j in range(m.n_u))  # element-wise: no numpy warning
             mt.AddRunningCost(t.eta + t.effort_weight * self.w_ref**2 * effort)
 
     def _bound_rotor_speed_between_knots(self, lo, hi):
@@ -211,8 +226,9 @@ class Transcription:
         t = self.problem.time
         fixed_h = t.tf / (self.options.knots - 1) if isinstance(t, FixedTime) else None
         terms = [(c, sigma) for c in (0.0, 0.25, 0.5, 0.75, 1.0) for sigma in (1.0, -1.0)]
+        rotors, n_u = self.model.rotors, self.model.n_u
         for k in range(self.options.knots - 1):
-            w0, a0, a1 = mt.state(k)[12:16], mt.input(k), mt.input(k + 1)
+            w0, a0, a1 = mt.state(k)[rotors], mt.input(k), mt.input(k + 1)
             # g = w0 + h a0 (c - c^2/2 - sigma/128) + h a1 (c^2/2 + sigma/128)
             coef = [(c - c * c / 2 - sigma / 128, c * c / 2 + sigma / 128)
                     for c, sigma in terms]
@@ -221,7 +237,7 @@ class Transcription:
                 A[:, 0] = 1.0
                 A[:, 1] = [fixed_h * p0 for p0, _ in coef]
                 A[:, 2] = [fixed_h * p1 for _, p1 in coef]
-                for j in range(4):
+                for j in range(n_u):
                     prog.AddLinearConstraint(A, np.full(len(coef), lo[j]),
                                              np.full(len(coef), hi[j]),
                                              np.array([w0[j], a0[j], a1[j]]))
@@ -234,14 +250,14 @@ class Transcription:
                 Q = np.zeros((4, 4))
                 Q[0, 2] = Q[2, 0] = p0
                 Q[0, 3] = Q[3, 0] = p1
-                for j in range(4):
+                for j in range(n_u):
                     prog.AddConstraint(QuadraticConstraint(Q, b, lo[j], hi[j]),
                                        np.array([h, w0[j], a0[j], a1[j]]))
 
     def set_initial_guess(self, t, x, u):
-        """Initial guess from SI knots ``t`` (M), states ``x`` (M, 16), inputs ``u`` (M, 4)."""
-        z = scale_state(x, self.w_ref)
-        power = dyn.total_power(x[:, 12:16].T, u.T, self.problem.vehicle.energy)
+        """Initial guess from SI knots ``t`` (M), states ``x`` (M, n_x), inputs ``u`` (M, n_u)."""
+        z = scale_state(x, self.w_ref, self.model)
+        power = dyn.total_power(x[:, self.model.rotors].T, u.T, self.problem.vehicle.energy)
         energy = dyn.cumulative_trapezoid(power, t)
         Z = np.column_stack([z, energy / E_REF]).T
         V = (u / self.w_ref).T
@@ -270,20 +286,46 @@ class Transcription:
             t = np.linspace(0.0, self.problem.time.tf, N)
         Z = np.column_stack([result.GetSolution(mt.state(k)) for k in range(N)]).T
         V = np.column_stack([result.GetSolution(mt.input(k)) for k in range(N)]).T
-        x = Z[:, :16].copy()
-        x[:, 12:16] *= self.w_ref
-        energy = Z[:, 16] * E_REF
+        m = self.model
+        x = Z[:, :m.n_x].copy()
+        x[:, m.rotors] *= self.w_ref
+        energy = Z[:, m.n_x] * E_REF
         u = V * self.w_ref
         status = _status_string(result)
+        objective = float(result.get_optimal_cost()) * E_REF  # energy (+ penalty) [J]
+        costate = self.collocation_costate(result, np.diff(t)) if result.is_success() else None
         return Result(
-            t=np.asarray(t, float), state_names=list(dyn.STATE_NAMES_3D) + ["energy_J"],
-            x=np.column_stack([x, energy]), input_names=list(dyn.INPUT_NAMES_3D), u=u,
+            t=np.asarray(t, float), state_names=list(m.state_names) + ["energy_J"],
+            x=np.column_stack([x, energy]), input_names=list(m.input_names), u=u,
             input_interpolation=self.interpolation, energy_J=float(energy[-1]),
             tf_s=float(t[-1]), success=bool(result.is_success()), solver=self.options.solver,
             solver_status=status, iterations=iterations, solve_time_s=seconds,
             vehicle=self.problem.vehicle.name, problem=describe(self.problem),
-            extra=dict(knots=N, method=self.options.method,
-                       solver_converged=bool(result.is_success())))
+            extra=dict(knots=N, method=self.options.method, objective_J=objective,
+                       solver_converged=bool(result.is_success()),
+                       collocation_costate=costate))
+
+    def collocation_costate(self, result, h) -> list | None:
+        """dJ/dx [J per SI unit] at each interval's midpoint from the collocation multipliers.
+
+        Drake's constraint is c_k = 3/(2h) (z_k+1 - z_k) - (f_k + f_k+1)/4 - f(x_c, u_c) = 0
+        and its dual nu_k = d(optimal cost)/d(bound of c_k).  Shifting the bound by b moves
+        z_k+1 by 2h b / 3, so dJ/dz(t_mid) = 3 nu_k / (2 h); then undo the kJ cost and the
+        rotor-speed scaling.  The last entry (energy) should be 1.
+        """
+        if not isinstance(self.mt, DirectCollocation):
+            return None
+        bindings = [b for b in self.prog.GetAllConstraints()
+                    if type(b.evaluator()).__name__ == "DirectCollocationConstraint"]
+        if len(bindings) != len(h):
+            return None
+        m = self.model
+        scale = np.ones(m.n_x + 1)
+        scale[m.rotors] = 1.0 / self.w_ref
+        scale[m.n_x] = 1.0 / E_REF
+        rows = [1.5 / hk * np.asarray(result.GetDualSolution(b)) * E_REF * scale
+                for b, hk in zip(bindings, h)]
+        return np.array(rows).tolist()
 
 
 def run_solver(prog, o: "SolveOptions"):
@@ -345,10 +387,14 @@ def _status_string(result) -> str:
 def describe(problem: Problem) -> dict:
     """A JSON-friendly description of a problem."""
     t = problem.time
-    d = dict(kind=problem.kind, vehicle=problem.vehicle.name, mass_kg=problem.vehicle.m,
-             start=list(problem.start), goal=list(problem.goal), start_yaw=problem.start_yaw,
-             goal_yaw=problem.goal_yaw, hover_speed_rad_s=problem.vehicle.hover_speed,
+    d = dict(kind=problem.kind, model=problem.model.name, vehicle=problem.vehicle.name,
+             mass_kg=problem.vehicle.m, start=list(problem.start), goal=list(problem.goal),
+             hover_speed_rad_s=problem.vehicle.hover_speed,
              w_max_rad_s=problem.vehicle.w_max, max_rotor_accel=problem.accel_bound)
+    if problem.model.name == "planar":
+        d["terminal_weight"] = problem.terminal_weight
+    else:
+        d.update(start_yaw=problem.start_yaw, goal_yaw=problem.goal_yaw)
     d.update({k: getattr(t, k) for k in t.__dataclass_fields__})
     if problem.state_bounds:
         d["state_bounds"] = {k: list(v) for k, v in problem.state_bounds.items()}
@@ -368,7 +414,10 @@ def flat_guess(problem: Problem, tf: float, samples: int = 401):
     Position and yaw follow a septic rest-to-rest profile; thrust, attitude, torques and
     rotor speeds follow from eq. (4) (gyroscopic rotor terms neglected), rotor
     accelerations by differentiation.  Returns ``t`` (M), ``x`` (M, 16), ``u`` (M, 4), SI.
+    The planar model has its own: :func:`flat_guess_planar`.
     """
+    if problem.model.name == "planar":
+        return flat_guess_planar(problem, tf, samples)
     v = problem.vehicle
     af = v.airframe
     t = np.linspace(0.0, tf, samples)
@@ -405,11 +454,44 @@ def flat_guess(problem: Problem, tf: float, samples: int = 401):
     return t, x, a
 
 
+def flat_guess_planar(problem, tf: float, samples: int = 401):
+    """The planar analogue of :func:`flat_guess`: septic (x, z) profile, pitch from the thrust
+    direction of eq. (22), moment I theta'' split on the two rotors by eq. (21)."""
+    v = problem.vehicle
+    t = np.linspace(0.0, tf, samples)
+    s = _smoothstep7(t / tf)
+    p0, pf = np.array(problem.start), np.array(problem.goal)
+    pos = p0[None, :] + np.outer(s, pf - p0)
+
+    def d(f):
+        return np.gradient(f, t, axis=0, edge_order=2)
+
+    vel, acc = d(pos), d(d(pos))
+    theta = np.zeros(samples)
+    for _ in range(3):  # B(theta) depends on theta when beta_x != beta_z
+        c, sn = np.cos(theta), np.sin(theta)
+        bxx = v.beta_x * c * c + v.beta_z * sn * sn
+        bzz = v.beta_z * c * c + v.beta_x * sn * sn
+        bxz = (v.beta_x - v.beta_z) * c * sn
+        fx = v.m * (acc[:, 0] + bxx * vel[:, 0] + bxz * vel[:, 1])
+        fz = v.m * (acc[:, 1] + v.g + bxz * vel[:, 0] + bzz * vel[:, 1])
+        theta = np.arctan2(-fx, fz)
+    thrust = np.hypot(fx, fz)
+    dth = d(theta)
+    tau = v.I * d(dth)
+    qr = (thrust + tau / v.d) / (2 * v.kappa_b)
+    ql = (thrust - tau / v.d) / (2 * v.kappa_b)
+    w = np.sqrt(np.clip(np.column_stack([qr, ql]), 0.0, v.w_max**2))
+    x = np.column_stack([pos[:, 0], vel[:, 0], pos[:, 1], vel[:, 1], theta, dth, w])
+    return t, x, d(w)
+
+
 def interpolate_result(result: Result, samples: int = 401):
     """Resample a result's knots (states cubic-ish via FOH, inputs FOH) on a uniform grid."""
     t = np.linspace(result.t[0], result.t[-1], samples)
-    x = np.column_stack([np.interp(t, result.t, result.x[:, i]) for i in range(16)])
-    u = np.column_stack([np.interp(t, result.t, result.u[:, i]) for i in range(4)])
+    n_x, n_u = len(result.state_names) - 1, len(result.input_names)
+    x = np.column_stack([np.interp(t, result.t, result.x[:, i]) for i in range(n_x)])
+    u = np.column_stack([np.interp(t, result.t, result.u[:, i]) for i in range(n_u)])
     return t, x, u
 
 
@@ -477,12 +559,13 @@ def rotor_speed_overshoot(result: Result, problem: Problem) -> float:
     if result.input_interpolation != "first_order_hold" or not np.all(np.isfinite(result.u)):
         return 0.0
     lo, hi = problem.state_lower_upper()
-    w, a, h = result.x[:-1, 12:16], result.u, np.diff(result.t)[:, None]
+    r = problem.model.rotors
+    w, a, h = result.x[:-1, r], result.u, np.diff(result.t)[:, None]
     a0, a1 = a[:-1], a[1:]
     with np.errstate(divide="ignore", invalid="ignore"):
         c = np.where(a0 * a1 < 0, a0 / (a0 - a1), 0.0)
     peak = w + h * (a0 * c + (a1 - a0) * c * c / 2)
-    return float(max(np.max(peak - hi[12:16]), np.max(lo[12:16] - peak), 0.0))
+    return float(max(np.max(peak - hi[r]), np.max(lo[r] - peak), 0.0))
 
 
 

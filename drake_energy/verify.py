@@ -14,6 +14,7 @@ import numpy as np
 from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
 from pydrake.trajectories import PiecewisePolynomial
 
+from .dynamics import model_of
 from .params import Battery, Vehicle
 from .problems import Problem
 from .results import Result
@@ -57,13 +58,14 @@ def simulate(result: Result, vehicle: Vehicle, *, battery: Battery | None = None
              samples: int = 2001, accuracy: float = 1e-10) -> dict:
     """Replay ``result``'s input from its initial state; dense samples of the flight.
 
-    Returns arrays ``t`` (M), ``x`` (M, 16), ``energy_J`` (M), ``power_W`` (M) and, with a
+    Returns arrays ``t`` (M), ``x`` (M, n_x), ``energy_J`` (M), ``power_W`` (M) and, with a
     battery, ``charge_As`` (M, 2).
     """
+    n = model_of(vehicle).n_x
     traj, diagram, parts, simulator = _replay_simulator(result, vehicle, battery, accuracy)
     context = simulator.get_mutable_context()
     quad_context = parts["quad"].GetMyMutableContextFromRoot(context)
-    quad_context.SetContinuousState(np.asarray(result.x[0, :16], float))
+    quad_context.SetContinuousState(np.asarray(result.x[0, :n], float))
     parts["meter"].GetMyMutableContextFromRoot(context).SetContinuousState([0.0])
     simulator.Initialize()
     ts = np.linspace(result.t[0], result.t[-1], samples)
@@ -93,22 +95,23 @@ def interval_defects(result: Result, vehicle: Vehicle, accuracy: float = 1e-10) 
     [rad/s] mismatch over all intervals.  Unlike the terminal error of the full replay,
     these are not amplified by the open-loop drift of the vehicle.
     """
+    m = model_of(vehicle)
     _, _, parts, simulator = _replay_simulator(result, vehicle, None, accuracy)
     context = simulator.get_mutable_context()
     quad_context = parts["quad"].GetMyMutableContextFromRoot(context)
-    worst = np.zeros(16)
+    worst = np.zeros(m.n_x)
     for k in range(len(result.t) - 1):
         context.SetTime(result.t[k])
-        quad_context.SetContinuousState(np.asarray(result.x[k, :16], float))
+        quad_context.SetContinuousState(np.asarray(result.x[k, :m.n_x], float))
         simulator.Initialize()
         simulator.AdvanceTo(result.t[k + 1])
         x_next = quad_context.get_continuous_state_vector().CopyToVector()
-        worst = np.maximum(worst, np.abs(x_next - result.x[k + 1, :16]))
-    return dict(position_m=float(worst[[0, 2, 4]].max()),
-                velocity_m_s=float(worst[[1, 3, 5]].max()),
-                attitude_rad=float(worst[[6, 8, 10]].max()),
-                rate_rad_s=float(worst[[7, 9, 11]].max()),
-                rotor_speed_rad_s=float(worst[12:16].max()))
+        worst = np.maximum(worst, np.abs(x_next - result.x[k + 1, :m.n_x]))
+    return dict(position_m=float(worst[list(m.position)].max()),
+                velocity_m_s=float(worst[list(m.velocity)].max()),
+                attitude_rad=float(worst[list(m.attitude)].max()),
+                rate_rad_s=float(worst[list(m.rates)].max()),
+                rotor_speed_rad_s=float(worst[m.rotors].max()))
 
 
 def verify_result(result: Result, problem: Problem, tol: Tolerances = Tolerances()) -> dict:
@@ -119,15 +122,18 @@ def verify_result(result: Result, problem: Problem, tol: Tolerances = Tolerances
         result.success = False
         return report
     sim = simulate(result, problem.vehicle, accuracy=tol.integrator_accuracy)
+    m = problem.model
     xf = sim["x"][-1]
     goal = problem.x_goal
-    err = xf - goal
+    # Only the states imposed at tf are compared (the planar problem leaves theta, w free).
+    err = np.where(np.isin(np.arange(m.n_x), problem.terminal_indices), xf - goal, 0.0)
     e_sim = float(sim["energy_J"][-1])
     lo, hi = problem.state_lower_upper()
     x = sim["x"]
+    w = x[:, m.rotors]
     state_violation = float(np.max(np.maximum(lo - x, 0.0) + np.maximum(x - hi, 0.0)))
-    rotor_violation = float(np.max(np.maximum(-x[:, 12:16], 0.0)
-                                   + np.maximum(x[:, 12:16] - problem.vehicle.w_max, 0.0)))
+    rotor_violation = float(np.max(np.maximum(-w, 0.0)
+                                   + np.maximum(w - problem.vehicle.w_max, 0.0)))
     accel_violation = 0.0
     if problem.accel_bound is not None:
         accel_violation = float(np.max(np.maximum(np.abs(sim["u"]) - problem.accel_bound, 0.0)))
@@ -139,13 +145,14 @@ def verify_result(result: Result, problem: Problem, tol: Tolerances = Tolerances
         energy_optimizer_J=result.energy_J,
         energy_resimulated_J=e_sim,
         energy_rel_error=abs(e_sim - result.energy_J) / max(abs(e_sim), 1e-12),
-        terminal_position_error_m=float(np.linalg.norm(err[[0, 2, 4]])),
-        terminal_velocity_error_m_s=float(np.linalg.norm(err[[1, 3, 5]])),
-        terminal_attitude_error_rad=float(np.max(np.abs(err[[6, 8, 10]]))),
-        terminal_rate_error_rad_s=float(np.max(np.abs(err[[7, 9, 11]]))),
-        terminal_rotor_speed_error_rad_s=float(np.max(np.abs(err[12:16]))),
-        max_rotor_speed_rad_s=float(np.max(x[:, 12:16])),
-        min_rotor_speed_rad_s=float(np.min(x[:, 12:16])),
+        terminal_position_error_m=float(np.linalg.norm(err[list(m.position)])),
+        terminal_velocity_error_m_s=float(np.linalg.norm(err[list(m.velocity)])),
+        terminal_attitude_error_rad=float(np.max(np.abs(err[list(m.attitude)]))),
+        terminal_rate_error_rad_s=float(np.max(np.abs(err[list(m.rates)]))),
+        terminal_rotor_speed_error_rad_s=float(np.max(np.abs(err[m.rotors]))),
+        terminal_state_imposed=[m.state_names[i] for i in problem.terminal_indices],
+        max_rotor_speed_rad_s=float(np.max(w)),
+        min_rotor_speed_rad_s=float(np.min(w)),
         max_abs_rotor_accel_rad_s2=float(np.max(np.abs(sim["u"]))),
         max_state_bound_violation=state_violation,
         max_rotor_speed_bound_violation=rotor_violation,
@@ -163,12 +170,23 @@ def verify_result(result: Result, problem: Problem, tol: Tolerances = Tolerances
         defects=(report["max_interval_defect"]["position_m"] <= tol.defect_position_m
                  and report["max_interval_defect"]["attitude_rad"] <= tol.defect_attitude_rad),
     )
+    if m.name == "planar" and problem.terminal_weight is not None:
+        report["optimality"] = _optimality(result, problem)
     report["checks"] = checks
     report["passed"] = all(checks.values())
     result.verification = report
     converged = bool(result.extra.get("solver_converged", result.success))
     result.success = converged and report["passed"]
     return report
+
+
+def _optimality(result: Result, problem) -> dict:
+    """First-order optimality of a planar result (morbidi2021 eq. 18): the projected gradient
+    from the RK4 adjoint, and for a direct result the collocation costates against it."""
+    from .indirect import certificate
+    if result.input_interpolation == "first_order_hold":
+        return certificate(result, problem)
+    return dict(projected_gradient=result.extra.get("projected_gradient"))
 
 
 def battery_summary(result: Result, vehicle: Vehicle, battery: Battery = Battery()) -> dict:

@@ -1,0 +1,444 @@
+"""The indirect method of morbidi2021: projected gradient on the control and end time
+(Algorithm 1), with the state forward and the adjoint backward by RK4.
+
+Normalized time tau in [0, 1], t = T tau; the control is held constant on each of ``steps``
+RK4 steps (the paper: 100).  The motors' energy is integrated as a state (E' = T F), so the
+cost J = h(x(1)) + E(1) is exactly what the RK4 forward pass computes.  The adjoint is the
+discrete adjoint of that RK4 pass (reverse sweep through its stages), so dJ/du and dJ/dT are
+the exact gradients of the computed J; divided by the step length they approximate the
+paper's delta J / delta u = -dH/du (eq. 16), the Hamiltonian being H = T (r'f - F) with
+r = -dJ/dx (eqs. 8-9).
+
+The Jacobians come from the same :mod:`~drake_energy.dynamics` equations, traced into Drake
+symbolic expressions and differentiated symbolically (never retyped); :class:`Compiled` turns
+them into numpy code once per vehicle.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.symbolic import Jacobian, Variable
+
+from . import dynamics as dyn
+from .errors import InputError
+from .problems import FixedTime, FreeTime, PlanarProblem
+from .results import Result
+
+
+# -- symbolic model -> numpy code ----------------------------------------------------------
+class Compiled:
+    """phi(x, u) = [f(x, u); F(x, u); P(x)] and its Jacobians as vectorized numpy functions.
+
+    ``f`` is the planar dynamics (8), ``F`` the motors' power [W] (both traced from
+    :mod:`dynamics` and differentiated symbolically), ``P`` the exterior penalty
+    ``bound_weight`` (relu(-w)^2 + relu(w - w_max)^2) [W] that keeps the rotor speeds in
+    [0, w_max] (Algorithm 1 projects only the control; the paper chose T_min so that the
+    rotor bounds held).  Arguments are arrays of shape (8, M) and (2, M) (or vectors).
+    """
+
+    def __init__(self, vehicle, bound_weight: float = 1e4):
+        self.bound_weight = float(bound_weight)
+        self.w_max = float(vehicle.w_max)
+        m = dyn.MODEL_PLANAR
+        xs = [Variable(f"x{i}") for i in range(m.n_x)]
+        us = [Variable(f"u{j}") for j in range(m.n_u)]
+        x = np.array([1.0 * v for v in xs])  # Expressions
+        u = np.array([1.0 * v for v in us])
+        f = list(m.rhs(x, u, vehicle))
+        F = dyn.total_power(x[m.rotors], u, vehicle.energy)
+        phi = np.array(f + [F])
+        self.phi_expr = phi
+        self.A_expr = Jacobian(phi, xs)  # (9, 8)
+        self.B_expr = Jacobian(phi, us)  # (9, 2)
+        self.variables = xs + us
+        self.n_x, self.n_u = m.n_x, m.n_u
+        self._phi = self._compile([phi], "phi", NUMPY)
+        self._phi_scalar = self._compile([phi], "phi", MATH)
+        self._jac = self._compile([self.A_expr.ravel(), self.B_expr.ravel()], "jac", NUMPY)
+
+    def _compile(self, groups, name, functions):
+        args = ", ".join(str(v) for v in self.variables)
+        lines = [f"def {name}({args}):"]
+        outs = []
+        for g, exprs in enumerate(groups):
+            items = ", ".join(_py(e) for e in exprs)
+            lines.append(f"    o{g} = [{items}]")
+            outs.append(f"o{g}")
+        lines.append(f"    return ({', '.join(outs)},)")
+        namespace = dict(functions)
+        exec("\n".join(lines), namespace)  # noqa: S102 - our own generated code
+        return namespace[name]
+
+    def _penalty(self, w):
+        low, high = np.maximum(-w, 0.0), np.maximum(w - self.w_max, 0.0)
+        return (self.bound_weight * np.sum(low * low + high * high, axis=0),
+                2.0 * self.bound_weight * (high - low))
+
+    def phi(self, x, u) -> np.ndarray:
+        """[f; F; P] at M points (x (8, M), u (2, M)): shape (10, M)."""
+        out = self._phi(*x, *u)[0]
+        f = np.array(np.broadcast_arrays(*out), dtype=float)
+        return np.vstack([f, self._penalty(np.asarray(x)[6:8])[0]])
+
+    def phi_point(self, x, u) -> np.ndarray:
+        """[f; F; P] at one point (floats): shape (10,)."""
+        out = self._phi_scalar(*x, *u)[0]
+        wr, wl = x[6], x[7]
+        if 0.0 <= wr <= self.w_max and 0.0 <= wl <= self.w_max:
+            return np.array(out + [0.0])
+        return np.array(out + [float(self._penalty(np.array([wr, wl]))[0])])
+
+    def jacobians(self, x, u):
+        """d phi/dx (10, 8, M) and d phi/du (10, 2, M) at M points."""
+        M = np.shape(x)[-1]
+        a, b = self._jac(*x, *u)
+        A = np.zeros((10, self.n_x, M))
+        A[:9] = np.array([np.broadcast_to(e, (M,)) for e in a], float).reshape(9, self.n_x, M)
+        A[9, 6:8] = self._penalty(np.asarray(x)[6:8])[1]
+        B = np.zeros((10, self.n_u, M))
+        B[:9] = np.array([np.broadcast_to(e, (M,)) for e in b], float).reshape(9, self.n_u, M)
+        return A, B
+
+
+NUMPY = dict(sin=np.sin, cos=np.cos, pow=np.power, sqrt=np.sqrt, abs=np.abs)
+MATH = dict(sin=math.sin, cos=math.cos, pow=math.pow, sqrt=math.sqrt, abs=abs)
+
+
+def _py(e) -> str:
+    """Python source of a Drake symbolic expression (its printed form is Python-compatible
+    for +, -, *, /, pow, sin, cos; constants print with full precision)."""
+    return str(e)
+
+
+# -- options and the method ----------------------------------------------------------------
+@dataclass(frozen=True)
+class IndirectOptions:
+    """Algorithm 1's parameters (morbidi2021 Sect. VI values where the paper gives them).
+
+    ``gamma_u`` [ (rad/s^2)^2 / J ] and ``gamma_T`` [s^2 / J] are the initial steps on the
+    paper's delta J / delta u and delta J / delta T; after a failed step they shrink by
+    ``kappa_u`` / ``kappa_T`` (Step 6).  ``grow`` > 1 enlarges both steps after each accepted
+    step (not in the paper, whose steps only shrink; ``grow=1`` is the paper's method).
+    Stop when the relative change of J is below ``eps`` (Step 7), after ``max_iterations``,
+    or when the projected gradient norm falls below ``gradient_tol``.
+    """
+
+    steps: int = 100
+    gamma_u: float = 1e-6
+    gamma_T: float = 1e-10
+    kappa_u: float = 0.5
+    kappa_T: float = 0.5
+    grow: float = 2.0
+    step_rule: str = "bb"  # "bb": Barzilai-Borwein first trial step; "paper": carried over
+    memory: int = 10  # non-monotone window of the "bb" rule [iterations]
+    eps: float = 1e-7
+    max_iterations: int = 100000
+    gradient_tol: float = 0.0
+    max_seconds: float = 120.0
+
+    def __post_init__(self):
+        if not (isinstance(self.steps, int) and self.steps >= 2):
+            raise InputError(f"indirect steps must be an integer >= 2, got {self.steps}")
+        for name in ("gamma_u", "gamma_T", "eps"):
+            if not getattr(self, name) > 0:
+                raise InputError(f"indirect {name} must be > 0, got {getattr(self, name)}")
+        for name in ("kappa_u", "kappa_T"):
+            if not 0 < getattr(self, name) < 1:
+                raise InputError(f"indirect {name} must be in (0, 1), got {getattr(self, name)}")
+        if not self.grow >= 1:
+            raise InputError(f"indirect grow must be >= 1, got {self.grow}")
+        if self.step_rule not in ("bb", "paper"):
+            raise InputError(f"indirect step_rule must be 'bb' or 'paper', got {self.step_rule}")
+
+
+class Indirect:
+    """Forward RK4, discrete adjoint, cost and gradients for one planar problem."""
+
+    def __init__(self, problem: PlanarProblem, steps: int, compiled: Compiled | None = None,
+                 hold: str = "zoh"):
+        if not isinstance(problem, PlanarProblem):
+            raise InputError("--method indirect is the planar method of morbidi2021; use a "
+                             "planar vehicle (planar-morbidi2021)")
+        self.problem = problem
+        self.N = steps
+        self.hold = hold  # "zoh": u (N, 2) per step (Algorithm 1); "foh": u (N+1, 2) at nodes
+        self.c = compiled or Compiled(problem.vehicle)
+        self.alpha = problem.terminal_weight
+        if self.alpha is None:
+            raise InputError("--method indirect needs the terminal penalty (it has no equality "
+                             "constraints); drop --hard-terminal")
+        self.idx = np.array(problem.terminal_indices)
+        self.x_T = problem.x_goal[self.idx]
+        self.x0 = np.append(problem.x_start, [0.0, 0.0])  # with energy and bound penalty
+
+    def stage_inputs(self, u) -> np.ndarray:
+        """The input at the four RK4 stages of each step: (N, 4, 2)."""
+        if self.hold == "zoh":
+            return np.repeat(u[:, None, :], 4, axis=1)
+        mid = 0.5 * (u[:-1] + u[1:])
+        return np.stack([u[:-1], mid, mid, u[1:]], axis=1)
+
+    def forward(self, u: np.ndarray, T: float):
+        """RK4 over tau with input u; returns (J, y (N+1, 9), stages (N, 4, 9))."""
+        N, h = self.N, 1.0 / self.N
+        phi = self.c.phi_point
+        y = np.empty((N + 1, 10))
+        y[0] = self.x0
+        stages = np.empty((N, 4, 10))
+        us = self.stage_inputs(u)
+        for k in range(N):
+            u1, u2, u4 = us[k, 0], us[k, 1], us[k, 3]
+            s1 = y[k]
+            k1 = T * phi(s1[:8], u1)
+            s2 = s1 + 0.5 * h * k1
+            k2 = T * phi(s2[:8], u2)
+            s3 = s1 + 0.5 * h * k2
+            k3 = T * phi(s3[:8], u2)
+            s4 = s1 + h * k3
+            k4 = T * phi(s4[:8], u4)
+            stages[k] = (s1, s2, s3, s4)
+            y[k + 1] = s1 + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+        return self.cost(y), y, stages
+
+    def cost(self, y) -> float:
+        """J = alpha ||x(1) - x_T||^2 + E(1) (+ rotor-bound penalty) [J] (eqs. 3, 6)."""
+        e = y[-1, self.idx] - self.x_T
+        return float(self.alpha * e @ e + y[-1, 8] + y[-1, 9])
+
+    def backward(self, u: np.ndarray, T: float, y, stages):
+        """Discrete adjoint: lambda_k = dJ/dy_k (N+1, 9), dJ/du (shape of u), dJ/dT."""
+        N, h = self.N, 1.0 / self.N
+        S = stages.reshape(N * 4, 10).T
+        U = self.stage_inputs(u).reshape(N * 4, 2).T
+        A, B = self.c.jacobians(S[:8], U)
+        P = self.c.phi(S[:8], U)  # (10, 4N)
+        At = np.ascontiguousarray(np.transpose(A, (2, 1, 0))).reshape(N, 4, 8, 10)
+        Bt = np.ascontiguousarray(np.transpose(B, (2, 1, 0))).reshape(N, 4, 2, 10)
+        Pk = P.T.reshape(N, 4, 10)
+        lam = np.zeros((N + 1, 10))
+        lam[N, self.idx] = 2.0 * self.alpha * (y[N, self.idx] - self.x_T)
+        lam[N, 8:10] = 1.0
+        gs = np.zeros((N, 4, 2))  # dJ/d(stage input)
+        gT = 0.0
+        for k in range(N - 1, -1, -1):
+            lp = lam[k + 1]
+            kb = [h / 6 * lp, h / 3 * lp, h / 3 * lp, h / 6 * lp]
+            ybar = lp.copy()
+            for i, back in ((3, h), (2, 0.5 * h), (1, 0.5 * h), (0, 0.0)):
+                sbar = T * (At[k, i] @ kb[i])  # (8,); the energy state never feeds phi
+                gs[k, i] = T * (Bt[k, i] @ kb[i])
+                gT += Pk[k, i] @ kb[i]
+                ybar[:8] += sbar
+                if i > 0:
+                    kb[i - 1] = kb[i - 1].copy()
+                    kb[i - 1][:8] += back * sbar
+            lam[k] = ybar
+        if self.hold == "zoh":
+            gu = gs.sum(axis=1)
+        else:  # stage inputs are u_k, (u_k + u_k+1)/2 twice, u_k+1
+            gu = np.zeros((N + 1, 2))
+            gu[:-1] += gs[:, 0] + 0.5 * (gs[:, 1] + gs[:, 2])
+            gu[1:] += gs[:, 3] + 0.5 * (gs[:, 1] + gs[:, 2])
+        return lam, gu, gT
+
+    def gradient(self, u, T):
+        """(J, delta J/delta u per unit tau (shape of u), dJ/dT, y, lambda)."""
+        J, y, stages = self.forward(u, T)
+        lam, gu, gT = self.backward(u, T, y, stages)
+        return J, gu / self.weights()[:, None], gT, y, lam
+
+    def weights(self) -> np.ndarray:
+        """Quadrature weight in tau of each input sample (turns dJ/du_k into dJ/du(tau))."""
+        h = 1.0 / self.N
+        if self.hold == "zoh":
+            return np.full(self.N, h)
+        w = np.full(self.N + 1, h)
+        w[[0, -1]] = h / 2
+        return w
+
+
+def _bounds(problem):
+    amax = problem.accel_bound
+    if amax is None:
+        raise InputError("--method indirect projects on |u| <= u_max; the problem needs a "
+                         "rotor-acceleration bound (--max-rotor-accel)")
+    return -amax, amax
+
+
+def projected_gradient_norm(u, gu, T, gT, problem) -> dict:
+    """||Proj(u - dJ/du) - u|| (L2 over tau) and |Proj_T(T - dJ/dT) - T|: zero at a
+    stationary point of eq. (18)."""
+    lo, hi = _bounds(problem)
+    du = np.clip(u - gu, lo, hi) - u
+    out = dict(control=float(math.sqrt(np.sum(du * du) / len(u))))
+    t = problem.time
+    if isinstance(t, FreeTime):
+        out["end_time"] = float(abs(np.clip(T - gT, t.tf_min, t.tf_max) - T))
+    return out
+
+
+def solve_indirect(problem: PlanarProblem, options: IndirectOptions | None = None, *,
+                   u0: np.ndarray | None = None, T0: float | None = None,
+                   verify: bool = True) -> Result:
+    """Algorithm 1 of morbidi2021 on ``problem``; a :class:`Result` with ZOH inputs.
+
+    Starts from ``u0`` (steps, 2) [rad/s^2] (default 0, as the paper) and ``T0`` (default:
+    the fixed T, or T_min for free time, as the paper).
+    """
+    o = options or IndirectOptions()
+    t = problem.time
+    if isinstance(t, FreeTime) and u0 is None:
+        # The paper's start (Sect. VI): the fixed-T_min optimum from u = 0, then free T.
+        from dataclasses import replace
+        first = solve_indirect(replace(problem, time=FixedTime(t.tf_min)), o, verify=False)
+        second = solve_indirect(problem, o, u0=first.u[:-1], T0=t.tf_min, verify=verify)
+        second.extra["fixed_T_min_start"] = dict(
+            iterations=first.iterations, energy_J=first.energy_J,
+            objective_J=first.extra["objective_J"], solve_time_s=first.solve_time_s)
+        second.extra["history_J"] = first.extra["history_J"] + second.extra["history_J"]
+        second.solve_time_s += first.solve_time_s
+        return second
+    start = time.perf_counter()
+    ind = Indirect(problem, o.steps)
+    lo, hi = _bounds(problem)
+    free = isinstance(t, FreeTime)
+    T = float(t.tf if isinstance(t, FixedTime) else (T0 if T0 is not None else t.tf_min))
+    if free:
+        T = float(np.clip(T, t.tf_min, t.tf_max))
+    u = np.zeros((o.steps, 2)) if u0 is None else np.clip(np.asarray(u0, float), lo, hi)
+    if u.shape != (o.steps, 2):
+        raise InputError(f"initial control must have shape ({o.steps}, 2), got {u.shape}")
+    gamma_u, gamma_T = o.gamma_u, o.gamma_T
+    J, gu, gT, y, lam = ind.gradient(u, T)
+    if free and o.step_rule == "bb" and gT != 0:
+        # The paper's gamma_T (1e-10) suits its start far from the goal; from a converged
+        # fixed-T control the first trial moves T by at most 1 % (then BB takes over).
+        gamma_T = max(gamma_T, 0.01 * T / abs(gT))
+    history = [J]
+    stop = "max_iterations"
+    evaluations = 1
+    iterations = 0
+    for iterations in range(1, o.max_iterations + 1):
+        # Steps 5-6: project the gradient step; shrink the steps until J decreases.
+        while True:
+            u_new = np.clip(u - gamma_u * gu, lo, hi)
+            T_new = float(np.clip(T - gamma_T * gT, t.tf_min, t.tf_max)) if free else T
+            J_new, y_new, stages = ind.forward(u_new, T_new)
+            evaluations += 1
+            # Step 6 compares with J(u^l); the "bb" rule with the largest of the last
+            # ``memory`` values (the non-monotone test of spectral projected gradient).
+            reference = max(history[-o.memory:]) if o.step_rule == "bb" else J
+            if J_new < reference:
+                break
+            gamma_u *= o.kappa_u
+            gamma_T *= o.kappa_T
+            if gamma_u < 1e-30:
+                break
+        if not J_new < reference:
+            stop = "no_descent"  # the step shrank to nothing: a (numerical) stationary point
+            iterations -= 1
+            break
+        window = 3 * o.memory
+        if o.step_rule == "bb" and len(history) > window:
+            # non-monotone: the best J's mean relative decrease per iteration over 3 windows
+            before = min(history[:-window + 1])
+            rel = max(before - min(J_new, min(history[-window + 1:])), 0.0) / (
+                window * abs(J_new))
+        else:
+            rel = abs(J_new - J) / abs(J)
+        du, dT = u_new - u, T_new - T
+        u, T, J = u_new, T_new, J_new
+        history.append(J)
+        lam_, gu_d, gT_new = ind.backward(u, T, y_new, stages)
+        gu_new = gu_d * o.steps
+        if o.step_rule == "bb":
+            # Spectral (Barzilai-Borwein) steps gamma = s's / s'y, one for the control (L2
+            # product over tau) and one for T; a step keeps growing where curvature <= 0.
+            ss, sy = np.sum(du * du), np.sum(du * (gu_new - gu)) / o.steps
+            gamma_u = ss / o.steps / sy if sy > 0 and ss > 0 else gamma_u * o.grow
+            sT = dT * (gT_new - gT)
+            gamma_T = dT * dT / sT if sT > 0 else gamma_T * o.grow
+        else:
+            gamma_u *= o.grow
+            gamma_T *= o.grow
+        gu, gT, y, lam = gu_new, gT_new, y_new, lam_
+        if rel < o.eps and (o.step_rule == "paper" or iterations > 3 * o.memory):  # Step 7
+            # (with "bb", the first iterations still use the tiny initial gammas)
+            stop = "relative_change"
+            break
+        if o.gradient_tol > 0:
+            pg = projected_gradient_norm(u, gu, T, gT, problem)
+            if max(pg.values()) < o.gradient_tol:
+                stop = "gradient_tol"
+                break
+        if time.perf_counter() - start > o.max_seconds:
+            stop = "max_seconds"
+            break
+    seconds = time.perf_counter() - start
+    pg = projected_gradient_norm(u, gu, T, gT, problem)
+    result = _result(problem, o, u, T, y, lam, J, dict(
+        stop=stop, iterations=iterations, cost_evaluations=evaluations, history_J=history,
+        projected_gradient=pg, gamma_u_final=gamma_u, gamma_T_final=gamma_T), seconds)
+    if verify:
+        from .verify import verify_result
+        verify_result(result, problem)
+    return result
+
+
+def _result(problem, o, u, T, y, lam, J, info, seconds) -> Result:
+    from .transcription import describe
+    N = o.steps
+    tau = np.linspace(0.0, 1.0, N + 1)
+    m = dyn.MODEL_PLANAR
+    u_knots = np.vstack([u, u[-1]])  # ZOH: the last row repeats (not used between knots)
+    converged = info["stop"] in ("relative_change", "gradient_tol", "no_descent")
+    info.update(objective_J=J, method="indirect", steps=N, knots=N + 1,
+                solver_converged=converged, costate=(-lam[:, :8]).tolist(),
+                costate_note="r = -dJ/dx at the RK4 nodes (morbidi2021 eq. 8 sign)",
+                options=dict(o.__dict__))
+    info["rotor_bound_penalty_J"] = float(y[-1, 9])
+    info["terminal_penalty_J"] = J - float(y[-1, 8]) - float(y[-1, 9])
+    return Result(
+        t=tau * T, state_names=list(m.state_names) + ["energy_J"], x=y[:, :9].copy(),
+        input_names=list(m.input_names), u=u_knots, input_interpolation="zero_order_hold",
+        energy_J=float(y[-1, 8]), tf_s=float(T), success=converged,
+        solver="indirect (Algorithm 1)",
+        solver_status=f"{info['stop']} after {info['iterations']} iterations",
+        iterations=info["iterations"], solve_time_s=seconds, vehicle=problem.vehicle.name,
+        problem=describe(problem), extra=info)
+
+
+def certificate(result: Result, problem: PlanarProblem) -> dict:
+    """Optimality certificate of a direct (collocation) result, from the indirect machinery.
+
+    Replays the result's first-order-hold input with RK4 on its own knots (J must match the
+    direct objective), runs the adjoint backward along it, and reports the projected
+    gradient of eq. (18) (zero at a stationary point) and how the collocation multipliers'
+    costates compare with the adjoint (relative difference at interval midpoints).
+    """
+    N = len(result.t) - 1
+    ind = Indirect(problem, N, hold="foh")
+    u, T = np.asarray(result.u, float), float(result.tf_s)
+    J, g, gT, y, lam = ind.gradient(u, T)
+    pg = projected_gradient_norm(u, g, T, gT, problem)
+    J -= float(y[-1, 9])  # the rotor-bound penalty is not part of the direct objective
+    out = dict(objective_rk4_J=J, objective_direct_J=result.extra.get("objective_J"),
+               projected_gradient=pg, dJ_dT=float(gT),
+               reference_gradient_at_zero_input=projected_gradient_norm(
+                   np.zeros_like(u), ind.gradient(np.zeros_like(u), T)[1], T, 0.0, problem))
+    col = result.extra.get("collocation_costate")
+    if col is not None:
+        col = np.asarray(col)[:, :8]
+        mid = 0.5 * (lam[:-1, :8] + lam[1:, :8])
+        # per state, relative to that state's largest adjoint magnitude along the flight
+        scale = np.maximum(np.abs(mid).max(axis=0), 1e-12)
+        rel = np.abs(col - mid).max(axis=0) / scale
+        out["costate_rel_difference"] = dict(zip(dyn.STATE_NAMES_PLANAR, rel.tolist()))
+        out["costate_max_rel_difference"] = float(rel.max())
+        out["energy_multiplier"] = float(np.median(np.asarray(
+            result.extra["collocation_costate"])[:, 8]))
+    return out

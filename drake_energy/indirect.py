@@ -138,7 +138,7 @@ class IndirectOptions:
     eps: float = 1e-7
     max_iterations: int = 100000
     gradient_tol: float = 0.0
-    max_seconds: float = 120.0
+    max_seconds: float = 20.0
 
     def __post_init__(self):
         if not (isinstance(self.steps, int) and self.steps >= 2):
@@ -324,9 +324,11 @@ def solve_indirect(problem: PlanarProblem, options: IndirectOptions | None = Non
     iterations = 0
     for iterations in range(1, o.max_iterations + 1):
         # Steps 5-6: project the gradient step; shrink the steps until J decreases.
+        split = free and o.step_rule == "bb"  # "bb": T gets its own step below
         while True:
             u_new = np.clip(u - gamma_u * gu, lo, hi)
-            T_new = float(np.clip(T - gamma_T * gT, t.tf_min, t.tf_max)) if free else T
+            T_new = (float(np.clip(T - gamma_T * gT, t.tf_min, t.tf_max))
+                     if free and not split else T)
             J_new, y_new, stages = ind.forward(u_new, T_new)
             evaluations += 1
             # Step 6 compares with J(u^l); the "bb" rule with the largest of the last
@@ -335,7 +337,8 @@ def solve_indirect(problem: PlanarProblem, options: IndirectOptions | None = Non
             if J_new < reference:
                 break
             gamma_u *= o.kappa_u
-            gamma_T *= o.kappa_T
+            if not split:
+                gamma_T *= o.kappa_T
             if gamma_u < 1e-30:
                 break
         if not J_new < reference:
@@ -356,12 +359,28 @@ def solve_indirect(problem: PlanarProblem, options: IndirectOptions | None = Non
         lam_, gu_d, gT_new = ind.backward(u, T, y_new, stages)
         gu_new = gu_d * o.steps
         if o.step_rule == "bb":
-            # Spectral (Barzilai-Borwein) steps gamma = s's / s'y, one for the control (L2
-            # product over tau) and one for T; a step keeps growing where curvature <= 0.
+            # Spectral (Barzilai-Borwein) step gamma = s's / s'y for the control (L2 product
+            # over tau); it keeps growing where the curvature is <= 0.
             ss, sy = np.sum(du * du), np.sum(du * (gu_new - gu)) / o.steps
             gamma_u = ss / o.steps / sy if sy > 0 and ss > 0 else gamma_u * o.grow
-            sT = dT * (gT_new - gT)
-            gamma_T = dT * dT / sT if sT > 0 else gamma_T * o.grow
+            if split:
+                # End time: its curvature differs from the control's by orders of magnitude,
+                # so it takes its own projected step, shrunk by kappa_T until J decreases
+                # (Step 6 for T) and grown after success.
+                for _ in range(4):
+                    T_try = float(np.clip(T - gamma_T * gT_new, t.tf_min, t.tf_max))
+                    if T_try == T:
+                        break
+                    J_try, y_try, st_try = ind.forward(u, T_try)
+                    evaluations += 1
+                    if J_try < J:
+                        T, J, y_new = T_try, J_try, y_try
+                        history[-1] = J
+                        lam_, gu_d, gT_new = ind.backward(u, T, y_new, st_try)
+                        gu_new = gu_d * o.steps
+                        gamma_T *= o.grow
+                        break
+                    gamma_T *= o.kappa_T
         else:
             gamma_u *= o.grow
             gamma_T *= o.grow
@@ -438,6 +457,7 @@ def certificate(result: Result, problem: PlanarProblem) -> dict:
         scale = np.maximum(np.abs(mid).max(axis=0), 1e-12)
         rel = np.abs(col - mid).max(axis=0) / scale
         out["costate_rel_difference"] = dict(zip(dyn.STATE_NAMES_PLANAR, rel.tolist()))
+        out["costate_scale"] = dict(zip(dyn.STATE_NAMES_PLANAR, scale.tolist()))
         out["costate_max_rel_difference"] = float(rel.max())
         out["energy_multiplier"] = float(np.median(np.asarray(
             result.extra["collocation_costate"])[:, 8]))

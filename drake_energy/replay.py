@@ -31,22 +31,25 @@ class QuadrotorGeometry(LeafSystem):
     """Poses of the body and four propellers from (x, y, z, phi, theta, psi, 4 spin angles).
 
     Rotor j sits on the arm at angle (j - 1) * 90 degrees from the body x axis (rotors 1 and
-    3 on the x axis, 2 and 4 on the y axis, as eq. (4) uses them).
+    3 on the x axis, 2 and 4 on the y axis, as eq. (4) uses them).  With ``rotors=2`` (the
+    planar vehicle) only the right (+x, blue) and left (-x) rotors are drawn.
     """
 
-    def __init__(self, scene_graph: SceneGraph, arm: float = 0.175, prop_radius: float = 0.12):
+    def __init__(self, scene_graph: SceneGraph, arm: float = 0.175, prop_radius: float = 0.12,
+                 rotors: int = 4):
         super().__init__()
         self.source_id = scene_graph.RegisterSource("drake_energy_quadrotor")
         self.arm = arm
         self.body_frame = scene_graph.RegisterFrame(self.source_id,
                                                     GeometryFrame("quadrotor_body"))
         self._add(scene_graph, self.body_frame, "body", Box(0.12, 0.12, 0.05), BODY)
-        for i, angle in enumerate((0.0, np.pi / 2)):
+        for i, angle in enumerate((0.0, np.pi / 2) if rotors == 4 else (0.0,)):
             arm_box = Box(2 * arm, 0.02, 0.015)
             X = RigidTransform(RotationMatrix.MakeZRotation(angle), [0, 0, 0])
             self._add(scene_graph, self.body_frame, f"arm{i}", arm_box, BODY, X)
         self.prop_frames = []
-        for j in range(4):
+        self.rotor_index = list(range(4)) if rotors == 4 else [0, 2]
+        for j in self.rotor_index:
             frame = scene_graph.RegisterFrame(self.source_id, self.body_frame,
                                               GeometryFrame(f"propeller{j + 1}"))
             color = MOTOR1 if j == 0 else OTHER
@@ -70,7 +73,7 @@ class QuadrotorGeometry(LeafSystem):
         poses.clear()
         X_WB = RigidTransform(RollPitchYaw(q[3], q[4], q[5]), q[0:3])
         poses.set_value(self.body_frame, X_WB)
-        for j, frame in enumerate(self.prop_frames):
+        for j, frame in zip(self.rotor_index, self.prop_frames):
             angle = (j * np.pi / 2)
             offset = self.arm * np.array([np.cos(angle), np.sin(angle), 0.0])
             poses.set_value(frame, RigidTransform(RotationMatrix.MakeZRotation(q[6 + j]),
@@ -79,14 +82,26 @@ class QuadrotorGeometry(LeafSystem):
 
 def pose_trajectory(result: Result, spin_scale: float = 0.02,
                     samples: int = 600) -> PiecewisePolynomial:
-    """(x, y, z, phi, theta, psi, spin angles) on a dense grid from a 3D result."""
+    """(x, y, z, phi, theta, psi, spin angles) on a dense grid from a 3D or planar result.
+
+    A planar result flies in the world xz-plane: its pitch theta (thrust along
+    (-sin theta, cos theta)) is a rotation of -theta about the world y axis; the right rotor
+    is drawn as rotor 1 (+x), the left as rotor 3 (-x).
+    """
     names = result.state_names
-    if "w1" not in names:
-        raise InputError("replay needs rotor speeds (w1..w4) in the result; got states "
-                         + " ".join(names))
     t = np.linspace(result.t[0], result.t[-1], samples)
-    col = {n: np.interp(t, result.t, result.state(n)) for n in
-           ("x", "y", "z", "phi", "theta", "psi", "w1", "w2", "w3", "w4")}
+    if "w_r" in names:
+        zero = np.zeros_like(t)
+        col = {n: np.interp(t, result.t, result.state(n)) for n in ("x", "z", "theta",
+                                                                     "w_r", "w_l")}
+        col.update(y=zero, phi=zero, psi=zero, theta=-col["theta"], w1=col["w_r"], w2=zero,
+                   w3=col["w_l"], w4=zero)
+    elif "w1" in names:
+        col = {n: np.interp(t, result.t, result.state(n)) for n in
+               ("x", "y", "z", "phi", "theta", "psi", "w1", "w2", "w3", "w4")}
+    else:
+        raise InputError("replay needs rotor speeds (w1..w4, or w_r, w_l) in the result; got "
+                         "states " + " ".join(names))
     spins = []
     for j, sign in zip(range(4), (1.0, -1.0, 1.0, -1.0)):  # 1, 3 counter-clockwise
         w = col[f"w{j + 1}"]
@@ -111,7 +126,8 @@ def replay(result: Result, *, meshcat: Meshcat | None = None, realtime: bool = T
     meshcat = meshcat or start_meshcat()
     builder = DiagramBuilder()
     scene_graph = builder.AddSystem(SceneGraph())
-    geometry = builder.AddSystem(QuadrotorGeometry(scene_graph))
+    planar = "w_r" in result.state_names
+    geometry = builder.AddSystem(QuadrotorGeometry(scene_graph, rotors=2 if planar else 4))
     source = builder.AddSystem(TrajectorySource(pose_trajectory(result, spin_scale)))
     builder.Connect(source.get_output_port(0), geometry.get_input_port(0))
     builder.Connect(geometry.get_output_port(0),
@@ -120,7 +136,8 @@ def replay(result: Result, *, meshcat: Meshcat | None = None, realtime: bool = T
     params.role = Role.kIllustration
     MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat, params)
     diagram = builder.Build()
-    path = np.vstack([result.state("x"), result.state("y"), result.state("z")])
+    y = np.zeros_like(result.t) if planar else result.state("y")
+    path = np.vstack([result.state("x"), y, result.state("z")])
     meshcat.SetLine("/drake_energy/path", path, 2.0, Rgba(0.9, 0.4, 0.1, 1.0))
     for name, k, color in (("start", 0, Rgba(0.1, 0.8, 0.2, 1)), ("goal", -1,
                                                                    Rgba(0.9, 0.1, 0.1, 1))):

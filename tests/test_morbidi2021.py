@@ -1,0 +1,186 @@
+"""morbidi2021: the planar quadrotor, its direct and indirect solutions, Table II."""
+
+import math
+
+import numpy as np
+import pytest
+from pydrake.autodiffutils import AutoDiffXd
+from pydrake.symbolic import Evaluate
+
+from drake_energy import dynamics as dyn
+from drake_energy import scenarios
+from drake_energy.cli import main
+from drake_energy.indirect import Compiled, Indirect, IndirectOptions, solve_indirect
+from drake_energy.params import planar_morbidi2021
+from drake_energy.problems import FixedTime, FreeTime, PlanarProblem
+from drake_energy.systems import PlanarQuadrotor, PlanarQuadrotor_
+from drake_energy.transcription import SolveOptions, solve
+
+TABLE = scenarios.MORBIDI2021_TABLE2
+
+
+@pytest.fixture(scope="module")
+def vehicle():
+    return planar_morbidi2021()
+
+
+def test_preset_hover_and_inertia(vehicle):
+    # Sect. VI: hover 357.89 rad/s; Table I: J_m = M r^2 / 2, J_L = n M_bl (r - eps)^2 / 4.
+    assert vehicle.hover_speed == pytest.approx(scenarios.MORBIDI2021["hover"].value, abs=5e-3)
+    assert vehicle.motor.J_m == pytest.approx(0.5 * 0.1 * 0.0175**2)
+    assert vehicle.J - vehicle.motor.J_m == pytest.approx(0.25 * 2 * 0.056 * (0.2134 - 0.0056)**2)
+    assert vehicle.w_max == pytest.approx(1047.2, abs=0.01)
+    # b1..b9 are c1..c9's formulas: at hover, e*i of one motor equals the polynomial.
+    w = vehicle.hover_speed
+    i = dyn.motor_current(w, 0.0, vehicle)
+    assert dyn.motor_voltage(w, i, vehicle.motor) * i == pytest.approx(
+        dyn.rotor_power(w, 0.0, vehicle.energy), rel=1e-12)
+
+
+def test_planar_rhs_is_eq22_with_rotated_drag():
+    v = planar_morbidi2021()
+    v = type(v)(**{**v.__dict__, "beta_x": 0.3, "beta_z": 0.1})  # beta_x != beta_z
+    rng = np.random.default_rng(1)
+    for _ in range(5):
+        x = rng.normal(size=8)
+        x[6:8] = rng.uniform(200, 500, 2)
+        a = rng.normal(size=2)
+        f = dyn.planar_rhs(x, a, v)
+        th = x[4]
+        R = np.array([[math.cos(th), -math.sin(th)], [math.sin(th), math.cos(th)]])
+        B = R @ np.diag([v.beta_x, v.beta_z]) @ R.T
+        thrust = v.kappa_b * (x[6]**2 + x[7]**2)
+        acc = np.array([0, -v.g]) + thrust / v.m * np.array([-math.sin(th), math.cos(th)]) \
+            - B @ x[[1, 3]]
+        np.testing.assert_allclose(f[[1, 3]], acc, rtol=1e-12)
+        assert f[5] == pytest.approx(v.d * v.kappa_b * (x[6]**2 - x[7]**2) / v.I)
+        np.testing.assert_allclose(f[6:8], a)
+
+
+def test_planar_system_autodiff_copy_keeps_the_vehicle(vehicle):
+    heavy = vehicle.with_mass(1.7)
+    ad = PlanarQuadrotor(heavy).ToAutoDiffXd()
+    assert isinstance(ad, PlanarQuadrotor_[AutoDiffXd])
+    assert ad.vehicle.m == 1.7
+
+
+def test_compiled_equations_match_dynamics_and_gradient_is_exact(vehicle):
+    c = Compiled(vehicle)
+    rng = np.random.default_rng(2)
+    x = rng.normal(size=8)
+    x[6:8] = [340.0, 371.0]
+    u = np.array([120.0, -40.0])
+    phi = c.phi_point(x, u)
+    np.testing.assert_allclose(phi[:8], dyn.planar_rhs(x, u, vehicle), rtol=1e-13)
+    assert phi[8] == pytest.approx(dyn.total_power(x[6:8], u, vehicle.energy), rel=1e-13)
+    env = dict(zip(c.variables, list(x) + list(u)))
+    A, _ = c.jacobians(x[:, None], u[:, None])
+    np.testing.assert_allclose(A[:9, :, 0], Evaluate(c.A_expr, env), rtol=1e-12, atol=1e-14)
+    # The discrete adjoint is the exact gradient of the RK4 cost (central differences).
+    problem = scenarios.planar_case(3, "compare")
+    ind = Indirect(problem, 40)
+    uu = rng.normal(0, 50, (40, 2))
+    J, y, st = ind.forward(uu, 2.5)
+    _, g, gT = ind.backward(uu, 2.5, y, st)
+    for k, j in ((0, 0), (20, 1), (39, 0)):
+        e = np.zeros_like(uu)
+        e[k, j] = 1e-3
+        fd = (ind.forward(uu + e, 2.5)[0] - ind.forward(uu - e, 2.5)[0]) / 2e-3
+        assert fd == pytest.approx(g[k, j], rel=1e-5)
+    fd_T = (ind.forward(uu, 2.5 + 1e-6)[0] - ind.forward(uu, 2.5 - 1e-6)[0]) / 2e-6
+    assert fd_T == pytest.approx(gT, rel=1e-5)
+
+
+@pytest.mark.parametrize("number", [1, 4])
+def test_table2_at_t_min_direct_and_indirect(number):
+    """Cases 1 and 4 at T_min: direct and indirect within 0.5 % of Table II, both verified,
+    and the direct optimum certified by the RK4 adjoint."""
+    problem = scenarios.planar_case(number, "t_min")
+    paper = TABLE[number].fixed_t_min[1]
+    d = solve(problem, SolveOptions(knots=101))
+    assert d.success, d.verification
+    assert d.energy_J == pytest.approx(paper, rel=5e-3)
+    opt = d.verification["optimality"]
+    assert opt["objective_rk4_J"] == pytest.approx(d.extra["objective_J"], rel=1e-6)
+    assert opt["energy_multiplier"] == pytest.approx(1.0, abs=1e-2)  # dJ/dE = 1
+    assert opt["projected_gradient"]["control"] < 0.01 * \
+        opt["reference_gradient_at_zero_input"]["control"]
+    for name in ("x", "vx", "z", "vz"):  # collocation costates vs the adjoint
+        if opt["costate_scale"][name] > 10.0:  # (x, vx of a vertical flight: ~0, noise)
+            assert opt["costate_rel_difference"][name] < 0.15
+    i = solve_indirect(problem)
+    assert i.success, (i.solver_status, i.verification)
+    assert i.energy_J == pytest.approx(paper, rel=5e-3)
+    assert i.energy_J == pytest.approx(d.energy_J, rel=2e-3)
+    assert max(i.extra["projected_gradient"].values()) < 0.1
+    assert i.extra["terminal_penalty_J"] < 1.0 and i.verification["passed"]
+
+
+def test_free_time_is_never_worse_than_either_fixed_time():
+    free = solve(scenarios.planar_case(1, "free"), SolveOptions(knots=61))
+    t_min = solve(scenarios.planar_case(1, "t_min"), SolveOptions(knots=61))
+    compare = solve(scenarios.planar_case(1, "compare"), SolveOptions(knots=61))
+    assert free.success and t_min.success and compare.success
+    assert TABLE[1].t_min < free.tf_s < TABLE[1].t_compare
+    assert free.energy_J < t_min.energy_J and free.energy_J < compare.energy_J
+    # The paper's saving against T_min is 2.12..21.29 %; ours lies in the same range.
+    saving = 1 - free.energy_J / t_min.energy_J
+    assert 0.02 < saving < 0.30
+
+
+def test_openocl_comparison_case3_31_knots():
+    """Case 3 at T = 2.5 s on 30 intervals: verified and no worse than OpenOCL's J."""
+    r = solve(scenarios.planar_case(3, "compare"), SolveOptions(knots=31, coarse_knots=0))
+    assert r.success
+    assert r.extra["objective_J"] < scenarios.MORBIDI2021["openocl_case3_J"].value
+    assert r.verification["max_rotor_speed_bound_violation"] == 0.0
+
+
+def test_hard_terminal_meets_the_goal_exactly_at_slightly_higher_energy():
+    soft = solve(scenarios.planar_case(1, "t_min"), SolveOptions(knots=31))
+    hard = solve(scenarios.planar_case(1, "t_min", hard_terminal=True), SolveOptions(knots=31))
+    assert hard.success
+    end = hard.x[-1]
+    assert abs(end[0]) < 1e-6 and abs(end[2] - 10) < 1e-6 and abs(end[5]) < 1e-6
+    assert hard.energy_J >= soft.extra["objective_J"] - 1e-3
+    assert hard.energy_J == pytest.approx(soft.energy_J, rel=2e-3)
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--vehicle", "planar-morbidi2021", "--goal", "1", "2", "3"],
+     "--goal needs 2 finite coordinates X Z in m for vehicle 'planar-morbidi2021'"),
+    (["--goal", "2", "10"], "--goal needs 3 finite coordinates X Y Z"),
+    (["--vehicle", "planar-morbidi2021", "--free-time", "--tf-min", "5", "--tf-max", "2"],
+     "--tf-min (5.0 s) is larger than --tf-max (2.0 s)"),
+    (["--vehicle", "planar-morbidi2021", "--terminal-weight", "0"],
+     "terminal penalty weight --terminal-weight must be > 0"),
+    (["--vehicle", "planar-morbidi2021", "--terminal-weight=-4e5"],
+     "terminal penalty weight --terminal-weight must be > 0"),
+    (["--vehicle", "planar-morbidi2021", "--energy-budget", "400"],
+     "--energy-budget does not apply to the planar vehicle"),
+    (["--method", "indirect"], "--method indirect is morbidi2021's planar method"),
+    (["--vehicle", "planar-morbidi2021", "--method", "indirect", "--hard-terminal"],
+     "--method indirect needs the terminal penalty"),
+])
+def test_planar_bad_input(args, message, capsys):
+    assert main(["solve", *args]) == 2
+    err = capsys.readouterr().err
+    assert message in err
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+
+
+def test_cli_planar_free_time_writes_a_planar_result(tmp_path, capsys):
+    out = tmp_path / "c3.json"
+    code = main(["solve", "--vehicle", "planar-morbidi2021", "--start", "0", "10", "--goal",
+                 "2", "10", "--free-time", "--tf-min", "1.8", "--tf-max", "10", "--knots", "31",
+                 "--out", str(out)])
+    text = capsys.readouterr().out
+    assert code == 0, text
+    assert "optimality     projected gradient" in text
+    from drake_energy.results import Result
+    r = Result.load(out)
+    assert r.state_names[:8] == list(dyn.STATE_NAMES_PLANAR)
+    assert r.problem["model"] == "planar" and r.problem["terminal_weight"] == 4e5
+    assert 1.8 <= r.tf_s <= 10 and r.success
+    # Case 3's free optimum is below the fixed-T values of Table II (verified energies).
+    assert r.energy_J < TABLE[3].fixed_t_min[1]

@@ -102,7 +102,9 @@ def _parser() -> argparse.ArgumentParser:
     w.add_argument("--out", required=True, help="CSV file to write")
 
     rp = sub.add_parser("replay", help="replay a result in MeshCat (browser) or write a page")
-    rp.add_argument("result", help="result JSON written by drake-energy solve --out")
+    rp.add_argument("result", nargs="+",
+                    help="result JSON(s) written by solve/baseline --out; several play side "
+                         "by side (e.g. the optimum and the baseline)")
     rp.add_argument("--html", metavar="OUT.html",
                     help="record the animation into a standalone page and exit")
     rp.add_argument("--spin-scale", type=float, default=0.02,
@@ -115,6 +117,23 @@ def _parser() -> argparse.ArgumentParser:
     rr.add_argument("--out", required=True, help="output directory")
     rr.add_argument("--quick", action="store_true", help="fewer cases and knots")
 
+    bl = sub.add_parser(
+        "baseline", help="closed-loop sliding-mode baseline of morbidi2016 Sect. IV-A",
+        description="Fly the sliding-mode position / PD attitude controller from hover at the "
+                    "origin to the goal and integrate the motors' e*i energy (compare with "
+                    "`drake-energy solve`). Gains and readings: drake_energy/baseline.py.",
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    bl.add_argument("--vehicle", default="phantom2")
+    bl.add_argument("--mass", type=float, help="all-up mass [kg] (default: the preset's)")
+    bl.add_argument("--goal", type=float, nargs=3, default=DEFAULT_GOAL, metavar=("X", "Y", "Z"))
+    bl.add_argument("--goal-yaw", type=float, default=math.pi / 4, help="psi_d [rad]")
+    bl.add_argument("--tf", type=float, default=20.0, help="simulated time [s]")
+    bl.add_argument("--paper-gains", action="store_true",
+                    help="k_po = k_do = 0.75 on all axes as printed (diverges in this model)")
+    bl.add_argument("--no-speed-limit", action="store_true",
+                    help="allocate rotor speeds without the w_max bound")
+    bl.add_argument("--out", help="write the result JSON here (replay/plot accept it)")
+
     pl = sub.add_parser("plot", help="plot a result JSON: state/input histories and 3D path")
     pl.add_argument("result", help="result JSON written by drake-energy solve --out")
     pl.add_argument("--out", default=".", help="directory for the PNG files")
@@ -124,17 +143,18 @@ def _parser() -> argparse.ArgumentParser:
 def cmd_replay(args) -> int:
     from .replay import replay, start_meshcat, write_html
     from .results import Result
-    r = Result.load(args.result)
+    rs = [Result.load(f) for f in args.result]
     if args.spin_scale < 0:
         raise InputError(f"--spin-scale must be >= 0, got {args.spin_scale}")
+    tf = max(r.tf_s for r in rs)
     if args.html:
-        write_html(r, args.html, spin_scale=args.spin_scale)
-        print(f"wrote {args.html} ({r.tf_s:.2f} s of flight; open it in any browser)")
+        write_html(rs, args.html, spin_scale=args.spin_scale)
+        print(f"wrote {args.html} ({tf:.2f} s of flight; open it in any browser)")
         return 0
     meshcat = start_meshcat()
-    print(f"MeshCat: {meshcat.web_url()}  (open it; playing {r.tf_s:.2f} s in real time)",
+    print(f"MeshCat: {meshcat.web_url()}  (open it; playing {tf:.2f} s in real time)",
           flush=True)
-    replay(r, meshcat=meshcat, realtime=True, spin_scale=args.spin_scale)
+    replay(rs, meshcat=meshcat, realtime=True, spin_scale=args.spin_scale)
     if not args.no_wait:
         import time
         print("replay recorded; use the page's Animation controls to play it again. "
@@ -403,6 +423,28 @@ def _solve_thrust_torque(args, problem, options) -> int:
     return _finish(args, r, f"the solver did not converge (status {r.solver_status})")
 
 
+def cmd_baseline(args) -> int:
+    from dataclasses import replace
+
+    from .baseline import BaselineGains, simulate_baseline
+    from .params import get_vehicle
+    vehicle = get_vehicle(args.vehicle, mass=args.mass)
+    gains = BaselineGains.paper() if args.paper_gains else BaselineGains()
+    if args.no_speed_limit:
+        gains = replace(gains, limit_rotor_speed=False)
+    r = simulate_baseline(vehicle, tuple(args.goal), tf=args.tf, psi_d=args.goal_yaw,
+                          gains=gains)
+    v = r.verification
+    print(f"vehicle        {r.vehicle}   closed-loop sliding-mode baseline   goal "
+          f"{r.problem['goal']} m\n"
+          f"energy         {r.energy_J:.2f} J  ({r.energy_J / 1e3:.4f} kJ, motors' e*i)\n"
+          f"end            {r.solver_status}; final yaw {v['final_yaw_rad']:.3f} rad; rotor "
+          f"speed {v['min_rotor_speed_rad_s']:.1f}..{v['max_rotor_speed_rad_s']:.1f} rad/s\n"
+          f"simulation     {r.solve_time_s:.2f} s\n"
+          f"success        {r.success}")
+    return _finish(args, r, f"the closed loop did not reach the goal ({r.solver_status})")
+
+
 def main(argv=None) -> int:
     parser = _parser()
     args = parser.parse_args(argv)
@@ -417,6 +459,8 @@ def main(argv=None) -> int:
             return cmd_replay(args)
         if args.command == "reproduce":
             return cmd_reproduce(args)
+        if args.command == "baseline":
+            return cmd_baseline(args)
     except InputError as e:
         print(f"drake-energy: error: {e}", file=sys.stderr)
         return 2

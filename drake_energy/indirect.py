@@ -291,6 +291,8 @@ def solve_indirect(problem: PlanarProblem, options: IndirectOptions | None = Non
     """
     o = options or IndirectOptions()
     t = problem.time
+    if isinstance(t, FreeTime) and u0 is None and o.step_rule == "bb":
+        return _free_time_reduced(problem, o, verify)
     if isinstance(t, FreeTime) and u0 is None:
         # The paper's start (Sect. VI): the fixed-T_min optimum from u = 0, then free T.
         from dataclasses import replace
@@ -401,11 +403,68 @@ def solve_indirect(problem: PlanarProblem, options: IndirectOptions | None = Non
     pg = projected_gradient_norm(u, gu, T, gT, problem)
     result = _result(problem, o, u, T, y, lam, J, dict(
         stop=stop, iterations=iterations, cost_evaluations=evaluations, history_J=history,
+        dJ_dT=float(gT),
         projected_gradient=pg, gamma_u_final=gamma_u, gamma_T_final=gamma_T), seconds)
     if verify:
         from .verify import verify_result
         verify_result(result, problem)
     return result
+
+
+def _free_time_reduced(problem, o: IndirectOptions, verify: bool) -> Result:
+    """Free end time with the "bb" rule: projected secant steps on T using the reduced
+    gradient dJ*/dT, which by eq. (17) is dJ/dT at the control optimal for that T.
+
+    With u held in tau, J is sharply curved in T (stretching time moves the end point, and
+    alpha is large) but nearly flat along the valley of re-optimized controls, so a joint
+    gradient step barely moves T.  Here each T gets its fixed-T optimum (Algorithm 1 warm
+    started from the previous control, as the paper starts its free-time run from the T_min
+    optimum), and T moves by a projected secant step on dJ*/dT.
+    """
+    from dataclasses import replace
+    t = problem.time
+    start = time.perf_counter()
+    fixed = lambda T: replace(problem, time=FixedTime(T))  # noqa: E731
+    r = solve_indirect(fixed(t.tf_min), o, verify=False)
+    history, path = list(r.extra["history_J"]), []
+    T_prev, g_prev = None, None
+    T, best = t.tf_min, r
+    for _ in range(12):
+        g = r.extra["dJ_dT"]
+        path.append(dict(T_s=T, objective_J=r.extra["objective_J"], dJ_dT=g,
+                         iterations=r.iterations))
+        if r.extra["objective_J"] < best.extra["objective_J"]:
+            best = r
+        if T_prev is None or g == g_prev:
+            step = -0.05 * T * np.sign(g)  # first move: 5 % of T downhill
+        else:
+            step = -g * (T - T_prev) / (g - g_prev)
+        step = float(np.clip(step, -0.25 * T, 0.25 * T))
+        T_new = float(np.clip(T + step, t.tf_min, t.tf_max))
+        if abs(T_new - T) < 1e-4 * T or time.perf_counter() - start > o.max_seconds:
+            break
+        T_prev, g_prev, T = T, g, T_new
+        r = solve_indirect(fixed(T), o, u0=r.u[:-1], verify=False)
+        history += r.extra["history_J"]
+    if r.extra["objective_J"] < best.extra["objective_J"]:
+        best = r
+    seconds = time.perf_counter() - start
+    free_problem = problem
+    best.problem = __import__("drake_energy.transcription", fromlist=["describe"]).describe(
+        free_problem)
+    best.extra.update(history_J=history, end_time_path=path, method="indirect",
+                      projected_gradient=dict(
+                          best.extra["projected_gradient"],
+                          end_time=float(abs(np.clip(best.tf_s - best.extra["dJ_dT"],
+                                                     t.tf_min, t.tf_max) - best.tf_s))))
+    best.solve_time_s = seconds
+    best.iterations = sum(p["iterations"] for p in path)
+    best.solver_status = (f"free T by secant on dJ*/dT: {len(path)} end times, "
+                          f"{best.iterations} iterations")
+    if verify:
+        from .verify import verify_result
+        verify_result(best, problem)
+    return best
 
 
 def _result(problem, o, u, T, y, lam, J, info, seconds) -> Result:

@@ -36,9 +36,9 @@ class QuadrotorGeometry(LeafSystem):
     """
 
     def __init__(self, scene_graph: SceneGraph, arm: float = 0.175, prop_radius: float = 0.12,
-                 rotors: int = 4):
+                 rotors: int = 4, name: str = "quadrotor"):
         super().__init__()
-        self.source_id = scene_graph.RegisterSource("drake_energy_quadrotor")
+        self.source_id = scene_graph.RegisterSource(f"drake_energy_{name}")
         self.arm = arm
         self.body_frame = scene_graph.RegisterFrame(self.source_id,
                                                     GeometryFrame("quadrotor_body"))
@@ -120,25 +120,36 @@ def start_meshcat() -> Meshcat:
         raise InputError(f"cannot start MeshCat (no free port?): {e}") from None
 
 
-def replay(result: Result, *, meshcat: Meshcat | None = None, realtime: bool = True,
+PATH_COLORS = (Rgba(0.9, 0.4, 0.1, 1.0), Rgba(0.2, 0.6, 0.9, 1.0), Rgba(0.6, 0.2, 0.8, 1.0))
+
+
+def replay(result, *, meshcat: Meshcat | None = None, realtime: bool = True,
            record: bool = True, spin_scale: float = 0.02) -> Meshcat:
-    """Play ``result`` in MeshCat (optionally at real time) and keep the recording."""
+    """Play ``result`` (or a list of results, side by side: e.g. the optimum and the
+    closed-loop baseline) in MeshCat, optionally at real time, and keep the recording."""
+    results = list(result) if isinstance(result, (list, tuple)) else [result]
     meshcat = meshcat or start_meshcat()
     builder = DiagramBuilder()
     scene_graph = builder.AddSystem(SceneGraph())
-    planar = "w_r" in result.state_names
-    geometry = builder.AddSystem(QuadrotorGeometry(scene_graph, rotors=2 if planar else 4))
-    source = builder.AddSystem(TrajectorySource(pose_trajectory(result, spin_scale)))
-    builder.Connect(source.get_output_port(0), geometry.get_input_port(0))
-    builder.Connect(geometry.get_output_port(0),
-                    scene_graph.get_source_pose_port(geometry.source_id))
+    paths = []
+    for i, r in enumerate(results):
+        planar = "w_r" in r.state_names
+        geometry = builder.AddSystem(QuadrotorGeometry(scene_graph, rotors=2 if planar else 4,
+                                                       name=f"quadrotor{i}"))
+        source = builder.AddSystem(TrajectorySource(pose_trajectory(r, spin_scale)))
+        builder.Connect(source.get_output_port(0), geometry.get_input_port(0))
+        builder.Connect(geometry.get_output_port(0),
+                        scene_graph.get_source_pose_port(geometry.source_id))
+        y = np.zeros_like(r.t) if planar else r.state("y")
+        path = np.vstack([r.state("x"), y, r.state("z")])
+        meshcat.SetLine(f"/drake_energy/path{i}" if i else "/drake_energy/path", path, 2.0,
+                        PATH_COLORS[i % len(PATH_COLORS)])
+        paths.append(path)
     params = MeshcatVisualizerParams()
     params.role = Role.kIllustration
     MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat, params)
     diagram = builder.Build()
-    y = np.zeros_like(result.t) if planar else result.state("y")
-    path = np.vstack([result.state("x"), y, result.state("z")])
-    meshcat.SetLine("/drake_energy/path", path, 2.0, Rgba(0.9, 0.4, 0.1, 1.0))
+    path = paths[0]
     for name, k, color in (("start", 0, Rgba(0.1, 0.8, 0.2, 1)), ("goal", -1,
                                                                    Rgba(0.9, 0.1, 0.1, 1))):
         meshcat.SetObject(f"/drake_energy/{name}", Sphere(0.08), color)
@@ -152,15 +163,15 @@ def replay(result: Result, *, meshcat: Meshcat | None = None, realtime: bool = T
     if record:
         meshcat.StartRecording(frames_per_second=30.0)
     simulator.Initialize()
-    simulator.AdvanceTo(result.t[-1])
+    simulator.AdvanceTo(max(r.t[-1] for r in results))
     if record:
         meshcat.StopRecording()
         meshcat.PublishRecording()
     return meshcat
 
 
-def write_html(result: Result, path, *, spin_scale: float = 0.02) -> None:
-    """Record the replay and write a standalone page that plays it offline."""
+def write_html(result, path, *, spin_scale: float = 0.02) -> None:
+    """Record the replay (one result or a list) and write a standalone page."""
     meshcat = replay(result, realtime=False, spin_scale=spin_scale)
     with open(path, "w") as f:
         f.write(meshcat.StaticHtml())

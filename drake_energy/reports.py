@@ -103,7 +103,10 @@ def reproduce_morbidi2021(out: Path, *, quick: bool, progress: bool) -> Path:
     lines = ["# Reproduction of morbidi2021 (Table II)", "",
              "Direct: Hermite-Simpson collocation, 101 knots, IPOPT, penalty alpha = 4e5. "
              "Indirect: Algorithm 1 (100 RK4 steps, Barzilai-Borwein trial steps) from u = 0. "
-             "Energies are the motors' e*i integral; verification re-simulates with RK5.", "",
+             "Energies are the motors' e*i integral; verification re-simulates with RK5. "
+             "Both methods let the rotors spin down at the end (theta and the rotor speeds "
+             "are free at T), which the model counts as negative e*i (regeneration; Case 1 "
+             "at T_min, which matches the paper to 0.1 %, regenerates about 109 J).", "",
              "| case | T | paper | direct | direct verification | indirect | "
              "indirect verification | solve time direct / indirect |",
              "|---|---|---|---|---|---|---|---|", *rows, "",

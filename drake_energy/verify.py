@@ -14,7 +14,7 @@ import numpy as np
 from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
 from pydrake.trajectories import PiecewisePolynomial
 
-from .dynamics import model_of
+from .dynamics import cumulative_trapezoid, model_of
 from .params import Battery, Vehicle
 from .problems import Problem
 from .results import Result
@@ -145,6 +145,9 @@ def verify_result(result: Result, problem: Problem, tol: Tolerances = Tolerances
         energy_optimizer_J=result.energy_J,
         energy_resimulated_J=e_sim,
         energy_rel_error=abs(e_sim - result.energy_J) / max(abs(e_sim), 1e-12),
+        # negative e*i (the motors braking as generators) is part of the model; say how much
+        regenerated_energy_J=float(-cumulative_trapezoid(np.minimum(sim["power_W"], 0.0),
+                                                         sim["t"])[-1]),
         terminal_position_error_m=float(np.linalg.norm(err[list(m.position)])),
         terminal_velocity_error_m_s=float(np.linalg.norm(err[list(m.velocity)])),
         terminal_attitude_error_rad=float(np.max(np.abs(err[list(m.attitude)]))),

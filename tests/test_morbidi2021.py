@@ -184,3 +184,17 @@ def test_cli_planar_free_time_writes_a_planar_result(tmp_path, capsys):
     assert 1.8 <= r.tf_s <= 10 and r.success
     # Case 3's free optimum is below the fixed-T values of Table II (verified energies).
     assert r.energy_J < TABLE[3].fixed_t_min[1]
+
+
+def test_indirect_free_time_finds_the_direct_free_optimum():
+    """Case 1, free T: the indirect method (fixed-T Algorithm 1 + secant on dJ*/dT) and the
+    direct method land on the same optimum, well below Table II's 384.2163 J."""
+    problem = scenarios.planar_case(1, "free")
+    i = solve_indirect(problem)
+    d = solve(problem, SolveOptions(knots=101))
+    assert i.success and d.success
+    assert i.energy_J == pytest.approx(d.energy_J, rel=1e-3)
+    assert i.tf_s == pytest.approx(d.tf_s, rel=5e-3)
+    path = i.extra["end_time_path"]
+    assert abs(path[-1]["dJ_dT"]) < 0.02 * abs(path[0]["dJ_dT"])  # reduced gradient ~ 0
+    assert i.energy_J < TABLE[1].free[1]

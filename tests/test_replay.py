@@ -69,3 +69,39 @@ def test_chromium_draws_the_drone_and_the_animation_advances(page):
     assert dark > 50 and blue > 5, (dark, blue)
     # The drone moved between the two moments.
     assert (np.abs(early - late).sum(axis=2) > 30).sum() > 100
+
+
+def test_no_free_port_is_a_clear_error(page, monkeypatch, capsys):
+    d, _ = page
+    import drake_energy.replay as rp
+
+    def no_port(*args, **kwargs):
+        raise RuntimeError("Meshcat failed to open a websocket port")
+    monkeypatch.setattr(rp, "Meshcat", no_port)
+    assert main(["replay", str(d / "r.json"), "--no-wait"]) == 2
+    err = capsys.readouterr().err
+    assert "cannot start MeshCat (no free port?)" in err and "Traceback" not in err
+
+
+def test_side_by_side_and_planar_pages(page, tmp_path):
+    """The optimum and the closed-loop baseline in one page; a planar result (two rotors)."""
+    d, single = page
+    base = tmp_path / "base.json"
+    assert main(["baseline", "--goal", "1", "1", "2", "--tf", "6", "--out", str(base)]) == 0
+    both = tmp_path / "both.html"
+    assert main(["replay", str(d / "r.json"), str(base), "--html", str(both)]) == 0
+    assert both.stat().st_size > single.stat().st_size  # two vehicles recorded
+    planar = tmp_path / "p.json"
+    assert main(["solve", "--vehicle", "planar-morbidi2021", "--knots", "21", "--out",
+                 str(planar)]) == 0
+    html = tmp_path / "p.html"
+    assert main(["replay", str(planar), "--html", str(html)]) == 0
+    from pydrake.geometry import SceneGraph
+
+    from drake_energy.replay import QuadrotorGeometry, pose_trajectory
+    assert len(QuadrotorGeometry(SceneGraph(), rotors=2).prop_frames) == 2
+    r = Result.load(planar)
+    poses = pose_trajectory(r).vector_values(r.t)  # (x, y, z, phi, pitch, psi, spins)
+    np.testing.assert_allclose(poses[2], r.state("z"), atol=2e-3)  # resampled on 600 points
+    np.testing.assert_allclose(poses[4], -r.state("theta"), atol=2e-3)  # pitch = -theta
+    assert np.all(poses[1] == 0)

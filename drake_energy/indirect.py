@@ -424,7 +424,10 @@ def _free_time_reduced(problem, o: IndirectOptions, verify: bool) -> Result:
     from dataclasses import replace
     t = problem.time
     start = time.perf_counter()
-    fixed = lambda T: replace(problem, time=FixedTime(T))  # noqa: E731
+
+    def fixed(T):
+        return replace(problem, time=FixedTime(T))
+
     r = solve_indirect(fixed(t.tf_min), o, verify=False)
     history, path = list(r.extra["history_J"]), []
     T_prev, g_prev = None, None
@@ -449,9 +452,8 @@ def _free_time_reduced(problem, o: IndirectOptions, verify: bool) -> Result:
     if r.extra["objective_J"] < best.extra["objective_J"]:
         best = r
     seconds = time.perf_counter() - start
-    free_problem = problem
-    best.problem = __import__("drake_energy.transcription", fromlist=["describe"]).describe(
-        free_problem)
+    from .transcription import describe
+    best.problem = describe(problem)
     best.extra.update(history_J=history, end_time_path=path, method="indirect",
                       projected_gradient=dict(
                           best.extra["projected_gradient"],

@@ -148,3 +148,22 @@ def plot_convergence(result, ax=None):
     ax.set_title(f"indirect method: {result.solver_status}", fontsize=9)
     fig.tight_layout()
     return fig
+
+
+def plot_xz(results, ax=None, *, labels=None, styles=None):
+    """3D results projected onto the xz plane (morbidi2016 Fig. 5a: 1.3 kg solid, 1.0 kg
+    dashed)."""
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(5, 4.5))
+    else:
+        fig = ax.figure
+    styles = styles or ["-", "--", ":", "-."]
+    for i, r in enumerate(results):
+        lab = labels[i] if labels else f"{r.vehicle} {r.problem.get('mass_kg', '')} kg"
+        ax.plot(r.state("x"), r.state("z"), styles[i % len(styles)], label=lab)
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("z [m]")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig

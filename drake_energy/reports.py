@@ -133,6 +133,23 @@ def reproduce_morbidi2021(out: Path, *, quick: bool, progress: bool) -> Path:
     return report
 
 
+def _baseline_rows(results) -> list[str]:
+    """The closed-loop sliding-mode baseline against the scenario-1 optimum (Sect. IV-A)."""
+    from .baseline import simulate_baseline
+    from .params import phantom2
+    optimum = next((r for c, r in results if c.name == "scenario 1 [4,5,6]"), None)
+    b = simulate_baseline(phantom2())
+    extra = "" if optimum is None else f", {b.energy_J - optimum.energy_J:+.1f} J vs the optimum"
+    paper = scenarios.MORBIDI2016["baseline_energy"].value
+    return ["", "## Closed-loop baseline (sliding mode + PD, Sect. IV-A)", "",
+            "| | paper | ours |", "|---|---|---|",
+            f"| energy over 20 s | {paper / 1e3:.4f} kJ (+0.7796 kJ) | {b.energy_J / 1e3:.4f} kJ"
+            f"{extra} |",
+            f"| end | | {b.solver_status} |", "",
+            "Our roll/pitch gains differ from the printed ones (those diverge in this model); "
+            "see `drake_energy/baseline.py` for every reading."]
+
+
 def reproduce(paper: str, out, *, quick: bool = False, progress: bool = True) -> Path:
     """Solve the paper's cases; write ``out/report.md`` and figures; return the report path."""
     from .plots import plot_path_3d, plot_states
@@ -181,11 +198,20 @@ def reproduce(paper: str, out, *, quick: bool = False, progress: bool = True) ->
             f"{verdict} (e*i energy {v.get('energy_resimulated_J', float('nan')):.1f} J, "
             f"end error {v.get('terminal_position_error_m', float('nan')):.3f} m) | "
             f"{r.solver}, {r.extra.get('knots')} knots | {seconds:.1f} s |")
-    lines += ["", "Figures: " + ", ".join(f"`{n}`" for n in ("paths.png", "states.png"))]
+    if paper == "morbidi2016":
+        lines += _baseline_rows(results)
+    names = ["paths.png", "states.png"] + (["xz.png"] if paper == "morbidi2016" else [])
+    lines += ["", "Figures: " + ", ".join(f"`{n}`" for n in names)]
     if results:
         plot_path_3d([r for _, r in results], labels=[c.name for c, _ in results]).savefig(
             out / "paths.png", dpi=110)
         plot_states(results[0][1]).savefig(out / "states.png", dpi=110)
+        if paper == "morbidi2016":
+            from .plots import plot_xz
+            pair = [r for c, r in results if c.name.startswith(("scenario 1 [4,5,6]",
+                                                                "scenario 2"))]
+            plot_xz(pair, labels=["1.3 kg", "1.0 kg"][:len(pair)]).savefig(out / "xz.png",
+                                                                          dpi=110)
     report = out / "report.md"
     report.write_text("\n".join(lines) + "\n")
     return report

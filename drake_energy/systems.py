@@ -22,71 +22,52 @@ PlanarState = namedview("PlanarState", dyn.STATE_NAMES_PLANAR)
 PlanarRotorAccel = namedview("PlanarRotorAccel", dyn.INPUT_NAMES_PLANAR)
 
 
-@TemplateSystem.define("Quadrotor3D_")
-def Quadrotor3D_(T):
-    class Impl(LeafSystem_[T]):
-        """16-state quadrotor of morbidi2016 eq. (9); input rotor accelerations [rad/s^2].
+def _rigid_body_system(name: str, model: dyn.Model, doc: str):
+    """A TemplateSystem for one vehicle model: rotor speeds are states, accelerations inputs.
 
-        Ports: input ``rotor_accel`` (4); outputs ``state`` (16, names of ``QuadState``) and
-        ``rotor_speed`` (4) [rad/s].
-        """
+    Ports: input ``rotor_accel`` (n_u); outputs ``state`` (n_x, the model's names) and
+    ``rotor_speed`` (n_u) [rad/s].  The vehicle travels through ``_construct_copy``.
+    """
+    @TemplateSystem.define(name)
+    def template(T):
+        class Impl(LeafSystem_[T]):
+            __doc__ = doc
 
-        def _construct(self, vehicle: Vehicle, converter=None):
-            LeafSystem_[T].__init__(self, converter)
-            self.vehicle = vehicle
-            self.DeclareVectorInputPort("rotor_accel", 4)
-            state_index = self.DeclareContinuousState(16)
-            self.DeclareStateOutputPort("state", state_index)
-            self.DeclareVectorOutputPort("rotor_speed", 4, self._calc_rotor_speed,
-                                         prerequisites_of_calc={self.xc_ticket()})
+            def _construct(self, vehicle, converter=None):
+                LeafSystem_[T].__init__(self, converter)
+                self.vehicle = vehicle
+                self.DeclareVectorInputPort("rotor_accel", model.n_u)
+                state_index = self.DeclareContinuousState(model.n_x)
+                self.DeclareStateOutputPort("state", state_index)
+                self.DeclareVectorOutputPort("rotor_speed", model.n_u, self._calc_rotor_speed,
+                                             prerequisites_of_calc={self.xc_ticket()})
 
-        def _construct_copy(self, other, converter=None):
-            Impl._construct(self, other.vehicle, converter=converter)
+            def _construct_copy(self, other, converter=None):
+                Impl._construct(self, other.vehicle, converter=converter)
 
-        def DoCalcTimeDerivatives(self, context, derivatives):
-            x = context.get_continuous_state_vector().CopyToVector()
-            a = self.get_input_port(0).Eval(context)
-            derivatives.get_mutable_vector().SetFromVector(dyn.quad3d_rhs(x, a, self.vehicle))
+            def DoCalcTimeDerivatives(self, context, derivatives):
+                x = context.get_continuous_state_vector().CopyToVector()
+                a = self.get_input_port(0).Eval(context)
+                derivatives.get_mutable_vector().SetFromVector(model.rhs(x, a, self.vehicle))
 
-        def _calc_rotor_speed(self, context, output):
-            x = context.get_continuous_state_vector().CopyToVector()
-            output.SetFromVector(x[12:16])
+            def _calc_rotor_speed(self, context, output):
+                x = context.get_continuous_state_vector().CopyToVector()
+                output.SetFromVector(x[model.rotors])
 
-    return Impl
+        return Impl
+
+    return template
 
 
-@TemplateSystem.define("PlanarQuadrotor_")
-def PlanarQuadrotor_(T):
-    class Impl(LeafSystem_[T]):
-        """8-state planar quadrotor of morbidi2021 (eq. 22 with rotor speeds as states);
-        input rotor accelerations [rad/s^2].
-
-        Ports: input ``rotor_accel`` (2); outputs ``state`` (8, names of ``PlanarState``)
-        and ``rotor_speed`` (2) [rad/s].
-        """
-
-        def _construct(self, vehicle, converter=None):
-            LeafSystem_[T].__init__(self, converter)
-            self.vehicle = vehicle
-            self.DeclareVectorInputPort("rotor_accel", 2)
-            state_index = self.DeclareContinuousState(8)
-            self.DeclareStateOutputPort("state", state_index)
-            self.DeclareVectorOutputPort("rotor_speed", 2, self._calc_rotor_speed,
-                                         prerequisites_of_calc={self.xc_ticket()})
-
-        def _construct_copy(self, other, converter=None):
-            Impl._construct(self, other.vehicle, converter=converter)
-
-        def DoCalcTimeDerivatives(self, context, derivatives):
-            x = context.get_continuous_state_vector().CopyToVector()
-            a = self.get_input_port(0).Eval(context)
-            derivatives.get_mutable_vector().SetFromVector(dyn.planar_rhs(x, a, self.vehicle))
-
-        def _calc_rotor_speed(self, context, output):
-            x = context.get_continuous_state_vector().CopyToVector()
-            output.SetFromVector(x[6:8])
-
-    return Impl
+Quadrotor3D_ = _rigid_body_system(
+    "Quadrotor3D_", dyn.MODEL_3D,
+    """16-state quadrotor of morbidi2016 eq. (9); input rotor accelerations [rad/s^2] (4);
+    outputs ``state`` (16, names of ``QuadState``) and ``rotor_speed`` (4) [rad/s].""")
+PlanarQuadrotor_ = _rigid_body_system(
+    "PlanarQuadrotor_", dyn.MODEL_PLANAR,
+    """8-state planar quadrotor of morbidi2021 (eq. 22, rotor speeds as states); input rotor
+    accelerations [rad/s^2] (2); outputs ``state`` (8, names of ``PlanarState``) and
+    ``rotor_speed`` (2) [rad/s].""")
 
 
 @TemplateSystem.define("BldcMotors_")

@@ -89,9 +89,23 @@ def test_reproduce_writes_a_report_with_paper_and_ours(tmp_path, capsys):
     assert "| scenario 1 [4,5,6] | 26.2372 kJ | 26237." in report
     assert report.count("passed (e*i energy") == 2
     assert (tmp_path / "paths.png").stat().st_size > 20_000
+    assert (tmp_path / "xz.png").stat().st_size > 10_000
+    assert "## Closed-loop baseline" in report and "vs the optimum" in report
     assert main(["reproduce", "morbidi2099", "--out", str(tmp_path)]) == 2
-    assert "unknown paper 'morbidi2099'; known: morbidi2016, ganchaudhuri" in \
+    assert "unknown paper 'morbidi2099'; known: morbidi2016, ganchaudhuri, morbidi2021" in \
         capsys.readouterr().err
+
+
+def test_reproduce_morbidi2021_quick(tmp_path):
+    assert main(["reproduce", "morbidi2021", "--quick", "--out", str(tmp_path)]) == 0
+    report = (tmp_path / "report.md").read_text()
+    # Cases 1 and 4 at T_min, direct and indirect, each verified, next to Table II.
+    assert "| Case 1: A -> B | t_min | 2.2000 s, 485.5764 J | 2.2000 s, 485.1" in report
+    assert "| Case 4: B -> A | t_min | 3.2000 s, 518.2877 J | 3.2000 s, 517.5" in report
+    assert report.count("| passed") == 4
+    assert "| OpenOCL (paper) | 362.546 |" in report
+    for name in ("planar.png", "convergence.png"):
+        assert (tmp_path / name).stat().st_size > 10_000
 
 
 def test_battery_on_a_coefficient_vehicle_is_refused_before_solving(capsys, monkeypatch):

@@ -198,3 +198,37 @@ def test_indirect_free_time_finds_the_direct_free_optimum():
     path = i.extra["end_time_path"]
     assert abs(path[-1]["dJ_dT"]) < 0.02 * abs(path[0]["dJ_dT"])  # reduced gradient ~ 0
     assert i.energy_J < TABLE[1].free[1]
+
+
+def test_paper_step_rule_descends_monotonically_and_options_are_checked():
+    """Algorithm 1 as printed (steps carried over, shrunk by kappa): J decreases at every
+    accepted iteration (Step 6); bad options are one clear InputError."""
+    from drake_energy.errors import InputError
+    problem = scenarios.planar_case(3, "compare")
+    r = solve_indirect(problem, IndirectOptions(step_rule="paper", grow=1.0,
+                                                max_iterations=60), verify=False)
+    h = np.array(r.extra["history_J"])
+    assert len(h) == 61 and np.all(np.diff(h) < 0)
+    assert h[-1] < 0.5 * h[0]  # slowly, as in the paper (thousands of iterations to converge)
+    for bad, text in ((dict(kappa_u=1.5), "kappa_u must be in (0, 1)"),
+                      (dict(steps=1), "steps must be an integer >= 2"),
+                      (dict(step_rule="newton"), "step_rule must be 'bb' or 'paper'")):
+        with pytest.raises(InputError, match=text.replace("(", r"\(").replace(")", r"\)")):
+            IndirectOptions(**bad)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("number", sorted(TABLE))
+def test_all_table2_cases_direct(number):
+    """Every Table II case (direct, 101 knots): verified; T_min <= T* <= T_max; the free end
+    time is no worse than either fixed one; the fixed ones match the paper's trend."""
+    runs = {m: solve(scenarios.planar_case(number, m), SolveOptions(knots=101))
+            for m in ("t_min", "free", "compare")}
+    assert all(r.success for r in runs.values()), {m: r.verification for m, r in runs.items()}
+    free = runs["free"]
+    assert TABLE[number].t_min <= free.tf_s <= 10.0
+    assert free.energy_J <= min(runs["t_min"].energy_J, runs["compare"].energy_J) + 1e-6
+    # no verified optimum far above the table (the paper's are upper bounds up to ~1 %)
+    for mode, row in (("t_min", TABLE[number].fixed_t_min), ("free", TABLE[number].free),
+                      ("compare", TABLE[number].fixed_compare)):
+        assert runs[mode].energy_J < 1.015 * row[1]

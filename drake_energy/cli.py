@@ -71,6 +71,10 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--hard-terminal", action="store_true",
                    help="planar: impose x(T) = x_T (position, velocity, pitch rate) as "
                         "constraints instead of the penalty")
+    s.add_argument("--terminal-hover", action="store_true",
+                   help="planar: also end level with the rotors at hover speed (the paper "
+                        "leaves pitch and rotor speeds free, so the optimum may spin the "
+                        "rotors down and regenerate)")
     s.add_argument("--indirect-steps", type=int, default=100,
                    help="--method indirect: RK4 steps (control samples)")
     s.add_argument("--step-rule", default="bb", choices=["bb", "paper"],
@@ -235,9 +239,9 @@ def build_problem(args):
     if args.method == "indirect":
         raise InputError("--method indirect is morbidi2021's planar method; use "
                          "--vehicle planar-morbidi2021 (or --method collocation)")
-    if args.hard_terminal:
-        raise InputError("--hard-terminal is for the planar vehicle; 3D goals are always "
-                         "imposed exactly")
+    if args.hard_terminal or args.terminal_hover:
+        raise InputError("--hard-terminal and --terminal-hover are for the planar vehicle; "
+                         "3D flights always end in hover, imposed exactly")
     if args.free_time:
         time_mode = FreeTime(args.tf_min, args.tf_max)
     elif args.energy_budget is not None:
@@ -284,6 +288,7 @@ def _planar_problem(args, vehicle):
     start = tuple(args.start) if args.start is not None else PLANAR_DEFAULT["start"]
     return PlanarProblem(vehicle=vehicle, goal=goal, time=time_mode, start=start,
                          terminal_weight=None if args.hard_terminal else args.terminal_weight,
+                         terminal_hover=args.terminal_hover,
                          max_rotor_accel=args.max_rotor_accel,
                          state_bounds=_state_bounds(args))
 

@@ -158,7 +158,10 @@ class PlanarProblem:
     position, velocity and angular velocity reach the goal through the penalty
     h = alpha ||x(T) - x_T||^2 (``terminal_weight`` = alpha [J per unit^2], 4e5 in the paper)
     or, with ``terminal_weight=None``, as equality constraints; theta and the rotor speeds
-    are free at T.  Only fixed or free end time (no energy budget).
+    are free at T.  Free rotor speeds let the optimum spin the rotors down at the end and
+    recover their kinetic energy as negative e*i (regeneration, which the motor model
+    allows); ``terminal_hover=True`` asks for hover (theta = 0, w = w_hover) at T instead.
+    Only fixed or free end time (no energy budget).
     """
 
     vehicle: PlanarVehicle
@@ -169,9 +172,15 @@ class PlanarProblem:
     max_rotor_accel: float | None = None  # |u_j| bound [rad/s^2]; None: vehicle default
     state_bounds: dict = field(default_factory=dict)
     name: str = ""
+    terminal_hover: bool = False  # also theta = 0 and hover rotor speeds at T (not the paper)
 
     model = MODEL_PLANAR
-    terminal_indices = (0, 1, 2, 3, 5)  # x, vx, z, vz, theta_dot (theta, w_r, w_l free)
+
+    @property
+    def terminal_indices(self) -> tuple:
+        """States imposed at T: x, vx, z, vz, theta_dot (the paper: theta, w_r, w_l free);
+        all eight with ``terminal_hover``."""
+        return tuple(range(8)) if self.terminal_hover else (0, 1, 2, 3, 5)
 
     def __post_init__(self):
         if not getattr(self.vehicle, "planar", False):

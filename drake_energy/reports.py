@@ -116,8 +116,8 @@ def reproduce_morbidi2021(out: Path, *, quick: bool, progress: bool) -> Path:
              f"| Algorithm 1 (paper) | {m['algorithm1_case3_J'].value} |",
              f"| ours, DirectCollocation 31 knots + IPOPT | {d31.extra['objective_J']:.4f} "
              f"({_verdict(d31)}, {d31.solve_time_s:.2f} s) |"]
-    if (3, "compare") in by_key:
-        lines.append(f"| ours, Algorithm 1 | {by_key[(3, 'compare')][1].extra['objective_J']:.4f} |")
+    i3 = by_key[(3, "compare")][1] if (3, "compare") in by_key else solve_indirect(ocl)
+    lines.append(f"| ours, Algorithm 1 | {i3.extra['objective_J']:.4f} |")
     figures = []
     focus = 2 if (2, "free") in by_key else min(n for n, _ in by_key)
     group = [by_key[(focus, mo)][0] for mo in ("free", "t_min", "compare") if (focus, mo) in by_key]
@@ -127,10 +127,32 @@ def reproduce_morbidi2021(out: Path, *, quick: bool, progress: bool) -> Path:
     ind = by_key.get((2, "free"), by_key[(focus, "t_min")])[1]
     plot_convergence(ind).savefig(out / "convergence.png", dpi=110)
     figures.append("convergence.png")
+    # Fig. 4(b): Case 3, T = 2.5 s, the 30-interval direct solution against Algorithm 1.
+    plot_planar([d31, i3], labels=["DirectCollocation, 31 knots", "Algorithm 1"]).savefig(
+        out / "case3_direct_vs_indirect.png", dpi=110)
+    figures.append("case3_direct_vs_indirect.png")
     lines += ["", "Figures: " + ", ".join(f"`{n}`" for n in figures)]
     report = out / "report.md"
     report.write_text("\n".join(lines) + "\n")
     return report
+
+
+def _ganchaudhuri_sweeps(out: Path) -> list[str]:
+    """Figs. 6 and 7 on Q2 (M1 and M4): energy and time against w_max and the accel bound."""
+    from .plots import plot_sweep
+    from .sweep import make_jobs, run_sweep, write_csv
+    goals = [scenarios.GANCHAUDHURI_TABLE3[m][0] for m in ("M1", "M4")]
+    lines = ["", "## Sweeps on Q2 (Figs. 6, 7; 61 knots)", ""]
+    for param, values in (("max-rotor-speed", (560.0, 600.0, 640.0, 680.0)),
+                          ("max-rotor-accel", (300.0, 450.0, 600.0, 900.0))):
+        rows = run_sweep(make_jobs("q2", goals, param, values, knots=61), progress=False)
+        stem = "sweep_" + param.replace("-", "_")
+        write_csv(rows, out / f"{stem}.csv")
+        plot_sweep(rows).savefig(out / f"{stem}.png", dpi=110)
+        lines.append(f"- {param}: " + "; ".join(
+            f"M({r['goal']}) {r['value']:g}: {r['energy_J']:.1f} J, {r['tf_s']:.2f} s"
+            + ("" if r["success"] else " (failed)") for r in rows))
+    return lines
 
 
 def _baseline_rows(results) -> list[str]:
@@ -200,7 +222,12 @@ def reproduce(paper: str, out, *, quick: bool = False, progress: bool = True) ->
             f"{r.solver}, {r.extra.get('knots')} knots | {seconds:.1f} s |")
     if paper == "morbidi2016":
         lines += _baseline_rows(results)
-    names = ["paths.png", "states.png"] + (["xz.png"] if paper == "morbidi2016" else [])
+    sweep_figures = []
+    if paper == "ganchaudhuri" and not quick:
+        lines += _ganchaudhuri_sweeps(out)
+        sweep_figures = ["sweep_max_rotor_speed.png", "sweep_max_rotor_accel.png"]
+    names = (["paths.png", "states.png"] + (["xz.png"] if paper == "morbidi2016" else [])
+             + sweep_figures)
     lines += ["", "Figures: " + ", ".join(f"`{n}`" for n in names)]
     if results:
         plot_path_3d([r for _, r in results], labels=[c.name for c, _ in results]).savefig(

@@ -393,6 +393,7 @@ def describe(problem: Problem) -> dict:
              w_max_rad_s=problem.vehicle.w_max, max_rotor_accel=problem.accel_bound)
     if problem.model.name == "planar":
         d["terminal_weight"] = problem.terminal_weight
+        d["terminal_hover"] = problem.terminal_hover
     else:
         d.update(start_yaw=problem.start_yaw, goal_yaw=problem.goal_yaw)
     d.update({k: getattr(t, k) for k in t.__dataclass_fields__})

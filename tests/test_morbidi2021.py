@@ -232,3 +232,17 @@ def test_all_table2_cases_direct(number):
     for mode, row in (("t_min", TABLE[number].fixed_t_min), ("free", TABLE[number].free),
                       ("compare", TABLE[number].fixed_compare)):
         assert runs[mode].energy_J < 1.015 * row[1]
+
+
+def test_terminal_hover_ends_in_hover_and_costs_more_than_free_rotors():
+    """With pitch and rotor speeds free at T (the paper), the optimum spins the rotors down
+    and regenerates; asking for hover at T removes that and costs more."""
+    from dataclasses import replace
+    free = solve(scenarios.planar_case(3, "compare"), SolveOptions(knots=31, coarse_knots=0))
+    hover = solve(replace(scenarios.planar_case(3, "compare", hard_terminal=True),
+                          terminal_hover=True), SolveOptions(knots=31, coarse_knots=0))
+    assert free.success and hover.success
+    v = hover.verification
+    assert v["terminal_rotor_speed_error_rad_s"] < 2.0 and v["terminal_attitude_error_rad"] < 0.02
+    assert free.verification["regenerated_energy_J"] > 10.0
+    assert hover.energy_J > free.energy_J + 50.0

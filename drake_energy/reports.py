@@ -142,10 +142,11 @@ def _ganchaudhuri_sweeps(out: Path) -> list[str]:
     from .plots import plot_sweep
     from .sweep import make_jobs, run_sweep, write_csv
     goals = [scenarios.GANCHAUDHURI_TABLE3[m][0] for m in ("M1", "M4")]
-    lines = ["", "## Sweeps on Q2 (Figs. 6, 7; 61 knots)", ""]
-    for param, values in (("max-rotor-speed", (560.0, 600.0, 640.0, 680.0)),
+    # 101 knots: at 61 knots M4 misses the 5 cm end check; below ~540 rad/s w_max binds.
+    lines = ["", "## Sweeps on Q2 (Figs. 6, 7; 101 knots)", ""]
+    for param, values in (("max-rotor-speed", (420.0, 480.0, 540.0, 640.0)),
                           ("max-rotor-accel", (300.0, 450.0, 600.0, 900.0))):
-        rows = run_sweep(make_jobs("q2", goals, param, values, knots=61), progress=False)
+        rows = run_sweep(make_jobs("q2", goals, param, values, knots=101), progress=False)
         stem = "sweep_" + param.replace("-", "_")
         write_csv(rows, out / f"{stem}.csv")
         plot_sweep(rows).savefig(out / f"{stem}.png", dpi=110)

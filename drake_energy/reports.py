@@ -58,7 +58,10 @@ PAPERS = {"morbidi2016": morbidi2016_cases, "ganchaudhuri": ganchaudhuri_cases,
 def _verdict(r) -> str:
     v = r.verification
     failed = [k for k, ok in v.get("checks", {}).items() if not ok]
-    return "passed" if v.get("passed") else "failed: " + ", ".join(failed)
+    text = "passed" if v.get("passed") else "failed: " + ", ".join(failed)
+    if not r.extra.get("solver_converged", True):
+        text += f" (solver not converged: {r.solver_status})"
+    return text
 
 
 def reproduce_morbidi2021(out: Path, *, quick: bool, progress: bool) -> Path:

@@ -1,11 +1,12 @@
 """drake_energy: energy-optimal quadrotor trajectories on Drake, verified and replayable."""
 
 from .errors import InputError, SolveError
-from .params import Battery, Vehicle, get_vehicle, phantom2
-from .problems import FixedEnergy, FixedTime, FreeTime, Problem
+from .params import (Battery, PlanarVehicle, Vehicle, get_vehicle, phantom2,
+                     planar_morbidi2021)
+from .problems import FixedEnergy, FixedTime, FreeTime, PlanarProblem, Problem
 from .results import Result
 from .transcription import SolveOptions, solve
 
-__all__ = ["Battery", "FixedEnergy", "FixedTime", "FreeTime", "InputError", "Problem",
-           "Result", "SolveError", "SolveOptions", "Vehicle", "get_vehicle", "phantom2",
-           "solve"]
+__all__ = ["Battery", "FixedEnergy", "FixedTime", "FreeTime", "InputError", "PlanarProblem",
+           "PlanarVehicle", "Problem", "Result", "SolveError", "SolveOptions", "Vehicle",
+           "get_vehicle", "phantom2", "planar_morbidi2021", "solve"]

@@ -453,19 +453,11 @@ def cmd_baseline(args) -> int:
 def main(argv=None) -> int:
     parser = _parser()
     args = parser.parse_args(argv)
+    commands = {"solve": cmd_solve, "sweep": cmd_sweep, "plot": cmd_plot,
+                "replay": cmd_replay, "reproduce": cmd_reproduce, "baseline": cmd_baseline}
     try:
-        if args.command == "solve":
-            return cmd_solve(args)
-        if args.command == "sweep":
-            return cmd_sweep(args)
-        if args.command == "plot":
-            return cmd_plot(args)
-        if args.command == "replay":
-            return cmd_replay(args)
-        if args.command == "reproduce":
-            return cmd_reproduce(args)
-        if args.command == "baseline":
-            return cmd_baseline(args)
+        if args.command in commands:
+            return commands[args.command](args)
     except InputError as e:
         print(f"drake-energy: error: {e}", file=sys.stderr)
         return 2

@@ -135,6 +135,7 @@ class IndirectOptions:
     grow: float = 2.0
     step_rule: str = "bb"  # "bb": Barzilai-Borwein first trial step; "paper": carried over
     memory: int = 10  # non-monotone window of the "bb" rule [iterations]
+    alpha_continuation: int = 4  # "bb" from u = 0: first solve with alpha / 10^k, ..., / 10
     eps: float = 1e-7
     max_iterations: int = 100000
     gradient_tol: float = 0.0
@@ -160,17 +161,12 @@ class Indirect:
 
     def __init__(self, problem: PlanarProblem, steps: int, compiled: Compiled | None = None,
                  hold: str = "zoh"):
-        if not isinstance(problem, PlanarProblem):
-            raise InputError("--method indirect is the planar method of morbidi2021; use a "
-                             "planar vehicle (planar-morbidi2021)")
+        _check_problem(problem)
         self.problem = problem
         self.N = steps
         self.hold = hold  # "zoh": u (N, 2) per step (Algorithm 1); "foh": u (N+1, 2) at nodes
         self.c = compiled or Compiled(problem.vehicle)
         self.alpha = problem.terminal_weight
-        if self.alpha is None:
-            raise InputError("--method indirect needs the terminal penalty (it has no equality "
-                             "constraints); drop --hard-terminal")
         self.idx = np.array(problem.terminal_indices)
         self.x_T = problem.x_goal[self.idx]
         self.x0 = np.append(problem.x_start, [0.0, 0.0])  # with energy and bound penalty
@@ -261,6 +257,15 @@ class Indirect:
         return w
 
 
+def _check_problem(problem):
+    if not isinstance(problem, PlanarProblem):
+        raise InputError("--method indirect is the planar method of morbidi2021; use a "
+                         "planar vehicle (planar-morbidi2021)")
+    if problem.terminal_weight is None:
+        raise InputError("--method indirect needs the terminal penalty (it has no equality "
+                         "constraints); drop --hard-terminal")
+
+
 def _bounds(problem):
     amax = problem.accel_bound
     if amax is None:
@@ -290,9 +295,13 @@ def solve_indirect(problem: PlanarProblem, options: IndirectOptions | None = Non
     the fixed T, or T_min for free time, as the paper).
     """
     o = options or IndirectOptions()
+    _check_problem(problem)
     t = problem.time
     if isinstance(t, FreeTime) and u0 is None and o.step_rule == "bb":
         return _free_time_reduced(problem, o, verify)
+    if isinstance(t, FixedTime) and u0 is None and o.step_rule == "bb" \
+            and o.alpha_continuation > 0:
+        return _alpha_continuation(problem, o, verify)
     if isinstance(t, FreeTime) and u0 is None:
         # The paper's start (Sect. VI): the fixed-T_min optimum from u = 0, then free T.
         from dataclasses import replace
@@ -409,6 +418,41 @@ def solve_indirect(problem: PlanarProblem, options: IndirectOptions | None = Non
         from .verify import verify_result
         verify_result(result, problem)
     return result
+
+
+def _alpha_continuation(problem, o: IndirectOptions, verify: bool) -> Result:
+    """Cold start of the "bb" rule: the penalty weight grows by decades up to alpha, each
+    solve warm-started from the previous control.
+
+    From u = 0 the penalty dominates J by five orders of magnitude and the first long BB
+    steps pick a basin almost at random: perturbing u = 0 by 1e-6 rad/s^2 moved Case 4 at
+    T_min from 517.67 J to 613 J.  With the continuation, three such starts end within
+    0.05 % (Cases 1, 3, 4 at T_min).
+    """
+    from dataclasses import replace
+    start = time.perf_counter()
+    inner = replace(o, alpha_continuation=0)
+    u, history, iterations, path = None, [], 0, []
+    for k in range(o.alpha_continuation, -1, -1):
+        weight = problem.terminal_weight / 10.0**k
+        r = solve_indirect(replace(problem, terminal_weight=weight), inner, u0=u,
+                           verify=False)
+        u = r.u[:-1]
+        history += r.extra["history_J"]
+        iterations += r.iterations
+        path.append(dict(terminal_weight=weight, iterations=r.iterations,
+                         objective_J=r.extra["objective_J"], stop=r.extra["stop"]))
+    from .transcription import describe
+    r.problem = describe(problem)
+    r.extra.update(history_J=history, alpha_continuation=path)
+    r.iterations = iterations
+    r.solve_time_s = time.perf_counter() - start
+    r.solver_status = (f"{r.extra['stop']} after {iterations} iterations "
+                       f"(alpha continuation over {len(path)} weights)")
+    if verify:
+        from .verify import verify_result
+        verify_result(r, problem)
+    return r
 
 
 def _free_time_reduced(problem, o: IndirectOptions, verify: bool) -> Result:

@@ -206,55 +206,39 @@ class Indirect:
         return float(self.alpha * e @ e + y[-1, 8] + y[-1, 9])
 
     def backward(self, u: np.ndarray, T: float, y, stages):
-        """Discrete adjoint: lambda_k = dJ/dy_k (N+1, 10), dJ/du (shape of u), dJ/dT.
-
-        The RK4 step's Jacobians (state Phi_k, input Gamma_k, end time Delta_k) are built for
-        all steps at once by the chain rule through the four stages; the sweep
-        lambda_k = Phi_k' lambda_k+1 is then one small product per step.
-        """
+        """Discrete adjoint: lambda_k = dJ/dy_k (N+1, 9), dJ/du (shape of u), dJ/dT."""
         N, h = self.N, 1.0 / self.N
         S = stages.reshape(N * 4, 10).T
         U = self.stage_inputs(u).reshape(N * 4, 2).T
-        A, B = self.c.jacobians(S[:8], U)  # (10, 8, 4N), (10, 2, 4N)
+        A, B = self.c.jacobians(S[:8], U)
         P = self.c.phi(S[:8], U)  # (10, 4N)
-        Ay = np.zeros((N, 4, 10, 10))
-        Ay[..., :8] = np.transpose(A, (2, 0, 1)).reshape(N, 4, 10, 8)  # phi ignores E, P
-        Bs = np.transpose(B, (2, 0, 1)).reshape(N, 4, 10, 2)
-        Ps = P.T.reshape(N, 4, 10, 1)
-        eye = np.eye(10)
-        offsets = (0.0, 0.5 * h, 0.5 * h, h)  # stage i is evaluated at y + offset k_{i-1}
-        K = [T * Ay[:, 0]]  # K_i = dk_i/dy
-        for i in (1, 2, 3):
-            K.append(T * Ay[:, i] @ (eye + offsets[i] * K[-1]))
-        Phi = eye + h / 6 * (K[0] + 2 * K[1] + 2 * K[2] + K[3])
-
-        def chain(first, source):  # d k_i / d(parameter) for a parameter entering every stage
-            D = [first]
-            for i in (1, 2, 3):
-                D.append(source(i) + T * Ay[:, i] @ (offsets[i] * D[-1]))
-            return h / 6 * (D[0] + 2 * D[1] + 2 * D[2] + D[3])
-
-        Delta = chain(Ps[:, 0], lambda i: Ps[:, i])[..., 0]  # (N, 10)
-        if self.hold == "zoh":
-            weights = [(1.0, 1.0, 1.0, 1.0)]
-        else:  # stage inputs are u_k, (u_k + u_k+1)/2 twice, u_k+1
-            weights = [(1.0, 0.5, 0.5, 0.0), (0.0, 0.5, 0.5, 1.0)]
-        Gammas = [chain(T * w[0] * Bs[:, 0], lambda i, w=w: T * w[i] * Bs[:, i])
-                  for w in weights]  # each (N, 10, 2)
+        At = np.ascontiguousarray(np.transpose(A, (2, 1, 0))).reshape(N, 4, 8, 10)
+        Bt = np.ascontiguousarray(np.transpose(B, (2, 1, 0))).reshape(N, 4, 2, 10)
+        Pk = P.T.reshape(N, 4, 10)
         lam = np.zeros((N + 1, 10))
         lam[N, self.idx] = 2.0 * self.alpha * (y[N, self.idx] - self.x_T)
         lam[N, 8:10] = 1.0
-        PhiT = np.ascontiguousarray(np.transpose(Phi, (0, 2, 1)))
+        gs = np.zeros((N, 4, 2))  # dJ/d(stage input)
+        gT = 0.0
         for k in range(N - 1, -1, -1):
-            lam[k] = PhiT[k] @ lam[k + 1]
-        nxt = lam[1:]
-        gT = float(np.einsum("kr,kr->", Delta, nxt))
-        parts = [np.einsum("krj,kr->kj", G, nxt) for G in Gammas]
+            lp = lam[k + 1]
+            kb = [h / 6 * lp, h / 3 * lp, h / 3 * lp, h / 6 * lp]
+            ybar = lp.copy()
+            for i, back in ((3, h), (2, 0.5 * h), (1, 0.5 * h), (0, 0.0)):
+                sbar = T * (At[k, i] @ kb[i])  # (8,); the energy state never feeds phi
+                gs[k, i] = T * (Bt[k, i] @ kb[i])
+                gT += Pk[k, i] @ kb[i]
+                ybar[:8] += sbar
+                if i > 0:
+                    kb[i - 1] = kb[i - 1].copy()
+                    kb[i - 1][:8] += back * sbar
+            lam[k] = ybar
         if self.hold == "zoh":
-            return lam, parts[0], gT
-        gu = np.zeros((N + 1, 2))
-        gu[:-1] += parts[0]
-        gu[1:] += parts[1]
+            gu = gs.sum(axis=1)
+        else:  # stage inputs are u_k, (u_k + u_k+1)/2 twice, u_k+1
+            gu = np.zeros((N + 1, 2))
+            gu[:-1] += gs[:, 0] + 0.5 * (gs[:, 1] + gs[:, 2])
+            gu[1:] += gs[:, 3] + 0.5 * (gs[:, 1] + gs[:, 2])
         return lam, gu, gT
 
     def gradient(self, u, T):

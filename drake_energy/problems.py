@@ -60,8 +60,70 @@ class FixedEnergy:
 TimeMode = Union[FixedTime, FreeTime, FixedEnergy]
 
 
+class _FlightProblem:
+    """What the 3D and the planar problem share (no fields; subclasses are dataclasses with
+    ``vehicle``, ``goal``, ``start``, ``time``, ``max_rotor_accel``, ``state_bounds`` and a
+    class-level ``model``)."""
+
+    @property
+    def accel_bound(self) -> float | None:
+        """Effective |rotor acceleration| bound [rad/s^2] or None."""
+        if self.max_rotor_accel is not None:
+            return self.max_rotor_accel
+        return self.vehicle.max_rotor_accel
+
+    @property
+    def kind(self) -> str:
+        return {FixedTime: "fixed_time", FreeTime: "free_time",
+                FixedEnergy: "fixed_energy"}[type(self.time)]
+
+    def state_lower_upper(self) -> tuple[np.ndarray, np.ndarray]:
+        """Lower and upper state bounds (n_x): rotor speeds in [0, w_max] always; the
+        problem's bounds override the vehicle's."""
+        m = self.model
+        lo = np.full(m.n_x, -np.inf)
+        hi = np.full(m.n_x, np.inf)
+        lo[m.rotors] = 0.0
+        hi[m.rotors] = self.vehicle.w_max
+        merged = {name: (a, b) for name, a, b in self.vehicle.state_bounds}
+        merged.update(self.state_bounds)
+        for name, (a, b) in merged.items():
+            i = m.state_names.index(name)
+            lo[i], hi[i] = max(lo[i], a), min(hi[i], b)
+        return lo, hi
+
+    def _validate(self, dim: int, axes: str):
+        """Positions, accel bound, state bounds and the boundary states against them."""
+        for label, p in (("goal", self.goal), ("start", self.start)):
+            if len(p) != dim or not all(math.isfinite(float(c)) for c in p):
+                raise InputError(f"--{label} needs {dim} finite coordinates {axes} in m for "
+                                 f"vehicle '{self.vehicle.name}', got {tuple(p)}")
+        object.__setattr__(self, "goal", tuple(float(c) for c in self.goal))
+        object.__setattr__(self, "start", tuple(float(c) for c in self.start))
+        if self.max_rotor_accel is not None and not self.max_rotor_accel > 0:
+            raise InputError(
+                f"--max-rotor-accel must be positive (rad/s^2), got {self.max_rotor_accel}")
+        names = self.model.state_names
+        for name, (lo, hi) in self.state_bounds.items():
+            if name not in names:
+                raise InputError(f"unknown state '{name}' in state bounds; known: "
+                                 + " ".join(names))
+            if lo > hi:
+                raise InputError(f"state bound for {name} has lower {lo} > upper {hi}")
+        lo, hi = self.state_lower_upper()
+        for label, x in (("start", self.x_start), ("goal", self.x_goal)):
+            bad = [(names[i], x[i], lo[i], hi[i]) for i in range(len(names))
+                   if (label == "start" or i in self.terminal_indices)
+                   and not lo[i] - 1e-9 <= x[i] <= hi[i] + 1e-9]
+            if bad:
+                n, val, lo_i, hi_i = bad[0]
+                raise InputError(f"the {label} state is outside the state bounds of "
+                                 f"{self.vehicle.name}: {n} = {val:g} not in "
+                                 f"[{lo_i:g}, {hi_i:g}]")
+
+
 @dataclass(frozen=True)
-class Problem:
+class Problem(_FlightProblem):
     """Hover-to-hover flight of a 3D quadrotor (morbidi2016 eq. 13 boundary states).
 
     Positions [m], yaw [rad]; both ends have zero velocities, zero roll and pitch and
@@ -87,27 +149,7 @@ class Problem:
         if getattr(self.vehicle, "planar", False):
             raise InputError(f"vehicle '{self.vehicle.name}' is planar: give a 2D goal X Z "
                              "(PlanarProblem), not a 3D one")
-        _check_common(self, 3, "X Y Z")
-
-    def _check_boundary_states(self):
-        names = self.model.state_names
-        lo, hi = self.state_lower_upper()
-        for label, x in (("start", self.x_start), ("goal", self.x_goal)):
-            bad = [(names[i], x[i], lo[i], hi[i]) for i in range(len(names))
-                   if (label == "start" or i in self.terminal_indices)
-                   and not lo[i] - 1e-9 <= x[i] <= hi[i] + 1e-9]
-            if bad:
-                n, val, lo_i, hi_i = bad[0]
-                raise InputError(f"the {label} state is outside the state bounds of "
-                                 f"{self.vehicle.name}: {n} = {val:g} not in "
-                                 f"[{lo_i:g}, {hi_i:g}]")
-
-    @property
-    def accel_bound(self) -> float | None:
-        """Effective |rotor acceleration| bound [rad/s^2] or None."""
-        if self.max_rotor_accel is not None:
-            return self.max_rotor_accel
-        return self.vehicle.max_rotor_accel
+        self._validate(3, "X Y Z")
 
     def _boundary(self, p, yaw) -> np.ndarray:
         x = np.zeros(16)
@@ -126,15 +168,6 @@ class Problem:
         """Final state (16) in SI units."""
         return self._boundary(self.goal, self.goal_yaw)
 
-    def state_lower_upper(self) -> tuple[np.ndarray, np.ndarray]:
-        """Lower and upper state bounds (16): rotor speeds in [0, w_max] always."""
-        return _state_lower_upper(self)
-
-    @property
-    def kind(self) -> str:
-        return {FixedTime: "fixed_time", FreeTime: "free_time",
-                FixedEnergy: "fixed_energy"}[type(self.time)]
-
     def tf_guess(self) -> float:
         """End time [s] used to build the initial guess."""
         t = self.time
@@ -151,7 +184,7 @@ class Problem:
 
 
 @dataclass(frozen=True)
-class PlanarProblem:
+class PlanarProblem(_FlightProblem):
     """Rest-to-rest flight of the planar quadrotor, morbidi2021 eqs. (27)-(28).
 
     Positions (x, z) [m].  At t = 0: at rest, theta = 0, rotors at hover speed.  At T:
@@ -193,13 +226,7 @@ class PlanarProblem:
         if w is not None and not (isinstance(w, (int, float)) and math.isfinite(w) and w > 0):
             raise InputError(f"terminal penalty weight --terminal-weight must be > 0, got {w} "
                              "(use --hard-terminal for equality constraints)")
-        _check_common(self, 2, "X Z")
-
-    @property
-    def accel_bound(self) -> float | None:
-        """Effective |rotor acceleration| bound [rad/s^2] or None."""
-        return self.max_rotor_accel if self.max_rotor_accel is not None else \
-            self.vehicle.max_rotor_accel
+        self._validate(2, "X Z")
 
     def _boundary(self, p) -> np.ndarray:
         x = np.zeros(8)
@@ -217,13 +244,6 @@ class PlanarProblem:
         """Target state x_T (8); only ``terminal_indices`` are imposed."""
         return self._boundary(self.goal)
 
-    def state_lower_upper(self) -> tuple[np.ndarray, np.ndarray]:
-        """Lower and upper state bounds (8): rotor speeds in [0, w_max] always."""
-        return _state_lower_upper(self)
-
-    _check_boundary_states = Problem._check_boundary_states
-    kind = Problem.kind
-
     def tf_guess(self) -> float:
         """End time [s] for the initial guess: the fixed T, else 1.2 T_min (the paper's
         free-time optima are 1.08-1.3 T_min) within the bounds."""
@@ -231,41 +251,6 @@ class PlanarProblem:
         if isinstance(t, FixedTime):
             return t.tf
         return float(np.clip(1.2 * t.tf_min, t.tf_min, t.tf_max))
-
-
-def _check_common(problem, dim: int, axes: str):
-    """Validate positions, accel bound and state bounds of a Problem / PlanarProblem."""
-    for label, p in (("goal", problem.goal), ("start", problem.start)):
-        if len(p) != dim or not all(math.isfinite(float(c)) for c in p):
-            raise InputError(f"--{label} needs {dim} finite coordinates {axes} in m for vehicle "
-                             f"'{problem.vehicle.name}', got {tuple(p)}")
-    object.__setattr__(problem, "goal", tuple(float(c) for c in problem.goal))
-    object.__setattr__(problem, "start", tuple(float(c) for c in problem.start))
-    if problem.max_rotor_accel is not None and not problem.max_rotor_accel > 0:
-        raise InputError(
-            f"--max-rotor-accel must be positive (rad/s^2), got {problem.max_rotor_accel}")
-    names = problem.model.state_names
-    for name, (lo, hi) in problem.state_bounds.items():
-        if name not in names:
-            raise InputError(f"unknown state '{name}' in state bounds; known: "
-                             + " ".join(names))
-        if lo > hi:
-            raise InputError(f"state bound for {name} has lower {lo} > upper {hi}")
-    problem._check_boundary_states()
-
-
-def _state_lower_upper(problem) -> tuple[np.ndarray, np.ndarray]:
-    m = problem.model
-    lo = np.full(m.n_x, -np.inf)
-    hi = np.full(m.n_x, np.inf)
-    lo[m.rotors] = 0.0
-    hi[m.rotors] = problem.vehicle.w_max
-    merged = {name: (a, b) for name, a, b in problem.vehicle.state_bounds}
-    merged.update(problem.state_bounds)  # the problem's bounds override the vehicle's
-    for name, (a, b) in merged.items():
-        i = m.state_names.index(name)
-        lo[i], hi[i] = max(lo[i], a), min(hi[i], b)
-    return lo, hi
 
 
 def _check_positive(label, value):

@@ -179,7 +179,8 @@ class Indirect:
         return np.stack([u[:-1], mid, mid, u[1:]], axis=1)
 
     def forward(self, u: np.ndarray, T: float):
-        """RK4 over tau with input u; returns (J, y (N+1, 9), stages (N, 4, 9))."""
+        """RK4 over tau with input u; returns (J, y (N+1, 10), stages (N, 4, 10)):
+        y = [x (8), energy [J], rotor-bound penalty [J]]."""
         N, h = self.N, 1.0 / self.N
         phi = self.c.phi_point
         y = np.empty((N + 1, 10))
@@ -206,7 +207,7 @@ class Indirect:
         return float(self.alpha * e @ e + y[-1, 8] + y[-1, 9])
 
     def backward(self, u: np.ndarray, T: float, y, stages):
-        """Discrete adjoint: lambda_k = dJ/dy_k (N+1, 9), dJ/du (shape of u), dJ/dT."""
+        """Discrete adjoint: lambda_k = dJ/dy_k (N+1, 10), dJ/du (shape of u), dJ/dT."""
         N, h = self.N, 1.0 / self.N
         S = stages.reshape(N * 4, 10).T
         U = self.stage_inputs(u).reshape(N * 4, 2).T
@@ -333,9 +334,9 @@ def solve_indirect(problem: PlanarProblem, options: IndirectOptions | None = Non
     stop = "max_iterations"
     evaluations = 1
     iterations = 0
+    split = free and o.step_rule == "bb"  # "bb": T gets its own step below
     for iterations in range(1, o.max_iterations + 1):
         # Steps 5-6: project the gradient step; shrink the steps until J decreases.
-        split = free and o.step_rule == "bb"  # "bb": T gets its own step below
         while True:
             u_new = np.clip(u - gamma_u * gu, lo, hi)
             T_new = (float(np.clip(T - gamma_T * gT, t.tf_min, t.tf_max))
@@ -414,6 +415,13 @@ def solve_indirect(problem: PlanarProblem, options: IndirectOptions | None = Non
         stop=stop, iterations=iterations, cost_evaluations=evaluations, history_J=history,
         dJ_dT=float(gT),
         projected_gradient=pg, gamma_u_final=gamma_u, gamma_T_final=gamma_T), seconds)
+    return _finalize(result, problem, verify)
+
+
+def _finalize(result: Result, problem, verify: bool) -> Result:
+    """Describe ``problem`` (not an inner stage's) in the result and verify it if asked."""
+    from .transcription import describe
+    result.problem = describe(problem)
     if verify:
         from .verify import verify_result
         verify_result(result, problem)
@@ -442,17 +450,12 @@ def _alpha_continuation(problem, o: IndirectOptions, verify: bool) -> Result:
         iterations += r.iterations
         path.append(dict(terminal_weight=weight, iterations=r.iterations,
                          objective_J=r.extra["objective_J"], stop=r.extra["stop"]))
-    from .transcription import describe
-    r.problem = describe(problem)
     r.extra.update(history_J=history, alpha_continuation=path)
     r.iterations = iterations
     r.solve_time_s = time.perf_counter() - start
     r.solver_status = (f"{r.extra['stop']} after {iterations} iterations "
                        f"(alpha continuation over {len(path)} weights)")
-    if verify:
-        from .verify import verify_result
-        verify_result(r, problem)
-    return r
+    return _finalize(r, problem, verify)
 
 
 def _free_time_reduced(problem, o: IndirectOptions, verify: bool) -> Result:
@@ -476,12 +479,14 @@ def _free_time_reduced(problem, o: IndirectOptions, verify: bool) -> Result:
     history, path = list(r.extra["history_J"]), []
     T_prev, g_prev = None, None
     T, best = t.tf_min, r
-    for _ in range(12):
+    while True:  # at most 13 end times: T_min and 12 secant steps
         g = r.extra["dJ_dT"]
         path.append(dict(T_s=T, objective_J=r.extra["objective_J"], dJ_dT=g,
                          iterations=r.iterations))
         if r.extra["objective_J"] < best.extra["objective_J"]:
             best = r
+        if len(path) == 13:
+            break
         if T_prev is None or g == g_prev:
             step = -0.05 * T * np.sign(g)  # first move: 5 % of T downhill
         else:
@@ -493,12 +498,8 @@ def _free_time_reduced(problem, o: IndirectOptions, verify: bool) -> Result:
         T_prev, g_prev, T = T, g, T_new
         r = solve_indirect(fixed(T), o, u0=r.u[:-1], verify=False)
         history += r.extra["history_J"]
-    if r.extra["objective_J"] < best.extra["objective_J"]:
-        best = r
     seconds = time.perf_counter() - start
-    from .transcription import describe
-    best.problem = describe(problem)
-    best.extra.update(history_J=history, end_time_path=path, method="indirect",
+    best.extra.update(history_J=history, end_time_path=path,
                       projected_gradient=dict(
                           best.extra["projected_gradient"],
                           end_time=float(abs(np.clip(best.tf_s - best.extra["dJ_dT"],
@@ -507,14 +508,11 @@ def _free_time_reduced(problem, o: IndirectOptions, verify: bool) -> Result:
     best.iterations = sum(p["iterations"] for p in path)
     best.solver_status = (f"free T by secant on dJ*/dT: {len(path)} end times, "
                           f"{best.iterations} iterations")
-    if verify:
-        from .verify import verify_result
-        verify_result(best, problem)
-    return best
+    return _finalize(best, problem, verify)
 
 
 def _result(problem, o, u, T, y, lam, J, info, seconds) -> Result:
-    from .transcription import describe
+    """The Result of one Algorithm 1 run (its ``problem`` is filled by :func:`_finalize`)."""
     N = o.steps
     tau = np.linspace(0.0, 1.0, N + 1)
     m = dyn.MODEL_PLANAR
@@ -533,7 +531,7 @@ def _result(problem, o, u, T, y, lam, J, info, seconds) -> Result:
         solver="indirect (Algorithm 1)",
         solver_status=f"{info['stop']} after {info['iterations']} iterations",
         iterations=info["iterations"], solve_time_s=seconds, vehicle=problem.vehicle.name,
-        problem=describe(problem), extra=info)
+        extra=info)
 
 
 def certificate(result: Result, problem: PlanarProblem) -> dict:
@@ -554,9 +552,9 @@ def certificate(result: Result, problem: PlanarProblem) -> dict:
                projected_gradient=pg, dJ_dT=float(gT),
                reference_gradient_at_zero_input=projected_gradient_norm(
                    np.zeros_like(u), ind.gradient(np.zeros_like(u), T)[1], T, 0.0, problem))
-    col = result.extra.get("collocation_costate")
-    if col is not None:
-        col = np.asarray(col)[:, :8]
+    if result.extra.get("collocation_costate") is not None:
+        costate = np.asarray(result.extra["collocation_costate"])
+        col = costate[:, :8]
         mid = 0.5 * (lam[:-1, :8] + lam[1:, :8])
         # per state, relative to that state's largest adjoint magnitude along the flight
         scale = np.maximum(np.abs(mid).max(axis=0), 1e-12)
@@ -564,6 +562,5 @@ def certificate(result: Result, problem: PlanarProblem) -> dict:
         out["costate_rel_difference"] = dict(zip(dyn.STATE_NAMES_PLANAR, rel.tolist()))
         out["costate_scale"] = dict(zip(dyn.STATE_NAMES_PLANAR, scale.tolist()))
         out["costate_max_rel_difference"] = float(rel.max())
-        out["energy_multiplier"] = float(np.median(np.asarray(
-            result.extra["collocation_costate"])[:, 8]))
+        out["energy_multiplier"] = float(np.median(costate[:, 8]))
     return out

@@ -117,10 +117,7 @@ class SlidingModeController(LeafSystem):
         # paper's u1 = ||v|| equals it when the attitude tracks nu; when v points down (a
         # braking demand the arcsin targets cannot turn to), ||v|| would push the vehicle
         # up at full thrust and it climbs away.
-        phi, th, psi = x[6], x[8], x[10]
-        b3 = np.array([math.sin(phi) * math.sin(psi) + math.cos(phi) * math.cos(psi) * math.sin(th),
-                       math.cos(phi) * math.sin(th) * math.sin(psi) - math.cos(psi) * math.sin(phi),
-                       math.cos(th) * math.cos(phi)])
+        b3 = np.array(dyn.body_z_axis(x[6], x[8], x[10]), float)
         u1 = max(float(force @ b3), 0.0)
         psi_d = self.psi_d
         # The paper's targets, with the measured yaw in place of psi_d (equal once the yaw

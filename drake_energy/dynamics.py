@@ -30,6 +30,14 @@ def _cos(v):
     return drake_math.cos(v)
 
 
+def body_z_axis(phi, theta, psi):
+    """The thrust direction R e3 in the world frame for roll, pitch, yaw [rad] (eq. 4)."""
+    sphi, cphi = _sin(phi), _cos(phi)
+    sth, cth = _sin(theta), _cos(theta)
+    spsi, cpsi = _sin(psi), _cos(psi)
+    return (sphi * spsi + cphi * cpsi * sth, cphi * sth * spsi - cpsi * sphi, cth * cphi)
+
+
 def rigid_body_rhs(z, thrust, tau_phi, tau_theta, tau_psi, w5, vehicle: Vehicle):
     """Time derivative of the 12 rigid-body states, morbidi2016 eq. (4).
 
@@ -43,17 +51,15 @@ def rigid_body_rhs(z, thrust, tau_phi, tau_theta, tau_psi, w5, vehicle: Vehicle)
     af = vehicle.airframe
     J = vehicle.J
     (px, vx, py, vy, pz, vz, phi, dphi, th, dth, psi, dpsi) = z
-    sphi, cphi = _sin(phi), _cos(phi)
-    sth, cth = _sin(th), _cos(th)
-    spsi, cpsi = _sin(psi), _cos(psi)
+    bx, by, bz = body_z_axis(phi, th, psi)
     m = af.m
     return [
         vx,
-        (sphi * spsi + cphi * cpsi * sth) * thrust / m,
+        bx * thrust / m,
         vy,
-        (cphi * sth * spsi - cpsi * sphi) * thrust / m,
+        by * thrust / m,
         vz,
-        cth * cphi * thrust / m - vehicle.g,
+        bz * thrust / m - vehicle.g,
         dphi,
         ((af.I_y - af.I_z) * dth * dpsi + tau_phi - J * dth * w5) / af.I_x,
         dth,

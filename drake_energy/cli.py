@@ -61,7 +61,10 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--inputs", default="rotor-accel", choices=["rotor-accel", "thrust-torque"],
                    help="rotor accelerations (16 states, OCP-I) or thrust and torques "
                         "(12 states, ganchaudhuri OCP-II, free time only)")
-    s.add_argument("--solver", default="ipopt", choices=["ipopt", "snopt"])
+    s.add_argument("--solver", default="ipopt", choices=["ipopt", "drake-ipopt", "snopt"],
+                   help="ipopt: IPOPT with exact second derivatives (CasADi); drake-ipopt: "
+                        "Drake's IpoptSolver (limited-memory Hessian); snopt: Drake's SNOPT "
+                        "where the build has it")
     s.add_argument("--method", default="collocation",
                    choices=["collocation", "transcription", "indirect"],
                    help="Hermite-Simpson collocation (FOH input), explicit Euler (ZOH), or "
@@ -301,18 +304,23 @@ def summary(result) -> str:
         f"goal {result.problem.get('goal')} m",
         f"energy         {result.energy_J:.2f} J  ({result.energy_J / 1e3:.4f} kJ)",
         f"end time       {result.tf_s:.4f} s",
-        f"solver         {result.solver}: {result.solver_status}, "
-        f"{result.iterations} iterations{_coarse_note(result)}, {result.solve_time_s:.2f} s "
-        f"({result.extra.get('knots')} knots, {result.extra.get('method')})",
+        f"solver         {result.extra.get('solver_name', result.solver)}: "
+        f"{result.solver_status}, {result.iterations} iterations{_passes_note(result)}, "
+        f"{result.solve_time_s:.2f} s ({result.extra.get('knots')} knots, "
+        f"{result.extra.get('method')})",
     ]
     if v:
         lines.append(
             f"verification   {'PASSED' if v.get('passed') else 'FAILED'}: re-simulated energy "
             f"{v.get('energy_resimulated_J', float('nan')):.2f} J (rel. error "
-            f"{v.get('energy_rel_error', float('nan')):.1e}), terminal position error "
-            f"{v.get('terminal_position_error_m', float('nan')):.2e} m, rotor speed "
-            f"{v.get('min_rotor_speed_rad_s', float('nan')):.1f}.."
+            f"{v.get('energy_rel_error', float('nan')):.1e}), end "
+            f"{v.get('knot_terminal_position_error_m', float('nan')):.1e} m from the goal, "
+            f"open loop {v.get('terminal_position_error_m', float('nan')):.2e} m "
+            f"({'checked' if v.get('open_loop_check') == 'applied' else 'reported'}), rotor "
+            f"speed {v.get('min_rotor_speed_rad_s', float('nan')):.1f}.."
             f"{v.get('max_rotor_speed_rad_s', float('nan')):.1f} rad/s")
+        for w in v.get("warnings", []):
+            lines.append(f"warning        {w}")
         failed = [k for k, ok in v.get("checks", {}).items() if not ok]
         if failed:
             lines.append(f"               failed checks: {', '.join(failed)}")
@@ -337,9 +345,15 @@ def summary(result) -> str:
     return "\n".join(lines)
 
 
-def _coarse_note(result) -> str:
+def _passes_note(result) -> str:
+    notes = [f"{q['iterations']} before bounding {result.extra.get('between_knot_bounds')} "
+             "intervals between knots" for q in result.extra.get("passes", [])[:1]]
+    if result.extra.get("fixed_time_start"):
+        notes.append(f"{result.extra['fixed_time_start']['iterations']} at fixed time first")
     c = result.extra.get("coarse")
-    return f" (after {c['iterations']} on {c['knots']} knots)" if c else ""
+    if c:
+        notes.append(f"{c['iterations']} on {c['knots']} knots first")
+    return f" (+ {'; '.join(notes)})" if notes else ""
 
 
 def mesh_table(rows) -> str:

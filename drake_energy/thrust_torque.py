@@ -12,7 +12,6 @@ Readings of the paper:
 from __future__ import annotations
 
 import time
-from dataclasses import replace
 
 import numpy as np
 from pydrake.planning import DirectCollocation
@@ -25,11 +24,11 @@ from .errors import InputError
 from .params import Vehicle, theorem1_bounds
 from .problems import FreeTime, Problem
 from .results import Result
-from .transcription import (E_REF, SolveOptions, _status_string, describe, flat_guess,
-                            run_solver)
+from .solvers import SOLVER_NAMES, Dynamics, solve_program
+from .transcription import E_REF, SolveOptions, describe, flat_guess
 
 INPUT_NAMES = ("T", "tau_phi", "tau_theta", "tau_psi")
-_EPS = 1e-6  # [rad^2/s^2] keeps sqrt differentiable at a stopped rotor
+_EPS = 100.0  # [rad^2/s^2]: w = sqrt(q + eps) keeps the cost smooth where a rotor stops (below)
 
 
 def input_scales(vehicle: Vehicle) -> np.ndarray:
@@ -117,8 +116,9 @@ def solve_thrust_torque(problem: Problem, options: SolveOptions | None = None) -
                             PiecewisePolynomial.FirstOrderHold(
                                 tg, np.vstack([xg[:, :12].T, energy / E_REF])))
     start = time.perf_counter()
-    mp, iterations, seconds = run_solver(prog, replace(options, mu_init=1e-4))
-    t = dc.GetSampleTimes(mp)
+    mp = solve_program(prog, options.settings(),
+                       dynamics=Dynamics.of(dc, plant, plant.CreateDefaultContext()))
+    t = dc.GetSampleTimes(mp.drake)
     Z = np.column_stack([mp.GetSolution(dc.state(k)) for k in range(N)]).T
     V = np.column_stack([mp.GetSolution(dc.input(k)) for k in range(N)]).T * scales
     rec = recover_rotors(t, V, v)
@@ -129,11 +129,12 @@ def solve_thrust_torque(problem: Problem, options: SolveOptions | None = None) -
         t=np.asarray(t, float), state_names=list(dyn.STATE_NAMES_3D[:12]) + ["energy_J"],
         x=np.column_stack([Z[:, :12], Z[:, 12] * E_REF]), input_names=list(INPUT_NAMES),
         u=V, input_interpolation="first_order_hold", energy_J=float(Z[-1, 12] * E_REF),
-        tf_s=float(t[-1]), success=converged, solver=options.solver,
-        solver_status=_status_string(mp), iterations=iterations, solve_time_s=seconds,
+        tf_s=float(t[-1]), success=converged, solver=mp.solver,
+        solver_status=mp.status, iterations=mp.iterations, solve_time_s=mp.seconds,
         vehicle=v.name, problem=dict(describe(problem), inputs="thrust-torque"),
         extra=dict(
             knots=N, method="collocation", inputs="thrust-torque", solver_converged=converged,
+            solver_name=SOLVER_NAMES[mp.solver],
             recovered_rotor_speed_max=float(rec["w"].max()),
             recovered_rotor_speed_max_at_knots=float(w_knots.max()),
             rotor_speed_limit=v.w_max,

@@ -11,20 +11,18 @@ The transcribed plant is :class:`ScaledFlight`, a LeafSystem on the same
 The same code transcribes the 3D quadrotor (16 + 1 states) and the planar one of morbidi2021
 (8 + 1 states); :class:`~drake_energy.dynamics.Model` says where the rotors are.
 
-Solved with IPOPT by default (Drake's build: limited-memory Hessian, SPRAL); SNOPT optional.
+Solved by default with IPOPT and an exact Hessian (:mod:`~drake_energy.solvers`, the program
+translated to CasADi); Drake's own IpoptSolver (limited-memory Hessian) and SNOPT are options.
 """
 
 from __future__ import annotations
 
-import os
-import re
-import tempfile
 import time
 from dataclasses import dataclass, replace
 
 import numpy as np
 from pydrake.planning import DirectCollocation, DirectTranscription
-from pydrake.solvers import IpoptSolver, QuadraticConstraint, SnoptSolver, SolverOptions
+from pydrake.solvers import ExpressionCost, QuadraticConstraint
 from pydrake.symbolic import Expression, MakeVectorContinuousVariable
 from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.primitives import SymbolicVectorSystem
@@ -36,6 +34,7 @@ from .errors import InputError
 from .params import Vehicle
 from .problems import FixedEnergy, FixedTime, FreeTime, Problem
 from .results import Result
+from .solvers import SOLVER_NAMES, SOLVERS, Dynamics, SolverSettings, solve_program
 
 E_REF = 1000.0  # energy scale [J]: the energy state is in kJ
 
@@ -105,25 +104,23 @@ def scale_state(x, w_ref, model: dyn.Model = dyn.MODEL_3D):
 class SolveOptions:
     """How to transcribe and solve.
 
-    ``coarse_knots``: solve first on this many knots and start the fine solve from that
-    solution (0: off; None: 31 knots when ``knots`` > 45).  IPOPT tolerances act on the scaled problem; the verification, not
-    the tolerance, decides ``success``.
+    ``solver``: "ipopt" (exact Hessian, CasADi), "drake-ipopt" (Drake's IpoptSolver,
+    limited-memory Hessian) or "snopt".  ``tol`` is IPOPT's tolerance on the scaled problem;
+    the verification, not the tolerance, decides ``success``.  ``coarse_knots``: solve first
+    on this many knots and start from that solution (0: off).
     """
 
     knots: int = 101
     method: str = "collocation"  # or "transcription" (explicit Euler, fixed time only)
-    solver: str = "ipopt"  # or "snopt"
+    solver: str = "ipopt"  # see SOLVERS
     max_iterations: int = 3000
-    tol: float = 1e-6
-    acceptable_tol: float = 1e-2
-    acceptable_obj_change_tol: float = 1e-7
+    tol: float = 1e-8
     constr_viol_tol: float = 1e-8
-    mu_init: float = 1e-8  # monotone barrier from a small mu: the guess is near feasible
-    memory: int = 50  # IPOPT limited_memory_max_history
-    coarse_knots: int | None = None
+    mu_init: float | None = None  # IPOPT's initial barrier parameter (None: its default)
+    coarse_knots: int = 0
     plant: str = "symbolic"  # "symbolic": SymbolicVectorSystem of scaled_rhs; "leaf": ScaledFlight
     print_level: int = 0
-    log_file: str = ""  # keep the IPOPT iteration log here
+    time_limit_s: float | None = None
     solver_options: tuple = ()  # extra (name, value) pairs passed to the solver
     bound_between_knots: bool = False  # set by solve() when the knots-only solve overshoots
 
@@ -137,22 +134,31 @@ class SolveOptions:
             raise InputError(f"--solver must be one of {', '.join(SOLVERS)}, got "
                              f"'{self.solver}'")
 
-
-SOLVERS = ("ipopt", "snopt")
+    def settings(self) -> SolverSettings:
+        """What :func:`~drake_energy.solvers.solve_program` needs of these options."""
+        return SolverSettings(solver=self.solver, tol=self.tol,
+                              constr_viol_tol=self.constr_viol_tol,
+                              max_iterations=self.max_iterations, mu_init=self.mu_init,
+                              time_limit_s=self.time_limit_s, print_level=self.print_level,
+                              options=tuple(self.solver_options))
 
 
 class Transcription:
     """A Drake trajectory program for one problem; ``prog`` is its MathematicalProgram."""
 
-    def __init__(self, problem: Problem, options: SolveOptions):
+    def __init__(self, problem: Problem, options: SolveOptions, *, between_knots=None):
+        """``between_knots``: (interval, rotor) pairs whose rotor-speed bounds must hold inside
+        the interval, not only at its knots (None: none; ``options.bound_between_knots``:
+        all)."""
         self.problem = problem
+        self.between_knots = between_knots
         self.options = options
         v = problem.vehicle
         self.model = problem.model
         self.w_ref = v.hover_speed
         self.plant = (symbolic_plant(v, self.w_ref) if options.plant == "symbolic"
                       else ScaledFlight(v, self.w_ref))
-        context = self.plant.CreateDefaultContext()
+        self.context = context = self.plant.CreateDefaultContext()
         N = options.knots
         t = problem.time
         if options.method == "collocation":
@@ -197,8 +203,11 @@ class Transcription:
             if amax is not None:
                 bound = amax / self.w_ref
                 prog.AddBoundingBoxConstraint(-bound, bound, mt.input(k))
-        if isinstance(mt, DirectCollocation) and self.options.bound_between_knots:
-            self._bound_rotor_speed_between_knots(lo[m.rotors], hi[m.rotors])
+        pairs = self.between_knots
+        if self.options.bound_between_knots:
+            pairs = [(k, j) for k in range(N - 1) for j in range(m.n_u)]
+        if isinstance(mt, DirectCollocation) and pairs:
+            self._bound_rotor_speed_between_knots(lo[m.rotors], hi[m.rotors], pairs)
         energy_final = mt.final_state()[n]
         t = p.time
         if isinstance(t, (FixedTime, FreeTime)):
@@ -206,11 +215,25 @@ class Transcription:
         else:
             e_tot = t.energy_J / E_REF
             prog.AddBoundingBoxConstraint(e_tot, e_tot, energy_final)
-            vv = mt.input()
-            effort = sum(vv[j] * vv[j] for j in range(m.n_u))  # element-wise: no numpy warning
-            mt.AddRunningCost(t.eta + t.effort_weight * self.w_ref**2 * effort)
+            self._add_running_cost(lambda v: t.eta + t.effort_weight * self.w_ref**2
+                                   * sum(v[j] * v[j] for j in range(m.n_u)))
 
-    def _bound_rotor_speed_between_knots(self, lo, hi):
+    def _add_running_cost(self, g):
+        """int g(v) dt as Drake's AddRunningCost writes it (trapezoid over the knots for
+        collocation, g h per step for Euler), but as ExpressionCosts: Drake would parse a
+        polynomial of degree > 2 into a PolynomialCost, which has no symbolic form for the
+        exact-Hessian backend."""
+        mt, prog, N = self.mt, self.prog, self.options.knots
+        gk = [g(mt.input(k)) for k in range(N)]
+        for i in range(N - 1):
+            if isinstance(mt, DirectCollocation):
+                term = mt.time_step(i)[0] / 2 * (gk[i] + gk[i + 1])
+            else:
+                term = gk[i] * mt.fixed_time_step()
+            cost = ExpressionCost(term if isinstance(term, Expression) else Expression(term))
+            prog.AddCost(cost, cost.vars())
+
+    def _bound_rotor_speed_between_knots(self, lo, hi, pairs):
         """Rotor speed bounds that hold everywhere inside each interval, not only at knots.
 
         With a first-order-hold input the rotor speed is exactly quadratic in an interval,
@@ -226,21 +249,18 @@ class Transcription:
         t = self.problem.time
         fixed_h = t.tf / (self.options.knots - 1) if isinstance(t, FixedTime) else None
         terms = [(c, sigma) for c in (0.0, 0.25, 0.5, 0.75, 1.0) for sigma in (1.0, -1.0)]
-        rotors, n_u = self.model.rotors, self.model.n_u
-        for k in range(self.options.knots - 1):
-            w0, a0, a1 = mt.state(k)[rotors], mt.input(k), mt.input(k + 1)
-            # g = w0 + h a0 (c - c^2/2 - sigma/128) + h a1 (c^2/2 + sigma/128)
-            coef = [(c - c * c / 2 - sigma / 128, c * c / 2 + sigma / 128)
-                    for c, sigma in terms]
+        rotors = self.model.rotors
+        # g = w0 + h a0 (c - c^2/2 - sigma/128) + h a1 (c^2/2 + sigma/128)
+        coef = [(c - c * c / 2 - sigma / 128, c * c / 2 + sigma / 128) for c, sigma in terms]
+        for k, j in pairs:
+            w0, a0, a1 = mt.state(k)[rotors][j], mt.input(k)[j], mt.input(k + 1)[j]
             if fixed_h is not None:  # h is a constant: linear constraints
                 A = np.zeros((len(coef), 3))
                 A[:, 0] = 1.0
                 A[:, 1] = [fixed_h * p0 for p0, _ in coef]
                 A[:, 2] = [fixed_h * p1 for _, p1 in coef]
-                for j in range(n_u):
-                    prog.AddLinearConstraint(A, np.full(len(coef), lo[j]),
-                                             np.full(len(coef), hi[j]),
-                                             np.array([w0[j], a0[j], a1[j]]))
+                prog.AddLinearConstraint(A, np.full(len(coef), lo[j]),
+                                         np.full(len(coef), hi[j]), np.array([w0, a0, a1]))
                 continue
             # Free time: g is quadratic in (h, w0, a0, a1); QuadraticConstraint runs in C++
             # (an expression constraint made the solve three times slower per iteration).
@@ -250,9 +270,8 @@ class Transcription:
                 Q = np.zeros((4, 4))
                 Q[0, 2] = Q[2, 0] = p0
                 Q[0, 3] = Q[3, 0] = p1
-                for j in range(n_u):
-                    prog.AddConstraint(QuadraticConstraint(Q, b, lo[j], hi[j]),
-                                       np.array([h, w0[j], a0[j], a1[j]]))
+                prog.AddConstraint(QuadraticConstraint(Q, b, lo[j], hi[j]),
+                                   np.array([h, w0, a0, a1]))
 
     def set_initial_guess(self, t, x, u):
         """Initial guess from SI knots ``t`` (M), states ``x`` (M, n_x), inputs ``u`` (M, n_u)."""
@@ -273,15 +292,16 @@ class Transcription:
 
     # -- solving ----------------------------------------------------------------------
     def solve(self):
-        """Run the solver; return ``(mathematical_program_result, iterations, seconds)``."""
-        return run_solver(self.prog, self.options)
+        """Run the solver; a :class:`~drake_energy.solvers.ProgramResult`."""
+        return solve_program(self.prog, self.options.settings(),
+                             dynamics=Dynamics.of(self.mt, self.plant, self.context))
 
-    def extract(self, result, iterations, seconds) -> Result:
+    def extract(self, result) -> Result:
         """Knot values in SI units as a (not yet verified) :class:`Result`."""
         mt = self.mt
         N = self.options.knots
         if isinstance(mt, DirectCollocation):
-            t = mt.GetSampleTimes(result)
+            t = mt.GetSampleTimes(result.drake)
         else:
             t = np.linspace(0.0, self.problem.time.tf, N)
         Z = np.column_stack([result.GetSolution(mt.state(k)) for k in range(N)]).T
@@ -291,18 +311,20 @@ class Transcription:
         x[:, m.rotors] *= self.w_ref
         energy = Z[:, m.n_x] * E_REF
         u = V * self.w_ref
-        status = _status_string(result)
         objective = float(result.get_optimal_cost()) * E_REF  # energy (+ penalty) [J]
         costate = self.collocation_costate(result, np.diff(t)) if result.is_success() else None
         return Result(
             t=np.asarray(t, float), state_names=list(m.state_names) + ["energy_J"],
             x=np.column_stack([x, energy]), input_names=list(m.input_names), u=u,
             input_interpolation=self.interpolation, energy_J=float(energy[-1]),
-            tf_s=float(t[-1]), success=bool(result.is_success()), solver=self.options.solver,
-            solver_status=status, iterations=iterations, solve_time_s=seconds,
-            vehicle=self.problem.vehicle.name, problem=describe(self.problem),
+            tf_s=float(t[-1]), success=bool(result.is_success()), solver=result.solver,
+            solver_status=result.status, iterations=result.iterations,
+            solve_time_s=result.seconds, vehicle=self.problem.vehicle.name,
+            problem=describe(self.problem),
             extra=dict(knots=N, method=self.options.method, objective_J=objective,
+                       solver_name=SOLVER_NAMES[result.solver],
                        solver_converged=bool(result.is_success()),
+                       build_time_s=result.build_seconds, solver_cached=result.cached,
                        collocation_costate=costate))
 
     def collocation_costate(self, result, h) -> list | None:
@@ -326,62 +348,6 @@ class Transcription:
         rows = [1.5 / hk * np.asarray(result.GetDualSolution(b)) * E_REF * scale
                 for b, hk in zip(bindings, h)]
         return np.array(rows).tolist()
-
-
-def run_solver(prog, o: "SolveOptions"):
-    """Solve ``prog`` as ``o`` says; return ``(mathematical_program_result, iterations, s)``."""
-    opts = SolverOptions()
-    log = None
-    if o.solver == "ipopt":
-        solver = IpoptSolver()
-        sid = solver.solver_id()
-        for k, val in (("limited_memory_max_history", o.memory), ("tol", o.tol),
-                       ("acceptable_tol", o.acceptable_tol), ("acceptable_iter", 5),
-                       ("acceptable_constr_viol_tol", o.constr_viol_tol * 100),
-                       ("acceptable_obj_change_tol", o.acceptable_obj_change_tol),
-                       ("constr_viol_tol", o.constr_viol_tol),
-                       ("max_iter", o.max_iterations), ("print_level", o.print_level),
-                       ("mu_strategy", "monotone"), ("mu_init", o.mu_init)):
-            opts.SetOption(sid, k, val)
-        if o.log_file:
-            log = o.log_file
-        else:
-            fd, log = tempfile.mkstemp(suffix=".ipopt.txt")
-            os.close(fd)
-        opts.SetOption(sid, "output_file", log)
-        opts.SetOption(sid, "file_print_level", 5 if o.log_file else 3)
-    else:
-        solver = SnoptSolver()
-        sid = solver.solver_id()
-        if not solver.available() or not solver.enabled():
-            raise InputError("SNOPT is not available in this Drake build; use --solver ipopt")
-        opts.SetOption(sid, "Major iterations limit", o.max_iterations)
-    for k, val in o.solver_options:
-        opts.SetOption(sid, k, val)
-    start = time.perf_counter()
-    result = solver.Solve(prog, None, opts)
-    seconds = time.perf_counter() - start
-    iterations = None
-    if log is not None:
-        text = open(log).read()
-        if not o.log_file:
-            os.unlink(log)
-        found = re.findall(r"Number of Iterations\.+:\s*(\d+)", text)
-        iterations = int(found[-1]) if found else None
-    return result, iterations, seconds
-
-
-def _status_string(result) -> str:
-    name = result.get_solution_result().name
-    try:
-        details = result.get_solver_details()
-        if hasattr(details, "ConvertStatusToString"):
-            return f"{name} ({details.ConvertStatusToString()})"
-        if hasattr(details, "info"):
-            return f"{name} (SNOPT info {details.info})"
-    except Exception:  # noqa: BLE001 - details are informative only
-        pass
-    return name
 
 
 def describe(problem: Problem) -> dict:
@@ -497,76 +463,146 @@ def interpolate_result(result: Result, samples: int = 401):
 
 
 # -- the entry point ----------------------------------------------------------------------
-def solve(problem: Problem, options: SolveOptions | None = None, *, guess: Result | None = None,
-          verify: bool = True, refine_bounds: bool = True) -> Result:
-    """Transcribe, solve and (by default) verify ``problem``; never raises on solver failure.
-
-    ``result.success`` is true only if the solver converged and the verification agrees.
-    """
-    options = options or SolveOptions()
-    total_start = time.perf_counter()
-    coarse = None
-    coarse_knots = options.coarse_knots
-    if coarse_knots is None:
-        coarse_knots = 31 if options.knots > 45 else 0
-    if guess is None and 2 < coarse_knots < options.knots:
-        coarse = solve(problem, replace(options, knots=coarse_knots, coarse_knots=0,
-                                        log_file=""), verify=False, refine_bounds=False)
-        if coarse.extra.get("solver_converged"):
-            guess = coarse
-            if coarse.extra["rotor_speed_overshoot_between_knots_rad_s"] > 0.1:
-                # The coarse optimum rides a rotor-speed bound: bound the intervals at once.
-                options = replace(options, bound_between_knots=True)
-    tr = Transcription(problem, options)
+def _solve_once(problem, options, guess, between_knots) -> Result:
+    """One transcription and solve, from ``guess`` (a Result) or the flatness guess."""
+    start = time.perf_counter()
+    tr = Transcription(problem, options, between_knots=sorted(between_knots))
     if guess is not None:
         tr.set_initial_guess(*interpolate_result(guess))
     else:
         tr.set_initial_guess(*flat_guess(problem, problem.tf_guess()))
-    build_time = time.perf_counter() - total_start
-    mp_result, iterations, seconds = tr.solve()
-    result = tr.extract(mp_result, iterations, seconds)
+    build_time = time.perf_counter() - start
+    result = tr.extract(tr.solve())
     result.extra["build_and_guess_time_s"] = build_time
+    result.extra["between_knot_bounds"] = len(between_knots)
+    result.extra["rotor_speed_overshoot_between_knots_rad_s"] = rotor_speed_overshoot(
+        result, problem)
+    result.extra["_collocation"] = isinstance(tr.mt, DirectCollocation)
+    return result
+
+
+BETWEEN_KNOTS_MARGIN = 0.02  # of w_max: intervals this close to a rotor bound get bounded
+
+
+def solve(problem: Problem, options: SolveOptions | None = None, *, guess: Result | None = None,
+          verify: bool = True, refine_bounds: bool = True) -> Result:
+    """Transcribe, solve and (by default) verify ``problem``; never raises on solver failure.
+
+    The rotor-speed bounds hold inside the intervals, not only at the knots: when a solve
+    overshoots between knots, the intervals near a bound are bounded inside
+    (:meth:`Transcription._bound_rotor_speed_between_knots`) and the problem is solved again
+    (at most three times), from the same guess.
+    ``result.success`` is true only if the solver converged and the verification agrees.
+    """
+    import os
+    options = options or SolveOptions()
+    if isinstance(problem.time, FixedEnergy):
+        _check_budget(problem, options)
+    coarse = None
+    if guess is None and 2 < options.coarse_knots < options.knots:
+        coarse = solve(problem, replace(options, knots=options.coarse_knots, coarse_knots=0),
+                       verify=False, refine_bounds=False)
+        if coarse.extra.get("solver_converged"):
+            guess = coarse
+    start = None
+    if guess is None and isinstance(problem.time, FreeTime) and problem.terminal_weight:
+        # Continuation for a soft end (terminal penalty): the fixed-end-time optimum at the
+        # guess time starts the free-time solve.  With the penalty the objective is very
+        # stiff in T, and from the flatness guess alone IPOPT found poor local minima
+        # (morbidi2021 Case 3: 1273.9 J at 4.42 s instead of 267.4 J at 1.95 s).  Hard ends
+        # (3D hover) do not need it: there it only cost time (Q1 M3 18 s instead of 1.5 s).
+        start = _solve_once(replace(problem, time=FixedTime(problem.tf_guess())), options,
+                            None, set())
+        if start.extra["solver_converged"]:
+            guess = start
+    pairs: set = set()
+    result = _solve_once(problem, options, guess, pairs)
+    passes, total = [], result.solve_time_s
+    margin = BETWEEN_KNOTS_MARGIN * problem.vehicle.w_max
+    while (refine_bounds and result.extra.pop("_collocation")
+           and result.extra["solver_converged"] and len(passes) < 3
+           and result.extra["rotor_speed_overshoot_between_knots_rad_s"] > 0.1):
+        pairs |= intervals_near_rotor_bounds(result, problem, margin)
+        passes.append(dict(iterations=result.iterations, energy_J=result.energy_J,
+                           overshoot_rad_s=result.extra[
+                               "rotor_speed_overshoot_between_knots_rad_s"],
+                           between_knot_bounds=result.extra["between_knot_bounds"],
+                           solve_time_s=result.solve_time_s))
+        warm = result if os.environ.get("DE_WARM") else guess
+        result = _solve_once(problem, options, warm, pairs)
+        total += result.solve_time_s
+    result.extra.pop("_collocation", None)
+    if start is not None:
+        result.extra["fixed_time_start"] = dict(tf_s=start.tf_s, iterations=start.iterations,
+                                                energy_J=start.energy_J,
+                                                solve_time_s=start.solve_time_s)
+        total += start.solve_time_s
+    if passes:
+        result.extra["passes"] = passes
     if coarse is not None:
         result.extra["coarse"] = dict(knots=coarse.extra["knots"], iterations=coarse.iterations,
                                       solve_time_s=coarse.solve_time_s,
                                       energy_J=coarse.energy_J)
-        result.solve_time_s += coarse.solve_time_s
-    overshoot = rotor_speed_overshoot(result, problem)
-    result.extra["rotor_speed_overshoot_between_knots_rad_s"] = overshoot
-    if (refine_bounds and overshoot > 0.1 and not options.bound_between_knots
-            and isinstance(tr.mt, DirectCollocation) and result.extra["solver_converged"]):
-        # Re-solve from this solution with the rotor-speed bounds inside the intervals too.
-        again = solve(problem, replace(options, bound_between_knots=True, coarse_knots=0),
-                      guess=result, verify=False)
-        again.solve_time_s += result.solve_time_s
-        again.extra["first_pass"] = dict(iterations=result.iterations, energy_J=result.energy_J,
-                                         overshoot_rad_s=overshoot)
-        for key in ("coarse", "build_and_guess_time_s"):
-            if key in result.extra:
-                again.extra[key] = result.extra[key]
-        result = again
+        total += coarse.solve_time_s
+    result.solve_time_s = total
     if verify:
         from .verify import verify_result
         verify_result(result, problem)
     return result
 
 
-def rotor_speed_overshoot(result: Result, problem: Problem) -> float:
-    """Largest excursion [rad/s] of the rotor speeds beyond [0, w_max] inside intervals.
+def minimum_energy(problem: Problem, options: SolveOptions | None = None) -> Result:
+    """The least-energy flight of ``problem``'s mission with its end time free in the budget
+    problem's [tf_min, tf_max] (not verified)."""
+    t = problem.time
+    free = replace(problem, time=FreeTime(t.tf_min, t.tf_max))
+    return solve(free, replace(options or SolveOptions(), coarse_knots=0), verify=False)
+
+
+def _check_budget(problem: Problem, options: SolveOptions):
+    """Refuse an energy budget below the flight's least energy, before the budget solve
+    (an infeasible budget otherwise runs IPOPT to its iteration limit)."""
+    least = minimum_energy(problem, options)
+    budget = problem.time.energy_J
+    if least.extra.get("solver_converged") and budget < least.energy_J * (1 - 1e-6):
+        raise InputError(
+            f"this flight needs at least {least.energy_J:.0f} J (its least energy, with "
+            f"tf = {least.tf_s:.2f} s); the energy budget is {budget:g} J")
+
+
+def _interval_extrema(result: Result, problem: Problem):
+    """Largest and smallest rotor speed [rad/s] inside each interval, (N-1, n_u) each.
 
     Exact for a first-order-hold input: in each interval w is a quadratic whose extremum is
     where the interpolated acceleration crosses zero.
     """
-    if result.input_interpolation != "first_order_hold" or not np.all(np.isfinite(result.u)):
-        return 0.0
-    lo, hi = problem.state_lower_upper()
     r = problem.model.rotors
     w, a, h = result.x[:-1, r], result.u, np.diff(result.t)[:, None]
     a0, a1 = a[:-1], a[1:]
     with np.errstate(divide="ignore", invalid="ignore"):
         c = np.where(a0 * a1 < 0, a0 / (a0 - a1), 0.0)
     peak = w + h * (a0 * c + (a1 - a0) * c * c / 2)
-    return float(max(np.max(peak - hi[r]), np.max(lo[r] - peak), 0.0))
+    ends = np.stack([w, result.x[1:, r]])
+    return np.maximum(peak, ends.max(0)), np.minimum(peak, ends.min(0))
 
 
+def rotor_speed_overshoot(result: Result, problem: Problem) -> float:
+    """Largest excursion [rad/s] of the rotor speeds beyond [0, w_max] inside intervals."""
+    if result.input_interpolation != "first_order_hold" or not np.all(np.isfinite(result.u)):
+        return 0.0
+    lo, hi = problem.state_lower_upper()
+    r = problem.model.rotors
+    top, bottom = _interval_extrema(result, problem)
+    return float(max(np.max(top - hi[r]), np.max(lo[r] - bottom), 0.0))
 
+
+def intervals_near_rotor_bounds(result: Result, problem: Problem, margin: float) -> set:
+    """(interval, rotor) pairs whose rotor speed comes within ``margin`` [rad/s] of its
+    bounds inside the interval, with their neighbouring intervals."""
+    lo, hi = problem.state_lower_upper()
+    r = problem.model.rotors
+    top, bottom = _interval_extrema(result, problem)
+    near = (top > hi[r] - margin) | (bottom < lo[r] + margin)
+    ks, js = np.nonzero(near)
+    K = len(result.t) - 1
+    return {(int(k + d), int(j)) for k, j in zip(ks, js) for d in (-1, 0, 1) if 0 <= k + d < K}

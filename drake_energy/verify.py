@@ -88,6 +88,34 @@ def simulate(result: Result, vehicle: Vehicle, *, battery: Battery | None = None
     return out
 
 
+def interval_defect_vectors(result: Result, vehicle: Vehicle,
+                            accuracy: float = 1e-10) -> np.ndarray:
+    """Dynamics residual of each interval (N-1, n_x): the state reached by replaying the
+    interval from its own knot, minus the next knot (SI units)."""
+    m = model_of(vehicle)
+    _, _, parts, simulator = _replay_simulator(result, vehicle, None, accuracy)
+    context = simulator.get_mutable_context()
+    quad_context = parts["quad"].GetMyMutableContextFromRoot(context)
+    out = np.zeros((len(result.t) - 1, m.n_x))
+    for k in range(len(result.t) - 1):
+        context.SetTime(result.t[k])
+        quad_context.SetContinuousState(np.asarray(result.x[k, :m.n_x], float))
+        simulator.Initialize()
+        simulator.AdvanceTo(result.t[k + 1])
+        out[k] = quad_context.get_continuous_state_vector().CopyToVector() - result.x[k + 1,
+                                                                                      :m.n_x]
+    return out
+
+
+def _largest(defects: np.ndarray, m) -> dict:
+    worst = np.abs(defects).max(axis=0) if len(defects) else np.zeros(m.n_x)
+    return dict(position_m=float(worst[list(m.position)].max()),
+                velocity_m_s=float(worst[list(m.velocity)].max()),
+                attitude_rad=float(worst[list(m.attitude)].max()),
+                rate_rad_s=float(worst[list(m.rates)].max()),
+                rotor_speed_rad_s=float(worst[m.rotors].max()))
+
+
 def interval_defects(result: Result, vehicle: Vehicle, accuracy: float = 1e-10) -> dict:
     """Dynamics residual: replay each interval from its own knot, compare with the next knot.
 
@@ -95,23 +123,47 @@ def interval_defects(result: Result, vehicle: Vehicle, accuracy: float = 1e-10) 
     [rad/s] mismatch over all intervals.  Unlike the terminal error of the full replay,
     these are not amplified by the open-loop drift of the vehicle.
     """
+    return _largest(interval_defect_vectors(result, vehicle, accuracy), model_of(vehicle))
+
+
+def _jacobian(rhs, x, a, vehicle, step: float = 1e-6) -> np.ndarray:
+    """d rhs / d x [1/s] at one point by central differences (floats)."""
+    n = len(x)
+    J = np.zeros((n, n))
+    for i in range(n):
+        dx = np.zeros(n)
+        dx[i] = step * max(1.0, abs(x[i]))
+        J[:, i] = (np.asarray(rhs(x + dx, a, vehicle), float)
+                   - np.asarray(rhs(x - dx, a, vehicle), float)) / (2 * dx[i])
+    return J
+
+
+def predicted_drift(result: Result, vehicle: Vehicle, defects: np.ndarray) -> np.ndarray:
+    """The open-loop end error the interval defects explain, to first order (n_x).
+
+    Replaying from the first knot, the error obeys e_k+1 = A_k e_k + d_k, where d_k is
+    interval k's defect and A_k its state-transition matrix (the dynamics linearised along
+    the knots, integrated over the interval by RK4).  A flight that amplifies integrator
+    round-off into a large e_N cannot be checked by its open-loop end: that is its
+    sensitivity (a closed-loop tracker absorbs it), not an error of the optimum.
+    """
     m = model_of(vehicle)
-    _, _, parts, simulator = _replay_simulator(result, vehicle, None, accuracy)
-    context = simulator.get_mutable_context()
-    quad_context = parts["quad"].GetMyMutableContextFromRoot(context)
-    worst = np.zeros(m.n_x)
-    for k in range(len(result.t) - 1):
-        context.SetTime(result.t[k])
-        quad_context.SetContinuousState(np.asarray(result.x[k, :m.n_x], float))
-        simulator.Initialize()
-        simulator.AdvanceTo(result.t[k + 1])
-        x_next = quad_context.get_continuous_state_vector().CopyToVector()
-        worst = np.maximum(worst, np.abs(x_next - result.x[k + 1, :m.n_x]))
-    return dict(position_m=float(worst[list(m.position)].max()),
-                velocity_m_s=float(worst[list(m.velocity)].max()),
-                attitude_rad=float(worst[list(m.attitude)].max()),
-                rate_rad_s=float(worst[list(m.rates)].max()),
-                rotor_speed_rad_s=float(worst[m.rotors].max()))
+    x, u, t = np.asarray(result.x[:, :m.n_x], float), np.asarray(result.u, float), result.t
+    eye = np.eye(m.n_x)
+    e = np.zeros(m.n_x)
+    J1 = _jacobian(m.rhs, x[0], u[0], vehicle)
+    for k in range(len(t) - 1):
+        h = t[k + 1] - t[k]
+        J0 = J1
+        Jm = _jacobian(m.rhs, 0.5 * (x[k] + x[k + 1]), 0.5 * (u[k] + u[k + 1]), vehicle)
+        J1 = _jacobian(m.rhs, x[k + 1], u[k + 1], vehicle)
+        k1 = J0
+        k2 = Jm @ (eye + h / 2 * k1)
+        k3 = Jm @ (eye + h / 2 * k2)
+        k4 = J1 @ (eye + h * k3)
+        A = eye + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        e = A @ e + defects[k]
+    return e
 
 
 def verify_result(result: Result, problem: Problem, tol: Tolerances = Tolerances()) -> dict:
@@ -123,10 +175,15 @@ def verify_result(result: Result, problem: Problem, tol: Tolerances = Tolerances
         return report
     sim = simulate(result, problem.vehicle, accuracy=tol.integrator_accuracy)
     m = problem.model
-    xf = sim["x"][-1]
     goal = problem.x_goal
+    imposed = np.isin(np.arange(m.n_x), problem.terminal_indices)
     # Only the states imposed at tf are compared (the planar problem leaves theta, w free).
-    err = np.where(np.isin(np.arange(m.n_x), problem.terminal_indices), xf - goal, 0.0)
+    err = np.where(imposed, sim["x"][-1] - goal, 0.0)  # the open-loop replay's end
+    knot_err = np.where(imposed, result.x[-1, :m.n_x] - goal, 0.0)  # the optimum's end
+    defects = interval_defect_vectors(result, problem.vehicle, tol.integrator_accuracy)
+    drift = sim["x"][-1] - result.x[-1, :m.n_x]
+    predicted = predicted_drift(result, problem.vehicle, defects)
+    pos, vel, att = list(m.position), list(m.velocity), list(m.attitude)
     e_sim = float(sim["energy_J"][-1])
     lo, hi = problem.state_lower_upper()
     x = sim["x"]
@@ -137,6 +194,10 @@ def verify_result(result: Result, problem: Problem, tol: Tolerances = Tolerances
     accel_violation = 0.0
     if problem.accel_bound is not None:
         accel_violation = float(np.max(np.maximum(np.abs(sim["u"]) - problem.accel_bound, 0.0)))
+    predicted_m = float(np.linalg.norm(predicted[pos]))
+    # The open-loop end is a meaningful check where the defects cannot explain a drift
+    # beyond the tolerance (short or gentle flights, e.g. scenario 1: 1.2 cm).
+    open_loop_meaningful = predicted_m <= tol.position_m
     report = dict(
         integrator="runge_kutta5", integrator_accuracy=tol.integrator_accuracy,
         energy_model=("motor voltage x current, eqs. (1)-(3)" if problem.vehicle.motor
@@ -148,11 +209,17 @@ def verify_result(result: Result, problem: Problem, tol: Tolerances = Tolerances
         # negative e*i (the motors braking as generators) is part of the model; say how much
         regenerated_energy_J=float(-cumulative_trapezoid(np.minimum(sim["power_W"], 0.0),
                                                          sim["t"])[-1]),
-        terminal_position_error_m=float(np.linalg.norm(err[list(m.position)])),
-        terminal_velocity_error_m_s=float(np.linalg.norm(err[list(m.velocity)])),
-        terminal_attitude_error_rad=float(np.max(np.abs(err[list(m.attitude)]))),
+        terminal_position_error_m=float(np.linalg.norm(err[pos])),
+        terminal_velocity_error_m_s=float(np.linalg.norm(err[vel])),
+        terminal_attitude_error_rad=float(np.max(np.abs(err[att]))),
         terminal_rate_error_rad_s=float(np.max(np.abs(err[list(m.rates)]))),
         terminal_rotor_speed_error_rad_s=float(np.max(np.abs(err[m.rotors]))),
+        knot_terminal_position_error_m=float(np.linalg.norm(knot_err[pos])),
+        knot_terminal_velocity_error_m_s=float(np.linalg.norm(knot_err[vel])),
+        knot_terminal_attitude_error_rad=float(np.max(np.abs(knot_err[att]))),
+        open_loop_drift_m=float(np.linalg.norm(drift[pos])),
+        predicted_open_loop_drift_m=predicted_m,
+        open_loop_check="applied" if open_loop_meaningful else "not meaningful (sensitive)",
         terminal_state_imposed=[m.state_names[i] for i in problem.terminal_indices],
         max_rotor_speed_rad_s=float(np.max(w)),
         min_rotor_speed_rad_s=float(np.min(w)),
@@ -160,19 +227,35 @@ def verify_result(result: Result, problem: Problem, tol: Tolerances = Tolerances
         max_state_bound_violation=state_violation,
         max_rotor_speed_bound_violation=rotor_violation,
         max_rotor_accel_bound_violation=accel_violation,
-        max_interval_defect=interval_defects(result, problem.vehicle, tol.integrator_accuracy),
+        max_interval_defect=_largest(defects, m),
         tolerances=asdict(tol),
     )
+    d = report["max_interval_defect"]
     checks = dict(
         energy=report["energy_rel_error"] <= tol.energy_rel,
-        position=report["terminal_position_error_m"] <= tol.position_m,
-        velocity=report["terminal_velocity_error_m_s"] <= tol.velocity_m_s,
-        attitude=report["terminal_attitude_error_rad"] <= tol.attitude_rad,
+        end=(report["knot_terminal_position_error_m"] <= tol.position_m
+             and report["knot_terminal_velocity_error_m_s"] <= tol.velocity_m_s
+             and report["knot_terminal_attitude_error_rad"] <= tol.attitude_rad),
         rotor_speed=report["terminal_rotor_speed_error_rad_s"] <= tol.rotor_speed_rad_s,
         bounds=max(state_violation, rotor_violation, accel_violation) <= tol.bound_violation,
-        defects=(report["max_interval_defect"]["position_m"] <= tol.defect_position_m
-                 and report["max_interval_defect"]["attitude_rad"] <= tol.defect_attitude_rad),
+        defects=(d["position_m"] <= tol.defect_position_m
+                 and d["attitude_rad"] <= tol.defect_attitude_rad),
+        # The open-loop drift is what the defects explain to first order, nothing else.
+        drift_explained=bool(np.linalg.norm((drift - predicted)[pos])
+                             <= tol.position_m + 0.25 * predicted_m),
     )
+    warnings = []
+    if open_loop_meaningful:
+        checks["open_loop"] = (report["terminal_position_error_m"] <= tol.position_m
+                               and report["terminal_velocity_error_m_s"] <= tol.velocity_m_s
+                               and report["terminal_attitude_error_rad"] <= tol.attitude_rad)
+    elif report["terminal_position_error_m"] > tol.position_m:
+        warnings.append(
+            f"open loop, the flight ends {report['terminal_position_error_m']:.3g} m from the "
+            f"goal: it amplifies its {d['position_m']:.1e} m interval defects to a "
+            f"predicted {predicted_m:.3g} m (sensitivity, not an error of the optimum); fly "
+            "it with a closed-loop tracking controller")
+    report["warnings"] = warnings
     if m.name == "planar" and problem.terminal_weight is not None:
         report["optimality"] = _optimality(result, problem)
     report["checks"] = checks

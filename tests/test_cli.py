@@ -1,4 +1,5 @@
 import json
+import re
 import subprocess
 import sys
 
@@ -50,15 +51,17 @@ def test_solve_writes_the_schema(tmp_path):
     assert d["verification"]["passed"] is True
 
 
-def test_infeasible_budget_fails_with_status_and_exit_1(tmp_path):
+def test_infeasible_budget_is_refused_with_the_least_energy(tmp_path):
     out = tmp_path / "f.json"
     # Hovering alone needs ~1.3 kW; 500 J cannot carry the vehicle 5 m in any time >= 0.5 s.
+    # The least energy of the flight (free end time) is computed first and named.
     proc = _run("solve", "--goal", "0", "0", "5", "--energy-budget", "500", "--knots", "21",
                 "--out", str(out))
-    assert proc.returncode == 1
-    assert "solve failed" in proc.stderr and "status" in proc.stderr
+    assert proc.returncode == 2
+    needed = re.search(r"needs at least (\d+) J .*the energy budget is 500 J", proc.stderr)
+    assert needed and 2000 < int(needed.group(1)) < 5000, proc.stderr
     assert "Traceback" not in proc.stderr
-    assert json.loads(out.read_text())["success"] is False
+    assert not out.exists()
 
 
 def test_mesh_study_prints_the_energy_per_mesh(capsys):

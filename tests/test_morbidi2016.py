@@ -122,15 +122,38 @@ def test_scenario3_hover_paced_time_is_the_papers_end_time():
     assert lasts == pytest.approx(MORBIDI2016["scenario3_tf"].value, abs=5e-3)
 
 
-@pytest.mark.skipif(not SnoptSolver().available(), reason="SNOPT not in this Drake build")
 def test_scenario3_minimum_time_spends_the_budget_faster_than_the_paper():
-    # IPOPT does not converge on this problem from the flatness guess (3000 iterations);
-    # SNOPT does, and IPOPT started from SNOPT's 61-knot solution returns the same tf.
-    r = solve(scenarios.scenario3(), SolveOptions(knots=61, solver="snopt"))
+    # The default solver (exact-Hessian IPOPT) from the flatness guess, rotor bounds held
+    # between the knots.  SNOPT gave tf = 13.207 s at 61 knots (README).
+    r = solve(scenarios.scenario3(), SolveOptions(knots=61))
     v = r.verification
-    assert r.extra["solver_converged"], r.solver_status
+    assert r.success, (r.solver_status, v["checks"])
     assert r.energy_J == pytest.approx(22e3, rel=1e-9)  # the isoperimetric constraint
     assert v["energy_resimulated_J"] == pytest.approx(22e3, rel=1e-4)
-    assert v["checks"]["defects"] and v["checks"]["energy"]
-    assert v["max_rotor_speed_rad_s"] < phantom2().w_max + 2.0
+    assert v["max_rotor_speed_rad_s"] < phantom2().w_max + 1e-3
+    assert v["max_abs_rotor_accel_rad_s2"] <= 1000.0 + 1e-6
     assert 12.5 < r.tf_s < MORBIDI2016["scenario3_tf"].value - 3.0
+    # A 13 s manoeuvre amplifies its 1e-4 m interval defects into a metre-scale open-loop
+    # drift; the verification predicts it from the defects, reports it, and warns.
+    assert v["max_interval_defect"]["position_m"] < 1e-3
+    assert v["open_loop_drift_m"] > 0.1
+    assert v["predicted_open_loop_drift_m"] == pytest.approx(v["open_loop_drift_m"], rel=0.05)
+    assert v["open_loop_check"].startswith("not meaningful")
+    assert any("closed-loop tracking" in w for w in v["warnings"])
+
+
+def test_scenario1_open_loop_end_is_checked(scenario1_result):
+    v = scenario1_result.verification
+    # A gentle 20 s flight: the defects explain < 5 cm, so the open-loop end is a check.
+    assert v["open_loop_check"] == "applied" and v["checks"]["open_loop"]
+    assert v["terminal_position_error_m"] < 0.02 and not v["warnings"]
+    assert v["knot_terminal_position_error_m"] < 1e-6
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not SnoptSolver().available(), reason="SNOPT not in this Drake build")
+def test_scenario3_snopt_agrees_with_the_default_solver():
+    snopt = solve(scenarios.scenario3(), SolveOptions(knots=61, solver="snopt"), verify=False)
+    ipopt = solve(scenarios.scenario3(), SolveOptions(knots=61), verify=False)
+    assert snopt.extra["solver_converged"], snopt.solver_status
+    assert snopt.tf_s == pytest.approx(ipopt.tf_s, abs=0.02)

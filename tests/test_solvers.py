@@ -1,0 +1,142 @@
+"""The exact-Hessian backend: every rebuilt binding equals Drake's own, duals follow Drake's
+convention, refusals name the binding, and it reaches Drake's IPOPT's optimum."""
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from pydrake.planning import DirectCollocation
+from pydrake.solvers import IpoptSolver, MathematicalProgram
+
+from drake_energy import FixedEnergy, FreeTime, InputError, scenarios, solvers
+from drake_energy.transcription import SolveOptions, Transcription, solve
+
+
+def _random_point(tr, rng):
+    """Decision variables near the flight's scales: states around the boundary values,
+    inputs and time steps of the right size (positive steps)."""
+    prog, mt = tr.prog, tr.mt
+    x = rng.normal(0.0, 0.3, prog.num_vars())
+    for k in range(tr.options.knots):
+        idx = prog.FindDecisionVariableIndices(mt.state(k))
+        x[idx] += np.append(tr.problem.x_start / np.where(
+            np.isin(np.arange(tr.model.n_x), range(tr.model.rotors.start,
+                                                    tr.model.rotors.stop)), tr.w_ref, 1.0),
+            0.0)
+    if isinstance(mt, DirectCollocation):
+        for k in range(tr.options.knots - 1):
+            i = prog.FindDecisionVariableIndex(mt.time_step(k)[0])
+            x[i] = rng.uniform(0.05, 0.3)
+    return x
+
+
+CASES = {
+    "3d collocation fixed time": (lambda: scenarios.scenario1(), {}),
+    "3d collocation free time, bounds between knots": (
+        lambda: scenarios.mission("M4", "q1"), dict(bound_between_knots=True)),
+    "3d collocation fixed time, bounds between knots": (
+        lambda: scenarios.scenario1(), dict(bound_between_knots=True)),
+    "3d collocation energy budget with effort": (
+        lambda: replace(scenarios.scenario3(), time=FixedEnergy(22e3, effort_weight=1e-6)), {}),
+    "3d transcription (Euler)": (lambda: scenarios.scenario1(), dict(method="transcription")),
+    "planar collocation fixed time": (lambda: scenarios.planar_case(1, "t_min"), {}),
+    "planar collocation free time": (lambda: scenarios.planar_case(2, "free"), {}),
+    "planar transcription (Euler)": (lambda: scenarios.planar_case(1, "t_min"),
+                                      dict(method="transcription")),
+}
+
+
+@pytest.mark.parametrize("case", list(CASES))
+def test_every_rebuilt_binding_equals_drakes_eval(case):
+    make, kw = CASES[case]
+    tr = Transcription(make(), SolveOptions(knots=7, **kw))
+    dyn = solvers.Dynamics.of(tr.mt, tr.plant, tr.context)
+    rng = np.random.default_rng(1)
+    kinds = set()
+    for _ in range(3):
+        x = _random_point(tr, rng)
+        for binding, ours, drakes in solvers.translated_values(tr.prog, x, dynamics=dyn):
+            kinds.add(type(binding.evaluator()).__name__)
+            np.testing.assert_allclose(ours, drakes, rtol=1e-10, atol=1e-10,
+                                       err_msg=str(binding))
+        ours_cost, drakes_cost = solvers.translated_cost(tr.prog, x, dynamics=dyn)
+        assert ours_cost == pytest.approx(drakes_cost, rel=1e-10, abs=1e-10)
+    # The dynamic constraints were among them (Hermite-Simpson or Euler defects).
+    assert kinds & {"DirectCollocationConstraint", "Constraint"}
+
+
+def _qp():
+    prog = MathematicalProgram()
+    x = prog.NewContinuousVariables(2, "x")
+    prog.AddQuadraticCost(np.eye(2), np.zeros(2), x)  # x'x / 2
+    lin = prog.AddLinearConstraint(np.array([[1.0, 1.0]]), [1.0], [np.inf], x)
+    box = prog.AddBoundingBoxConstraint(-np.inf, 0.2, x[0])
+    return prog, x, lin, box
+
+
+def test_duals_follow_drakes_convention():
+    # d(optimal cost)/d(bound), as Drake's own IpoptSolver reports them.
+    prog, x, lin, box = _qp()
+    ours = solvers.solve_program(prog)
+    drakes = IpoptSolver().Solve(prog)
+    assert ours.is_success() and ours.solver == "ipopt"
+    np.testing.assert_allclose(ours.GetSolution(x), [0.2, 0.8], atol=1e-7)
+    assert ours.get_optimal_cost() == pytest.approx(0.34, abs=1e-7)
+    for binding in (lin, box):
+        np.testing.assert_allclose(ours.GetDualSolution(binding),
+                                   drakes.GetDualSolution(binding), atol=1e-6)
+    assert ours.GetDualSolution(lin)[0] == pytest.approx(0.8, abs=1e-6)  # lower bound active
+
+
+def test_a_binding_without_symbolic_form_is_refused_by_name():
+    prog, x, _, _ = _qp()
+
+    def opaque(v):
+        return np.array([float(v[0]) ** 3])  # float() refuses a symbolic variable
+
+    prog.AddConstraint(opaque, [0.0], [1.0], x[:1], description="my opaque constraint")
+    with pytest.raises(solvers.UnsupportedBinding, match="Constraint constraint "
+                                                         r"\(my opaque constraint\)"):
+        solvers.solve_program(prog)
+    assert issubclass(solvers.UnsupportedBinding, InputError)  # the CLI exits 2 on it
+
+
+def test_collocation_needs_the_plant():
+    tr = Transcription(scenarios.scenario1(), SolveOptions(knots=5))
+    with pytest.raises(solvers.UnsupportedBinding, match="DirectCollocationConstraint"):
+        solvers.solve_program(tr.prog)
+
+
+def test_exact_hessian_reaches_drakes_ipopt_optimum_on_scenario1():
+    p = scenarios.scenario1()
+    exact = solve(p, SolveOptions(knots=31), verify=False)
+    drake = solve(p, SolveOptions(knots=31, solver="drake-ipopt"), verify=False)
+    assert exact.extra["solver_converged"] and drake.extra["solver_converged"]
+    assert exact.energy_J == pytest.approx(drake.energy_J, rel=1e-6)
+    assert exact.iterations < drake.iterations
+    assert exact.extra["solver_name"].startswith("IPOPT (CasADi")
+
+
+def test_programs_of_one_structure_share_one_built_solver():
+    # Mass, goal and bounds are parameters of the built solver: a 1.2 kg flight reuses the
+    # 1.3 kg one's and gives exactly what a freshly built solver gives.  (At exactly 1 kg
+    # Drake's expressions simplify 1/m away: another structure, built anew.)
+    solvers.clear_cache()
+    a = solve(scenarios.scenario1(), SolveOptions(knots=21), verify=False)
+    lighter = scenarios.scenario1(mass=1.2)
+    b = solve(lighter, SolveOptions(knots=21), verify=False)
+    assert not a.extra["solver_cached"] and b.extra["solver_cached"]
+    solvers.clear_cache()
+    fresh = solve(lighter, SolveOptions(knots=21), verify=False)
+    assert not fresh.extra["solver_cached"]
+    assert b.energy_J == pytest.approx(fresh.energy_J, rel=1e-12)
+    assert b.energy_J < a.energy_J - 1000  # the lighter vehicle: a different optimum
+
+
+def test_free_time_program_with_quadratic_rows_converges():
+    # The between-knot rotor bounds of a free-time flight are QuadraticConstraints.
+    p = replace(scenarios.mission("M1", "q2"), time=FreeTime(1.0, 20.0))
+    r = solve(p, SolveOptions(knots=31, bound_between_knots=True), verify=False,
+              refine_bounds=False)
+    assert r.extra["solver_converged"], r.solver_status
+    assert r.extra["rotor_speed_overshoot_between_knots_rad_s"] < 1e-3

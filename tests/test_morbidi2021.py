@@ -107,7 +107,10 @@ def test_table2_at_t_min_direct_and_indirect(number):
         opt["reference_gradient_at_zero_input"]["control"]
     for name in ("x", "vx", "z", "vz"):  # collocation costates vs the adjoint
         if opt["costate_scale"][name] > 10.0:  # (x, vx of a vertical flight: ~0, noise)
-            assert opt["costate_rel_difference"][name] < 0.15
+            assert opt["costate_rel_difference"][name] < 0.05
+    # With the exact multipliers the rotor-speed costates agree too (1.5 % and 5 % here).
+    for name in ("w_r", "w_l"):
+        assert opt["costate_rel_difference"][name] < 0.1
     i = solve_indirect(problem)
     assert i.success, (i.solver_status, i.verification)
     assert i.energy_J == pytest.approx(paper, rel=5e-3)
@@ -246,3 +249,16 @@ def test_terminal_hover_ends_in_hover_and_costs_more_than_free_rotors():
     assert v["terminal_rotor_speed_error_rad_s"] < 2.0 and v["terminal_attitude_error_rad"] < 0.02
     assert free.verification["regenerated_energy_J"] > 10.0
     assert hover.energy_J > free.energy_J + 50.0
+
+
+def test_collocation_costates_converge_to_the_adjoint():
+    """Case 3 at T = 2.5 s (a lateral flight: every costate matters): the costates from the
+    exact-Hessian collocation multipliers and the RK4 adjoint agree in all eight states as
+    the mesh grows (at 101 knots pitch and rotor rows still differ by 30-120 %; these are
+    the discretizations' errors, both shrinking)."""
+    d = solve(scenarios.planar_case(3, "compare"), SolveOptions(knots=401))
+    opt = d.verification["optimality"]
+    assert d.success
+    assert opt["energy_multiplier"] == pytest.approx(1.0, abs=1e-9)
+    for name, rel in opt["costate_rel_difference"].items():
+        assert rel < 0.02, (name, rel)

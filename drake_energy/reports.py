@@ -36,7 +36,7 @@ def morbidi2016_cases(quick: bool) -> list[Case]:
         cases += [Case(f"scenario 1 {list(g)}", scenarios.scenario1(g), "(Fig. 3)", None, 20.0,
                        knots) for g in scenarios.scenario1_vertices() if g != (4.0, 5.0, 6.0)]
         cases.append(Case("scenario 3 (22 kJ, +-1000 rad/s^2)", scenarios.scenario3(),
-                          "tf = 16.7704 s", 22e3, m["scenario3_tf"].value, 61, "snopt", "tf"))
+                          "tf = 16.7704 s", 22e3, m["scenario3_tf"].value, 61, compare="tf"))
     return cases
 
 

@@ -35,6 +35,7 @@ class SweepJob:
     knots: int = 61
     tf_min: float = 0.5
     tf_max: float = 60.0
+    solver: str = "ipopt"
 
     def problem(self):
         from .params import get_vehicle
@@ -56,7 +57,7 @@ def run_job(job: SweepJob) -> dict:
                energy_J=float("nan"), tf_s=float("nan"), status="", success=False,
                iterations=None, solve_time_s=float("nan"))
     try:
-        r = solve(job.problem(), SolveOptions(knots=job.knots))
+        r = solve(job.problem(), SolveOptions(knots=job.knots, solver=job.solver))
     except InputError as e:
         row["status"] = f"bad input: {e}"
         return row
@@ -69,7 +70,8 @@ def run_job(job: SweepJob) -> dict:
     return row
 
 
-def make_jobs(vehicle: str, goals, param: str, values, *, knots: int = 61) -> list[SweepJob]:
+def make_jobs(vehicle: str, goals, param: str, values, *, knots: int = 61,
+              solver: str = "ipopt") -> list[SweepJob]:
     """Validate the sweep up front (bad input raises InputError before any solve)."""
     if param not in PARAMS:
         raise InputError(f"unknown sweep parameter '{param}'; known: {', '.join(PARAMS)}")
@@ -79,7 +81,8 @@ def make_jobs(vehicle: str, goals, param: str, values, *, knots: int = 61) -> li
     values = [float(v) for v in (values or [])]
     if not values:
         raise InputError("no --values to sweep over")
-    jobs = [SweepJob(vehicle, g, param, v, knots=knots) for g in goals for v in values]
+    jobs = [SweepJob(vehicle, g, param, v, knots=knots, solver=solver)
+            for g in goals for v in values]
     for job in jobs:
         job.problem()  # raises InputError naming the bad mission or value
     return jobs

@@ -234,24 +234,26 @@ class Transcription:
             prog.AddCost(cost, cost.vars())
 
     def _bound_rotor_speed_between_knots(self, lo, hi, pairs):
-        """Rotor speed bounds that hold everywhere inside each interval, not only at knots.
+        """Rotor speed bounds that hold everywhere inside the intervals ``pairs`` (interval,
+        rotor), not only at their knots.
 
         With a first-order-hold input the rotor speed is exactly quadratic in an interval,
-        w(c h) = w_k + h (a_k c + (a_k+1 - a_k) c^2 / 2), with curvature (a_k+1 - a_k) / h.
-        Bounding only the knots let the optimizer overshoot w_max between them (seen:
-        +28 rad/s at 31 knots on a free-time Phantom 2 flight).  Any point of the interval
-        lies within h/8 of one of c = 0, 1/4, 1/2, 3/4, 1, where the quadratic differs from
-        its extremum by at most |a_k+1 - a_k| h / 128; requiring
-        lo <= w(c h) +- (a_k+1 - a_k) h / 128 <= hi at those five points bounds the whole
-        interval (conservative by at most that margin).
+        w(c h) = w_k + h (a_k c + (a_k+1 - a_k) c^2 / 2), c in [0, 1].  Bounding only the
+        knots let the optimizer overshoot w_max between them (seen: +28 rad/s at 31 knots on
+        a free-time Phantom 2 flight).  Split at c = 1/2, each half is a quadratic whose
+        Bernstein control points are w_k, w_k + h a_k / 4, w(1/2) = w_k + h (3 a_k + a_k+1)
+        / 8 and w_k + h (2 a_k + a_k+1) / 4, w_k+1; a quadratic lies in the convex hull of
+        its control points, so bounding the three inner ones (the knots already are) bounds
+        the whole interval rigorously.  It is exact where the interval is straight or peaks
+        at c = 1/2 and conservative by at most h |a_k+1 - a_k| / 32.  (Sampling five points
+        with a margin h |a_k+1 - a_k| / 128 took ten rows, 40-47 IPOPT iterations on Q1's
+        missions and ended 0.01-0.4 J higher; these three rows take 25-30.)
         """
         mt, prog = self.mt, self.prog
         t = self.problem.time
         fixed_h = t.tf / (self.options.knots - 1) if isinstance(t, FixedTime) else None
-        terms = [(c, sigma) for c in (0.0, 0.25, 0.5, 0.75, 1.0) for sigma in (1.0, -1.0)]
         rotors = self.model.rotors
-        # g = w0 + h a0 (c - c^2/2 - sigma/128) + h a1 (c^2/2 + sigma/128)
-        coef = [(c - c * c / 2 - sigma / 128, c * c / 2 + sigma / 128) for c, sigma in terms]
+        coef = INNER_CONTROL_POINTS
         for k, j in pairs:
             w0, a0, a1 = mt.state(k)[rotors][j], mt.input(k)[j], mt.input(k + 1)[j]
             if fixed_h is not None:  # h is a constant: linear constraints
@@ -481,6 +483,9 @@ def _solve_once(problem, options, guess, between_knots) -> Result:
     return result
 
 
+# The inner Bernstein control points of w on the two halves of an interval, as
+# g = w_k + h (p0 a_k + p1 a_k+1): see Transcription._bound_rotor_speed_between_knots.
+INNER_CONTROL_POINTS = ((1 / 4, 0.0), (3 / 8, 1 / 8), (1 / 2, 1 / 4))
 BETWEEN_KNOTS_MARGIN = 0.02  # of w_max: intervals this close to a rotor bound get bounded
 
 

@@ -64,24 +64,29 @@ def _verdict(r) -> str:
     return text
 
 
+def _table2_pair(run):
+    """Table II (case, mode) solved direct (101 knots) and indirect; a worker's job."""
+    from .indirect import solve_indirect
+    from .transcription import SolveOptions, solve
+    problem = scenarios.planar_case(*run)
+    return solve(problem, SolveOptions(knots=101)), solve_indirect(problem)
+
+
 def reproduce_morbidi2021(out: Path, *, quick: bool, progress: bool) -> Path:
     """Table II, direct (collocation + IPOPT) and indirect (Algorithm 1) side by side."""
     from .indirect import solve_indirect
     from .plots import plot_convergence, plot_planar
-    from .sweep import Progress
+    from .sweep import Progress, parallel_map
     from .transcription import SolveOptions, solve
     table = scenarios.MORBIDI2021_TABLE2
     runs = ([(1, "t_min"), (4, "t_min")] if quick
             else [(n, m) for n in table for m in ("t_min", "free", "compare")])
     bar = Progress(len(runs) + 1) if progress else None
     rows, by_key = [], {}
-    for number, mode in runs:
-        problem = scenarios.planar_case(number, mode)
-        if bar:
-            sys.stderr.write(f"\rsolving {problem.name} ...".ljust(70))
-            sys.stderr.flush()
-        d = solve(problem, SolveOptions(knots=101))
-        i = solve_indirect(problem)
+    pairs = parallel_map(_table2_pair, runs, on_result=(
+        (lambda pair: bar.update(dict(goal=pair[0].problem.get("name", ""), param="case",
+                                      value=0))) if bar else None))
+    for (number, mode), (d, i) in zip(runs, pairs):
         by_key[(number, mode)] = (d, i)
         c = table[number]
         paper_T, paper_E = {"t_min": c.fixed_t_min, "free": c.free,
@@ -94,8 +99,6 @@ def reproduce_morbidi2021(out: Path, *, quick: bool, progress: bool) -> Path:
             f" J) | {i.tf_s:.4f} s, {i.energy_J:.4f} J ({100 * (i.energy_J / paper_E - 1):+.2f}"
             f" %), {i.iterations} it, gradient {max(pg.values()):.2g} | {_verdict(i)} | "
             f"{d.solve_time_s:.2f} s / {i.solve_time_s:.2f} s |")
-        if bar:
-            bar.update(dict(goal=problem.name, param="case", value=number))
     # The OpenOCL comparison: case 3, T = 2.5 s, 30 intervals (31 knots).
     ocl = scenarios.planar_case(3, "compare")
     d31 = solve(ocl, SolveOptions(knots=31, coarse_knots=0))

@@ -108,19 +108,20 @@ class Progress:
         self.stream.flush()
 
 
-def run_sweep(jobs: list[SweepJob], *, workers: int | None = None,
-              dask_scheduler: str | None = None, progress: bool = True) -> list[dict]:
-    """Run the jobs in parallel; rows come back in the order of ``jobs``."""
-    bar = Progress(len(jobs)) if progress else None
-    rows: list = [None] * len(jobs)
+def parallel_map(function, items: list, *, workers: int | None = None,
+                 dask_scheduler: str | None = None, on_result=None) -> list:
+    """``[function(item) for item in items]`` in worker processes (a local pool, or a Dask
+    distributed cluster); results in the order of ``items``.  ``function`` must be a
+    module-level function; ``on_result(result)`` is called as each one arrives."""
+    results: list = [None] * len(items)
 
     def collect(futures, completed):
         for future in completed(futures):
             i = futures[future]
-            rows[i] = future.result()
-            if bar:
-                bar.update(rows[i])
-        return rows
+            results[i] = future.result()
+            if on_result:
+                on_result(results[i])
+        return results
 
     if dask_scheduler:
         try:
@@ -133,12 +134,20 @@ def run_sweep(jobs: list[SweepJob], *, workers: int | None = None,
         except (OSError, TimeoutError) as e:
             raise InputError(f"cannot reach the Dask scheduler at {dask_scheduler}: {e}") from None
         with client:
-            return collect({client.submit(run_job, job, pure=False): i
-                            for i, job in enumerate(jobs)}, dask_completed)
-    workers = workers or max(1, min(len(jobs), os.cpu_count() or 1))
+            return collect({client.submit(function, item, pure=False): i
+                            for i, item in enumerate(items)}, dask_completed)
+    workers = workers or max(1, min(len(items), os.cpu_count() or 1))
     with ProcessPoolExecutor(max_workers=workers) as pool:
-        return collect({pool.submit(run_job, job): i for i, job in enumerate(jobs)},
+        return collect({pool.submit(function, item): i for i, item in enumerate(items)},
                        as_completed)
+
+
+def run_sweep(jobs: list[SweepJob], *, workers: int | None = None,
+              dask_scheduler: str | None = None, progress: bool = True) -> list[dict]:
+    """Run the jobs in parallel; rows come back in the order of ``jobs``."""
+    bar = Progress(len(jobs)) if progress else None
+    return parallel_map(run_job, jobs, workers=workers, dask_scheduler=dask_scheduler,
+                        on_result=bar.update if bar else None)
 
 
 def write_csv(rows: list[dict], path) -> None:

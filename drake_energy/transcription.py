@@ -355,7 +355,8 @@ class Transcription:
 def describe(problem: Problem) -> dict:
     """A JSON-friendly description of a problem."""
     t = problem.time
-    d = dict(kind=problem.kind, model=problem.model.name, vehicle=problem.vehicle.name,
+    d = dict(name=problem.name, kind=problem.kind, model=problem.model.name,
+             vehicle=problem.vehicle.name,
              mass_kg=problem.vehicle.m, start=list(problem.start), goal=list(problem.goal),
              hover_speed_rad_s=problem.vehicle.hover_speed,
              w_max_rad_s=problem.vehicle.w_max, max_rotor_accel=problem.accel_bound)

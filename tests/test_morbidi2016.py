@@ -91,13 +91,17 @@ def test_free_end_time_never_costs_more_than_a_fixed_time_in_its_range(
     assert r.verification["max_rotor_speed_rad_s"] <= phantom2().w_max + 1.0
 
 
-@pytest.mark.slow  # explicit Euler converges slowly with IPOPT (minutes at 101 knots)
-def test_direct_transcription_agrees_with_collocation(scenario1_result):
-    r = solve(scenarios.scenario1(), SolveOptions(knots=101, method="transcription"))
+def test_direct_transcription_optimum_exploits_euler_and_is_rejected():
+    # Solved to its exact optimum, the explicit-Euler program (ZOH inputs, the energy state
+    # integrated by Euler too) chatters the rotor accelerations between knots and counts
+    # far less energy than the replayed e*i: the verification must reject it.  (Drake's
+    # limited-memory IPOPT stopped near the collocation optimum before reaching this.)
+    r = solve(scenarios.scenario1(), SolveOptions(knots=51, method="transcription"))
+    v = r.verification
     assert r.extra["solver_converged"], r.solver_status
     assert r.input_interpolation == "zero_order_hold"
-    # Explicit Euler is first order: within 0.5 % of the collocation optimum at 101 knots.
-    assert r.energy_J == pytest.approx(scenario1_result.energy_J, rel=5e-3)
+    assert not r.success and not v["checks"]["energy"]
+    assert r.energy_J < v["energy_resimulated_J"] * 0.95
 
 
 @pytest.mark.slow

@@ -123,10 +123,7 @@ class SlidingModeController(LeafSystem):
         # The paper's targets, with the measured yaw in place of psi_d (equal once the yaw
         # has converged; ours converges slowly under the 0.049 N m yaw-torque limit, and
         # targets computed for the wrong heading tilt the thrust the wrong way).
-        y = x[10]
-        phi_d = math.asin(np.clip((nu[0] * math.sin(y) - nu[1] * math.cos(y)), -1, 1))
-        theta_d = math.asin(np.clip((nu[0] - math.sin(phi_d) * math.sin(y))
-                                    / (math.cos(phi_d) * math.cos(y)), -1, 1))
+        phi_d, theta_d = attitude_targets(nu, x[10])
         att = x[[6, 8, 10]]
         rates = x[[7, 9, 11]]
         kp = np.array([g.k_po, g.k_po, g.k_po if g.k_po_yaw is None else g.k_po_yaw])
@@ -164,6 +161,16 @@ class SlidingModeController(LeafSystem):
             t = rp
         q = np.clip(L @ np.concatenate([[u1], t]), 0.0, w2max)
         return np.concatenate([[u1], t]), q
+
+def attitude_targets(nu, yaw: float) -> tuple[float, float]:
+    """Roll and pitch [rad] that point the thrust along the unit vector ``nu`` at ``yaw``
+    [rad], morbidi2016 Sect. IV-A: phi_d = asin(nu1 sin psi - nu2 cos psi), theta_d =
+    asin((nu1 - sin phi_d sin psi) / (cos phi_d cos psi)) (clipped to asin's domain)."""
+    phi_d = math.asin(np.clip(nu[0] * math.sin(yaw) - nu[1] * math.cos(yaw), -1, 1))
+    theta_d = math.asin(np.clip((nu[0] - math.sin(phi_d) * math.sin(yaw))
+                                / (math.cos(phi_d) * math.cos(yaw)), -1, 1))
+    return phi_d, theta_d
+
 
 def _largest_feasible(feasible, iterations: int = 24) -> float:
     """Largest s in [0, 1] with feasible(s) (bisection; feasible(0) is assumed)."""

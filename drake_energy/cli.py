@@ -229,7 +229,7 @@ def cmd_sweep(args) -> int:
 def build_problem(args):
     """Problem and SolveOptions from parsed arguments (raises InputError)."""
     from .params import get_vehicle
-    from .problems import FixedEnergy, FixedTime, FreeTime, PlanarProblem, Problem
+    from .problems import FixedEnergy, FixedTime, FreeTime, Problem
     from .transcription import SolveOptions
 
     vehicle = get_vehicle(args.vehicle, mass=args.mass)

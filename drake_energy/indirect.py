@@ -365,7 +365,7 @@ def solve_indirect(problem: PlanarProblem, options: IndirectOptions | None = Non
                 window * abs(J_new))
         else:
             rel = abs(J_new - J) / abs(J)
-        du, dT = u_new - u, T_new - T
+        du = u_new - u
         u, T, J = u_new, T_new, J_new
         history.append(J)
         lam_, gu_d, gT_new = ind.backward(u, T, y_new, stages)

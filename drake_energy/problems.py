@@ -13,7 +13,7 @@ from typing import Union
 
 import numpy as np
 
-from .dynamics import MODEL_3D, MODEL_PLANAR, STATE_NAMES_3D
+from .dynamics import MODEL_3D, MODEL_PLANAR
 from .errors import InputError
 from .params import PlanarVehicle, Vehicle
 

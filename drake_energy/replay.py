@@ -58,7 +58,8 @@ class QuadrotorGeometry(LeafSystem):
             self._add(scene_graph, frame, f"hub{j + 1}", Cylinder(0.018, 0.03), color)
             self.prop_frames.append(frame)
         self.DeclareVectorInputPort("pose_and_spin", 10)
-        self.DeclareAbstractOutputPort("geometry_pose", lambda: AbstractValue.Make(FramePoseVector()),
+        self.DeclareAbstractOutputPort("geometry_pose",
+                                       lambda: AbstractValue.Make(FramePoseVector()),
                                        self._calc_poses)
 
     def _add(self, scene_graph, frame, name, shape, color, X=None):

@@ -101,7 +101,7 @@ def reproduce_morbidi2021(out: Path, *, quick: bool, progress: bool) -> Path:
             f"{d.solve_time_s:.2f} s / {i.solve_time_s:.2f} s |")
     # The OpenOCL comparison: case 3, T = 2.5 s, 30 intervals (31 knots).
     ocl = scenarios.planar_case(3, "compare")
-    d31 = solve(ocl, SolveOptions(knots=31, coarse_knots=0))
+    d31 = solve(ocl, SolveOptions(knots=31))
     if bar:
         bar.update(dict(goal="OpenOCL comparison", param="case", value=3))
         sys.stderr.write("\n")

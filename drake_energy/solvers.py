@@ -301,8 +301,9 @@ class _Rows:
         return first
 
     def finish(self):
-        cat = (lambda parts, dtype=float: np.concatenate(parts).astype(dtype)
-               if parts else np.zeros(0, dtype))
+        def cat(parts, dtype=float):
+            return np.concatenate(parts).astype(dtype) if parts else np.zeros(0, dtype)
+
         self.lin_rows, self.lin_cols = cat(self.lin_rows, int), cat(self.lin_cols, int)
         self.quad_rows, self.quad_i = cat(self.quad_rows, int), cat(self.quad_i, int)
         self.quad_j = cat(self.quad_j, int)
@@ -614,7 +615,9 @@ class _Translation:
     def g_bounds(self):
         lb = self.con_row_lb + [np.concatenate(self.con_group_lb[k]) for k in self.con_groups]
         ub = self.con_row_ub + [np.concatenate(self.con_group_ub[k]) for k in self.con_groups]
-        cat = (lambda parts: np.concatenate(parts) if parts else np.zeros(0))
+        def cat(parts):
+            return np.concatenate(parts) if parts else np.zeros(0)
+
         return cat(lb), cat(ub)
 
     def structure_key(self) -> tuple:

@@ -206,7 +206,8 @@ EnergyMeter = EnergyMeter_[None]
 KiBaMBattery = KiBaMBattery_[None]
 
 
-def build_flight_diagram(vehicle: Vehicle, *, input_trajectory=None, battery: Battery | None = None):
+def build_flight_diagram(vehicle: Vehicle, *, input_trajectory=None,
+                         battery: Battery | None = None):
     """Quadrotor (3D or planar, by the vehicle) + motors (or the power polynomial) + energy
     meter (+ battery).
 
@@ -240,7 +241,8 @@ def build_flight_diagram(vehicle: Vehicle, *, input_trajectory=None, battery: Ba
     kibam = None
     if battery is not None:
         kibam = builder.AddNamedSystem("battery", KiBaMBattery(battery))
-        total = builder.AddNamedSystem("discharge_current", MatrixGain(np.ones((1, vehicle.n_rotors))))
+        total = builder.AddNamedSystem("discharge_current",
+                                       MatrixGain(np.ones((1, vehicle.n_rotors))))
         builder.Connect(motors.GetOutputPort("current"), total.get_input_port(0))
         builder.Connect(total.get_output_port(0), kibam.get_input_port(0))
         builder.ExportOutput(kibam.get_output_port(0), "charge")

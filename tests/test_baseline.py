@@ -6,28 +6,26 @@ import numpy as np
 import pytest
 
 from drake_energy import scenarios
-from drake_energy.baseline import BaselineGains, SlidingModeController, simulate_baseline
+from drake_energy.baseline import (BaselineGains, SlidingModeController, attitude_targets,
+                                   simulate_baseline)
 from drake_energy.params import phantom2
 
 
 def test_attitude_targets_recover_the_attitude_that_points_the_thrust():
-    """phi_d, theta_d of Sect. IV-A invert the thrust direction of eq. (4)."""
-    v = phantom2()
-    c = SlidingModeController(v, (0, 0, 0), math.pi / 4, BaselineGains())
+    """phi_d, theta_d of Sect. IV-A invert the thrust direction of eq. (4) (the function the
+    controller calls)."""
+    from drake_energy.dynamics import body_z_axis
     for phi, th, psi in ((0.1, -0.2, 0.3), (-0.3, 0.25, math.pi / 4), (0.05, 0.4, -1.0)):
-        b3 = np.array([math.sin(phi) * math.sin(psi) + math.cos(phi) * math.cos(psi) * math.sin(th),
-                       math.cos(phi) * math.sin(th) * math.sin(psi) - math.cos(psi) * math.sin(phi),
-                       math.cos(th) * math.cos(phi)])
-        x = np.zeros(16)
-        x[10] = psi
-        x[12:16] = v.hover_speed
-        # a force demand along b3: hover force is m g e3, so pick the position error that
-        # makes the controller ask for exactly m g b3 / cos... -> test the formula directly
-        nu = b3
-        y = psi
-        phi_d = math.asin(nu[0] * math.sin(y) - nu[1] * math.cos(y))
-        theta_d = math.asin((nu[0] - math.sin(phi_d) * math.sin(y)) / (math.cos(phi_d) * math.cos(y)))
+        nu = np.array(body_z_axis(phi, th, psi), float)
+        phi_d, theta_d = attitude_targets(nu, psi)
         assert phi_d == pytest.approx(phi, abs=1e-12) and theta_d == pytest.approx(th, abs=1e-12)
+    # The controller aims the thrust with them: a hover demand asks for a level attitude.
+    v = phantom2()
+    c = SlidingModeController(v, (0, 0, 0), 0.0, BaselineGains())
+    x = np.zeros(16)
+    x[12:16] = v.hover_speed
+    thrust, tau_phi, tau_theta, _ = c.command(x, np.zeros(3))[0]
+    assert thrust == pytest.approx(v.m * v.g, rel=1e-9) and tau_phi == tau_theta == 0.0
 
 
 def test_allocation_keeps_every_rotor_in_bounds_and_yaw_yields_first():

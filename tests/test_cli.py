@@ -14,7 +14,8 @@ def _run(*args):
 
 
 @pytest.mark.parametrize("args, message", [
-    (["--vehicle", "falcon"], "unknown vehicle 'falcon'; known vehicles: phantom2, planar-morbidi2021, q1, q2"),
+    (["--vehicle", "falcon"],
+     "unknown vehicle 'falcon'; known vehicles: phantom2, planar-morbidi2021, q1, q2"),
     (["--tf", "-3"], "end time --tf must be a positive number"),
     (["--tf", "0"], "end time --tf must be a positive number"),
     (["--free-time", "--tf-min", "9", "--tf-max", "3"], "--tf-min (9.0 s) is larger"),

@@ -12,7 +12,6 @@ from drake_energy import scenarios
 from drake_energy.cli import main
 from drake_energy.indirect import Compiled, Indirect, IndirectOptions, solve_indirect
 from drake_energy.params import planar_morbidi2021
-from drake_energy.problems import FixedTime, FreeTime, PlanarProblem
 from drake_energy.systems import PlanarQuadrotor, PlanarQuadrotor_
 from drake_energy.transcription import SolveOptions, solve
 
@@ -133,7 +132,7 @@ def test_free_time_is_never_worse_than_either_fixed_time():
 
 def test_openocl_comparison_case3_31_knots():
     """Case 3 at T = 2.5 s on 30 intervals: verified and no worse than OpenOCL's J."""
-    r = solve(scenarios.planar_case(3, "compare"), SolveOptions(knots=31, coarse_knots=0))
+    r = solve(scenarios.planar_case(3, "compare"), SolveOptions(knots=31))
     assert r.success
     assert r.extra["objective_J"] < scenarios.MORBIDI2021["openocl_case3_J"].value
     assert r.verification["max_rotor_speed_bound_violation"] == 0.0
@@ -241,9 +240,9 @@ def test_terminal_hover_ends_in_hover_and_costs_more_than_free_rotors():
     """With pitch and rotor speeds free at T (the paper), the optimum spins the rotors down
     and regenerates; asking for hover at T removes that and costs more."""
     from dataclasses import replace
-    free = solve(scenarios.planar_case(3, "compare"), SolveOptions(knots=31, coarse_knots=0))
+    free = solve(scenarios.planar_case(3, "compare"), SolveOptions(knots=31))
     hover = solve(replace(scenarios.planar_case(3, "compare", hard_terminal=True),
-                          terminal_hover=True), SolveOptions(knots=31, coarse_knots=0))
+                          terminal_hover=True), SolveOptions(knots=31))
     assert free.success and hover.success
     v = hover.verification
     assert v["terminal_rotor_speed_error_rad_s"] < 2.0 and v["terminal_attitude_error_rad"] < 0.02

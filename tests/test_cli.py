@@ -13,6 +13,7 @@ def _run(*args):
                           capture_output=True, text=True, timeout=600)
 
 
+@pytest.mark.fast
 @pytest.mark.parametrize("args, message", [
     (["--vehicle", "falcon"],
      "unknown vehicle 'falcon'; known vehicles: phantom2, planar-morbidi2021, q1, q2"),
@@ -52,6 +53,7 @@ def test_solve_writes_the_schema(tmp_path):
     assert d["verification"]["passed"] is True
 
 
+@pytest.mark.fast
 def test_infeasible_budget_is_refused_with_the_least_energy(tmp_path):
     out = tmp_path / "f.json"
     # Hovering alone needs ~1.3 kW; 500 J cannot carry the vehicle 5 m in any time >= 0.5 s.
@@ -112,6 +114,7 @@ def test_reproduce_morbidi2021_quick(tmp_path):
         assert (tmp_path / name).stat().st_size > 10_000
 
 
+@pytest.mark.fast
 def test_battery_on_a_coefficient_vehicle_is_refused_before_solving(capsys, monkeypatch):
     import drake_energy.transcription as transcription
 

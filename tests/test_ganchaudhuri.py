@@ -19,6 +19,7 @@ def _check_table3(name, vehicle, knots=61):
     return r
 
 
+@pytest.mark.fast
 def test_q2_m1_vertical_flight():
     r = _check_table3("M1", "q2")
     assert "polynomial" in r.verification["energy_model"]  # Q2 has no motor constants
@@ -38,6 +39,7 @@ def test_table3(name, vehicle):
     _check_table3(name, vehicle, knots=101)
 
 
+@pytest.mark.fast
 def test_theorem1_bounds_for_q1():
     b = theorem1_bounds(get_vehicle("q1"))
     pub = scenarios.GANCHAUDHURI_THEOREM1_Q1
@@ -50,6 +52,7 @@ def test_theorem1_bounds_for_q1():
     assert b.tau_psi[1] == pytest.approx(2 * 2.2518e-8 * 1047.19**2, rel=1e-6)
 
 
+@pytest.mark.fast
 def test_preset_bounds_and_limits():
     q1 = get_vehicle("q1")
     lo, hi = Problem(vehicle=q1, goal=(1, 1, 1), time=FreeTime(1, 10)).state_lower_upper()

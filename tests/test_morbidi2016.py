@@ -119,6 +119,7 @@ def test_each_interval_replays_onto_the_next_knot(scenario1_result):
     assert d["position_m"] < scenario1_result.verification["terminal_position_error_m"]
 
 
+@pytest.mark.fast
 def test_scenario3_hover_paced_time_is_the_papers_end_time():
     # E_tot / P_hover: how long the budget lasts when hovering; the paper's tf sits here.
     from drake_energy.dynamics import hover_power

@@ -23,6 +23,7 @@ def vehicle():
     return planar_morbidi2021()
 
 
+@pytest.mark.fast
 def test_preset_hover_and_inertia(vehicle):
     # Sect. VI: hover 357.89 rad/s; Table I: J_m = M r^2 / 2, J_L = n M_bl (r - eps)^2 / 4.
     assert vehicle.hover_speed == pytest.approx(scenarios.MORBIDI2021["hover"].value, abs=5e-3)
@@ -36,6 +37,7 @@ def test_preset_hover_and_inertia(vehicle):
         dyn.rotor_power(w, 0.0, vehicle.energy), rel=1e-12)
 
 
+@pytest.mark.fast
 def test_planar_rhs_is_eq22_with_rotated_drag():
     v = planar_morbidi2021()
     v = type(v)(**{**v.__dict__, "beta_x": 0.3, "beta_z": 0.1})  # beta_x != beta_z
@@ -56,6 +58,7 @@ def test_planar_rhs_is_eq22_with_rotated_drag():
         np.testing.assert_allclose(f[6:8], a)
 
 
+@pytest.mark.fast
 def test_planar_system_autodiff_copy_keeps_the_vehicle(vehicle):
     heavy = vehicle.with_mass(1.7)
     ad = PlanarQuadrotor(heavy).ToAutoDiffXd()
@@ -63,6 +66,7 @@ def test_planar_system_autodiff_copy_keeps_the_vehicle(vehicle):
     assert ad.vehicle.m == 1.7
 
 
+@pytest.mark.fast
 def test_compiled_equations_match_dynamics_and_gradient_is_exact(vehicle):
     c = Compiled(vehicle)
     rng = np.random.default_rng(2)
@@ -130,6 +134,7 @@ def test_free_time_is_never_worse_than_either_fixed_time():
     assert 0.02 < saving < 0.30
 
 
+@pytest.mark.fast
 def test_openocl_comparison_case3_31_knots():
     """Case 3 at T = 2.5 s on 30 intervals: verified and no worse than OpenOCL's J."""
     r = solve(scenarios.planar_case(3, "compare"), SolveOptions(knots=31))
@@ -148,6 +153,7 @@ def test_hard_terminal_meets_the_goal_exactly_at_slightly_higher_energy():
     assert hard.energy_J == pytest.approx(soft.energy_J, rel=2e-3)
 
 
+@pytest.mark.fast
 @pytest.mark.parametrize("args, message", [
     (["--vehicle", "planar-morbidi2021", "--goal", "1", "2", "3"],
      "--goal needs 2 finite coordinates X Z in m for vehicle 'planar-morbidi2021'"),
@@ -202,6 +208,7 @@ def test_indirect_free_time_finds_the_direct_free_optimum():
     assert i.energy_J < TABLE[1].free[1]
 
 
+@pytest.mark.fast
 def test_paper_step_rule_descends_monotonically_and_options_are_checked():
     """Algorithm 1 as printed (steps carried over, shrunk by kappa): J decreases at every
     accepted iteration (Step 6); bad options are one clear InputError."""

@@ -5,6 +5,8 @@ from drake_energy import InputError, get_vehicle, phantom2
 from drake_energy import dynamics as dyn
 from drake_energy.scenarios import MORBIDI2016
 
+pytestmark = pytest.mark.fast  # the fast tier: python3 -m pytest -m fast
+
 
 def test_hover_speeds_come_from_the_mass():
     # The paper quotes hover speeds rounded to 10 rpm; the exact equilibrium is also checked.

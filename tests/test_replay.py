@@ -33,6 +33,7 @@ def test_page_is_standalone_and_holds_the_animation(page):
     assert html.stat().st_size > 1_000_000
 
 
+@pytest.mark.fast
 def test_missing_or_foreign_result_files_are_named(tmp_path, capsys):
     assert main(["replay", str(tmp_path / "none.json"), "--html", str(tmp_path / "x.html")]) == 2
     bad = tmp_path / "bad.json"

@@ -6,6 +6,8 @@ import pytest
 from drake_energy import InputError, Result
 from drake_energy.results import SCHEMA_VERSION
 
+pytestmark = pytest.mark.fast  # the fast tier: python3 -m pytest -m fast
+
 STATE_NAMES = "x vx y vy z vz phi phi_dot theta theta_dot psi psi_dot w1 w2 w3 w4".split()
 
 

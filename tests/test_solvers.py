@@ -11,6 +11,8 @@ from pydrake.solvers import IpoptSolver, MathematicalProgram
 from drake_energy import FixedEnergy, FreeTime, InputError, scenarios, solvers
 from drake_energy.transcription import SolveOptions, Transcription, solve
 
+pytestmark = pytest.mark.fast  # the fast tier: python3 -m pytest -m fast
+
 
 def _random_point(tr, rng):
     """Decision variables near the flight's scales: states around the boundary values,

@@ -30,6 +30,7 @@ def test_sweep_cli_writes_rows_and_figure(tmp_path, capsys):
     assert fig.stat().st_size > 10_000
 
 
+@pytest.mark.fast
 def test_a_failed_solve_is_a_row_not_a_crash():
     # 25 m up in at most 1 s with |vz| <= 10 m/s cannot be done.
     job = SweepJob("q2", GOAL, "mass", 3.0, knots=21, tf_min=0.5, tf_max=1.0)
@@ -38,6 +39,7 @@ def test_a_failed_solve_is_a_row_not_a_crash():
     assert row["goal"] == "0 0 25" and row["value"] == 3.0
 
 
+@pytest.mark.fast
 @pytest.mark.parametrize("kwargs, message", [
     (dict(goals=[GOAL], param="wingspan", values=[1.0]), "unknown sweep parameter 'wingspan'"),
     (dict(goals=[], param="mass", values=[1.0]), "the mission list is empty"),

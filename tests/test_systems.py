@@ -9,6 +9,8 @@ from drake_energy.systems import (BldcMotors, KiBaMBattery, QuadState, Quadrotor
                                   build_flight_diagram)
 from drake_energy.transcription import ScaledFlight, scaled_rhs, symbolic_plant
 
+pytestmark = pytest.mark.fast  # the fast tier: python3 -m pytest -m fast
+
 
 def _derivatives(system, x, u):
     context = system.CreateDefaultContext()

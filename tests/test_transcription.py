@@ -1,8 +1,11 @@
 """Transcription details: the rotor-speed bound between knots."""
 
+import pytest
 import numpy as np
 
 from drake_energy.transcription import INNER_CONTROL_POINTS
+
+pytestmark = pytest.mark.fast  # the fast tier: python3 -m pytest -m fast
 
 
 def test_inner_control_points_bound_the_rotor_speed_inside_an_interval():

@@ -43,10 +43,14 @@ from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 
 from . import dynamics as dyn
+from .models import get_model, model_of
 from .errors import InputError
 from .params import Vehicle
 from .results import Result
 from .systems import build_flight_diagram
+
+
+MODEL = get_model("quadrotor3d")  # the controller flies the 16-state quadrotor
 
 
 @dataclass(frozen=True)
@@ -193,9 +197,9 @@ def simulate_baseline(vehicle: Vehicle, goal=(4.0, 5.0, 6.0), *, tf: float = 20.
     (the boundary-layer sliding term leaves an offset of up to k3 / k2 = 3.3 cm per axis that
     the integral in sigma removes only slowly).
     """
-    if vehicle.planar:
-        raise InputError("the sliding-mode baseline is morbidi2016's 3D controller; use a 3D "
-                         "vehicle such as phantom2")
+    if model_of(vehicle) is not MODEL:
+        raise InputError("the sliding-mode baseline is morbidi2016's 3D quadrotor controller; "
+                         "use a quadrotor such as phantom2")
     if not (isinstance(tf, (int, float)) and math.isfinite(tf) and tf > 0):
         raise InputError(f"--tf must be a positive number of seconds, got {tf}")
     goal = tuple(float(c) for c in goal)
@@ -231,8 +235,8 @@ def simulate_baseline(vehicle: Vehicle, goal=(4.0, 5.0, 6.0), *, tf: float = 20.
     err = float(np.linalg.norm(x[-1, [0, 2, 4]] - np.array(goal)))
     seconds = time.perf_counter() - start
     return Result(
-        t=ts, state_names=list(dyn.STATE_NAMES_3D) + ["energy_J"],
-        x=np.column_stack([x, energy]), input_names=list(dyn.INPUT_NAMES_3D), u=np.array(us),
+        t=ts, state_names=list(MODEL.state_names) + ["energy_J"],
+        x=np.column_stack([x, energy]), input_names=list(MODEL.input_names), u=np.array(us),
         input_interpolation="first_order_hold", energy_J=float(energy[-1]), tf_s=float(tf),
         success=err < 0.1, solver="sliding-mode baseline (closed loop)",
         solver_status=f"simulated {tf:g} s, final position error {err:.3g} m",

@@ -237,7 +237,8 @@ def build_problem(args):
         vehicle = vehicle.with_limits(w_max=args.max_rotor_speed)
     options = SolveOptions(knots=args.knots, method="collocation" if args.method == "indirect"
                            else args.method, solver=args.solver)
-    if vehicle.planar:
+    from .models import model_of
+    if model_of(vehicle).dimension == 2:
         return _planar_problem(args, vehicle), options
     if args.method == "indirect":
         raise InputError("--method indirect is morbidi2021's planar method; use "

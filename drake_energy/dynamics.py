@@ -1,4 +1,7 @@
-"""The equations, written once and scalar-generic (float, AutoDiffXd, symbolic Expression).
+"""The equations shared by the models, written once and scalar-generic (float, AutoDiffXd,
+symbolic Expression): the rigid body of eq. (4), the rotor allocation, the motors' power,
+current and voltage, the KiBaM battery.  Each vehicle model's own state equation lives in its
+module of :mod:`drake_energy.models`.
 
 Every path (LeafSystems, transcription, verification) calls these functions, so an equation
 changes in one place.  Arguments are sequences of one scalar type; results are numpy object
@@ -7,34 +10,26 @@ arrays (or floats).  Units: SI (m, s, rad, rad/s, rad/s^2, W, A, V).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Callable
-
 import numpy as np
 from pydrake import math as drake_math
 
 from .params import Battery, EnergyCoefficients, MotorParams, Vehicle
 
-STATE_NAMES_3D = ("x vx y vy z vz phi phi_dot theta theta_dot psi psi_dot "
-                  "w1 w2 w3 w4").split()
-INPUT_NAMES_3D = ("a1", "a2", "a3", "a4")
-STATE_NAMES_PLANAR = ("x", "vx", "z", "vz", "theta", "theta_dot", "w_r", "w_l")
-INPUT_NAMES_PLANAR = ("a_r", "a_l")
+def sin(v):
+    """sin for float, AutoDiffXd and Expression alike."""
+    return drake_math.sin(v)
 
 
-def _sin(v):
-    return drake_math.sin(v)  # dispatches on float, AutoDiffXd and Expression
-
-
-def _cos(v):
+def cos(v):
+    """cos for float, AutoDiffXd and Expression alike."""
     return drake_math.cos(v)
 
 
 def body_z_axis(phi, theta, psi):
     """The thrust direction R e3 in the world frame for roll, pitch, yaw [rad] (eq. 4)."""
-    sphi, cphi = _sin(phi), _cos(phi)
-    sth, cth = _sin(theta), _cos(theta)
-    spsi, cpsi = _sin(psi), _cos(psi)
+    sphi, cphi = sin(phi), cos(phi)
+    sth, cth = sin(theta), cos(theta)
+    spsi, cpsi = sin(psi), cos(psi)
     return (sphi * spsi + cphi * cpsi * sth, cphi * sth * spsi - cpsi * sphi, cth * cphi)
 
 
@@ -89,81 +84,6 @@ def allocation_inverse(vehicle: Vehicle) -> np.ndarray:
     forward = np.array([[kb, kb, kb, kb], [0, ell * kb, 0, -ell * kb],
                         [-ell * kb, 0, ell * kb, 0], [kt, -kt, kt, -kt]])
     return np.linalg.inv(forward)
-
-
-def quad3d_rhs(x, a, vehicle: Vehicle):
-    """Time derivative of the 16 states of morbidi2016 eq. (9).
-
-    x = [x vx y vy z vz phi phi_dot theta theta_dot psi psi_dot w1 w2 w3 w4] (m, m/s, rad,
-    rad/s), a = rotor accelerations [rad/s^2].  Rotors 1 and 3 spin counter-clockwise.
-    """
-    w1, w2, w3, w4 = x[12], x[13], x[14], x[15]
-    T, tau_phi, tau_theta, tau_psi = thrust_torques((w1 * w1, w2 * w2, w3 * w3, w4 * w4),
-                                                    vehicle)
-    body = rigid_body_rhs(x[:12], T, tau_phi, tau_theta, tau_psi, w1 - w2 + w3 - w4, vehicle)
-    return np.array(body + [a[0], a[1], a[2], a[3]])
-
-
-def planar_rhs(x, a, vehicle):
-    """Time derivative of the 8 states of morbidi2021 Sect. V, eqs. (21)-(22).
-
-    x = [x vx z vz theta theta_dot w_r w_l] (m, m/s, rad, rad/s), a = [a_r a_l] [rad/s^2].
-    Thrust f = c_f (w_r^2 + w_l^2), moment tau = d c_f (w_r^2 - w_l^2); body-frame drag
-    B(theta) v with B = R diag(beta_x, beta_z) R^T, expanded as printed in f(x, u).
-    """
-    px, vx, pz, vz, th, om, wr, wl = x
-    qr, ql = wr * wr, wl * wl
-    f = vehicle.kappa_b * (qr + ql)
-    tau = vehicle.d * vehicle.kappa_b * (qr - ql)
-    s, c = _sin(th), _cos(th)
-    bx, bz = vehicle.beta_x, vehicle.beta_z
-    b_xx = bx * c * c + bz * s * s
-    b_xz = (bx - bz) * c * s
-    b_zz = bz * c * c + bx * s * s
-    return np.array([
-        vx,
-        -f / vehicle.m * s - b_xx * vx - b_xz * vz,
-        vz,
-        -vehicle.g + f / vehicle.m * c - b_zz * vz - b_xz * vx,
-        om,
-        tau / vehicle.I,
-        a[0],
-        a[1],
-    ])
-
-
-@dataclass(frozen=True)
-class Model:
-    """Where things are in a model's state vector; ``rhs(x, a, vehicle)`` its dynamics."""
-
-    name: str
-    state_names: tuple
-    input_names: tuple
-    rotors: slice  # rotor speeds [rad/s]
-    position: tuple  # indices of positions [m]
-    velocity: tuple  # indices of velocities [m/s]
-    attitude: tuple  # indices of angles [rad]
-    rates: tuple  # indices of angular rates [rad/s]
-    rhs: Callable
-
-    @property
-    def n_x(self) -> int:
-        return len(self.state_names)
-
-    @property
-    def n_u(self) -> int:
-        return len(self.input_names)
-
-
-MODEL_3D = Model("quadrotor3d", tuple(STATE_NAMES_3D), INPUT_NAMES_3D, slice(12, 16),
-                 (0, 2, 4), (1, 3, 5), (6, 8, 10), (7, 9, 11), quad3d_rhs)
-MODEL_PLANAR = Model("planar", STATE_NAMES_PLANAR, INPUT_NAMES_PLANAR, slice(6, 8),
-                     (0, 2), (1, 3), (4,), (5,), planar_rhs)
-
-
-def model_of(vehicle) -> Model:
-    """The state layout and dynamics of a vehicle (3D or planar)."""
-    return MODEL_PLANAR if getattr(vehicle, "planar", False) else MODEL_3D
 
 
 def rotor_power(w, a, c: EnergyCoefficients):

@@ -24,12 +24,16 @@ import numpy as np
 from pydrake.symbolic import Jacobian, Variable
 
 from . import dynamics as dyn
+from .models import get_model
 from .errors import InputError
 from .problems import FixedTime, FreeTime, PlanarProblem
 from .results import Result
 
 
 # -- symbolic model -> numpy code ----------------------------------------------------------
+MODEL = get_model("planar")  # Algorithm 1 is morbidi2021's method for the planar model
+
+
 class Compiled:
     """phi(x, u) = [f(x, u); F(x, u); P(x)] and its Jacobians as vectorized numpy functions.
 
@@ -43,7 +47,7 @@ class Compiled:
     def __init__(self, vehicle, bound_weight: float = 1e4):
         self.bound_weight = float(bound_weight)
         self.w_max = float(vehicle.w_max)
-        m = dyn.MODEL_PLANAR
+        m = MODEL
         xs = [Variable(f"x{i}") for i in range(m.n_x)]
         us = [Variable(f"u{j}") for j in range(m.n_u)]
         x = np.array([1.0 * v for v in xs])  # Expressions
@@ -420,8 +424,7 @@ def solve_indirect(problem: PlanarProblem, options: IndirectOptions | None = Non
 
 def _finalize(result: Result, problem, verify: bool) -> Result:
     """Describe ``problem`` (not an inner stage's) in the result and verify it if asked."""
-    from .transcription import describe
-    result.problem = describe(problem)
+    result.problem = problem.describe()
     if verify:
         from .verify import verify_result
         verify_result(result, problem)
@@ -515,7 +518,7 @@ def _result(problem, o, u, T, y, lam, J, info, seconds) -> Result:
     """The Result of one Algorithm 1 run (its ``problem`` is filled by :func:`_finalize`)."""
     N = o.steps
     tau = np.linspace(0.0, 1.0, N + 1)
-    m = dyn.MODEL_PLANAR
+    m = MODEL
     u_knots = np.vstack([u, u[-1]])  # ZOH: the last row repeats (not used between knots)
     converged = info["stop"] in ("relative_change", "gradient_tol", "no_descent")
     info.update(objective_J=J, method="indirect", steps=N, knots=N + 1,
@@ -559,8 +562,8 @@ def certificate(result: Result, problem: PlanarProblem) -> dict:
         # per state, relative to that state's largest adjoint magnitude along the flight
         scale = np.maximum(np.abs(mid).max(axis=0), 1e-12)
         rel = np.abs(col - mid).max(axis=0) / scale
-        out["costate_rel_difference"] = dict(zip(dyn.STATE_NAMES_PLANAR, rel.tolist()))
-        out["costate_scale"] = dict(zip(dyn.STATE_NAMES_PLANAR, scale.tolist()))
+        out["costate_rel_difference"] = dict(zip(MODEL.state_names, rel.tolist()))
+        out["costate_scale"] = dict(zip(MODEL.state_names, scale.tolist()))
         out["costate_max_rel_difference"] = float(rel.max())
         out["energy_multiplier"] = float(np.median(costate[:, 8]))
     return out

@@ -180,7 +180,7 @@ class Vehicle(_RotorLimits):
     state_bounds: tuple = ()  # default ((state name, lower, upper), ...) in SI units
     source: str = ""
 
-    planar = False  # class constant: the 3D model (16 states, four rotors)
+    model_name = "quadrotor3d"  # class constant: drake_energy.models.quadrotor3d
     n_rotors = 4
 
     @property
@@ -368,7 +368,7 @@ class PlanarVehicle(_RotorLimits):
     state_bounds: tuple = ()  # default ((state name, lower, upper), ...) in SI units
     source: str = ""
 
-    planar = True  # class constant: the planar model (8 states, two rotors)
+    model_name = "planar"  # class constant: drake_energy.models.planar
     n_rotors = 2
 
     @property

@@ -13,7 +13,7 @@ from typing import Union
 
 import numpy as np
 
-from .dynamics import MODEL_3D, MODEL_PLANAR
+from .models import Model, model_of
 from .errors import InputError
 from .params import PlanarVehicle, Vehicle
 
@@ -62,8 +62,32 @@ TimeMode = Union[FixedTime, FreeTime, FixedEnergy]
 
 class _FlightProblem:
     """What the 3D and the planar problem share (no fields; subclasses are dataclasses with
-    ``vehicle``, ``goal``, ``start``, ``time``, ``max_rotor_accel``, ``state_bounds`` and a
-    class-level ``model``)."""
+    ``vehicle``, ``goal``, ``start``, ``time``, ``max_rotor_accel``, ``state_bounds``)."""
+
+    @property
+    def model(self) -> Model:
+        """The vehicle's model (:mod:`drake_energy.models`)."""
+        return model_of(self.vehicle)
+
+    def describe(self) -> dict:
+        """A JSON-friendly description of the problem."""
+        t, v = self.time, self.vehicle
+        d = dict(name=self.name, kind=self.kind, model=self.model.name, vehicle=v.name,
+                 mass_kg=v.m, start=list(self.start), goal=list(self.goal),
+                 hover_speed_rad_s=v.hover_speed, w_max_rad_s=v.w_max,
+                 max_rotor_accel=self.accel_bound)
+        d.update(self._describe_extra())
+        d.update({k: getattr(t, k) for k in t.__dataclass_fields__})
+        if self.state_bounds:
+            d["state_bounds"] = {k: list(b) for k, b in self.state_bounds.items()}
+        return d
+
+    def _require_dimension(self, dim: int, other: str):
+        if self.model.dimension != dim:
+            raise InputError(
+                f"vehicle '{self.vehicle.name}' flies the {self.model.name} model "
+                f"({self.model.dimension} position coordinates "
+                f"{' '.join(self.model.position_names).upper()}): {other}")
 
     @property
     def accel_bound(self) -> float | None:
@@ -128,7 +152,7 @@ class Problem(_FlightProblem):
 
     Positions [m], yaw [rad]; both ends have zero velocities, zero roll and pitch and
     all rotors at the vehicle's hover speed.  ``state_bounds`` maps state names of
-    ``STATE_NAMES_3D`` to (lower, upper) in SI units.
+    its model to (lower, upper) in SI units.
     """
 
     vehicle: Vehicle
@@ -141,32 +165,29 @@ class Problem(_FlightProblem):
     state_bounds: dict = field(default_factory=dict)
     name: str = ""
 
-    model = MODEL_3D
     terminal_weight = None  # the goal state is a hard constraint
-    terminal_indices = tuple(range(16))  # every state is fixed at tf
+
+    def _describe_extra(self) -> dict:
+        return dict(start_yaw=self.start_yaw, goal_yaw=self.goal_yaw)
 
     def __post_init__(self):
-        if getattr(self.vehicle, "planar", False):
-            raise InputError(f"vehicle '{self.vehicle.name}' is planar: give a 2D goal X Z "
-                             "(PlanarProblem), not a 3D one")
+        self._require_dimension(3, "give a 2D goal X Z (PlanarProblem), not a 3D one")
         self._validate(3, "X Y Z")
 
-    def _boundary(self, p, yaw) -> np.ndarray:
-        x = np.zeros(16)
-        x[[0, 2, 4]] = p
-        x[10] = yaw
-        x[12:16] = self.vehicle.hover_speed
-        return x
+    @property
+    def terminal_indices(self) -> tuple:
+        """Every state is fixed at tf (hover at the goal)."""
+        return tuple(range(self.model.n_x))
 
     @property
     def x_start(self) -> np.ndarray:
-        """Initial state (16) in SI units."""
-        return self._boundary(self.start, self.start_yaw)
+        """Initial state (n_x) in SI units: hover at the start."""
+        return self.model.boundary_state(self.vehicle, self.start, self.start_yaw)
 
     @property
     def x_goal(self) -> np.ndarray:
-        """Final state (16) in SI units."""
-        return self._boundary(self.goal, self.goal_yaw)
+        """Final state (n_x) in SI units: hover at the goal."""
+        return self.model.boundary_state(self.vehicle, self.goal, self.goal_yaw)
 
     def tf_guess(self) -> float:
         """End time [s] used to build the initial guess."""
@@ -207,18 +228,20 @@ class PlanarProblem(_FlightProblem):
     name: str = ""
     terminal_hover: bool = False  # also theta = 0 and hover rotor speeds at T (not the paper)
 
-    model = MODEL_PLANAR
+    def _describe_extra(self) -> dict:
+        return dict(terminal_weight=self.terminal_weight, terminal_hover=self.terminal_hover)
 
     @property
     def terminal_indices(self) -> tuple:
-        """States imposed at T: x, vx, z, vz, theta_dot (the paper: theta, w_r, w_l free);
-        all eight with ``terminal_hover``."""
-        return tuple(range(8)) if self.terminal_hover else (0, 1, 2, 3, 5)
+        """States imposed at T: positions, velocities and rates (x, vx, z, vz, theta_dot;
+        the paper leaves theta, w_r, w_l free); all of them with ``terminal_hover``."""
+        m = self.model
+        if self.terminal_hover:
+            return tuple(range(m.n_x))
+        return tuple(sorted(m.position + m.velocity + m.rates))
 
     def __post_init__(self):
-        if not getattr(self.vehicle, "planar", False):
-            raise InputError(f"vehicle '{self.vehicle.name}' is a 3D quadrotor: give a 3D goal "
-                             "X Y Z, not a planar X Z one")
+        self._require_dimension(2, "give a 3D goal X Y Z, not a planar X Z one")
         if isinstance(self.time, FixedEnergy):
             raise InputError("the planar problem (morbidi2021) has fixed or free end time, "
                              "not an energy budget")
@@ -228,21 +251,15 @@ class PlanarProblem(_FlightProblem):
                              "(use --hard-terminal for equality constraints)")
         self._validate(2, "X Z")
 
-    def _boundary(self, p) -> np.ndarray:
-        x = np.zeros(8)
-        x[[0, 2]] = p
-        x[6:8] = self.vehicle.hover_speed
-        return x
-
     @property
     def x_start(self) -> np.ndarray:
-        """Initial state (8) in SI units: at rest, level, rotors at hover."""
-        return self._boundary(self.start)
+        """Initial state (n_x) in SI units: at rest, level, rotors at hover."""
+        return self.model.boundary_state(self.vehicle, self.start)
 
     @property
     def x_goal(self) -> np.ndarray:
-        """Target state x_T (8); only ``terminal_indices`` are imposed."""
-        return self._boundary(self.goal)
+        """Target state x_T (n_x); only ``terminal_indices`` are imposed."""
+        return self.model.boundary_state(self.vehicle, self.goal)
 
     def tf_guess(self) -> float:
         """End time [s] for the initial guess: the fixed T, else 1.2 T_min (the paper's

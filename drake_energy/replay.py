@@ -28,28 +28,30 @@ BODY = Rgba(0.25, 0.25, 0.28, 1.0)
 
 
 class QuadrotorGeometry(LeafSystem):
-    """Poses of the body and four propellers from (x, y, z, phi, theta, psi, 4 spin angles).
+    """Poses of the body and its propellers from (x, y, z, roll, pitch, yaw, one spin angle
+    per rotor).
 
-    Rotor j sits on the arm at angle (j - 1) * 90 degrees from the body x axis (rotors 1 and
-    3 on the x axis, 2 and 4 on the y axis, as eq. (4) uses them).  With ``rotors=2`` (the
-    planar vehicle) only the right (+x, blue) and left (-x) rotors are drawn.
+    Rotor j sits at the end of an arm at body-frame angle ``rotor_arms[j]`` [rad] (the
+    model's: rotors 1 and 3 on the x axis, 2 and 4 on y for the 3D quadrotor; right on +x,
+    left on -x for the planar one); rotor 1 is blue.
     """
 
-    def __init__(self, scene_graph: SceneGraph, arm: float = 0.175, prop_radius: float = 0.12,
-                 rotors: int = 4, name: str = "quadrotor"):
+    def __init__(self, scene_graph: SceneGraph, rotor_arms=(0.0, np.pi / 2, np.pi,
+                                                            3 * np.pi / 2),
+                 arm: float = 0.175, prop_radius: float = 0.12, name: str = "quadrotor"):
         super().__init__()
         self.source_id = scene_graph.RegisterSource(f"drake_energy_{name}")
         self.arm = arm
+        self.rotor_arms = tuple(rotor_arms)
         self.body_frame = scene_graph.RegisterFrame(self.source_id,
                                                     GeometryFrame("quadrotor_body"))
         self._add(scene_graph, self.body_frame, "body", Box(0.12, 0.12, 0.05), BODY)
-        for i, angle in enumerate((0.0, np.pi / 2) if rotors == 4 else (0.0,)):
-            arm_box = Box(2 * arm, 0.02, 0.015)
-            X = RigidTransform(RotationMatrix.MakeZRotation(angle), [0, 0, 0])
-            self._add(scene_graph, self.body_frame, f"arm{i}", arm_box, BODY, X)
+        for j, angle in enumerate(self.rotor_arms):
+            X = RigidTransform(RotationMatrix.MakeZRotation(angle)) @ RigidTransform(
+                [arm / 2, 0, 0])
+            self._add(scene_graph, self.body_frame, f"arm{j}", Box(arm, 0.02, 0.015), BODY, X)
         self.prop_frames = []
-        self.rotor_index = list(range(4)) if rotors == 4 else [0, 2]
-        for j in self.rotor_index:
+        for j in range(len(self.rotor_arms)):
             frame = scene_graph.RegisterFrame(self.source_id, self.body_frame,
                                               GeometryFrame(f"propeller{j + 1}"))
             color = MOTOR1 if j == 0 else OTHER
@@ -57,7 +59,7 @@ class QuadrotorGeometry(LeafSystem):
                       color)
             self._add(scene_graph, frame, f"hub{j + 1}", Cylinder(0.018, 0.03), color)
             self.prop_frames.append(frame)
-        self.DeclareVectorInputPort("pose_and_spin", 10)
+        self.DeclareVectorInputPort("pose_and_spin", 6 + len(self.rotor_arms))
         self.DeclareAbstractOutputPort("geometry_pose",
                                        lambda: AbstractValue.Make(FramePoseVector()),
                                        self._calc_poses)
@@ -74,42 +76,40 @@ class QuadrotorGeometry(LeafSystem):
         poses.clear()
         X_WB = RigidTransform(RollPitchYaw(q[3], q[4], q[5]), q[0:3])
         poses.set_value(self.body_frame, X_WB)
-        for j, frame in zip(self.rotor_index, self.prop_frames):
-            angle = (j * np.pi / 2)
+        for j, (frame, angle) in enumerate(zip(self.prop_frames, self.rotor_arms)):
             offset = self.arm * np.array([np.cos(angle), np.sin(angle), 0.0])
             poses.set_value(frame, RigidTransform(RotationMatrix.MakeZRotation(q[6 + j]),
                                                   offset + [0, 0, 0.02]))
 
 
+def result_model(result: Result):
+    """The model a result was computed with (its problem's ``model``, else found from its
+    state names)."""
+    from .models import get_model, registered
+    name = result.problem.get("model") if isinstance(result.problem, dict) else None
+    if name in registered():
+        return get_model(name)
+    for candidate in registered():
+        model = get_model(candidate)
+        if list(result.state_names[:model.n_x]) == list(model.state_names):
+            return model
+    raise InputError("replay needs a result of a known model (states "
+                     + " ".join(result.state_names) + ")")
+
+
 def pose_trajectory(result: Result, spin_scale: float = 0.02,
                     samples: int = 600) -> PiecewisePolynomial:
-    """(x, y, z, phi, theta, psi, spin angles) on a dense grid from a 3D or planar result.
-
-    A planar result flies in the world xz-plane: its pitch theta (thrust along
-    (-sin theta, cos theta)) is a rotation of -theta about the world y axis; the right rotor
-    is drawn as rotor 1 (+x), the left as rotor 3 (-x).
-    """
-    names = result.state_names
+    """(x, y, z, roll, pitch, yaw, one spin angle per rotor) on a dense grid; the model maps
+    its states to the world pose (a planar result flies in the world xz-plane)."""
+    model = result_model(result)
     t = np.linspace(result.t[0], result.t[-1], samples)
-    if "w_r" in names:
-        zero = np.zeros_like(t)
-        col = {n: np.interp(t, result.t, result.state(n)) for n in ("x", "z", "theta",
-                                                                     "w_r", "w_l")}
-        col.update(y=zero, phi=zero, psi=zero, theta=-col["theta"], w1=col["w_r"], w2=zero,
-                   w3=col["w_l"], w4=zero)
-    elif "w1" in names:
-        col = {n: np.interp(t, result.t, result.state(n)) for n in
-               ("x", "y", "z", "phi", "theta", "psi", "w1", "w2", "w3", "w4")}
-    else:
-        raise InputError("replay needs rotor speeds (w1..w4, or w_r, w_l) in the result; got "
-                         "states " + " ".join(names))
-    spins = []
-    for j, sign in zip(range(4), (1.0, -1.0, 1.0, -1.0)):  # 1, 3 counter-clockwise
-        w = col[f"w{j + 1}"]
-        angle = dyn.cumulative_trapezoid(w, t)
-        spins.append(sign * spin_scale * angle)
-    data = np.vstack([col["x"], col["y"], col["z"], col["phi"], col["theta"], col["psi"],
-                      *spins])
+    col = {n: np.interp(t, result.t, result.state(n)) for n in model.state_names}
+    pose = model.world_pose(col)
+    rotor_names = model.state_names[model.rotors]
+    spins = [sign * spin_scale * dyn.cumulative_trapezoid(col[name], t)
+             for name, sign in zip(rotor_names, model.rotor_spins)]
+    data = np.vstack([pose["x"], pose["y"], pose["z"], pose["roll"], pose["pitch"],
+                      pose["yaw"], *spins])
     return PiecewisePolynomial.FirstOrderHold(t, data)
 
 
@@ -134,15 +134,15 @@ def replay(result, *, meshcat: Meshcat | None = None, realtime: bool = True,
     scene_graph = builder.AddSystem(SceneGraph())
     paths = []
     for i, r in enumerate(results):
-        planar = "w_r" in r.state_names
-        geometry = builder.AddSystem(QuadrotorGeometry(scene_graph, rotors=2 if planar else 4,
+        model = result_model(r)
+        geometry = builder.AddSystem(QuadrotorGeometry(scene_graph, model.rotor_arms,
                                                        name=f"quadrotor{i}"))
         source = builder.AddSystem(TrajectorySource(pose_trajectory(r, spin_scale)))
         builder.Connect(source.get_output_port(0), geometry.get_input_port(0))
         builder.Connect(geometry.get_output_port(0),
                         scene_graph.get_source_pose_port(geometry.source_id))
-        y = np.zeros_like(r.t) if planar else r.state("y")
-        path = np.vstack([r.state("x"), y, r.state("z")])
+        pose = model.world_pose({n: r.state(n) for n in model.state_names})
+        path = np.vstack([pose["x"], pose["y"], pose["z"]])
         meshcat.SetLine(f"/drake_energy/path{i}" if i else "/drake_energy/path", path, 2.0,
                         PATH_COLORS[i % len(PATH_COLORS)])
         paths.append(path)

@@ -14,24 +14,33 @@ from pydrake.systems.scalar_conversion import TemplateSystem
 from pydrake.systems.primitives import MatrixGain, TrajectorySource
 
 from . import dynamics as dyn
+from .models import Model, get_model, model_of
 from .params import Battery, Vehicle
 
-QuadState = namedview("QuadState", dyn.STATE_NAMES_3D)
-RotorAccel = namedview("RotorAccel", dyn.INPUT_NAMES_3D)
-PlanarState = namedview("PlanarState", dyn.STATE_NAMES_PLANAR)
-PlanarRotorAccel = namedview("PlanarRotorAccel", dyn.INPUT_NAMES_PLANAR)
+QuadState = namedview("QuadState", get_model("quadrotor3d").state_names)
+RotorAccel = namedview("RotorAccel", get_model("quadrotor3d").input_names)
+PlanarState = namedview("PlanarState", get_model("planar").state_names)
+PlanarRotorAccel = namedview("PlanarRotorAccel", get_model("planar").input_names)
+
+_TEMPLATES: dict = {}
 
 
-def _rigid_body_system(name: str, model: dyn.Model, doc: str):
-    """A TemplateSystem for one vehicle model: rotor speeds are states, accelerations inputs.
+def rigid_body_system(model: Model):
+    """The TemplateSystem of a vehicle model: rotor speeds are states, accelerations inputs.
 
     Ports: input ``rotor_accel`` (n_u); outputs ``state`` (n_x, the model's names) and
-    ``rotor_speed`` (n_u) [rad/s].  The vehicle travels through ``_construct_copy``.
+    ``rotor_speed`` (n_u) [rad/s].  The vehicle travels through ``_construct_copy``.  One
+    template per model, made on first use.
     """
-    @TemplateSystem.define(name)
+    if model.name in _TEMPLATES:
+        return _TEMPLATES[model.name]
+
+    @TemplateSystem.define(f"RigidBody_{model.name}_")
     def template(T):
         class Impl(LeafSystem_[T]):
-            __doc__ = doc
+            __doc__ = (f"{model.doc}; input rotor accelerations [rad/s^2] ({model.n_u}); "
+                       f"outputs state ({model.n_x}: {' '.join(model.state_names)}) and "
+                       f"rotor_speed ({model.n_u}) [rad/s].")
 
             def _construct(self, vehicle, converter=None):
                 LeafSystem_[T].__init__(self, converter)
@@ -56,18 +65,12 @@ def _rigid_body_system(name: str, model: dyn.Model, doc: str):
 
         return Impl
 
+    _TEMPLATES[model.name] = template
     return template
 
 
-Quadrotor3D_ = _rigid_body_system(
-    "Quadrotor3D_", dyn.MODEL_3D,
-    """16-state quadrotor of morbidi2016 eq. (9); input rotor accelerations [rad/s^2] (4);
-    outputs ``state`` (16, names of ``QuadState``) and ``rotor_speed`` (4) [rad/s].""")
-PlanarQuadrotor_ = _rigid_body_system(
-    "PlanarQuadrotor_", dyn.MODEL_PLANAR,
-    """8-state planar quadrotor of morbidi2021 (eq. 22, rotor speeds as states); input rotor
-    accelerations [rad/s^2] (2); outputs ``state`` (8, names of ``PlanarState``) and
-    ``rotor_speed`` (2) [rad/s].""")
+Quadrotor3D_ = rigid_body_system(get_model("quadrotor3d"))  # morbidi2016 eq. (9)
+PlanarQuadrotor_ = rigid_body_system(get_model("planar"))  # morbidi2021 eq. (22)
 
 
 @TemplateSystem.define("BldcMotors_")
@@ -208,7 +211,7 @@ KiBaMBattery = KiBaMBattery_[None]
 
 def build_flight_diagram(vehicle: Vehicle, *, input_trajectory=None,
                          battery: Battery | None = None):
-    """Quadrotor (3D or planar, by the vehicle) + motors (or the power polynomial) + energy
+    """The vehicle's model (``rigid_body_system``) + motors (or the power polynomial) + energy
     meter (+ battery).
 
     Returns ``(diagram, parts)`` where ``parts`` maps ``quad``, ``motors``, ``meter`` and
@@ -220,8 +223,7 @@ def build_flight_diagram(vehicle: Vehicle, *, input_trajectory=None,
         raise InputError(f"vehicle '{vehicle.name}' has no motor constants, so its battery "
                          "current (and the KiBaM model) cannot be computed")
     builder = DiagramBuilder()
-    quad = builder.AddNamedSystem(
-        "quadrotor", PlanarQuadrotor(vehicle) if vehicle.planar else Quadrotor3D(vehicle))
+    quad = builder.AddNamedSystem("quadrotor", rigid_body_system(model_of(vehicle))[None](vehicle))
     # With motor constants the energy is e*i of eqs. (1)-(3); without, the c1..c9 polynomial.
     motors = builder.AddNamedSystem(
         "motors", BldcMotors(vehicle) if vehicle.motor is not None else RotorPower(vehicle))

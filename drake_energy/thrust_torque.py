@@ -25,7 +25,7 @@ from .params import Vehicle, theorem1_bounds
 from .problems import FreeTime, Problem
 from .results import Result
 from .solvers import SOLVER_NAMES, Dynamics, solve_program
-from .transcription import E_REF, SolveOptions, describe, flat_guess
+from .transcription import E_REF, SolveOptions
 
 INPUT_NAMES = ("T", "tau_phi", "tau_theta", "tau_psi")
 _EPS = 100.0  # [rad^2/s^2]: w = sqrt(q + eps) keeps the cost smooth where a rotor stops (below)
@@ -107,7 +107,7 @@ def solve_thrust_torque(problem: Problem, options: SolveOptions | None = None) -
         prog.AddLinearConstraint(lam_scaled, np.zeros(4), np.full(4, np.inf), dc.input(k))
     prog.AddLinearCost(dc.final_state()[12])
     # Initial guess: the flatness guess, mapped to thrust and torques.
-    tg, xg, ag = flat_guess(problem, problem.tf_guess())
+    tg, xg, ag = problem.model.flat_guess(problem, problem.tf_guess())
     T, tp, tt, ts = dyn.thrust_torques((xg[:, 12:16] ** 2).T, v)
     Vg = np.vstack([T, tp, tt, ts]) / scales[:, None]
     power = dyn.total_power(xg[:, 12:16].T, np.zeros((4, len(tg))), v.energy)
@@ -126,12 +126,12 @@ def solve_thrust_torque(problem: Problem, options: SolveOptions | None = None) -
     w_knots = np.sqrt(np.clip(dyn.allocation_inverse(v) @ V.T, 0.0, None)).T
     converged = bool(mp.is_success())
     result = Result(
-        t=np.asarray(t, float), state_names=list(dyn.STATE_NAMES_3D[:12]) + ["energy_J"],
+        t=np.asarray(t, float), state_names=list(problem.model.state_names[:12]) + ["energy_J"],
         x=np.column_stack([Z[:, :12], Z[:, 12] * E_REF]), input_names=list(INPUT_NAMES),
         u=V, input_interpolation="first_order_hold", energy_J=float(Z[-1, 12] * E_REF),
         tf_s=float(t[-1]), success=converged, solver=mp.solver,
         solver_status=mp.status, iterations=mp.iterations, solve_time_s=mp.seconds,
-        vehicle=v.name, problem=dict(describe(problem), inputs="thrust-torque"),
+        vehicle=v.name, problem=dict(problem.describe(), inputs="thrust-torque"),
         extra=dict(
             knots=N, method="collocation", inputs="thrust-torque", solver_converged=converged,
             solver_name=SOLVER_NAMES[mp.solver],

@@ -31,6 +31,7 @@ from pydrake.trajectories import PiecewisePolynomial
 
 from . import dynamics as dyn
 from .errors import InputError
+from .models import Model, model_of
 from .params import Vehicle
 from .problems import FixedEnergy, FixedTime, FreeTime, Problem
 from .results import Result
@@ -51,7 +52,7 @@ def ScaledFlight_(T):
             LeafSystem_[T].__init__(self, converter)
             self.vehicle = vehicle
             self.w_ref = float(w_ref)
-            model = dyn.model_of(vehicle)
+            model = model_of(vehicle)
             self.DeclareVectorInputPort("scaled_rotor_accel", model.n_u)
             self.DeclareContinuousState(model.n_x + 1)
 
@@ -72,7 +73,7 @@ ScaledFlight = ScaledFlight_[None]
 
 def scaled_rhs(z, v, vehicle: Vehicle, w_ref: float):
     """d/dt of the scaled state (n_x + 1) for scaled input (n_u); see :class:`ScaledFlight`."""
-    model = dyn.model_of(vehicle)
+    model = model_of(vehicle)
     r0, nb = model.rotors.start, model.n_x - model.n_u
     # Element-wise products: numpy's ufuncs warn on object arrays of Expressions.
     w = [z[r0 + j] * w_ref for j in range(model.n_u)]
@@ -85,7 +86,7 @@ def scaled_rhs(z, v, vehicle: Vehicle, w_ref: float):
 def symbolic_plant(vehicle: Vehicle, w_ref: float):
     """:func:`scaled_rhs` traced once into a C++ ``SymbolicVectorSystem`` (same equations,
     evaluated in C++ by the transcription)."""
-    model = dyn.model_of(vehicle)
+    model = model_of(vehicle)
     z = MakeVectorContinuousVariable(model.n_x + 1, "z")
     v = MakeVectorContinuousVariable(model.n_u, "v")
     f = scaled_rhs(np.array([Expression(s) for s in z]), np.array([Expression(s) for s in v]),
@@ -93,7 +94,7 @@ def symbolic_plant(vehicle: Vehicle, w_ref: float):
     return SymbolicVectorSystem(state=z, input=v, dynamics=f)
 
 
-def scale_state(x, w_ref, model: dyn.Model = dyn.MODEL_3D):
+def scale_state(x, w_ref, model: Model):
     """SI state (..., n_x) -> scaled rigid-body + rotor part (..., n_x)."""
     z = np.array(x, dtype=float, copy=True)
     z[..., model.rotors] /= w_ref
@@ -322,7 +323,7 @@ class Transcription:
             tf_s=float(t[-1]), success=bool(result.is_success()), solver=result.solver,
             solver_status=result.status, iterations=result.iterations,
             solve_time_s=result.seconds, vehicle=self.problem.vehicle.name,
-            problem=describe(self.problem),
+            problem=self.problem.describe(),
             extra=dict(knots=N, method=self.options.method, objective_J=objective,
                        solver_name=SOLVER_NAMES[result.solver],
                        solver_converged=bool(result.is_success()),
@@ -352,110 +353,7 @@ class Transcription:
         return np.array(rows).tolist()
 
 
-def describe(problem: Problem) -> dict:
-    """A JSON-friendly description of a problem."""
-    t = problem.time
-    d = dict(name=problem.name, kind=problem.kind, model=problem.model.name,
-             vehicle=problem.vehicle.name,
-             mass_kg=problem.vehicle.m, start=list(problem.start), goal=list(problem.goal),
-             hover_speed_rad_s=problem.vehicle.hover_speed,
-             w_max_rad_s=problem.vehicle.w_max, max_rotor_accel=problem.accel_bound)
-    if problem.model.name == "planar":
-        d["terminal_weight"] = problem.terminal_weight
-        d["terminal_hover"] = problem.terminal_hover
-    else:
-        d.update(start_yaw=problem.start_yaw, goal_yaw=problem.goal_yaw)
-    d.update({k: getattr(t, k) for k in t.__dataclass_fields__})
-    if problem.state_bounds:
-        d["state_bounds"] = {k: list(v) for k, v in problem.state_bounds.items()}
-    return d
-
-
 # -- initial guess ----------------------------------------------------------------------
-def _smoothstep7(s):
-    """Septic rest-to-rest profile with zero velocity, acceleration and jerk at both ends."""
-    s = np.clip(s, 0.0, 1.0)
-    return s**4 * (35 - 84 * s + 70 * s**2 - 20 * s**3)
-
-
-def flat_guess(problem: Problem, tf: float, samples: int = 401):
-    """A dynamically consistent guess from differential flatness (position and yaw).
-
-    Position and yaw follow a septic rest-to-rest profile; thrust, attitude, torques and
-    rotor speeds follow from eq. (4) (gyroscopic rotor terms neglected), rotor
-    accelerations by differentiation.  Returns ``t`` (M), ``x`` (M, 16), ``u`` (M, 4), SI.
-    The planar model has its own: :func:`flat_guess_planar`.
-    """
-    if problem.model.name == "planar":
-        return flat_guess_planar(problem, tf, samples)
-    v = problem.vehicle
-    af = v.airframe
-    t = np.linspace(0.0, tf, samples)
-    s = _smoothstep7(t / tf)
-    p0, pf = np.array(problem.start), np.array(problem.goal)
-    pos = p0[None, :] + np.outer(s, pf - p0)
-    yaw = problem.start_yaw + s * (problem.goal_yaw - problem.start_yaw)
-
-    def d(f, n=1):
-        for _ in range(n):
-            f = np.gradient(f, t, axis=0, edge_order=2)
-        return f
-
-    vel, acc = d(pos), d(pos, 2)
-    force = af.m * (acc + np.array([0.0, 0.0, v.g]))
-    thrust = np.linalg.norm(force, axis=1)
-    b3 = force / thrust[:, None]
-    c, sn = np.cos(yaw), np.sin(yaw)
-    bx = c * b3[:, 0] + sn * b3[:, 1]
-    by = -sn * b3[:, 0] + c * b3[:, 1]
-    phi = np.arcsin(np.clip(-by, -1, 1))
-    theta = np.arctan2(bx, b3[:, 2])
-    dphi, dth, dpsi = d(phi), d(theta), d(yaw)
-    ddphi, ddth, ddpsi = d(dphi), d(dth), d(dpsi)
-    u2 = (af.I_x * ddphi - (af.I_y - af.I_z) * dth * dpsi) / af.ell
-    u3 = (af.I_y * ddth - (af.I_z - af.I_x) * dphi * dpsi) / af.ell
-    u4 = af.I_z * ddpsi - (af.I_x - af.I_y) * dphi * dth
-    torques = np.vstack([thrust, af.ell * u2, af.ell * u3, u4])
-    squares = (dyn.allocation_inverse(v) @ torques).T
-    w = np.sqrt(np.clip(squares, 0.0, v.w_max**2))
-    a = d(w)
-    x = np.column_stack([pos[:, 0], vel[:, 0], pos[:, 1], vel[:, 1], pos[:, 2], vel[:, 2],
-                         phi, dphi, theta, dth, yaw, dpsi, w])
-    return t, x, a
-
-
-def flat_guess_planar(problem, tf: float, samples: int = 401):
-    """The planar analogue of :func:`flat_guess`: septic (x, z) profile, pitch from the thrust
-    direction of eq. (22), moment I theta'' split on the two rotors by eq. (21)."""
-    v = problem.vehicle
-    t = np.linspace(0.0, tf, samples)
-    s = _smoothstep7(t / tf)
-    p0, pf = np.array(problem.start), np.array(problem.goal)
-    pos = p0[None, :] + np.outer(s, pf - p0)
-
-    def d(f):
-        return np.gradient(f, t, axis=0, edge_order=2)
-
-    vel, acc = d(pos), d(d(pos))
-    theta = np.zeros(samples)
-    for _ in range(3):  # B(theta) depends on theta when beta_x != beta_z
-        c, sn = np.cos(theta), np.sin(theta)
-        bxx = v.beta_x * c * c + v.beta_z * sn * sn
-        bzz = v.beta_z * c * c + v.beta_x * sn * sn
-        bxz = (v.beta_x - v.beta_z) * c * sn
-        fx = v.m * (acc[:, 0] + bxx * vel[:, 0] + bxz * vel[:, 1])
-        fz = v.m * (acc[:, 1] + v.g + bxz * vel[:, 0] + bzz * vel[:, 1])
-        theta = np.arctan2(-fx, fz)
-    thrust = np.hypot(fx, fz)
-    dth = d(theta)
-    tau = v.I * d(dth)
-    qr = (thrust + tau / v.d) / (2 * v.kappa_b)
-    ql = (thrust - tau / v.d) / (2 * v.kappa_b)
-    w = np.sqrt(np.clip(np.column_stack([qr, ql]), 0.0, v.w_max**2))
-    x = np.column_stack([pos[:, 0], vel[:, 0], pos[:, 1], vel[:, 1], theta, dth, w])
-    return t, x, d(w)
-
-
 def interpolate_result(result: Result, samples: int = 401):
     """Resample a result's knots (states cubic-ish via FOH, inputs FOH) on a uniform grid."""
     t = np.linspace(result.t[0], result.t[-1], samples)
@@ -473,7 +371,7 @@ def _solve_once(problem, options, guess, between_knots) -> Result:
     if guess is not None:
         tr.set_initial_guess(*interpolate_result(guess))
     else:
-        tr.set_initial_guess(*flat_guess(problem, problem.tf_guess()))
+        tr.set_initial_guess(*problem.model.flat_guess(problem, problem.tf_guess()))
     build_time = time.perf_counter() - start
     result = tr.extract(tr.solve())
     result.extra["build_and_guess_time_s"] = build_time

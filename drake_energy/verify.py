@@ -14,7 +14,8 @@ import numpy as np
 from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
 from pydrake.trajectories import PiecewisePolynomial
 
-from .dynamics import cumulative_trapezoid, model_of
+from .dynamics import cumulative_trapezoid
+from .models import model_of
 from .params import Battery, Vehicle
 from .problems import Problem
 from .results import Result

@@ -11,6 +11,7 @@ from drake_energy import dynamics as dyn
 from drake_energy import scenarios
 from drake_energy.cli import main
 from drake_energy.indirect import Compiled, Indirect, IndirectOptions, solve_indirect
+from drake_energy.models import planar
 from drake_energy.params import planar_morbidi2021
 from drake_energy.systems import PlanarQuadrotor, PlanarQuadrotor_
 from drake_energy.transcription import SolveOptions, solve
@@ -46,7 +47,7 @@ def test_planar_rhs_is_eq22_with_rotated_drag():
         x = rng.normal(size=8)
         x[6:8] = rng.uniform(200, 500, 2)
         a = rng.normal(size=2)
-        f = dyn.planar_rhs(x, a, v)
+        f = planar.rhs(x, a, v)
         th = x[4]
         R = np.array([[math.cos(th), -math.sin(th)], [math.sin(th), math.cos(th)]])
         B = R @ np.diag([v.beta_x, v.beta_z]) @ R.T
@@ -74,7 +75,7 @@ def test_compiled_equations_match_dynamics_and_gradient_is_exact(vehicle):
     x[6:8] = [340.0, 371.0]
     u = np.array([120.0, -40.0])
     phi = c.phi_point(x, u)
-    np.testing.assert_allclose(phi[:8], dyn.planar_rhs(x, u, vehicle), rtol=1e-13)
+    np.testing.assert_allclose(phi[:8], planar.rhs(x, u, vehicle), rtol=1e-13)
     assert phi[8] == pytest.approx(dyn.total_power(x[6:8], u, vehicle.energy), rel=1e-13)
     env = dict(zip(c.variables, list(x) + list(u)))
     A, _ = c.jacobians(x[:, None], u[:, None])
@@ -187,7 +188,7 @@ def test_cli_planar_free_time_writes_a_planar_result(tmp_path, capsys):
     assert "optimality     projected gradient" in text
     from drake_energy.results import Result
     r = Result.load(out)
-    assert r.state_names[:8] == list(dyn.STATE_NAMES_PLANAR)
+    assert r.state_names[:8] == list(planar.STATE_NAMES)
     assert r.problem["model"] == "planar" and r.problem["terminal_weight"] == 4e5
     assert 1.8 <= r.tf_s <= 10 and r.success
     # Case 3's free optimum is below the fixed-T values of Table II (verified energies).

@@ -99,8 +99,10 @@ def test_side_by_side_and_planar_pages(page, tmp_path):
     assert main(["replay", str(planar), "--html", str(html)]) == 0
     from pydrake.geometry import SceneGraph
 
+    from drake_energy.models import get_model
     from drake_energy.replay import QuadrotorGeometry, pose_trajectory
-    assert len(QuadrotorGeometry(SceneGraph(), rotors=2).prop_frames) == 2
+    arms = get_model("planar").rotor_arms  # the planar model draws two rotors
+    assert len(QuadrotorGeometry(SceneGraph(), arms).prop_frames) == 2
     r = Result.load(planar)
     poses = pose_trajectory(r).vector_values(r.t)  # (x, y, z, phi, pitch, psi, spins)
     np.testing.assert_allclose(poses[2], r.state("z"), atol=2e-3)  # resampled on 600 points

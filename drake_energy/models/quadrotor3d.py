@@ -1,0 +1,85 @@
+"""The 3D quadrotor of morbidi2016 (and ganchaudhuri's OCP-I): 16 states, rotor speeds as
+states and rotor accelerations as inputs, eq. (9)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .. import dynamics as dyn
+from .base import Model, derivative, smoothstep7
+
+STATE_NAMES = ("x vx y vy z vz phi phi_dot theta theta_dot psi psi_dot "
+               "w1 w2 w3 w4").split()
+INPUT_NAMES = ("a1", "a2", "a3", "a4")
+
+
+def rhs(x, a, vehicle):
+    """Time derivative of the 16 states of morbidi2016 eq. (9).
+
+    x = [x vx y vy z vz phi phi_dot theta theta_dot psi psi_dot w1 w2 w3 w4] (m, m/s, rad,
+    rad/s), a = rotor accelerations [rad/s^2].  Rotors 1 and 3 spin counter-clockwise.
+    """
+    w1, w2, w3, w4 = x[12], x[13], x[14], x[15]
+    T, tau_phi, tau_theta, tau_psi = dyn.thrust_torques((w1 * w1, w2 * w2, w3 * w3, w4 * w4),
+                                                        vehicle)
+    body = dyn.rigid_body_rhs(x[:12], T, tau_phi, tau_theta, tau_psi, w1 - w2 + w3 - w4,
+                              vehicle)
+    return np.array(body + [a[0], a[1], a[2], a[3]])
+
+
+def flat_guess(problem, tf: float, samples: int = 401):
+    """A dynamically consistent guess from differential flatness (position and yaw).
+
+    Position and yaw follow a septic rest-to-rest profile; thrust, attitude, torques and
+    rotor speeds follow from eq. (4) (gyroscopic rotor terms neglected), rotor
+    accelerations by differentiation.  Returns ``t`` (M), ``x`` (M, 16), ``u`` (M, 4), SI.
+    """
+    v = problem.vehicle
+    af = v.airframe
+    t = np.linspace(0.0, tf, samples)
+    s = smoothstep7(t / tf)
+    p0, pf = np.array(problem.start), np.array(problem.goal)
+    pos = p0[None, :] + np.outer(s, pf - p0)
+    yaw = problem.start_yaw + s * (problem.goal_yaw - problem.start_yaw)
+    vel, acc = derivative(pos, t), derivative(pos, t, 2)
+    force = af.m * (acc + np.array([0.0, 0.0, v.g]))
+    thrust = np.linalg.norm(force, axis=1)
+    b3 = force / thrust[:, None]
+    c, sn = np.cos(yaw), np.sin(yaw)
+    bx = c * b3[:, 0] + sn * b3[:, 1]
+    by = -sn * b3[:, 0] + c * b3[:, 1]
+    phi = np.arcsin(np.clip(-by, -1, 1))
+    theta = np.arctan2(bx, b3[:, 2])
+    dphi, dth, dpsi = derivative(phi, t), derivative(theta, t), derivative(yaw, t)
+    ddphi, ddth, ddpsi = derivative(dphi, t), derivative(dth, t), derivative(dpsi, t)
+    u2 = (af.I_x * ddphi - (af.I_y - af.I_z) * dth * dpsi) / af.ell
+    u3 = (af.I_y * ddth - (af.I_z - af.I_x) * dphi * dpsi) / af.ell
+    u4 = af.I_z * ddpsi - (af.I_x - af.I_y) * dphi * dth
+    torques = np.vstack([thrust, af.ell * u2, af.ell * u3, u4])
+    squares = (dyn.allocation_inverse(v) @ torques).T
+    w = np.sqrt(np.clip(squares, 0.0, v.w_max**2))
+    a = derivative(w, t)
+    x = np.column_stack([pos[:, 0], vel[:, 0], pos[:, 1], vel[:, 1], pos[:, 2], vel[:, 2],
+                         phi, dphi, theta, dth, yaw, dpsi, w])
+    return t, x, a
+
+
+def world_pose(col: dict) -> dict:
+    """The body's world pose is its state: x, y, z, roll phi, pitch theta, yaw psi."""
+    return dict(x=col["x"], y=col["y"], z=col["z"], roll=col["phi"], pitch=col["theta"],
+                yaw=col["psi"])
+
+
+MODEL = Model(
+    name="quadrotor3d", state_names=tuple(STATE_NAMES), input_names=INPUT_NAMES,
+    rotors=slice(12, 16), position=(0, 2, 4), velocity=(1, 3, 5), attitude=(6, 8, 10),
+    rates=(7, 9, 11), rhs=rhs, flat_guess=flat_guess, world_pose=world_pose,
+    # rotors 1 and 3 on the body x axis, 2 and 4 on y, as eq. (4) uses them; 1, 3 turn
+    # counter-clockwise
+    rotor_arms=(0.0, np.pi / 2, np.pi, 3 * np.pi / 2), rotor_spins=(1.0, -1.0, 1.0, -1.0),
+    histories=(("position [m]", ("x", "y", "z")), ("velocity [m/s]", ("vx", "vy", "vz")),
+               ("attitude [rad]", ("phi", "theta", "psi")),
+               ("attitude rate [rad/s]", ("phi_dot", "theta_dot", "psi_dot")),
+               ("rotor speed [rad/s]", ("w1", "w2", "w3", "w4"))),
+    path=("x", "y", "z"),
+    doc="16-state quadrotor of morbidi2016 eq. (9)")

@@ -22,7 +22,7 @@ import tempfile
 import time
 
 from drake_energy import scenarios
-from drake_energy.transcription import SolveOptions, solve
+from drake_energy.pipeline import SolveOptions, solve
 
 DRAKE_LIMIT_S = 120.0
 

@@ -5,7 +5,8 @@ from .params import (Battery, PlanarVehicle, Vehicle, get_vehicle, phantom2,
                      planar_morbidi2021)
 from .problems import FixedEnergy, FixedTime, FreeTime, PlanarProblem, Problem
 from .results import Result
-from .transcription import SolveOptions, solve
+from .pipeline import solve
+from .transcription import SolveOptions
 
 __all__ = ["Battery", "FixedEnergy", "FixedTime", "FreeTime", "InputError", "PlanarProblem",
            "PlanarVehicle", "Problem", "Result", "SolveError", "SolveOptions", "Vehicle",

@@ -305,10 +305,9 @@ def summary(result) -> str:
         f"goal {result.problem.get('goal')} m",
         f"energy         {result.energy_J:.2f} J  ({result.energy_J / 1e3:.4f} kJ)",
         f"end time       {result.tf_s:.4f} s",
-        f"solver         {result.extra.get('solver_name', result.solver)}: "
+        f"solver         {result.solver_name or result.solver}: "
         f"{result.solver_status}, {result.iterations} iterations{_passes_note(result)}, "
-        f"{result.solve_time_s:.2f} s ({result.extra.get('knots')} knots, "
-        f"{result.extra.get('method')})",
+        f"{result.solve_time_s:.2f} s ({result.knots} knots, {result.method})",
     ]
     if v:
         lines.append(
@@ -335,8 +334,8 @@ def summary(result) -> str:
                          + (f"; collocation costates vs adjoint, max rel. diff "
                             f"{opt['costate_max_rel_difference']:.2g}"
                             if "costate_max_rel_difference" in opt else ""))
-    if "objective_J" in result.extra and result.problem.get("terminal_weight"):
-        lines.insert(2, f"objective      {result.extra['objective_J']:.4f} J (energy + terminal "
+    if result.objective_J is not None and result.problem.get("terminal_weight"):
+        lines.insert(2, f"objective      {result.objective_J:.4f} J (energy + terminal "
                         f"penalty, alpha = {result.problem['terminal_weight']:g})")
     if result.battery:
         b = result.battery
@@ -370,7 +369,7 @@ def mesh_table(rows) -> str:
 
 
 def cmd_solve(args) -> int:
-    from .transcription import solve
+    from .pipeline import solve
     from .verify import battery_summary
 
     problem, options = build_problem(args)
@@ -388,14 +387,14 @@ def cmd_solve(args) -> int:
                                                          step_rule=args.step_rule))
     else:
         result = solve(problem, options)
-    if args.battery and result.extra.get("solver_converged"):
+    if args.battery and result.solver_converged:
         from .scenarios import SCENARIO1_BATTERY
         result.battery = battery_summary(result, problem.vehicle, SCENARIO1_BATTERY)
     print(summary(result))
     if args.mesh_study and args.method == "indirect":
         raise InputError("--mesh-study is for the direct methods (collocation, transcription)")
     if args.mesh_study:
-        from .verify import mesh_study
+        from .pipeline import mesh_study
         n = options.knots
         rows = mesh_study(problem, knots=((n + 1) // 2, n, 2 * n - 1), options=options,
                           known={n: result})
@@ -403,7 +402,7 @@ def cmd_solve(args) -> int:
         print(mesh_table(rows))
     why = ""
     if not result.success:
-        converged = result.extra.get("solver_converged")
+        converged = result.solver_converged
         why = ("the solver did not converge" if not converged
                else "the verification disagrees with the solver")
         why += f" (status {result.solver_status})"
@@ -434,8 +433,8 @@ def _solve_thrust_torque(args, problem, options) -> int:
           f"energy         {r.energy_J:.2f} J (eq. 9, no acceleration term); full model on "
           f"the recovered rotors {e['energy_full_model_J']:.2f} J\n"
           f"end time       {r.tf_s:.4f} s\n"
-          f"solver         {r.solver}: {r.solver_status}, {r.iterations} iterations, "
-          f"{r.solve_time_s:.2f} s ({e['knots']} knots)\n"
+          f"solver         {r.solver_name}: {r.solver_status}, {r.iterations} iterations, "
+          f"{r.solve_time_s:.2f} s ({r.knots} knots)\n"
           f"rotors (eq. 2) max speed {e['recovered_rotor_speed_max']:.1f} rad/s (limit "
           f"{e['rotor_speed_limit']:g}), max |accel| {e['recovered_rotor_accel_max']:.0f} "
           f"rad/s^2{accel}\n"

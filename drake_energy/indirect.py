@@ -28,6 +28,7 @@ from .models import get_model
 from .errors import InputError
 from .problems import FixedTime, FreeTime, PlanarProblem
 from .results import Result
+from .verify import verify_result
 
 
 # -- symbolic model -> numpy code ----------------------------------------------------------
@@ -314,7 +315,7 @@ def solve_indirect(problem: PlanarProblem, options: IndirectOptions | None = Non
         second = solve_indirect(problem, o, u0=first.u[:-1], T0=t.tf_min, verify=verify)
         second.extra["fixed_T_min_start"] = dict(
             iterations=first.iterations, energy_J=first.energy_J,
-            objective_J=first.extra["objective_J"], solve_time_s=first.solve_time_s)
+            objective_J=first.objective_J, solve_time_s=first.solve_time_s)
         second.extra["history_J"] = first.extra["history_J"] + second.extra["history_J"]
         second.solve_time_s += first.solve_time_s
         return second
@@ -426,9 +427,15 @@ def _finalize(result: Result, problem, verify: bool) -> Result:
     """Describe ``problem`` (not an inner stage's) in the result and verify it if asked."""
     result.problem = problem.describe()
     if verify:
-        from .verify import verify_result
-        verify_result(result, problem)
+        report = verify_result(result, problem)
+        report["optimality"] = dict(projected_gradient=result.extra.get("projected_gradient"))
     return result
+
+
+def certifiable(problem) -> bool:
+    """Whether :func:`certificate` applies: morbidi2021's planar problem with a terminal
+    penalty (the form Algorithm 1 solves)."""
+    return isinstance(problem, PlanarProblem) and problem.terminal_weight is not None
 
 
 def _alpha_continuation(problem, o: IndirectOptions, verify: bool) -> Result:
@@ -452,7 +459,7 @@ def _alpha_continuation(problem, o: IndirectOptions, verify: bool) -> Result:
         history += r.extra["history_J"]
         iterations += r.iterations
         path.append(dict(terminal_weight=weight, iterations=r.iterations,
-                         objective_J=r.extra["objective_J"], stop=r.extra["stop"]))
+                         objective_J=r.objective_J, stop=r.extra["stop"]))
     r.extra.update(history_J=history, alpha_continuation=path)
     r.iterations = iterations
     r.solve_time_s = time.perf_counter() - start
@@ -484,9 +491,9 @@ def _free_time_reduced(problem, o: IndirectOptions, verify: bool) -> Result:
     T, best = t.tf_min, r
     while True:  # at most 13 end times: T_min and 12 secant steps
         g = r.extra["dJ_dT"]
-        path.append(dict(T_s=T, objective_J=r.extra["objective_J"], dJ_dT=g,
+        path.append(dict(T_s=T, objective_J=r.objective_J, dJ_dT=g,
                          iterations=r.iterations))
-        if r.extra["objective_J"] < best.extra["objective_J"]:
+        if r.objective_J < best.objective_J:
             best = r
         if len(path) == 13:
             break
@@ -521,8 +528,7 @@ def _result(problem, o, u, T, y, lam, J, info, seconds) -> Result:
     m = MODEL
     u_knots = np.vstack([u, u[-1]])  # ZOH: the last row repeats (not used between knots)
     converged = info["stop"] in ("relative_change", "gradient_tol", "no_descent")
-    info.update(objective_J=J, method="indirect", steps=N, knots=N + 1,
-                solver_converged=converged, costate=(-lam[:, :8]).tolist(),
+    info.update(steps=N, costate=(-lam[:, :8]).tolist(),
                 costate_note="r = -dJ/dx at the RK4 nodes (morbidi2021 eq. 8 sign)",
                 options=dict(o.__dict__))
     info["rotor_bound_penalty_J"] = float(y[-1, 9])
@@ -534,6 +540,8 @@ def _result(problem, o, u, T, y, lam, J, info, seconds) -> Result:
         solver="indirect (Algorithm 1)",
         solver_status=f"{info['stop']} after {info['iterations']} iterations",
         iterations=info["iterations"], solve_time_s=seconds, vehicle=problem.vehicle.name,
+        knots=N + 1, method="indirect", solver_name="Algorithm 1 (morbidi2021), projected "
+        "gradient with an RK4 adjoint", solver_converged=converged, objective_J=float(J),
         extra=info)
 
 
@@ -551,7 +559,7 @@ def certificate(result: Result, problem: PlanarProblem) -> dict:
     J, g, gT, y, lam = ind.gradient(u, T)
     pg = projected_gradient_norm(u, g, T, gT, problem)
     J -= float(y[-1, 9])  # the rotor-bound penalty is not part of the direct objective
-    out = dict(objective_rk4_J=J, objective_direct_J=result.extra.get("objective_J"),
+    out = dict(objective_rk4_J=J, objective_direct_J=result.objective_J,
                projected_gradient=pg, dJ_dT=float(gT),
                reference_gradient_at_zero_input=projected_gradient_norm(
                    np.zeros_like(u), ind.gradient(np.zeros_like(u), T)[1], T, 0.0, problem))

@@ -164,6 +164,7 @@ class Problem(_FlightProblem):
     max_rotor_accel: float | None = None  # |a_j| bound [rad/s^2]; None: vehicle default
     state_bounds: dict = field(default_factory=dict)
     name: str = ""
+    rotor_bounds_between_knots: bool = True  # rotor speeds within bounds between knots too
 
     terminal_weight = None  # the goal state is a hard constraint
 
@@ -227,6 +228,7 @@ class PlanarProblem(_FlightProblem):
     state_bounds: dict = field(default_factory=dict)
     name: str = ""
     terminal_hover: bool = False  # also theta = 0 and hover rotor speeds at T (not the paper)
+    rotor_bounds_between_knots: bool = True  # rotor speeds within bounds between knots too
 
     def _describe_extra(self) -> dict:
         return dict(terminal_weight=self.terminal_weight, terminal_hover=self.terminal_hover)

@@ -59,7 +59,7 @@ def _verdict(r) -> str:
     v = r.verification
     failed = [k for k, ok in v.get("checks", {}).items() if not ok]
     text = "passed" if v.get("passed") else "failed: " + ", ".join(failed)
-    if not r.extra.get("solver_converged", True):
+    if r.solver_converged is False:
         text += f" (solver not converged: {r.solver_status})"
     return text
 
@@ -67,7 +67,7 @@ def _verdict(r) -> str:
 def _table2_pair(run):
     """Table II (case, mode) solved direct (101 knots) and indirect; a worker's job."""
     from .indirect import solve_indirect
-    from .transcription import SolveOptions, solve
+    from .pipeline import SolveOptions, solve
     problem = scenarios.planar_case(*run)
     return solve(problem, SolveOptions(knots=101)), solve_indirect(problem)
 
@@ -77,7 +77,7 @@ def reproduce_morbidi2021(out: Path, *, quick: bool, progress: bool) -> Path:
     from .indirect import solve_indirect
     from .plots import plot_convergence, plot_planar
     from .sweep import Progress, parallel_map
-    from .transcription import SolveOptions, solve
+    from .pipeline import SolveOptions, solve
     table = scenarios.MORBIDI2021_TABLE2
     runs = ([(1, "t_min"), (4, "t_min")] if quick
             else [(n, m) for n in table for m in ("t_min", "free", "compare")])
@@ -120,10 +120,10 @@ def reproduce_morbidi2021(out: Path, *, quick: bool, progress: bool) -> Path:
              "| method | objective J (energy + penalty) |", "|---|---|",
              f"| OpenOCL (paper) | {m['openocl_case3_J'].value} |",
              f"| Algorithm 1 (paper) | {m['algorithm1_case3_J'].value} |",
-             f"| ours, DirectCollocation 31 knots + IPOPT | {d31.extra['objective_J']:.4f} "
+             f"| ours, DirectCollocation 31 knots + IPOPT | {d31.objective_J:.4f} "
              f"({_verdict(d31)}, {d31.solve_time_s:.2f} s) |"]
     i3 = by_key[(3, "compare")][1] if (3, "compare") in by_key else solve_indirect(ocl)
-    lines.append(f"| ours, Algorithm 1 | {i3.extra['objective_J']:.4f} |")
+    lines.append(f"| ours, Algorithm 1 | {i3.objective_J:.4f} |")
     figures = []
     focus = 2 if (2, "free") in by_key else min(n for n, _ in by_key)
     group = [by_key[(focus, mo)][0] for mo in ("free", "t_min", "compare") if (focus, mo) in by_key]
@@ -183,7 +183,7 @@ def reproduce(paper: str, out, *, quick: bool = False, progress: bool = True) ->
     """Solve the paper's cases; write ``out/report.md`` and figures; return the report path."""
     from .plots import plot_path_3d, plot_states
     from .sweep import Progress
-    from .transcription import SolveOptions, solve
+    from .pipeline import SolveOptions, solve
     if paper not in PAPERS:
         raise InputError(f"unknown paper '{paper}'; known: {', '.join(PAPERS)}")
     out = Path(out)
@@ -226,7 +226,7 @@ def reproduce(paper: str, out, *, quick: bool = False, progress: bool = True) ->
             f"| {case.name} | {case.paper} | {r.energy_J:.1f} J | {r.tf_s:.3f} s | {rel} | "
             f"{verdict} (e*i energy {v.get('energy_resimulated_J', float('nan')):.1f} J, "
             f"end error {v.get('terminal_position_error_m', float('nan')):.3f} m) | "
-            f"{r.solver}, {r.extra.get('knots')} knots | {seconds:.1f} s |")
+            f"{r.solver}, {r.knots} knots | {seconds:.1f} s |")
     if paper == "morbidi2016":
         lines += _baseline_rows(results)
     sweep_figures = []

@@ -20,6 +20,9 @@ class Result:
 
     ``x`` has one row per knot (columns ``state_names``), ``u`` likewise for
     ``input_names``; ``input_interpolation`` says how u is meant between knots.
+    ``solver_converged`` is the solver's own verdict, ``success`` that and the
+    verification's; ``objective_J`` is what was minimized (energy, plus a terminal penalty
+    or time weight where the problem has one).  ``extra`` holds free-form diagnostics.
     """
 
     t: np.ndarray
@@ -36,6 +39,11 @@ class Result:
     iterations: int | None
     solve_time_s: float
     vehicle: str = ""
+    knots: int | None = None
+    method: str = ""  # "collocation", "transcription", "indirect", "closed loop"
+    solver_name: str = ""  # e.g. "IPOPT (CasADi, exact Hessian)"
+    solver_converged: bool | None = None
+    objective_J: float | None = None
     problem: dict = field(default_factory=dict)
     verification: dict = field(default_factory=dict)
     battery: dict | None = None
@@ -85,7 +93,9 @@ class Result:
             energy_J=float(d["energy_J"]), tf_s=float(d["tf_s"]), success=bool(d["success"]),
             solver=d.get("solver", ""), solver_status=d.get("solver_status", ""),
             iterations=d.get("iterations"), solve_time_s=float(d.get("solve_time_s", 0.0)),
-            vehicle=d.get("vehicle", ""), problem=d.get("problem", {}),
+            vehicle=d.get("vehicle", ""), knots=d.get("knots"), method=d.get("method", ""),
+            solver_name=d.get("solver_name", ""), solver_converged=d.get("solver_converged"),
+            objective_J=d.get("objective_J"), problem=d.get("problem", {}),
             verification=d.get("verification", {}), battery=d.get("battery"), extra=extra,
             schema_version=version)
 

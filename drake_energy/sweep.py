@@ -52,7 +52,7 @@ class SweepJob:
 
 def run_job(job: SweepJob) -> dict:
     """Solve one job; always returns a row (``status`` says what went wrong)."""
-    from .transcription import SolveOptions, solve
+    from .pipeline import SolveOptions, solve
     row = dict(goal=" ".join(f"{c:g}" for c in job.goal), param=job.param, value=job.value,
                energy_J=float("nan"), tf_s=float("nan"), status="", success=False,
                iterations=None, solve_time_s=float("nan"))

@@ -17,8 +17,7 @@ translated to CasADi); Drake's own IpoptSolver (limited-memory Hessian) and SNOP
 
 from __future__ import annotations
 
-import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 from pydrake.planning import DirectCollocation, DirectTranscription
@@ -33,11 +32,15 @@ from . import dynamics as dyn
 from .errors import InputError
 from .models import Model, model_of
 from .params import Vehicle
-from .problems import FixedEnergy, FixedTime, FreeTime, Problem
+from .problems import FixedTime, FreeTime, Problem
 from .results import Result
 from .solvers import SOLVER_NAMES, SOLVERS, Dynamics, SolverSettings, solve_program
 
 E_REF = 1000.0  # energy scale [J]: the energy state is in kJ
+
+# The inner Bernstein control points of w on the two halves of an interval, as
+# g = w_k + h (p0 a_k + p1 a_k+1): see Transcription._bound_rotor_speed_between_knots.
+INNER_CONTROL_POINTS = ((1 / 4, 0.0), (3 / 8, 1 / 8), (1 / 2, 1 / 4))
 
 
 @TemplateSystem.define("ScaledFlight_")
@@ -108,7 +111,8 @@ class SolveOptions:
     ``solver``: "ipopt" (exact Hessian, CasADi), "drake-ipopt" (Drake's IpoptSolver,
     limited-memory Hessian) or "snopt".  ``tol`` is IPOPT's tolerance on the scaled problem;
     the verification, not the tolerance, decides ``success``.  ``coarse_knots``: solve first
-    on this many knots and start from that solution (0: off).
+    on this many knots and start from that solution (0: off; measured, it no longer helps
+    with the exact Hessian).
     """
 
     knots: int = 101
@@ -123,7 +127,6 @@ class SolveOptions:
     print_level: int = 0
     time_limit_s: float | None = None
     solver_options: tuple = ()  # extra (name, value) pairs passed to the solver
-    bound_between_knots: bool = False  # set by solve() when the knots-only solve overshoots
 
     def __post_init__(self):
         if not isinstance(self.knots, int) or self.knots < 2:
@@ -149,8 +152,7 @@ class Transcription:
 
     def __init__(self, problem: Problem, options: SolveOptions, *, between_knots=None):
         """``between_knots``: (interval, rotor) pairs whose rotor-speed bounds must hold inside
-        the interval, not only at its knots (None: none; ``options.bound_between_knots``:
-        all)."""
+        the interval, not only at its knots, or "all" (None: at the knots only)."""
         self.problem = problem
         self.between_knots = between_knots
         self.options = options
@@ -205,7 +207,7 @@ class Transcription:
                 bound = amax / self.w_ref
                 prog.AddBoundingBoxConstraint(-bound, bound, mt.input(k))
         pairs = self.between_knots
-        if self.options.bound_between_knots:
+        if pairs == "all":
             pairs = [(k, j) for k in range(N - 1) for j in range(m.n_u)]
         if isinstance(mt, DirectCollocation) and pairs:
             self._bound_rotor_speed_between_knots(lo[m.rotors], hi[m.rotors], pairs)
@@ -322,12 +324,11 @@ class Transcription:
             input_interpolation=self.interpolation, energy_J=float(energy[-1]),
             tf_s=float(t[-1]), success=bool(result.is_success()), solver=result.solver,
             solver_status=result.status, iterations=result.iterations,
-            solve_time_s=result.seconds, vehicle=self.problem.vehicle.name,
+            solve_time_s=result.seconds, vehicle=self.problem.vehicle.name, knots=N,
+            method=self.options.method, solver_name=SOLVER_NAMES[result.solver],
+            solver_converged=bool(result.is_success()), objective_J=objective,
             problem=self.problem.describe(),
-            extra=dict(knots=N, method=self.options.method, objective_J=objective,
-                       solver_name=SOLVER_NAMES[result.solver],
-                       solver_converged=bool(result.is_success()),
-                       build_time_s=result.build_seconds, solver_cached=result.cached,
+            extra=dict(build_time_s=result.build_seconds, solver_cached=result.cached,
                        collocation_costate=costate))
 
     def collocation_costate(self, result, h) -> list | None:
@@ -361,152 +362,3 @@ def interpolate_result(result: Result, samples: int = 401):
     x = np.column_stack([np.interp(t, result.t, result.x[:, i]) for i in range(n_x)])
     u = np.column_stack([np.interp(t, result.t, result.u[:, i]) for i in range(n_u)])
     return t, x, u
-
-
-# -- the entry point ----------------------------------------------------------------------
-def _solve_once(problem, options, guess, between_knots) -> Result:
-    """One transcription and solve, from ``guess`` (a Result) or the flatness guess."""
-    start = time.perf_counter()
-    tr = Transcription(problem, options, between_knots=sorted(between_knots))
-    if guess is not None:
-        tr.set_initial_guess(*interpolate_result(guess))
-    else:
-        tr.set_initial_guess(*problem.model.flat_guess(problem, problem.tf_guess()))
-    build_time = time.perf_counter() - start
-    result = tr.extract(tr.solve())
-    result.extra["build_and_guess_time_s"] = build_time
-    result.extra["between_knot_bounds"] = len(between_knots)
-    result.extra["rotor_speed_overshoot_between_knots_rad_s"] = rotor_speed_overshoot(
-        result, problem)
-    result.extra["_collocation"] = isinstance(tr.mt, DirectCollocation)
-    return result
-
-
-# The inner Bernstein control points of w on the two halves of an interval, as
-# g = w_k + h (p0 a_k + p1 a_k+1): see Transcription._bound_rotor_speed_between_knots.
-INNER_CONTROL_POINTS = ((1 / 4, 0.0), (3 / 8, 1 / 8), (1 / 2, 1 / 4))
-BETWEEN_KNOTS_MARGIN = 0.02  # of w_max: intervals this close to a rotor bound get bounded
-
-
-def solve(problem: Problem, options: SolveOptions | None = None, *, guess: Result | None = None,
-          verify: bool = True, refine_bounds: bool = True) -> Result:
-    """Transcribe, solve and (by default) verify ``problem``; never raises on solver failure.
-
-    The rotor-speed bounds hold inside the intervals, not only at the knots: when a solve
-    overshoots between knots, the intervals near a bound are bounded inside
-    (:meth:`Transcription._bound_rotor_speed_between_knots`) and the problem is solved again
-    (at most three times), from the same guess.
-    ``result.success`` is true only if the solver converged and the verification agrees.
-    """
-    import os
-    options = options or SolveOptions()
-    if isinstance(problem.time, FixedEnergy):
-        _check_budget(problem, options)
-    coarse = None
-    if guess is None and 2 < options.coarse_knots < options.knots:
-        coarse = solve(problem, replace(options, knots=options.coarse_knots, coarse_knots=0),
-                       verify=False, refine_bounds=False)
-        if coarse.extra.get("solver_converged"):
-            guess = coarse
-    start = None
-    if guess is None and isinstance(problem.time, FreeTime) and problem.terminal_weight:
-        # Continuation for a soft end (terminal penalty): the fixed-end-time optimum at the
-        # guess time starts the free-time solve.  With the penalty the objective is very
-        # stiff in T, and from the flatness guess alone IPOPT found poor local minima
-        # (morbidi2021 Case 3: 1273.9 J at 4.42 s instead of 267.4 J at 1.95 s).  Hard ends
-        # (3D hover) do not need it: there it only cost time (Q1 M3 18 s instead of 1.5 s).
-        start = _solve_once(replace(problem, time=FixedTime(problem.tf_guess())), options,
-                            None, set())
-        if start.extra["solver_converged"]:
-            guess = start
-    pairs: set = set()
-    result = _solve_once(problem, options, guess, pairs)
-    passes, total = [], result.solve_time_s
-    margin = BETWEEN_KNOTS_MARGIN * problem.vehicle.w_max
-    while (refine_bounds and result.extra.pop("_collocation")
-           and result.extra["solver_converged"] and len(passes) < 3
-           and result.extra["rotor_speed_overshoot_between_knots_rad_s"] > 0.1):
-        pairs |= intervals_near_rotor_bounds(result, problem, margin)
-        passes.append(dict(iterations=result.iterations, energy_J=result.energy_J,
-                           overshoot_rad_s=result.extra[
-                               "rotor_speed_overshoot_between_knots_rad_s"],
-                           between_knot_bounds=result.extra["between_knot_bounds"],
-                           solve_time_s=result.solve_time_s))
-        warm = result if os.environ.get("DE_WARM") else guess
-        result = _solve_once(problem, options, warm, pairs)
-        total += result.solve_time_s
-    result.extra.pop("_collocation", None)
-    if start is not None:
-        result.extra["fixed_time_start"] = dict(tf_s=start.tf_s, iterations=start.iterations,
-                                                energy_J=start.energy_J,
-                                                solve_time_s=start.solve_time_s)
-        total += start.solve_time_s
-    if passes:
-        result.extra["passes"] = passes
-    if coarse is not None:
-        result.extra["coarse"] = dict(knots=coarse.extra["knots"], iterations=coarse.iterations,
-                                      solve_time_s=coarse.solve_time_s,
-                                      energy_J=coarse.energy_J)
-        total += coarse.solve_time_s
-    result.solve_time_s = total
-    if verify:
-        from .verify import verify_result
-        verify_result(result, problem)
-    return result
-
-
-def minimum_energy(problem: Problem, options: SolveOptions | None = None) -> Result:
-    """The least-energy flight of ``problem``'s mission with its end time free in the budget
-    problem's [tf_min, tf_max] (not verified)."""
-    t = problem.time
-    free = replace(problem, time=FreeTime(t.tf_min, t.tf_max))
-    return solve(free, replace(options or SolveOptions(), coarse_knots=0), verify=False)
-
-
-def _check_budget(problem: Problem, options: SolveOptions):
-    """Refuse an energy budget below the flight's least energy, before the budget solve
-    (an infeasible budget otherwise runs IPOPT to its iteration limit)."""
-    least = minimum_energy(problem, options)
-    budget = problem.time.energy_J
-    if least.extra.get("solver_converged") and budget < least.energy_J * (1 - 1e-6):
-        raise InputError(
-            f"this flight needs at least {least.energy_J:.0f} J (its least energy, with "
-            f"tf = {least.tf_s:.2f} s); the energy budget is {budget:g} J")
-
-
-def _interval_extrema(result: Result, problem: Problem):
-    """Largest and smallest rotor speed [rad/s] inside each interval, (N-1, n_u) each.
-
-    Exact for a first-order-hold input: in each interval w is a quadratic whose extremum is
-    where the interpolated acceleration crosses zero.
-    """
-    r = problem.model.rotors
-    w, a, h = result.x[:-1, r], result.u, np.diff(result.t)[:, None]
-    a0, a1 = a[:-1], a[1:]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        c = np.where(a0 * a1 < 0, a0 / (a0 - a1), 0.0)
-    peak = w + h * (a0 * c + (a1 - a0) * c * c / 2)
-    ends = np.stack([w, result.x[1:, r]])
-    return np.maximum(peak, ends.max(0)), np.minimum(peak, ends.min(0))
-
-
-def rotor_speed_overshoot(result: Result, problem: Problem) -> float:
-    """Largest excursion [rad/s] of the rotor speeds beyond [0, w_max] inside intervals."""
-    if result.input_interpolation != "first_order_hold" or not np.all(np.isfinite(result.u)):
-        return 0.0
-    lo, hi = problem.state_lower_upper()
-    r = problem.model.rotors
-    top, bottom = _interval_extrema(result, problem)
-    return float(max(np.max(top - hi[r]), np.max(lo[r] - bottom), 0.0))
-
-
-def intervals_near_rotor_bounds(result: Result, problem: Problem, margin: float) -> set:
-    """(interval, rotor) pairs whose rotor speed comes within ``margin`` [rad/s] of its
-    bounds inside the interval, with their neighbouring intervals."""
-    lo, hi = problem.state_lower_upper()
-    r = problem.model.rotors
-    top, bottom = _interval_extrema(result, problem)
-    near = (top > hi[r] - margin) | (bottom < lo[r] + margin)
-    ks, js = np.nonzero(near)
-    K = len(result.t) - 1
-    return {(int(k + d), int(j)) for k, j in zip(ks, js) for d in (-1, 0, 1) if 0 <= k + d < K}

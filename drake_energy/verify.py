@@ -257,23 +257,12 @@ def verify_result(result: Result, problem: Problem, tol: Tolerances = Tolerances
             f"predicted {predicted_m:.3g} m (sensitivity, not an error of the optimum); fly "
             "it with a closed-loop tracking controller")
     report["warnings"] = warnings
-    if m.name == "planar" and problem.terminal_weight is not None:
-        report["optimality"] = _optimality(result, problem)
     report["checks"] = checks
     report["passed"] = all(checks.values())
     result.verification = report
-    converged = bool(result.extra.get("solver_converged", result.success))
+    converged = result.success if result.solver_converged is None else result.solver_converged
     result.success = converged and report["passed"]
     return report
-
-
-def _optimality(result: Result, problem) -> dict:
-    """First-order optimality of a planar result (morbidi2021 eq. 18): the projected gradient
-    from the RK4 adjoint, and for a direct result the collocation costates against it."""
-    from .indirect import certificate
-    if result.input_interpolation == "first_order_hold":
-        return certificate(result, problem)
-    return dict(projected_gradient=result.extra.get("projected_gradient"))
 
 
 def battery_summary(result: Result, vehicle: Vehicle, battery: Battery = Battery()) -> dict:
@@ -284,24 +273,3 @@ def battery_summary(result: Result, vehicle: Vehicle, battery: Battery = Battery
                 y2_end_As=float(sim["charge_As"][-1, 1]),
                 discharge_percent=float(100.0 * (y1[0] - y1[-1]) / y1[0]),
                 capacity_As=battery.C, gamma=battery.gamma, k_F_Hz=battery.k_F)
-
-
-def mesh_study(problem: Problem, knots=(26, 51, 101), options=None,
-               known: dict | None = None) -> list[dict]:
-    """Solve on each mesh; energy (optimizer and re-simulated) as the mesh is refined.
-
-    ``known`` maps a knot count to a verified Result already at hand (not solved again).
-    """
-    from dataclasses import replace
-
-    from .transcription import SolveOptions, solve
-    options = options or SolveOptions()
-    known = known or {}
-    rows = []
-    for n in knots:
-        r = known.get(int(n)) or solve(problem, replace(options, knots=int(n)))
-        rows.append(dict(knots=int(n), energy_J=r.energy_J, tf_s=r.tf_s,
-                         energy_resimulated_J=r.verification.get("energy_resimulated_J"),
-                         success=r.success, iterations=r.iterations,
-                         solve_time_s=r.solve_time_s))
-    return rows

@@ -1,7 +1,7 @@
 import pytest
 
 from drake_energy import scenarios
-from drake_energy.transcription import SolveOptions, solve
+from drake_energy.pipeline import SolveOptions, solve
 
 
 @pytest.fixture(scope="session")

@@ -116,12 +116,12 @@ def test_reproduce_morbidi2021_quick(tmp_path):
 
 @pytest.mark.fast
 def test_battery_on_a_coefficient_vehicle_is_refused_before_solving(capsys, monkeypatch):
-    import drake_energy.transcription as transcription
+    import drake_energy.pipeline as pipeline
 
     def no_solve(*args, **kwargs):
         raise AssertionError("solved before refusing --battery")
 
-    monkeypatch.setattr(transcription, "solve", no_solve)
+    monkeypatch.setattr(pipeline, "solve", no_solve)
     assert main(["solve", "--vehicle", "q1", "--goal", "40", "30", "20", "--free-time",
                  "--battery"]) == 2
     assert "--battery needs motor constants; vehicle 'q1'" in capsys.readouterr().err

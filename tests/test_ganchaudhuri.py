@@ -4,7 +4,7 @@ import pytest
 
 from drake_energy import InputError, Problem, FreeTime, get_vehicle, scenarios
 from drake_energy.params import theorem1_bounds
-from drake_energy.transcription import SolveOptions, solve
+from drake_energy.pipeline import SolveOptions, solve
 
 
 def _check_table3(name, vehicle, knots=61):

@@ -6,7 +6,7 @@ import pytest
 
 from drake_energy import FixedTime, FreeTime, Problem, phantom2, scenarios
 from drake_energy.scenarios import MORBIDI2016, SCENARIO1_BATTERY
-from drake_energy.transcription import SolveOptions, solve
+from drake_energy.pipeline import SolveOptions, solve
 from drake_energy.verify import battery_summary
 
 
@@ -85,7 +85,7 @@ def test_free_end_time_never_costs_more_than_a_fixed_time_in_its_range(
     # +-1000 rad/s^2), so compare with slower ones.
     for tf in (r.tf_s + 1.0, r.tf_s + 4.0):
         fixed = solve(_to_456(FixedTime(tf)), SolveOptions(knots=31))
-        assert fixed.extra["solver_converged"], fixed.solver_status
+        assert fixed.solver_converged, fixed.solver_status
         assert r.energy_J <= fixed.energy_J * (1 + 1e-6)
     # The optimizer keeps the rotor speeds within w_max between the knots, not only at them.
     assert r.verification["max_rotor_speed_rad_s"] <= phantom2().w_max + 1.0
@@ -98,7 +98,7 @@ def test_direct_transcription_optimum_exploits_euler_and_is_rejected():
     # limited-memory IPOPT stopped near the collocation optimum before reaching this.)
     r = solve(scenarios.scenario1(), SolveOptions(knots=51, method="transcription"))
     v = r.verification
-    assert r.extra["solver_converged"], r.solver_status
+    assert r.solver_converged, r.solver_status
     assert r.input_interpolation == "zero_order_hold"
     assert not r.success and not v["checks"]["energy"]
     assert r.energy_J < v["energy_resimulated_J"] * 0.95
@@ -160,5 +160,5 @@ def test_scenario1_open_loop_end_is_checked(scenario1_result):
 def test_scenario3_snopt_agrees_with_the_default_solver():
     snopt = solve(scenarios.scenario3(), SolveOptions(knots=61, solver="snopt"), verify=False)
     ipopt = solve(scenarios.scenario3(), SolveOptions(knots=61), verify=False)
-    assert snopt.extra["solver_converged"], snopt.solver_status
+    assert snopt.solver_converged, snopt.solver_status
     assert snopt.tf_s == pytest.approx(ipopt.tf_s, abs=0.02)

@@ -14,7 +14,7 @@ from drake_energy.indirect import Compiled, Indirect, IndirectOptions, solve_ind
 from drake_energy.models import planar
 from drake_energy.params import planar_morbidi2021
 from drake_energy.systems import PlanarQuadrotor, PlanarQuadrotor_
-from drake_energy.transcription import SolveOptions, solve
+from drake_energy.pipeline import SolveOptions, solve
 
 TABLE = scenarios.MORBIDI2021_TABLE2
 
@@ -105,7 +105,7 @@ def test_table2_at_t_min_direct_and_indirect(number):
     assert d.success, d.verification
     assert d.energy_J == pytest.approx(paper, rel=5e-3)
     opt = d.verification["optimality"]
-    assert opt["objective_rk4_J"] == pytest.approx(d.extra["objective_J"], rel=1e-6)
+    assert opt["objective_rk4_J"] == pytest.approx(d.objective_J, rel=1e-6)
     assert opt["energy_multiplier"] == pytest.approx(1.0, abs=1e-2)  # dJ/dE = 1
     assert opt["projected_gradient"]["control"] < 0.01 * \
         opt["reference_gradient_at_zero_input"]["control"]
@@ -140,7 +140,7 @@ def test_openocl_comparison_case3_31_knots():
     """Case 3 at T = 2.5 s on 30 intervals: verified and no worse than OpenOCL's J."""
     r = solve(scenarios.planar_case(3, "compare"), SolveOptions(knots=31))
     assert r.success
-    assert r.extra["objective_J"] < scenarios.MORBIDI2021["openocl_case3_J"].value
+    assert r.objective_J < scenarios.MORBIDI2021["openocl_case3_J"].value
     assert r.verification["max_rotor_speed_bound_violation"] == 0.0
 
 
@@ -150,7 +150,7 @@ def test_hard_terminal_meets_the_goal_exactly_at_slightly_higher_energy():
     assert hard.success
     end = hard.x[-1]
     assert abs(end[0]) < 1e-6 and abs(end[2] - 10) < 1e-6 and abs(end[5]) < 1e-6
-    assert hard.energy_J >= soft.extra["objective_J"] - 1e-3
+    assert hard.energy_J >= soft.objective_J - 1e-3
     assert hard.energy_J == pytest.approx(soft.energy_J, rel=2e-3)
 
 

@@ -9,7 +9,8 @@ from pydrake.planning import DirectCollocation
 from pydrake.solvers import IpoptSolver, MathematicalProgram
 
 from drake_energy import FixedEnergy, FreeTime, InputError, scenarios, solvers
-from drake_energy.transcription import SolveOptions, Transcription, solve
+from drake_energy.pipeline import SolveOptions, rotor_speed_overshoot, solve
+from drake_energy.transcription import Transcription
 
 pytestmark = pytest.mark.fast  # the fast tier: python3 -m pytest -m fast
 
@@ -35,9 +36,9 @@ def _random_point(tr, rng):
 CASES = {
     "3d collocation fixed time": (lambda: scenarios.scenario1(), {}),
     "3d collocation free time, bounds between knots": (
-        lambda: scenarios.mission("M4", "q1"), dict(bound_between_knots=True)),
+        lambda: scenarios.mission("M4", "q1"), dict(between_knots="all")),
     "3d collocation fixed time, bounds between knots": (
-        lambda: scenarios.scenario1(), dict(bound_between_knots=True)),
+        lambda: scenarios.scenario1(), dict(between_knots="all")),
     "3d collocation energy budget with effort": (
         lambda: replace(scenarios.scenario3(), time=FixedEnergy(22e3, effort_weight=1e-6)), {}),
     "3d transcription (Euler)": (lambda: scenarios.scenario1(), dict(method="transcription")),
@@ -51,7 +52,9 @@ CASES = {
 @pytest.mark.parametrize("case", list(CASES))
 def test_every_rebuilt_binding_equals_drakes_eval(case):
     make, kw = CASES[case]
-    tr = Transcription(make(), SolveOptions(knots=7, **kw))
+    options = {k: v for k, v in kw.items() if k != "between_knots"}
+    tr = Transcription(make(), SolveOptions(knots=7, **options),
+                       between_knots=kw.get("between_knots"))
     dyn = solvers.Dynamics.of(tr.mt, tr.plant, tr.context)
     rng = np.random.default_rng(1)
     kinds = set()
@@ -113,10 +116,10 @@ def test_exact_hessian_reaches_drakes_ipopt_optimum_on_scenario1():
     p = scenarios.scenario1()
     exact = solve(p, SolveOptions(knots=31), verify=False)
     drake = solve(p, SolveOptions(knots=31, solver="drake-ipopt"), verify=False)
-    assert exact.extra["solver_converged"] and drake.extra["solver_converged"]
+    assert exact.solver_converged and drake.solver_converged
     assert exact.energy_J == pytest.approx(drake.energy_J, rel=1e-6)
     assert exact.iterations < drake.iterations
-    assert exact.extra["solver_name"].startswith("IPOPT (CasADi")
+    assert exact.solver_name.startswith("IPOPT (CasADi")
 
 
 def test_programs_of_one_structure_share_one_built_solver():
@@ -138,7 +141,8 @@ def test_programs_of_one_structure_share_one_built_solver():
 def test_free_time_program_with_quadratic_rows_converges():
     # The between-knot rotor bounds of a free-time flight are QuadraticConstraints.
     p = replace(scenarios.mission("M1", "q2"), time=FreeTime(1.0, 20.0))
-    r = solve(p, SolveOptions(knots=31, bound_between_knots=True), verify=False,
-              refine_bounds=False)
-    assert r.extra["solver_converged"], r.solver_status
-    assert r.extra["rotor_speed_overshoot_between_knots_rad_s"] < 1e-3
+    tr = Transcription(p, SolveOptions(knots=31), between_knots="all")
+    tr.set_initial_guess(*p.model.flat_guess(p, p.tf_guess()))
+    r = tr.extract(tr.solve())
+    assert r.solver_converged, r.solver_status
+    assert rotor_speed_overshoot(r, p) < 1e-3

@@ -1,0 +1,211 @@
+"""Solve orchestration: guesses and continuations, the rotor bounds between knots, the
+energy-budget check, verification and mesh studies.
+
+The layers below (models and parameters, problems, transcription and solvers, verification)
+know nothing of this module; it is what ``drake_energy.solve`` is.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import replace
+
+import numpy as np
+
+from .errors import InputError
+from .indirect import certifiable, certificate
+from .problems import FixedEnergy, FixedTime, FreeTime, Problem
+from .results import Result
+from .transcription import SolveOptions, Transcription, interpolate_result
+from .verify import verify_result
+
+
+def _solve_once(problem, options, guess, between_knots) -> Result:
+    """One transcription and solve, from ``guess`` (a Result) or the flatness guess."""
+    start = time.perf_counter()
+    tr = Transcription(problem, options, between_knots=sorted(between_knots))
+    if guess is not None:
+        tr.set_initial_guess(*interpolate_result(guess))
+    else:
+        tr.set_initial_guess(*problem.model.flat_guess(problem, problem.tf_guess()))
+    build_time = time.perf_counter() - start
+    result = tr.extract(tr.solve())
+    result.extra["build_and_guess_time_s"] = build_time
+    result.extra["between_knot_bounds"] = len(between_knots)
+    result.extra["rotor_speed_overshoot_between_knots_rad_s"] = rotor_speed_overshoot(
+        result, problem)
+    return result
+
+
+BETWEEN_KNOTS_MARGIN = 0.02  # of w_max: intervals this close to a rotor bound get bounded
+
+
+def solve(problem: Problem, options: SolveOptions | None = None, *, guess: Result | None = None,
+          verify: bool = True) -> Result:
+    """Transcribe, solve and (by default) verify ``problem``; never raises on solver failure
+    (an impossible energy budget is bad input: InputError, before any budget solve).
+
+    Steps: refuse a budget below the flight's least energy; find a starting guess (the
+    flatness guess, a coarse mesh if asked, the fixed-T optimum for a free-T problem with a
+    terminal penalty); solve, holding the rotor-speed bounds between the knots when the
+    problem declares them; verify.  ``result.success`` is true only if the solver converged
+    and the verification agrees.
+    """
+    options = options or SolveOptions()
+    if isinstance(problem.time, FixedEnergy):
+        _check_budget(problem, options)
+    before: dict = {}
+    if guess is None:
+        guess = _starting_guess(problem, options, before)
+    result = _solve_with_rotor_bounds(problem, options, guess, before)
+    result.solve_time_s += sum(step["solve_time_s"] for step in _steps(before))
+    result.extra.update(before)
+    if verify:
+        verify_with_certificate(result, problem)
+    return result
+
+
+def _steps(before: dict) -> list:
+    return [step for key, step in before.items() if key != "passes"] + before.get("passes", [])
+
+
+def _summary(result: Result) -> dict:
+    return dict(knots=result.knots, tf_s=result.tf_s, iterations=result.iterations,
+                energy_J=result.energy_J, solve_time_s=result.solve_time_s)
+
+
+def _starting_guess(problem, options, before: dict) -> Result | None:
+    """A solution to start from, or None for the flatness guess; what was solved for it is
+    recorded in ``before``."""
+    if 2 < options.coarse_knots < options.knots:
+        coarse = _solve_once(problem, replace(options, knots=options.coarse_knots), None, ())
+        before["coarse"] = _summary(coarse)
+        if coarse.solver_converged:
+            return coarse
+    if isinstance(problem.time, FreeTime) and problem.terminal_weight:
+        # Continuation for a soft end (terminal penalty): the fixed-end-time optimum at the
+        # guess time starts the free-time solve.  With the penalty the objective is very
+        # stiff in T, and from the flatness guess alone IPOPT found poor local minima
+        # (morbidi2021 Case 3: 1273.9 J at 4.42 s instead of 267.4 J at 1.95 s).  Hard ends
+        # (3D hover) do not need it: there it only cost time (Q1 M3 18 s instead of 1.5 s).
+        start = _solve_once(replace(problem, time=FixedTime(problem.tf_guess())), options,
+                            None, ())
+        before["fixed_time_start"] = _summary(start)
+        if start.solver_converged:
+            return start
+    return None
+
+
+def _solve_with_rotor_bounds(problem, options, guess, before: dict) -> Result:
+    """Solve; while the optimum overshoots a rotor-speed bound between knots (and the problem
+    says its bounds hold there), bound the intervals near a bound inside too
+    (:meth:`Transcription._bound_rotor_speed_between_knots`) and solve again from the same
+    guess, at most three more times (warm starts from the overshooting optimum took more
+    iterations)."""
+    pairs: set = set()
+    result = _solve_once(problem, options, guess, pairs)
+    margin = BETWEEN_KNOTS_MARGIN * problem.vehicle.w_max
+    passes = []
+    while (problem.rotor_bounds_between_knots and result.input_interpolation ==
+           "first_order_hold" and result.solver_converged and len(passes) < 3
+           and result.extra["rotor_speed_overshoot_between_knots_rad_s"] > 0.1):
+        pairs |= intervals_near_rotor_bounds(result, problem, margin)
+        passes.append(dict(_summary(result), between_knot_bounds=result.extra[
+            "between_knot_bounds"], overshoot_rad_s=result.extra[
+            "rotor_speed_overshoot_between_knots_rad_s"]))
+        result = _solve_once(problem, options, guess, pairs)
+    if passes:
+        before["passes"] = passes
+    return result
+
+
+def minimum_energy(problem: Problem, options: SolveOptions | None = None) -> Result:
+    """The least-energy flight of ``problem``'s mission with its end time free in the budget
+    problem's [tf_min, tf_max] (not verified)."""
+    t = problem.time
+    free = replace(problem, time=FreeTime(t.tf_min, t.tf_max))
+    return solve(free, options, verify=False)
+
+
+def _check_budget(problem: Problem, options: SolveOptions):
+    """Refuse an energy budget below the flight's least energy, before the budget solve
+    (an infeasible budget otherwise runs IPOPT to its iteration limit)."""
+    least = minimum_energy(problem, options)
+    budget = problem.time.energy_J
+    if least.solver_converged and budget < least.energy_J * (1 - 1e-6):
+        raise InputError(
+            f"this flight needs at least {least.energy_J:.0f} J (its least energy, with "
+            f"tf = {least.tf_s:.2f} s); the energy budget is {budget:g} J")
+
+
+def _interval_extrema(result: Result, problem: Problem):
+    """Largest and smallest rotor speed [rad/s] inside each interval, (N-1, n_u) each.
+
+    Exact for a first-order-hold input: in each interval w is a quadratic whose extremum is
+    where the interpolated acceleration crosses zero.
+    """
+    r = problem.model.rotors
+    w, a, h = result.x[:-1, r], result.u, np.diff(result.t)[:, None]
+    a0, a1 = a[:-1], a[1:]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        c = np.where(a0 * a1 < 0, a0 / (a0 - a1), 0.0)
+    peak = w + h * (a0 * c + (a1 - a0) * c * c / 2)
+    ends = np.stack([w, result.x[1:, r]])
+    return np.maximum(peak, ends.max(0)), np.minimum(peak, ends.min(0))
+
+
+def rotor_speed_overshoot(result: Result, problem: Problem) -> float:
+    """Largest excursion [rad/s] of the rotor speeds beyond [0, w_max] inside intervals."""
+    if result.input_interpolation != "first_order_hold" or not np.all(np.isfinite(result.u)):
+        return 0.0
+    lo, hi = problem.state_lower_upper()
+    r = problem.model.rotors
+    top, bottom = _interval_extrema(result, problem)
+    return float(max(np.max(top - hi[r]), np.max(lo[r] - bottom), 0.0))
+
+
+def intervals_near_rotor_bounds(result: Result, problem: Problem, margin: float) -> set:
+    """(interval, rotor) pairs whose rotor speed comes within ``margin`` [rad/s] of its
+    bounds inside the interval, with their neighbouring intervals."""
+    lo, hi = problem.state_lower_upper()
+    r = problem.model.rotors
+    top, bottom = _interval_extrema(result, problem)
+    near = (top > hi[r] - margin) | (bottom < lo[r] + margin)
+    ks, js = np.nonzero(near)
+    K = len(result.t) - 1
+    return {(int(k + d), int(j)) for k, j in zip(ks, js) for d in (-1, 0, 1) if 0 <= k + d < K}
+
+
+def verify_with_certificate(result: Result, problem) -> dict:
+    """:func:`~drake_energy.verify.verify_result`, plus the first-order optimality
+    certificate of morbidi2021's planar problems with a terminal penalty."""
+    report = verify_result(result, problem)
+    if certifiable(problem):
+        report["optimality"] = _optimality(result, problem)
+    return report
+
+
+def _optimality(result: Result, problem) -> dict:
+    """First-order optimality of a planar result (morbidi2021 eq. 18): the projected gradient
+    from the RK4 adjoint, and for a direct result the collocation costates against it."""
+    if result.input_interpolation == "first_order_hold":
+        return certificate(result, problem)
+    return dict(projected_gradient=result.extra.get("projected_gradient"))
+
+
+def mesh_study(problem: Problem, knots=(26, 51, 101), options=None,
+               known: dict | None = None) -> list[dict]:
+    """Solve on each mesh; energy (optimizer and re-simulated) as the mesh is refined.
+
+    ``known`` maps a knot count to a verified Result already at hand (not solved again).
+    """
+    options = options or SolveOptions()
+    known = known or {}
+    rows = []
+    for n in knots:
+        r = known.get(int(n)) or solve(problem, replace(options, knots=int(n)))
+        rows.append(dict(knots=int(n), energy_J=r.energy_J, tf_s=r.tf_s,
+                         energy_resimulated_J=r.verification.get("energy_resimulated_J"),
+                         success=r.success, iterations=r.iterations,
+                         solve_time_s=r.solve_time_s))
+    return rows

@@ -1,0 +1,60 @@
+"""The package's layers (DESIGN.md): every module imports only modules of its own layer or
+below, so nothing reaches back up the chain, and the verification imports no solver."""
+
+import ast
+from pathlib import Path
+
+import pytest
+
+pytestmark = pytest.mark.fast
+
+PACKAGE = Path(__file__).resolve().parents[1] / "drake_energy"
+LAYERS = [
+    {"errors", "params"},  # plain data, no Drake
+    {"dynamics"},  # the shared equations
+    {"models"},  # one module per vehicle model
+    {"systems", "problems", "results", "solvers"},  # Drake systems, declarations, solvers
+    {"transcription", "verify", "scenarios"},  # programs, checks, the papers' cases
+    {"indirect", "thrust_torque", "baseline"},  # the other methods
+    {"pipeline"},  # solve orchestration
+    {"sweep", "plots", "replay", "reports"},  # studies and presentation
+    {"cli", "__init__"},  # the top
+]
+LAYER = {name: i for i, names in enumerate(LAYERS) for name in names}
+
+
+def _imports(path: Path) -> set:
+    """Top-level package modules that ``path`` imports (relative imports)."""
+    inside_models = path.parent.name == "models"
+    out = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if not isinstance(node, ast.ImportFrom) or not node.level:
+            continue
+        up = node.level - (1 if inside_models else 0)
+        if up == 0:  # within models/
+            continue
+        if node.module:
+            out.add(node.module.split(".")[0])
+        else:
+            out.update(alias.name for alias in node.names)
+    return out
+
+
+def _modules():
+    for path in sorted(PACKAGE.rglob("*.py")):
+        yield ("models" if path.parent.name == "models" else path.stem), path
+
+
+def test_every_module_has_a_layer():
+    assert {name for name, _ in _modules()} <= set(LAYER)
+
+
+@pytest.mark.parametrize("name, path", list(_modules()), ids=lambda v: str(v))
+def test_imports_go_down_the_layers(name, path):
+    for target in _imports(path):
+        assert LAYER[target] <= LAYER[name], f"{path.name} imports {target} (a higher layer)"
+
+
+def test_verification_imports_no_solver():
+    assert not _imports(PACKAGE / "verify.py") & {"solvers", "transcription", "indirect",
+                                                  "pipeline", "thrust_torque"}

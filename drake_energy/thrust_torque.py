@@ -14,7 +14,6 @@ from __future__ import annotations
 import time
 
 import numpy as np
-from pydrake.planning import DirectCollocation
 from pydrake.symbolic import Expression, MakeVectorContinuousVariable
 from pydrake.systems.primitives import SymbolicVectorSystem
 from pydrake.trajectories import PiecewisePolynomial
@@ -24,8 +23,7 @@ from .errors import InputError
 from .params import Vehicle, theorem1_bounds
 from .problems import FreeTime, Problem
 from .results import Result
-from .solvers import SOLVER_NAMES, Dynamics, solve_program
-from .transcription import E_REF, SolveOptions
+from .transcription import E_REF, SolveOptions, Transcription
 
 INPUT_NAMES = ("T", "tau_phi", "tau_theta", "tau_psi")
 _EPS = 100.0  # [rad^2/s^2]: w = sqrt(q + eps) keeps the cost smooth where a rotor stops (below)
@@ -49,11 +47,56 @@ def scaled_rhs(z, v, vehicle: Vehicle, scales):
     return np.array(body + [power / E_REF])
 
 
-def _plant(vehicle: Vehicle, scales):
-    z = MakeVectorContinuousVariable(13, "z")
-    v = MakeVectorContinuousVariable(4, "v")
-    f = scaled_rhs([Expression(s) for s in z], [Expression(s) for s in v], vehicle, scales)
-    return SymbolicVectorSystem(state=z, input=v, dynamics=f)
+class ThrustTorqueTranscription(Transcription):
+    """The transcription of OCP-II: the 12 rigid-body states (+ energy) of eq. (4), inputs
+    thrust and torques scaled by :func:`input_scales`, bounded by Theorem 1, and the squared
+    rotor speeds Lambda V kept >= 0 at the knots (the cost needs their square roots)."""
+
+    @property
+    def state_names(self) -> list:
+        return list(self.model.state_names[:12])
+
+    @property
+    def input_names(self) -> list:
+        return list(INPUT_NAMES)
+
+    def _make_plant(self):
+        self.scales = input_scales(self.problem.vehicle)
+        z = MakeVectorContinuousVariable(13, "z")
+        v = MakeVectorContinuousVariable(4, "v")
+        f = scaled_rhs([Expression(s) for s in z], [Expression(s) for s in v],
+                       self.problem.vehicle, self.scales)
+        return SymbolicVectorSystem(state=z, input=v, dynamics=f)
+
+    def _scale(self, x, u=None):
+        x = np.asarray(x, float)
+        return x.copy() if u is None else (x.copy(), np.asarray(u, float) / self.scales)
+
+    def _unscale(self, z, v):
+        return np.asarray(z, float), np.asarray(v, float) * self.scales
+
+    def _state_scale(self) -> np.ndarray:
+        return np.ones(12)
+
+    def _constrain_inputs(self, k: int):
+        b, v = theorem1_bounds(self.problem.vehicle), self.mt.input(k)
+        lo = np.array([b.T[0], b.tau_phi[0], b.tau_theta[0], b.tau_psi[0]]) / self.scales
+        hi = np.array([b.T[1], b.tau_phi[1], b.tau_theta[1], b.tau_psi[1]]) / self.scales
+        self.prog.AddBoundingBoxConstraint(lo, hi, v)
+        lam = dyn.allocation_inverse(self.problem.vehicle) * self.scales[None, :]
+        self.prog.AddLinearConstraint(lam, np.zeros(4), np.full(4, np.inf), v)
+
+    def _guess_power(self, x, u) -> np.ndarray:
+        squares = dyn.allocation_inverse(self.problem.vehicle) @ np.asarray(u, float).T
+        w = np.sqrt(np.clip(squares, 0.0, None))
+        return dyn.total_power(w, np.zeros_like(w), self.problem.vehicle.energy)
+
+    def set_initial_guess_from_flatness(self):
+        """The flatness guess of the 16-state model, mapped to thrust and torques."""
+        p = self.problem
+        t, x, _ = p.model.flat_guess(p, p.tf_guess())
+        V = np.vstack(dyn.thrust_torques((x[:, 12:16] ** 2).T, p.vehicle)).T
+        self.set_initial_guess(t, x[:, :12], V)
 
 
 def recover_rotors(t, V, vehicle: Vehicle, samples: int = 2001) -> dict:
@@ -82,67 +125,20 @@ def solve_thrust_torque(problem: Problem, options: SolveOptions | None = None) -
                          "use --free-time")
     if options.method != "collocation":
         raise InputError("--inputs thrust-torque uses --method collocation")
-    v = problem.vehicle
-    scales = input_scales(v)
-    bounds = theorem1_bounds(v)
-    plant = _plant(v, scales)
-    N = options.knots
-    t_mode = problem.time
-    dc = DirectCollocation(plant, plant.CreateDefaultContext(), N, t_mode.tf_min / (N - 1),
-                           t_mode.tf_max / (N - 1))
-    dc.AddEqualTimeIntervalsConstraints()
-    prog = dc.prog()
-    x0, xf = problem.x_start[:12], problem.x_goal[:12]
-    prog.AddBoundingBoxConstraint(np.append(x0, 0.0), np.append(x0, 0.0), dc.initial_state())
-    prog.AddBoundingBoxConstraint(xf, xf, dc.final_state()[:12])
-    lo, hi = problem.state_lower_upper()
-    u_lo = np.array([bounds.T[0], bounds.tau_phi[0], bounds.tau_theta[0],
-                     bounds.tau_psi[0]]) / scales
-    u_hi = np.array([bounds.T[1], bounds.tau_phi[1], bounds.tau_theta[1],
-                     bounds.tau_psi[1]]) / scales
-    lam_scaled = dyn.allocation_inverse(v) * scales[None, :]
-    for k in range(N):
-        prog.AddBoundingBoxConstraint(lo[:12], hi[:12], dc.state(k)[:12])
-        prog.AddBoundingBoxConstraint(u_lo, u_hi, dc.input(k))
-        prog.AddLinearConstraint(lam_scaled, np.zeros(4), np.full(4, np.inf), dc.input(k))
-    prog.AddLinearCost(dc.final_state()[12])
-    # Initial guess: the flatness guess, mapped to thrust and torques.
-    tg, xg, ag = problem.model.flat_guess(problem, problem.tf_guess())
-    T, tp, tt, ts = dyn.thrust_torques((xg[:, 12:16] ** 2).T, v)
-    Vg = np.vstack([T, tp, tt, ts]) / scales[:, None]
-    power = dyn.total_power(xg[:, 12:16].T, np.zeros((4, len(tg))), v.energy)
-    energy = dyn.cumulative_trapezoid(power, tg)
-    dc.SetInitialTrajectory(PiecewisePolynomial.FirstOrderHold(tg, Vg),
-                            PiecewisePolynomial.FirstOrderHold(
-                                tg, np.vstack([xg[:, :12].T, energy / E_REF])))
     start = time.perf_counter()
-    mp = solve_program(prog, options.settings(),
-                       dynamics=Dynamics.of(dc, plant, plant.CreateDefaultContext()))
-    t = dc.GetSampleTimes(mp.drake)
-    Z = np.column_stack([mp.GetSolution(dc.state(k)) for k in range(N)]).T
-    V = np.column_stack([mp.GetSolution(dc.input(k)) for k in range(N)]).T * scales
-    rec = recover_rotors(t, V, v)
-    accel_bound = problem.accel_bound
-    w_knots = np.sqrt(np.clip(dyn.allocation_inverse(v) @ V.T, 0.0, None)).T
-    converged = bool(mp.is_success())
-    result = Result(
-        t=np.asarray(t, float), state_names=list(problem.model.state_names[:12]) + ["energy_J"],
-        x=np.column_stack([Z[:, :12], Z[:, 12] * E_REF]), input_names=list(INPUT_NAMES),
-        u=V, input_interpolation="first_order_hold", energy_J=float(Z[-1, 12] * E_REF),
-        tf_s=float(t[-1]), success=converged, solver=mp.solver,
-        solver_status=mp.status, iterations=mp.iterations, solve_time_s=mp.seconds,
-        vehicle=v.name, knots=N, method="collocation", solver_name=SOLVER_NAMES[mp.solver],
-        solver_converged=converged, objective_J=float(Z[-1, 12] * E_REF),
-        problem=dict(problem.describe(), inputs="thrust-torque"),
-        extra=dict(
-            inputs="thrust-torque",
-            recovered_rotor_speed_max=float(rec["w"].max()),
-            recovered_rotor_speed_max_at_knots=float(w_knots.max()),
-            rotor_speed_limit=v.w_max,
-            recovered_rotor_accel_max=float(np.abs(rec["a"]).max()),
-            rotor_accel_limit=accel_bound,
-            energy_full_model_J=rec["energy_full_model_J"],
-            wall_time_s=time.perf_counter() - start))
+    tr = ThrustTorqueTranscription(problem, options)
+    tr.set_initial_guess_from_flatness()
+    result = tr.extract(tr.solve())
+    v, accel_bound = problem.vehicle, problem.accel_bound
+    rec = recover_rotors(result.t, result.u, v)
+    w_knots = np.sqrt(np.clip(dyn.allocation_inverse(v) @ result.u.T, 0.0, None)).T
+    result.problem = dict(result.problem, inputs="thrust-torque")
+    result.extra.update(
+        inputs="thrust-torque", recovered_rotor_speed_max=float(rec["w"].max()),
+        recovered_rotor_speed_max_at_knots=float(w_knots.max()), rotor_speed_limit=v.w_max,
+        recovered_rotor_accel_max=float(np.abs(rec["a"]).max()), rotor_accel_limit=accel_bound,
+        energy_full_model_J=rec["energy_full_model_J"],
+        wall_time_s=time.perf_counter() - start)
     result.verification = dict(
         note="OCP-II has no rotor states; the recovered rotor speeds and accelerations are "
              "checked against the rotor limits instead of a re-simulation",

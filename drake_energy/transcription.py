@@ -148,7 +148,13 @@ class SolveOptions:
 
 
 class Transcription:
-    """A Drake trajectory program for one problem; ``prog`` is its MathematicalProgram."""
+    """A Drake trajectory program for one problem; ``prog`` is its MathematicalProgram.
+
+    The scaled plant carries the vehicle model's states plus the energy (kJ) as its last
+    state.  A formulation with other states or inputs (OCP-II in :mod:`thrust_torque`)
+    overrides the hooks: ``state_names`` / ``input_names``, ``_make_plant``, ``_scale`` /
+    ``_unscale`` (SI <-> scaled), ``_constrain_inputs`` and ``_guess_power``.
+    """
 
     def __init__(self, problem: Problem, options: SolveOptions, *, between_knots=None):
         """``between_knots``: (interval, rotor) pairs whose rotor-speed bounds must hold inside
@@ -156,11 +162,9 @@ class Transcription:
         self.problem = problem
         self.between_knots = between_knots
         self.options = options
-        v = problem.vehicle
         self.model = problem.model
-        self.w_ref = v.hover_speed
-        self.plant = (symbolic_plant(v, self.w_ref) if options.plant == "symbolic"
-                      else ScaledFlight(v, self.w_ref))
+        self.w_ref = problem.vehicle.hover_speed
+        self.plant = self._make_plant()
         self.context = context = self.plant.CreateDefaultContext()
         N = options.knots
         t = problem.time
@@ -183,14 +187,57 @@ class Transcription:
         self.prog = self.mt.prog()
         self._add_constraints_and_cost()
 
+    # -- the formulation (hooks) ------------------------------------------------------
+    @property
+    def state_names(self) -> list:
+        """SI state names, without the energy."""
+        return list(self.model.state_names)
+
+    @property
+    def input_names(self) -> list:
+        return list(self.model.input_names)
+
+    def _make_plant(self):
+        v = self.problem.vehicle
+        return (symbolic_plant(v, self.w_ref) if self.options.plant == "symbolic"
+                else ScaledFlight(v, self.w_ref))
+
+    def _scale(self, x, u=None):
+        """SI states (..., n) [and inputs] -> scaled ones (rotor speeds / w_ref)."""
+        z = scale_state(x, self.w_ref, self.model)
+        return z if u is None else (z, np.asarray(u, float) / self.w_ref)
+
+    def _unscale(self, z, v):
+        """Scaled knot states (N, n) and inputs (N, m) -> SI."""
+        x = np.array(z, float)
+        x[:, self.model.rotors] *= self.w_ref
+        return x, np.asarray(v, float) * self.w_ref
+
+    def _state_scale(self) -> np.ndarray:
+        """d(scaled state) / d(SI state), energy excluded (n)."""
+        scale = np.ones(len(self.state_names))
+        scale[self.model.rotors] = 1.0 / self.w_ref
+        return scale
+
+    def _constrain_inputs(self, k: int):
+        """The input constraints at knot k: |a| <= the rotor-acceleration bound."""
+        amax = self.problem.accel_bound
+        if amax is not None:
+            self.prog.AddBoundingBoxConstraint(-amax / self.w_ref, amax / self.w_ref,
+                                               self.mt.input(k))
+
+    def _guess_power(self, x, u) -> np.ndarray:
+        """Electrical power [W] of SI guess samples (M, n), (M, m)."""
+        return dyn.total_power(x[:, self.model.rotors].T, u.T, self.problem.vehicle.energy)
+
     # -- building ---------------------------------------------------------------------
     def _add_constraints_and_cost(self):
         p, mt, prog, m = self.problem, self.mt, self.prog, self.model
-        N, n = self.options.knots, self.model.n_x
-        z0 = np.append(scale_state(p.x_start, self.w_ref, m), 0.0)
-        zf = scale_state(p.x_goal, self.w_ref, m)
+        N, n = self.options.knots, len(self.state_names)
+        z0 = np.append(self._scale(p.x_start[:n]), 0.0)
+        zf = self._scale(p.x_goal[:n])
         prog.AddBoundingBoxConstraint(z0, z0, mt.initial_state())
-        fixed = list(p.terminal_indices)
+        fixed = [i for i in p.terminal_indices if i < n]
         final = mt.final_state()
         if p.terminal_weight is None:
             prog.AddBoundingBoxConstraint(zf[fixed], zf[fixed], final[fixed])
@@ -199,13 +246,10 @@ class Transcription:
             prog.AddQuadraticErrorCost(np.eye(len(fixed)) * p.terminal_weight / E_REF,
                                        zf[fixed], final[fixed])
         lo, hi = p.state_lower_upper()
-        lo, hi = scale_state(lo, self.w_ref, m), scale_state(hi, self.w_ref, m)
-        amax = p.accel_bound
+        lo, hi = self._scale(lo[:n]), self._scale(hi[:n])
         for k in range(N):
             prog.AddBoundingBoxConstraint(lo, hi, mt.state(k)[:n])
-            if amax is not None:
-                bound = amax / self.w_ref
-                prog.AddBoundingBoxConstraint(-bound, bound, mt.input(k))
+            self._constrain_inputs(k)
         pairs = self.between_knots
         if pairs == "all":
             pairs = [(k, j) for k in range(N - 1) for j in range(m.n_u)]
@@ -279,12 +323,11 @@ class Transcription:
                                    np.array([h, w0, a0, a1]))
 
     def set_initial_guess(self, t, x, u):
-        """Initial guess from SI knots ``t`` (M), states ``x`` (M, n_x), inputs ``u`` (M, n_u)."""
-        z = scale_state(x, self.w_ref, self.model)
-        power = dyn.total_power(x[:, self.model.rotors].T, u.T, self.problem.vehicle.energy)
-        energy = dyn.cumulative_trapezoid(power, t)
+        """Initial guess from SI samples ``t`` (M), states ``x`` (M, n), inputs ``u`` (M, m)."""
+        z, v = self._scale(x, u)
+        energy = dyn.cumulative_trapezoid(self._guess_power(x, u), t)
         Z = np.column_stack([z, energy / E_REF]).T
-        V = (u / self.w_ref).T
+        V = np.asarray(v, float).T
         x_traj = PiecewisePolynomial.FirstOrderHold(t, Z)
         u_traj = PiecewisePolynomial.FirstOrderHold(t, V)
         self.mt.SetInitialTrajectory(u_traj, x_traj)
@@ -311,16 +354,14 @@ class Transcription:
             t = np.linspace(0.0, self.problem.time.tf, N)
         Z = np.column_stack([result.GetSolution(mt.state(k)) for k in range(N)]).T
         V = np.column_stack([result.GetSolution(mt.input(k)) for k in range(N)]).T
-        m = self.model
-        x = Z[:, :m.n_x].copy()
-        x[:, m.rotors] *= self.w_ref
-        energy = Z[:, m.n_x] * E_REF
-        u = V * self.w_ref
+        n = len(self.state_names)
+        x, u = self._unscale(Z[:, :n], V)
+        energy = Z[:, n] * E_REF
         objective = float(result.get_optimal_cost()) * E_REF  # energy (+ penalty) [J]
         costate = self.collocation_costate(result, np.diff(t)) if result.is_success() else None
         return Result(
-            t=np.asarray(t, float), state_names=list(m.state_names) + ["energy_J"],
-            x=np.column_stack([x, energy]), input_names=list(m.input_names), u=u,
+            t=np.asarray(t, float), state_names=self.state_names + ["energy_J"],
+            x=np.column_stack([x, energy]), input_names=self.input_names, u=u,
             input_interpolation=self.interpolation, energy_J=float(energy[-1]),
             tf_s=float(t[-1]), success=bool(result.is_success()), solver=result.solver,
             solver_status=result.status, iterations=result.iterations,
@@ -345,10 +386,7 @@ class Transcription:
                     if type(b.evaluator()).__name__ == "DirectCollocationConstraint"]
         if len(bindings) != len(h):
             return None
-        m = self.model
-        scale = np.ones(m.n_x + 1)
-        scale[m.rotors] = 1.0 / self.w_ref
-        scale[m.n_x] = 1.0 / E_REF
+        scale = np.append(self._state_scale(), 1.0 / E_REF)
         rows = [1.5 / hk * np.asarray(result.GetDualSolution(b)) * E_REF * scale
                 for b, hk in zip(bindings, h)]
         return np.array(rows).tolist()

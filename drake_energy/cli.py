@@ -21,6 +21,17 @@ def _parser() -> argparse.ArgumentParser:
         description="Energy-optimal quadrotor trajectories (BLDC motor model) on Drake. "
                     "Units: m, s, rad, rad/s, rad/s^2, J, kg.")
     sub = p.add_subparsers(dest="command", required=True)
+    _add_solve(sub)
+    _add_sweep(sub)
+    _add_replay(sub)
+    _add_reproduce(sub)
+    _add_baseline(sub)
+    _add_plot(sub)
+    return p
+
+
+def _add_solve(sub):
+    """The ``solve`` command's arguments."""
     s = sub.add_parser(
         "solve", help="solve one trajectory problem, verify it, print a summary",
         description="Solve a hover-to-hover flight. With no --goal this is morbidi2016 "
@@ -90,6 +101,9 @@ def _parser() -> argparse.ArgumentParser:
                    help="also solve on (N+1)/2 and 2N-1 knots and print how the energy settles")
     s.add_argument("--out", help="write the result JSON here")
 
+
+def _add_sweep(sub):
+    """The ``sweep`` command's arguments."""
     w = sub.add_parser(
         "sweep", help="sweep a vehicle parameter over missions (free end time), write a CSV",
         description="Solve the open-final-time problem for every mission and value, in "
@@ -108,6 +122,9 @@ def _parser() -> argparse.ArgumentParser:
     w.add_argument("--figure", help="also write the energy/time figure (PNG) here")
     w.add_argument("--out", required=True, help="CSV file to write")
 
+
+def _add_replay(sub):
+    """The ``replay`` command's arguments."""
     rp = sub.add_parser("replay", help="replay a result in MeshCat (browser) or write a page")
     rp.add_argument("result", nargs="+",
                     help="result JSON(s) written by solve/baseline --out; several play side "
@@ -119,11 +136,17 @@ def _parser() -> argparse.ArgumentParser:
     rp.add_argument("--no-wait", action="store_true",
                     help="exit after playing once instead of serving until Ctrl-C")
 
+
+def _add_reproduce(sub):
+    """The ``reproduce`` command's arguments."""
     rr = sub.add_parser("reproduce", help="solve a paper's cases, write report.md and figures")
     rr.add_argument("paper", help="morbidi2016, morbidi2021 or ganchaudhuri")
     rr.add_argument("--out", required=True, help="output directory")
     rr.add_argument("--quick", action="store_true", help="fewer cases and knots")
 
+
+def _add_baseline(sub):
+    """The ``baseline`` command's arguments."""
     bl = sub.add_parser(
         "baseline", help="closed-loop sliding-mode baseline of morbidi2016 Sect. IV-A",
         description="Fly the sliding-mode position / PD attitude controller from hover at the "
@@ -141,10 +164,12 @@ def _parser() -> argparse.ArgumentParser:
                     help="allocate rotor speeds without the w_max bound")
     bl.add_argument("--out", help="write the result JSON here (replay/plot accept it)")
 
+
+def _add_plot(sub):
+    """The ``plot`` command's arguments."""
     pl = sub.add_parser("plot", help="plot a result JSON: state/input histories and 3D path")
     pl.add_argument("result", help="result JSON written by drake-energy solve --out")
     pl.add_argument("--out", default=".", help="directory for the PNG files")
-    return p
 
 
 def cmd_replay(args) -> int:

@@ -298,28 +298,53 @@ def solve_indirect(problem: PlanarProblem, options: IndirectOptions | None = Non
     """Algorithm 1 of morbidi2021 on ``problem``; a :class:`Result` with ZOH inputs.
 
     Starts from ``u0`` (steps, 2) [rad/s^2] (default 0, as the paper) and ``T0`` (default:
-    the fixed T, or T_min for free time, as the paper).
+    the fixed T, or T_min for free time, as the paper).  From u = 0 the "bb" rule first
+    grows the penalty weight (fixed T) or moves T by a secant on dJ*/dT (free T).
     """
     o = options or IndirectOptions()
     _check_problem(problem)
     t = problem.time
-    if isinstance(t, FreeTime) and u0 is None and o.step_rule == "bb":
-        return _free_time_reduced(problem, o, verify)
-    if isinstance(t, FixedTime) and u0 is None and o.step_rule == "bb" \
-            and o.alpha_continuation > 0:
-        return _alpha_continuation(problem, o, verify)
-    if isinstance(t, FreeTime) and u0 is None:
-        # The paper's start (Sect. VI): the fixed-T_min optimum from u = 0, then free T.
-        from dataclasses import replace
-        first = solve_indirect(replace(problem, time=FixedTime(t.tf_min)), o, verify=False)
-        second = solve_indirect(problem, o, u0=first.u[:-1], T0=t.tf_min, verify=verify)
-        second.extra["fixed_T_min_start"] = dict(
-            iterations=first.iterations, energy_J=first.energy_J,
-            objective_J=first.objective_J, solve_time_s=first.solve_time_s)
-        second.extra["history_J"] = first.extra["history_J"] + second.extra["history_J"]
-        second.solve_time_s += first.solve_time_s
-        return second
+    if u0 is None:
+        if isinstance(t, FreeTime) and o.step_rule == "bb":
+            return _free_time_reduced(problem, o, verify)
+        if isinstance(t, FixedTime) and o.step_rule == "bb" and o.alpha_continuation > 0:
+            return _alpha_continuation(problem, o, verify)
+        if isinstance(t, FreeTime):
+            return _paper_free_time(problem, o, verify)
+    return _finalize(_algorithm1(problem, o, u0, T0), problem, verify)
+
+
+def _paper_free_time(problem, o: IndirectOptions, verify: bool) -> Result:
+    """The paper's start for free T (Sect. VI): the fixed-T_min optimum from u = 0, then the
+    joint (u, T) iteration from it."""
+    from dataclasses import replace
+    t = problem.time
+    first = solve_indirect(replace(problem, time=FixedTime(t.tf_min)), o, verify=False)
+    second = solve_indirect(problem, o, u0=first.u[:-1], T0=t.tf_min, verify=verify)
+    second.extra["fixed_T_min_start"] = dict(
+        iterations=first.iterations, energy_J=first.energy_J,
+        objective_J=first.objective_J, solve_time_s=first.solve_time_s)
+    second.extra["history_J"] = first.extra["history_J"] + second.extra["history_J"]
+    second.solve_time_s += first.solve_time_s
+    return second
+
+
+def _relative_change(o: IndirectOptions, history: list, J: float, J_new: float) -> float:
+    """Step 7's relative change of J; with "bb" (non-monotone) the best J's mean relative
+    decrease per iteration over three windows."""
+    window = 3 * o.memory
+    if o.step_rule == "bb" and len(history) > window:
+        before = min(history[:-window + 1])
+        return max(before - min(J_new, min(history[-window + 1:])), 0.0) / (
+            window * abs(J_new))
+    return abs(J_new - J) / abs(J)
+
+
+def _algorithm1(problem, o: IndirectOptions, u0, T0) -> Result:
+    """The iteration of Algorithm 1 from (u0, T0): projected gradient steps on u (and T),
+    shrunk until J decreases (Steps 5-6), stopped by the relative change (Step 7)."""
     start = time.perf_counter()
+    t = problem.time
     ind = Indirect(problem, o.steps)
     lo, hi = _bounds(problem)
     free = isinstance(t, FreeTime)
@@ -362,14 +387,7 @@ def solve_indirect(problem: PlanarProblem, options: IndirectOptions | None = Non
             stop = "no_descent"  # the step shrank to nothing: a (numerical) stationary point
             iterations -= 1
             break
-        window = 3 * o.memory
-        if o.step_rule == "bb" and len(history) > window:
-            # non-monotone: the best J's mean relative decrease per iteration over 3 windows
-            before = min(history[:-window + 1])
-            rel = max(before - min(J_new, min(history[-window + 1:])), 0.0) / (
-                window * abs(J_new))
-        else:
-            rel = abs(J_new - J) / abs(J)
+        rel = _relative_change(o, history, J, J_new)
         du = u_new - u
         u, T, J = u_new, T_new, J_new
         history.append(J)
@@ -381,23 +399,10 @@ def solve_indirect(problem: PlanarProblem, options: IndirectOptions | None = Non
             ss, sy = np.sum(du * du), np.sum(du * (gu_new - gu)) / o.steps
             gamma_u = ss / o.steps / sy if sy > 0 and ss > 0 else gamma_u * o.grow
             if split:
-                # End time: its curvature differs from the control's by orders of magnitude,
-                # so it takes its own projected step, shrunk by kappa_T until J decreases
-                # (Step 6 for T) and grown after success.
-                for _ in range(4):
-                    T_try = float(np.clip(T - gamma_T * gT_new, t.tf_min, t.tf_max))
-                    if T_try == T:
-                        break
-                    J_try, y_try, st_try = ind.forward(u, T_try)
-                    evaluations += 1
-                    if J_try < J:
-                        T, J, y_new = T_try, J_try, y_try
-                        history[-1] = J
-                        lam_, gu_d, gT_new = ind.backward(u, T, y_new, st_try)
-                        gu_new = gu_d * o.steps
-                        gamma_T *= o.grow
-                        break
-                    gamma_T *= o.kappa_T
+                T, J, y_new, lam_, gu_new, gT_new, gamma_T, n = _end_time_step(
+                    ind, o, u, T, J, y_new, lam_, gu_new, gT_new, gamma_T)
+                evaluations += n
+                history[-1] = J
         else:
             gamma_u *= o.grow
             gamma_T *= o.grow
@@ -416,11 +421,33 @@ def solve_indirect(problem: PlanarProblem, options: IndirectOptions | None = Non
             break
     seconds = time.perf_counter() - start
     pg = projected_gradient_norm(u, gu, T, gT, problem)
-    result = _result(problem, o, u, T, y, lam, J, dict(
+    return _result(problem, o, u, T, y, lam, J, dict(
         stop=stop, iterations=iterations, cost_evaluations=evaluations, history_J=history,
         dJ_dT=float(gT),
         projected_gradient=pg, gamma_u_final=gamma_u, gamma_T_final=gamma_T), seconds)
-    return _finalize(result, problem, verify)
+
+
+def _end_time_step(ind, o, u, T, J, y, lam, gu, gT, gamma_T):
+    """The "bb" rule's own projected step on the end time: its curvature differs from the
+    control's by orders of magnitude, so it is shrunk by kappa_T until J decreases (Step 6
+    for T) and grown after success.  Returns the (possibly) moved T with its J, trajectory,
+    adjoint and gradients, the new gamma_T and the cost evaluations it took."""
+    t = ind.problem.time
+    evaluations = 0
+    for _ in range(4):
+        T_try = float(np.clip(T - gamma_T * gT, t.tf_min, t.tf_max))
+        if T_try == T:
+            break
+        J_try, y_try, st_try = ind.forward(u, T_try)
+        evaluations += 1
+        if J_try < J:
+            T, J, y = T_try, J_try, y_try
+            lam, gu_d, gT = ind.backward(u, T, y, st_try)
+            gu = gu_d * o.steps
+            gamma_T *= o.grow
+            break
+        gamma_T *= o.kappa_T
+    return T, J, y, lam, gu, gT, gamma_T, evaluations
 
 
 def _finalize(result: Result, problem, verify: bool) -> Result:

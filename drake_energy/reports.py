@@ -181,18 +181,32 @@ def _baseline_rows(results) -> list[str]:
 
 def reproduce(paper: str, out, *, quick: bool = False, progress: bool = True) -> Path:
     """Solve the paper's cases; write ``out/report.md`` and figures; return the report path."""
-    from .plots import plot_path_3d, plot_states
-    from .sweep import Progress
-    from .pipeline import SolveOptions, solve
     if paper not in PAPERS:
         raise InputError(f"unknown paper '{paper}'; known: {', '.join(PAPERS)}")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     if paper == "morbidi2021":
         return reproduce_morbidi2021(out, quick=quick, progress=progress)
-    cases = PAPERS[paper](quick)
+    rows = _solve_cases(PAPERS[paper](quick), progress)
+    results = [(case, r) for case, r, _, _ in rows if r is not None]
+    lines = [f"# Reproduction of {paper}", "", *_case_table(rows)]
+    if paper == "morbidi2016":
+        lines += _baseline_rows(results)
+    if paper == "ganchaudhuri" and not quick:
+        lines += _ganchaudhuri_sweeps(out)
+    names = _figures(paper, results, out, quick)
+    lines += ["", "Figures: " + ", ".join(f"`{n}`" for n in names)]
+    report = out / "report.md"
+    report.write_text("\n".join(lines) + "\n")
+    return report
+
+
+def _solve_cases(cases, progress: bool) -> list:
+    """(case, result or None, error, seconds) per case, with a progress bar on stderr."""
+    from .pipeline import SolveOptions, solve
+    from .sweep import Progress
     bar = Progress(len(cases)) if progress else None
-    rows, results = [], []
+    rows = []
     for case in cases:
         if bar:
             sys.stderr.write(f"\rsolving {case.name} ...".ljust(70))
@@ -203,12 +217,15 @@ def reproduce(paper: str, out, *, quick: bool = False, progress: bool = True) ->
         except InputError as e:  # e.g. SNOPT missing from this Drake build
             rows.append((case, None, str(e), time.perf_counter() - start))
             continue
-        results.append((case, r))
         rows.append((case, r, "", time.perf_counter() - start))
         if bar:
             bar.update(dict(goal=case.name, param="knots", value=case.knots))
-    lines = [f"# Reproduction of {paper}", "",
-             "| case | paper | ours: energy | ours: tf | vs paper | verification | solver | "
+    return rows
+
+
+def _case_table(rows) -> list[str]:
+    """The report's table: paper, ours, the difference, the verification, the solver."""
+    lines = ["| case | paper | ours: energy | ours: tf | vs paper | verification | solver | "
              "solve time |", "|---|---|---|---|---|---|---|---|"]
     for case, r, error, seconds in rows:
         if r is None:
@@ -219,33 +236,29 @@ def reproduce(paper: str, out, *, quick: bool = False, progress: bool = True) ->
         ours, theirs = ((r.energy_J, case.paper_energy_J) if case.compare == "energy"
                         else (r.tf_s, case.paper_tf_s))
         rel = "" if theirs is None else f"{100 * (ours / theirs - 1):+.2f} % {case.compare}"
-        checks = v.get("checks", {})
-        failed = [k for k, ok in checks.items() if not ok]
-        verdict = "passed" if v.get("passed") else "failed: " + ", ".join(failed)
         lines.append(
             f"| {case.name} | {case.paper} | {r.energy_J:.1f} J | {r.tf_s:.3f} s | {rel} | "
-            f"{verdict} (e*i energy {v.get('energy_resimulated_J', float('nan')):.1f} J, "
-            f"end error {v.get('terminal_position_error_m', float('nan')):.3f} m) | "
-            f"{r.solver}, {r.knots} knots | {seconds:.1f} s |")
-    if paper == "morbidi2016":
-        lines += _baseline_rows(results)
-    sweep_figures = []
+            f"{_verdict(r)} (e*i energy {v.get('energy_resimulated_J', float('nan')):.1f} J, "
+            f"open-loop end {v.get('terminal_position_error_m', float('nan')):.3f} m, "
+            f"{v.get('open_loop_check', '')}) | "
+            f"{r.solver_name or r.solver}, {r.knots} knots | {seconds:.1f} s |")
+    return lines
+
+
+def _figures(paper: str, results, out: Path, quick: bool) -> list[str]:
+    """Paths and state histories (and morbidi2016's xz projection); the file names."""
+    from .plots import plot_path_3d, plot_states, plot_xz
+    names = ["paths.png", "states.png"] + (["xz.png"] if paper == "morbidi2016" else [])
     if paper == "ganchaudhuri" and not quick:
-        lines += _ganchaudhuri_sweeps(out)
-        sweep_figures = ["sweep_max_rotor_speed.png", "sweep_max_rotor_accel.png"]
-    names = (["paths.png", "states.png"] + (["xz.png"] if paper == "morbidi2016" else [])
-             + sweep_figures)
-    lines += ["", "Figures: " + ", ".join(f"`{n}`" for n in names)]
-    if results:
-        plot_path_3d([r for _, r in results], labels=[c.name for c, _ in results]).savefig(
-            out / "paths.png", dpi=110)
-        plot_states(results[0][1]).savefig(out / "states.png", dpi=110)
-        if paper == "morbidi2016":
-            from .plots import plot_xz
-            pair = [r for c, r in results if c.name.startswith(("scenario 1 [4,5,6]",
-                                                                "scenario 2"))]
-            plot_xz(pair, labels=["1.3 kg", "1.0 kg"][:len(pair)]).savefig(out / "xz.png",
-                                                                          dpi=110)
-    report = out / "report.md"
-    report.write_text("\n".join(lines) + "\n")
-    return report
+        names += ["sweep_max_rotor_speed.png", "sweep_max_rotor_accel.png"]
+    if not results:
+        return names
+    plot_path_3d([r for _, r in results], labels=[c.name for c, _ in results]).savefig(
+        out / "paths.png", dpi=110)
+    plot_states(results[0][1]).savefig(out / "states.png", dpi=110)
+    if paper == "morbidi2016":
+        pair = [r for c, r in results if c.name.startswith(("scenario 1 [4,5,6]",
+                                                            "scenario 2"))]
+        plot_xz(pair, labels=["1.3 kg", "1.0 kg"][:len(pair)]).savefig(out / "xz.png",
+                                                                      dpi=110)
+    return names

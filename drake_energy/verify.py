@@ -186,15 +186,8 @@ def verify_result(result: Result, problem: Problem, tol: Tolerances = Tolerances
     predicted = predicted_drift(result, problem.vehicle, defects)
     pos, vel, att = list(m.position), list(m.velocity), list(m.attitude)
     e_sim = float(sim["energy_J"][-1])
-    lo, hi = problem.state_lower_upper()
-    x = sim["x"]
-    w = x[:, m.rotors]
-    state_violation = float(np.max(np.maximum(lo - x, 0.0) + np.maximum(x - hi, 0.0)))
-    rotor_violation = float(np.max(np.maximum(-w, 0.0)
-                                   + np.maximum(w - problem.vehicle.w_max, 0.0)))
-    accel_violation = 0.0
-    if problem.accel_bound is not None:
-        accel_violation = float(np.max(np.maximum(np.abs(sim["u"]) - problem.accel_bound, 0.0)))
+    w = sim["x"][:, m.rotors]
+    state_violation, rotor_violation, accel_violation = _bound_violations(sim, problem)
     predicted_m = float(np.linalg.norm(predicted[pos]))
     # The open-loop end is a meaningful check where the defects cannot explain a drift
     # beyond the tolerance (short or gentle flights, e.g. scenario 1: 1.2 cm).
@@ -220,6 +213,7 @@ def verify_result(result: Result, problem: Problem, tol: Tolerances = Tolerances
         knot_terminal_attitude_error_rad=float(np.max(np.abs(knot_err[att]))),
         open_loop_drift_m=float(np.linalg.norm(drift[pos])),
         predicted_open_loop_drift_m=predicted_m,
+        unexplained_open_loop_drift_m=float(np.linalg.norm((drift - predicted)[pos])),
         open_loop_check="applied" if open_loop_meaningful else "not meaningful (sensitive)",
         terminal_state_imposed=[m.state_names[i] for i in problem.terminal_indices],
         max_rotor_speed_rad_s=float(np.max(w)),
@@ -231,6 +225,33 @@ def verify_result(result: Result, problem: Problem, tol: Tolerances = Tolerances
         max_interval_defect=_largest(defects, m),
         tolerances=asdict(tol),
     )
+    checks, report["warnings"] = _checks(report, tol, open_loop_meaningful)
+    report["checks"] = checks
+    report["passed"] = all(checks.values())
+    result.verification = report
+    converged = result.success if result.solver_converged is None else result.solver_converged
+    result.success = converged and report["passed"]
+    return report
+
+
+
+def _bound_violations(sim: dict, problem) -> tuple:
+    """Largest excursions beyond the state bounds, the rotor speeds' [0, w_max] [rad/s] and
+    the rotor-acceleration bound [rad/s^2] on the replay's dense grid."""
+    m = problem.model
+    lo, hi = problem.state_lower_upper()
+    x = sim["x"]
+    w = x[:, m.rotors]
+    state = float(np.max(np.maximum(lo - x, 0.0) + np.maximum(x - hi, 0.0)))
+    rotor = float(np.max(np.maximum(-w, 0.0) + np.maximum(w - problem.vehicle.w_max, 0.0)))
+    accel = 0.0
+    if problem.accel_bound is not None:
+        accel = float(np.max(np.maximum(np.abs(sim["u"]) - problem.accel_bound, 0.0)))
+    return state, rotor, accel
+
+
+def _checks(report: dict, tol: Tolerances, open_loop_meaningful: bool) -> tuple[dict, list]:
+    """The checks that decide ``passed`` from the report, and the warnings."""
     d = report["max_interval_defect"]
     checks = dict(
         energy=report["energy_rel_error"] <= tol.energy_rel,
@@ -238,12 +259,13 @@ def verify_result(result: Result, problem: Problem, tol: Tolerances = Tolerances
              and report["knot_terminal_velocity_error_m_s"] <= tol.velocity_m_s
              and report["knot_terminal_attitude_error_rad"] <= tol.attitude_rad),
         rotor_speed=report["terminal_rotor_speed_error_rad_s"] <= tol.rotor_speed_rad_s,
-        bounds=max(state_violation, rotor_violation, accel_violation) <= tol.bound_violation,
+        bounds=max(report["max_state_bound_violation"], report["max_rotor_speed_bound_violation"],
+                   report["max_rotor_accel_bound_violation"]) <= tol.bound_violation,
         defects=(d["position_m"] <= tol.defect_position_m
                  and d["attitude_rad"] <= tol.defect_attitude_rad),
         # The open-loop drift is what the defects explain to first order, nothing else.
-        drift_explained=bool(np.linalg.norm((drift - predicted)[pos])
-                             <= tol.position_m + 0.25 * predicted_m),
+        drift_explained=(report["unexplained_open_loop_drift_m"]
+                         <= tol.position_m + 0.25 * report["predicted_open_loop_drift_m"]),
     )
     warnings = []
     if open_loop_meaningful:
@@ -254,15 +276,10 @@ def verify_result(result: Result, problem: Problem, tol: Tolerances = Tolerances
         warnings.append(
             f"open loop, the flight ends {report['terminal_position_error_m']:.3g} m from the "
             f"goal: it amplifies its {d['position_m']:.1e} m interval defects to a "
-            f"predicted {predicted_m:.3g} m (sensitivity, not an error of the optimum); fly "
+            f"predicted {report['predicted_open_loop_drift_m']:.3g} m (sensitivity, not an "
+            "error of the optimum); fly "
             "it with a closed-loop tracking controller")
-    report["warnings"] = warnings
-    report["checks"] = checks
-    report["passed"] = all(checks.values())
-    result.verification = report
-    converged = result.success if result.solver_converged is None else result.solver_converged
-    result.success = converged and report["passed"]
-    return report
+    return checks, warnings
 
 
 def battery_summary(result: Result, vehicle: Vehicle, battery: Battery = Battery()) -> dict:

@@ -210,18 +210,15 @@ def cmd_reproduce(args) -> int:
 def cmd_plot(args) -> int:
     from pathlib import Path
 
-    from .plots import plot_convergence, plot_path_3d, plot_planar, plot_states
+    from .plots import plot_convergence, plot_histories, plot_path
     from .results import Result
     r = Result.load(args.result)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     stem = Path(args.result).stem
-    if r.problem.get("model") == "planar":
-        figures = [(f"{stem}_planar.png", plot_planar([r]))]
-        if r.extra.get("history_J"):
-            figures.append((f"{stem}_convergence.png", plot_convergence(r)))
-    else:
-        figures = [(f"{stem}_states.png", plot_states(r)), (f"{stem}_path.png", plot_path_3d([r]))]
+    figures = [(f"{stem}_states.png", plot_histories(r)), (f"{stem}_path.png", plot_path([r]))]
+    if r.extra.get("history_J"):  # an indirect solve: its convergence (morbidi2021 Fig. 4a)
+        figures.append((f"{stem}_convergence.png", plot_convergence(r)))
     for name, fig in figures:
         fig.savefig(out / name, dpi=110)
         print(f"wrote {out / name}")

@@ -43,6 +43,61 @@ def plot_sweep(rows: list[dict], axes=None):
     return fig
 
 
+def _model(result):
+    from .replay import result_model
+    return result_model(result)
+
+
+def plot_histories(result, axes=None):
+    """State and input histories of a result of any model, in its model's panels
+    (``Model.histories``) plus one for the inputs; times [s], units on every axis."""
+    model = _model(result)
+    inputs = (model.input_label if tuple(result.input_names) == model.input_names
+              else "inputs [N, N m]" if result.input_names[0] == "T" else "inputs")
+    panels = list(model.histories) + [(inputs, tuple(result.input_names))]
+    if axes is None:
+        cols = 3
+        rows = (len(panels) + cols - 1) // cols
+        fig, grid = plt.subplots(rows, cols, figsize=(4.3 * cols, 3.2 * rows), sharex=True)
+        axes = list(grid.flat)
+        for ax in axes[len(panels):]:
+            ax.axis("off")
+    else:
+        axes = list(getattr(axes, "flat", axes))
+        fig = axes[0].figure
+    for ax, (title, names) in zip(axes, panels):
+        for name in names:
+            values = (result.state(name) if name in result.state_names
+                      else result.input(name))
+            ax.plot(result.t, values, label=name)
+        ax.set_title(title, fontsize=10)
+        ax.set_xlabel("t [s]")
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+def plot_path(results, ax=None, *, labels=None):
+    """The paths of results of one model in its position coordinates (``Model.path``):
+    3D axes for three, a plane for two."""
+    model = _model(results[0])
+    names = model.path
+    if ax is None:
+        fig = plt.figure(figsize=(6, 5))
+        ax = fig.add_subplot(projection="3d" if len(names) == 3 else None)
+    else:
+        fig = ax.figure
+    for i, r in enumerate(results):
+        lab = labels[i] if labels else f"{r.problem.get('goal')}"
+        ax.plot(*[r.state(n) for n in names], label=lab)
+    setters = (ax.set_xlabel, ax.set_ylabel) + ((ax.set_zlabel,) if len(names) == 3 else ())
+    for set_label, name in zip(setters, names):
+        set_label(f"{name} [m]")
+    ax.legend(fontsize=7)
+    return fig
+
+
 def plot_states(result, axes=None, *, label: str | None = None, style: str = "-"):
     """State and input histories of a 3D result, as morbidi2016 Fig. 4 (2x3 panels).
 

@@ -7,6 +7,8 @@ back to defaults.
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 from pydrake.common.containers import namedview
 from pydrake.systems.framework import BasicVector_, DiagramBuilder, LeafSystem_
@@ -35,7 +37,7 @@ def rigid_body_system(model: Model):
     if model.name in _TEMPLATES:
         return _TEMPLATES[model.name]
 
-    @TemplateSystem.define(f"RigidBody_{model.name}_")
+    @TemplateSystem.define("RigidBody_" + re.sub(r"\W", "_", model.name) + "_")
     def template(T):
         class Impl(LeafSystem_[T]):
             __doc__ = (f"{model.doc}; input rotor accelerations [rad/s^2] ({model.n_u}); "

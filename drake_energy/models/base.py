@@ -40,6 +40,7 @@ class Model:
     histories: tuple
     path: tuple
     doc: str = ""
+    input_label: str = "rotor acceleration [rad/s^2]"
 
     @property
     def n_x(self) -> int:

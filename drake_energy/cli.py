@@ -99,7 +99,15 @@ def _add_solve(sub):
                         "k = 4.5e-5 Hz)")
     s.add_argument("--mesh-study", action="store_true",
                    help="also solve on (N+1)/2 and 2N-1 knots and print how the energy settles")
-    s.add_argument("--out", help="write the result JSON here")
+    s.add_argument("--max-iter", type=int, default=3000,
+                   help="cap on the solver's iterations per solve")
+    s.add_argument("--time-limit", type=float, metavar="S",
+                   help="cap on the wall time of each solve [s] (default: none)")
+    s.add_argument("--verbose", action="store_true",
+                   help="stream the solver's iteration log (IPOPT's) to stdout")
+    s.add_argument("--out", help="write the result JSON here (its folder is created; written "
+                                 "also when the solve fails or is interrupted, marked "
+                                 "success: false)")
 
 
 def _add_sweep(sub):
@@ -172,10 +180,55 @@ def _add_plot(sub):
     pl.add_argument("--out", default=".", help="directory for the PNG files")
 
 
+class _Progress:
+    """Solver progress on stderr, at most one line every ``every`` seconds (short solves
+    print nothing)."""
+
+    def __init__(self, every: float = 2.0):
+        import time
+        self.clock = time.perf_counter
+        self.start = self.clock()
+        self.every, self.next = every, every
+
+    def __call__(self, stats: dict) -> bool:
+        elapsed = self.clock() - self.start
+        if elapsed >= self.next:
+            self.next = elapsed + self.every
+            print(f"  solving: iteration {stats['iteration']}, objective "
+                  f"{stats['objective']:.6g}, constraint violation "
+                  f"{stats['constraint_violation']:.1e}, {elapsed:.1f} s",
+                  file=sys.stderr, flush=True)
+        return False
+
+
+def _writable(path, flag: str, *, directory: bool = False):
+    """Make sure ``path`` can be written before any work: create its folder (or the folder
+    itself), and refuse with the flag's name when that is impossible."""
+    import os
+    from pathlib import Path
+    if path is None:
+        return None
+    p = Path(path)
+    folder = p if directory else p.parent
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        blocking = next((a for a in [folder, *folder.parents] if a.exists() and not a.is_dir()),
+                        None)
+        reason = f"{blocking} is a file, not a folder" if blocking else (e.strerror or str(e))
+        raise InputError(f"cannot write {flag} {path}: {reason}") from None
+    if not os.access(folder, os.W_OK) or (p.exists() and not os.access(p, os.W_OK)) or (
+            not directory and p.is_dir()):
+        raise InputError(f"cannot write {flag} {path}: not a writable "
+                         f"{'folder' if directory else 'file'}")
+    return p
+
+
 def cmd_replay(args) -> int:
     from .replay import replay, start_meshcat, write_html
     from .results import Result
     rs = [Result.load(f) for f in args.result]
+    _writable(args.html, "--html")
     if args.spin_scale < 0:
         raise InputError(f"--spin-scale must be >= 0, got {args.spin_scale}")
     tf = max(r.tf_s for r in rs)
@@ -201,6 +254,7 @@ def cmd_replay(args) -> int:
 
 def cmd_reproduce(args) -> int:
     from .reports import reproduce
+    _writable(args.out, "--out", directory=True)
     report = reproduce(args.paper, args.out, quick=args.quick)
     print(report.read_text())
     print(f"wrote {report}")
@@ -213,8 +267,7 @@ def cmd_plot(args) -> int:
     from .plots import plot_convergence, plot_histories, plot_path
     from .results import Result
     r = Result.load(args.result)
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = _writable(args.out, "--out", directory=True)
     stem = Path(args.result).stem
     figures = [(f"{stem}_states.png", plot_histories(r)), (f"{stem}_path.png", plot_path([r]))]
     if r.extra.get("history_J"):  # an indirect solve: its convergence (morbidi2021 Fig. 4a)
@@ -233,6 +286,8 @@ def _sweep_params():
 def cmd_sweep(args) -> int:
     from .sweep import make_jobs, run_sweep, write_csv
     jobs = make_jobs(args.vehicle, args.goal, args.param, args.values, knots=args.knots)
+    _writable(args.out, "--out")
+    _writable(args.figure, "--figure")
     rows = run_sweep(jobs, workers=args.workers, dask_scheduler=args.dask_scheduler)
     write_csv(rows, args.out)
     failed = sum(not r["success"] for r in rows)
@@ -257,8 +312,15 @@ def build_problem(args):
     vehicle = get_vehicle(args.vehicle, mass=args.mass)
     if args.max_rotor_speed is not None:
         vehicle = vehicle.with_limits(w_max=args.max_rotor_speed)
+    if args.max_iter < 1:
+        raise InputError(f"--max-iter must be a positive integer, got {args.max_iter}")
+    if args.time_limit is not None and not args.time_limit > 0:
+        raise InputError(f"--time-limit must be a positive number of seconds, got "
+                         f"{args.time_limit}")
     options = SolveOptions(knots=args.knots, method="collocation" if args.method == "indirect"
-                           else args.method, solver=args.solver)
+                           else args.method, solver=args.solver,
+                           max_iterations=args.max_iter, time_limit_s=args.time_limit,
+                           print_level=5 if args.verbose else 0, progress=_Progress())
     from .models import model_of
     if model_of(vehicle).dimension == 2:
         return _planar_problem(args, vehicle), options
@@ -395,6 +457,7 @@ def cmd_solve(args) -> int:
     from .verify import battery_summary
 
     problem, options = build_problem(args)
+    _writable(args.out, "--out")
     if args.battery and args.inputs == "thrust-torque":
         raise InputError("--battery needs rotor states; not available with --inputs "
                          "thrust-torque")
@@ -428,7 +491,9 @@ def cmd_solve(args) -> int:
         why = ("the solver did not converge" if not converged
                else "the verification disagrees with the solver")
         why += f" (status {result.solver_status})"
-        if problem.kind == "fixed_energy" and not converged:
+        if result.extra.get("interrupted"):
+            why = "interrupted (Ctrl-C): the last iterate is kept, unverified"
+        elif problem.kind == "fixed_energy" and not converged:
             why += (f"; the energy budget {problem.time.energy_J:g} J may be infeasible for "
                     "this goal (try --free-time to see the least energy it needs)")
     return _finish(args, result, why)
@@ -470,6 +535,7 @@ def cmd_baseline(args) -> int:
     from .baseline import BaselineGains, simulate_baseline
     from .params import get_vehicle
     vehicle = get_vehicle(args.vehicle, mass=args.mass)
+    _writable(args.out, "--out")
     gains = BaselineGains.paper() if args.paper_gains else BaselineGains()
     if args.no_speed_limit:
         gains = replace(gains, limit_rotor_speed=False)
@@ -486,19 +552,52 @@ def cmd_baseline(args) -> int:
     return _finish(args, r, f"the closed loop did not reach the goal ({r.solver_status})")
 
 
+INTERRUPTED = 130  # the shell's exit code for Ctrl-C
+
+
+def _on_interrupt(signum, frame):
+    """First Ctrl-C: solves stop after their current iteration and keep their last iterate
+    (written to --out, marked unconverged); a second one aborts at once."""
+    from .solvers import STOP, request_stop
+    if STOP.is_set():
+        raise KeyboardInterrupt
+    request_stop()
+    print("\ndrake-energy: stopping after the current iteration (Ctrl-C again to abort)",
+          file=sys.stderr, flush=True)
+
+
 def main(argv=None) -> int:
+    import signal
+    import threading
+
+    from .solvers import STOP
     parser = _parser()
     args = parser.parse_args(argv)
     commands = {"solve": cmd_solve, "sweep": cmd_sweep, "plot": cmd_plot,
                 "replay": cmd_replay, "reproduce": cmd_reproduce, "baseline": cmd_baseline}
+    if args.command not in commands:
+        parser.error(f"unknown command {args.command}")
+    handler = None
+    if threading.current_thread() is threading.main_thread():
+        handler = signal.signal(signal.SIGINT, _on_interrupt if args.command == "solve"
+                                else signal.default_int_handler)
+    STOP.clear()
     try:
-        if args.command in commands:
-            return commands[args.command](args)
+        code = commands[args.command](args)
+        if STOP.is_set():
+            print("drake-energy: interrupted", file=sys.stderr)
+            return INTERRUPTED
+        return code
     except InputError as e:
         print(f"drake-energy: error: {e}", file=sys.stderr)
         return 2
-    parser.error(f"unknown command {args.command}")
-    return 2
+    except KeyboardInterrupt:
+        print("\ndrake-energy: interrupted", file=sys.stderr)
+        return INTERRUPTED
+    finally:
+        STOP.clear()
+        if handler is not None:
+            signal.signal(signal.SIGINT, handler)
 
 
 if __name__ == "__main__":

@@ -28,6 +28,7 @@ from .models import get_model
 from .errors import InputError
 from .problems import FixedTime, FreeTime, PlanarProblem
 from .results import Result
+from .solvers import STOP
 from .verify import verify_result
 
 
@@ -418,6 +419,9 @@ def _algorithm1(problem, o: IndirectOptions, u0, T0) -> Result:
                 break
         if time.perf_counter() - start > o.max_seconds:
             stop = "max_seconds"
+            break
+        if STOP.is_set():
+            stop = "interrupted"
             break
     seconds = time.perf_counter() - start
     pg = projected_gradient_norm(u, gu, T, gT, problem)

@@ -16,6 +16,7 @@ from .errors import InputError
 from .indirect import certifiable, certificate
 from .problems import FixedEnergy, FixedTime, FreeTime, Problem
 from .results import Result
+from .solvers import STOP
 from .transcription import SolveOptions, Transcription, interpolate_result
 from .verify import verify_result
 
@@ -60,6 +61,10 @@ def solve(problem: Problem, options: SolveOptions | None = None, *, guess: Resul
     result = _solve_with_rotor_bounds(problem, options, guess, before)
     result.solve_time_s += sum(step["solve_time_s"] for step in _steps(before))
     result.extra.update(before)
+    if STOP.is_set():  # Ctrl-C: the last iterate, unverified
+        result.extra["interrupted"] = True
+        result.success = False
+        return result
     if verify:
         verify_with_certificate(result, problem)
     return result
@@ -106,7 +111,8 @@ def _solve_with_rotor_bounds(problem, options, guess, before: dict) -> Result:
     result = _solve_once(problem, options, guess, pairs)
     margin = BETWEEN_KNOTS_MARGIN * problem.vehicle.w_max
     passes = []
-    while (problem.rotor_bounds_between_knots and result.input_interpolation ==
+    while (not STOP.is_set() and problem.rotor_bounds_between_knots
+           and result.input_interpolation ==
            "first_order_hold" and result.solver_converged and len(passes) < 3
            and result.extra["rotor_speed_overshoot_between_knots_rad_s"] > 0.1):
         pairs |= intervals_near_rotor_bounds(result, problem, margin)

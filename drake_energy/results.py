@@ -85,10 +85,9 @@ class Result:
                              + ", ".join(missing))
         known = {f for f in Result.__dataclass_fields__ if f != "extra"}
         extra = {k: v for k, v in d.items() if k not in known}
+        t, x, u, state_names, input_names = _checked_arrays(d, source)
         return Result(
-            t=np.asarray(d["t"], float), state_names=list(d["state_names"]),
-            x=np.asarray(d["x"], float), input_names=list(d["input_names"]),
-            u=np.asarray(d["u"], float),
+            t=t, state_names=state_names, x=x, input_names=input_names, u=u,
             input_interpolation=d.get("input_interpolation", "first_order_hold"),
             energy_J=float(d["energy_J"]), tf_s=float(d["tf_s"]), success=bool(d["success"]),
             solver=d.get("solver", ""), solver_status=d.get("solver_status", ""),
@@ -111,6 +110,46 @@ class Result:
         if not isinstance(d, dict):
             raise InputError(f"result file {p} holds a JSON {type(d).__name__}, not an object")
         return Result.from_dict(d, source=str(p))
+
+
+def _names(d: dict, key: str, source: str) -> list:
+    names = d[key]
+    if not (isinstance(names, list) and names and all(isinstance(n, str) for n in names)):
+        raise InputError(f"{source}: field '{key}' must be a non-empty list of names, got "
+                         f"{str(names)[:60]}")
+    return names
+
+
+def _array(d: dict, key: str, shape: tuple, what: str, source: str) -> np.ndarray:
+    try:
+        a = np.asarray(d[key], dtype=float)
+    except (TypeError, ValueError):
+        a = None
+    if a is None or a.shape != shape:
+        got = "non-numbers" if a is None else f"shape {a.shape}"
+        raise InputError(f"{source}: field '{key}' must be a {shape} array of numbers "
+                         f"({what}), got {got}")
+    return a
+
+
+def _checked_arrays(d: dict, source: str):
+    """t, x, u and the names, their types and shapes checked against each other."""
+    state_names = _names(d, "state_names", source)
+    input_names = _names(d, "input_names", source)
+    t = d["t"]
+    n = len(t) if isinstance(t, list) else -1
+    t = _array(d, "t", (max(n, 0),), "knot times [s]", source)
+    if n < 2 or not np.all(np.isfinite(t)) or not np.all(np.diff(t) > 0):
+        raise InputError(f"{source}: field 't' must be at least two increasing finite times "
+                         "[s]")
+    x = _array(d, "x", (n, len(state_names)), "one row per knot, one column per state name",
+               source)
+    u = _array(d, "u", (n, len(input_names)), "one row per knot, one column per input name",
+               source)
+    for key in ("energy_J", "tf_s"):
+        if not isinstance(d[key], (int, float)) or isinstance(d[key], bool):
+            raise InputError(f"{source}: field '{key}' must be a number, got {d[key]!r}")
+    return t, x, u, state_names, input_names
 
 
 def _jsonable(obj):

@@ -28,6 +28,7 @@ iterations, the multipliers as ``GetDualSolution`` gives them: d(optimal cost)/d
 from __future__ import annotations
 
 import math
+import threading
 import time
 from collections import OrderedDict
 from dataclasses import dataclass, field
@@ -57,9 +58,9 @@ class SolverSettings:
     ``tol`` is IPOPT's overall tolerance on the (scaled) KKT conditions, ``constr_viol_tol``
     its absolute constraint tolerance; ``acceptable`` allows IPOPT's acceptable-point stop
     (off by default: a solve either converges to ``tol`` or says it did not).
-    ``time_limit_s`` caps the wall time; ``callback(stats: dict) -> bool`` is called every
-    iteration with ``iter``, ``objective``, ``inf_pr``, ``inf_du``, ``elapsed_s`` and stops
-    the solve when it returns False.
+    ``time_limit_s`` caps the wall time; ``callback(stats: dict)`` is called every iteration
+    of the exact-Hessian backend with ``iteration``, ``objective`` (scaled), ``constraint_
+    violation`` and ``elapsed_s``, and stops the solve when it returns True.
     """
 
     solver: str = "ipopt"
@@ -767,52 +768,47 @@ def _drake_result(prog, x: np.ndarray, status, cost: float):
     return r
 
 
-class _Stop:
-    """CasADi iteration callback: progress and a user stop (``callback`` returns False)."""
+STOP = threading.Event()  # set (e.g. by Ctrl-C in the CLI): running solves stop soon
 
-    @staticmethod
-    def make(user_callback, start: float):
-        import casadi as ca
 
-        class Callback(ca.Callback):
-            def __init__(self, nx, ng, np_):
-                ca.Callback.__init__(self)
-                self.nx, self.ng, self.np_ = nx, ng, np_
-                self.iteration = 0
-                self.construct("drake_energy_iteration", {})
+def request_stop() -> None:
+    """Ask every running exact-Hessian solve to stop after its current iteration (it keeps
+    its last iterate and reports ``interrupted``)."""
+    STOP.set()
 
-            def get_n_in(self):
-                return ca.nlpsol_n_out()
 
-            def get_n_out(self):
-                return 1
+def _iteration_callback(nx: int, ng: int, np_: int, box: list):
+    """A CasADi iteration callback calling ``box[0](x, f, g)`` every IPOPT iteration; a
+    True return stops the solve (IPOPT's User_Requested_Stop)."""
+    import casadi as ca
 
-            def get_name_in(self, i):
-                return ca.nlpsol_out(i)
+    class Callback(ca.Callback):
+        def __init__(self):
+            ca.Callback.__init__(self)
+            self.construct("drake_energy_iteration", {})
 
-            def get_name_out(self, i):
-                return "ret"
+        def get_n_in(self):
+            return ca.nlpsol_n_out()
 
-            def get_sparsity_in(self, i):
-                name = ca.nlpsol_out(i)
-                if name in ("f",):
-                    return ca.Sparsity.scalar()
-                if name in ("x", "lam_x"):
-                    return ca.Sparsity.dense(self.nx)
-                if name in ("g", "lam_g"):
-                    return ca.Sparsity.dense(self.ng)
-                if name == "lam_p":
-                    return ca.Sparsity.dense(self.np_)
-                return ca.Sparsity(0, 0)
+        def get_n_out(self):
+            return 1
 
-            def eval(self, arg):
-                self.iteration += 1
-                stats = dict(iter=self.iteration, objective=float(arg[1]),
-                             elapsed_s=time.perf_counter() - start)
-                go = user_callback(stats)
-                return [0 if go is None or go else 1]
+        def get_name_in(self, i):
+            return ca.nlpsol_out(i)
 
-        return Callback
+        def get_name_out(self, i):
+            return "ret"
+
+        def get_sparsity_in(self, i):
+            name = ca.nlpsol_out(i)
+            sizes = dict(f=1, x=nx, lam_x=nx, g=ng, lam_g=ng, lam_p=np_)
+            return ca.Sparsity.dense(sizes[name]) if name in sizes else ca.Sparsity(0, 0)
+
+        def eval(self, arg):
+            stop = box[0](arg[0], float(arg[1]), arg[2]) if box[0] else False
+            return [1 if stop else 0]
+
+    return Callback()
 
 
 def solve_program(prog: MathematicalProgram, settings: SolverSettings | None = None, *,
@@ -828,30 +824,24 @@ def solve_program(prog: MathematicalProgram, settings: SolverSettings | None = N
     import casadi as ca
     start = time.perf_counter()
     tr = _Translation(prog, dynamics)
-    key = (tr.structure_key(), tuple(sorted(_ipopt_options(s).items())),
-           s.callback is not None)
+    key = (tr.structure_key(), tuple(sorted(_ipopt_options(s).items())))
     cached = key in _CACHE
     if cached:
-        solver, callback_box = _CACHE[key]
+        solver, box = _CACHE[key]
         _CACHE.move_to_end(key)
     else:
         nlp, derivatives = tr.build_nlp()
         opts = dict(_ipopt_options(s), **derivatives)
-        callback_box = [None]
-        if s.callback is not None:
-            cls = _Stop.make(lambda stats: callback_box[0](stats), start)
-            cb = cls(tr.n, nlp["g"].size1(), nlp["p"].size1())
-            opts["iteration_callback"] = cb
-            callback_box.append(cb)  # keep it alive with the solver
+        box = [None]
+        callback = _iteration_callback(tr.n, nlp["g"].size1(), nlp["p"].size1(), box)
+        opts["iteration_callback"] = callback
+        box.append(callback)  # keep it alive with the solver
         solver = ca.nlpsol("drake_program", "ipopt", nlp, opts)
-        _CACHE[key] = (solver, callback_box)
+        _CACHE[key] = (solver, box)
         while len(_CACHE) > _CACHE_SIZE:
             _CACHE.popitem(last=False)
-    if s.callback is not None:
-        t0 = time.perf_counter()
-        callback_box[0] = lambda stats: s.callback(dict(stats, elapsed_s=time.perf_counter()
-                                                         - t0))
     lbg, ubg = tr.g_bounds()
+    box[0] = _watcher(s.callback, lbg, ubg)
     p = tr.parameters()
     build_seconds = time.perf_counter() - start
     t0 = time.perf_counter()
@@ -863,6 +853,8 @@ def solve_program(prog: MathematicalProgram, settings: SolverSettings | None = N
     status = _STATUS.get(text, SolutionResult.kSolverSpecificError)
     if text == "Solved_To_Acceptable_Level" and not s.acceptable:
         status = SolutionResult.kSolverSpecificError
+    if text == "User_Requested_Stop":
+        text = "interrupted: " + text
     # IPOPT relaxes bounds by bound_relax_factor (1e-8 relative); what it returns is put
     # back inside the program's bounds, as Drake's bounding boxes state them.
     x = np.clip(np.asarray(sol["x"]).ravel(), tr.lbx, tr.ubx)
@@ -872,6 +864,30 @@ def solve_program(prog: MathematicalProgram, settings: SolverSettings | None = N
                          iterations=int(stats.get("iter_count", 0)), seconds=seconds,
                          cost=cost, duals=tr.duals(sol["lam_g"], sol["lam_x"]),
                          build_seconds=build_seconds, cached=cached)
+
+
+def _watcher(progress, lbg, ubg):
+    """The per-iteration function: stop when asked (``STOP``), report progress (iteration,
+    objective, largest constraint violation, elapsed time) to ``progress(stats)``, which may
+    also return True to stop."""
+    start = time.perf_counter()
+    count = [0]
+    lbg, ubg = np.asarray(lbg, float), np.asarray(ubg, float)
+
+    def watch(x, f, g):
+        count[0] += 1
+        if STOP.is_set():
+            return True
+        if progress is None:
+            return False
+        g = np.asarray(g).ravel()
+        violation = float(np.max(np.maximum(lbg - g, 0.0) + np.maximum(g - ubg, 0.0),
+                                 initial=0.0))
+        return bool(progress(dict(iteration=count[0], objective=f,
+                                  constraint_violation=violation,
+                                  elapsed_s=time.perf_counter() - start)))
+
+    return watch
 
 
 def _solve_with_drake(prog, s: SolverSettings, x0) -> ProgramResult:

@@ -17,7 +17,7 @@ translated to CasADi); Drake's own IpoptSolver (limited-memory Hessian) and SNOP
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.planning import DirectCollocation, DirectTranscription
@@ -125,8 +125,9 @@ class SolveOptions:
     coarse_knots: int = 0
     plant: str = "symbolic"  # "symbolic": SymbolicVectorSystem of scaled_rhs; "leaf": ScaledFlight
     print_level: int = 0
-    time_limit_s: float | None = None
+    time_limit_s: float | None = None  # wall time per solve [s]
     solver_options: tuple = ()  # extra (name, value) pairs passed to the solver
+    progress: object = field(default=None, compare=False)  # progress(stats) every iteration
 
     def __post_init__(self):
         if not isinstance(self.knots, int) or self.knots < 2:
@@ -144,7 +145,7 @@ class SolveOptions:
                               constr_viol_tol=self.constr_viol_tol,
                               max_iterations=self.max_iterations, mu_init=self.mu_init,
                               time_limit_s=self.time_limit_s, print_level=self.print_level,
-                              options=tuple(self.solver_options))
+                              options=tuple(self.solver_options), callback=self.progress)
 
 
 class Transcription:

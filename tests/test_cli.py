@@ -125,3 +125,68 @@ def test_battery_on_a_coefficient_vehicle_is_refused_before_solving(capsys, monk
     assert main(["solve", "--vehicle", "q1", "--goal", "40", "30", "20", "--free-time",
                  "--battery"]) == 2
     assert "--battery needs motor constants; vehicle 'q1'" in capsys.readouterr().err
+
+
+def test_ctrl_c_stops_the_solve_keeps_the_last_iterate_and_exits_130(tmp_path):
+    import signal
+    import time
+    out = tmp_path / "int.json"
+    proc = subprocess.Popen([sys.executable, "-m", "drake_energy.cli", "solve", "--goal", "4",
+                             "5", "6", "--energy-budget", "22000", "--max-rotor-accel", "1000",
+                             "--knots", "241", "--out", str(out)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    first = proc.stderr.readline()  # the first progress line: the solve is under way
+    assert "solving: iteration" in first, first
+    sent = time.perf_counter()
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert time.perf_counter() - sent < 10.0
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err and "interrupted" in err
+    d = json.loads(out.read_text())
+    assert d["success"] is False and d["interrupted"] is True
+    assert "interrupted" in d["solver_status"]
+
+
+@pytest.mark.fast
+def test_out_into_a_missing_folder_is_created_and_an_impossible_one_refused_first(
+        tmp_path, capsys, monkeypatch):
+    out = tmp_path / "new" / "deeper" / "r.json"
+    assert main(["solve", "--goal", "1", "1", "1", "--tf", "4", "--knots", "11", "--out",
+                 str(out)]) == 0
+    assert json.loads(out.read_text())["success"] is True
+    import drake_energy.pipeline as pipeline
+
+    def no_solve(*args, **kwargs):
+        raise AssertionError("solved before refusing --out")
+
+    monkeypatch.setattr(pipeline, "solve", no_solve)
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    capsys.readouterr()
+    assert main(["solve", "--knots", "11", "--out", str(blocker / "r.json")]) == 2
+    assert f"cannot write --out {blocker / 'r.json'}: {blocker} is a file, not a folder" in \
+        capsys.readouterr().err
+    assert main(["plot", str(out), "--out", str(blocker / "figs")]) == 2
+
+
+@pytest.mark.fast
+@pytest.mark.parametrize("change, message", [
+    (dict(x="abc"), "field 'x' must be a (11, 17) array of numbers"),
+    (dict(state_names=["x", "vx"]), "field 'x' must be a (11, 2) array"),
+    (dict(t=[0.0]), "field 't' must be at least two increasing finite times"),
+    (dict(u=[[1.0]]), "field 'u' must be a (11, 4) array"),
+    (dict(energy_J="lots"), "field 'energy_J' must be a number"),
+])
+def test_corrupt_result_files_are_named_by_field(tmp_path, capsys, change, message):
+    good = tmp_path / "r.json"
+    assert main(["solve", "--goal", "1", "1", "1", "--tf", "4", "--knots", "11", "--out",
+                 str(good)]) == 0
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps(dict(json.loads(good.read_text()), **change)))
+    capsys.readouterr()
+    for command in (["plot", str(bad), "--out", str(tmp_path)], ["replay", str(bad), "--html",
+                                                                  str(tmp_path / "p.html")]):
+        assert main(command) == 2
+        err = capsys.readouterr().err
+        assert message.replace("(", "(") in err and "Traceback" not in err, err

@@ -284,11 +284,18 @@ def _sweep_params():
 
 
 def cmd_sweep(args) -> int:
-    from .sweep import make_jobs, run_sweep, write_csv
+    from .sweep import Interrupted, make_jobs, run_sweep, write_csv
     jobs = make_jobs(args.vehicle, args.goal, args.param, args.values, knots=args.knots)
     _writable(args.out, "--out")
     _writable(args.figure, "--figure")
-    rows = run_sweep(jobs, workers=args.workers, dask_scheduler=args.dask_scheduler)
+    try:
+        rows = run_sweep(jobs, workers=args.workers, dask_scheduler=args.dask_scheduler)
+    except Interrupted as stop:
+        done = [r for r in stop.results if r is not None]
+        write_csv(done, args.out)
+        print(f"\ndrake-energy: interrupted; wrote the {len(done)} of {len(jobs)} solves done "
+              f"to {args.out}", file=sys.stderr)
+        raise
     write_csv(rows, args.out)
     failed = sum(not r["success"] for r in rows)
     print(f"wrote {args.out}: {len(rows)} solves, {len(rows) - failed} verified, "

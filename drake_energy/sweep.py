@@ -137,9 +137,33 @@ def parallel_map(function, items: list, *, workers: int | None = None,
             return collect({client.submit(function, item, pure=False): i
                             for i, item in enumerate(items)}, dask_completed)
     workers = workers or max(1, min(len(items), os.cpu_count() or 1))
-    with ProcessPoolExecutor(max_workers=workers) as pool:
-        return collect({pool.submit(function, item): i for i, item in enumerate(items)},
-                       as_completed)
+    pool = ProcessPoolExecutor(max_workers=workers, initializer=_ignore_interrupts)
+    try:
+        collect({pool.submit(function, item): i for i, item in enumerate(items)},
+                as_completed)
+    except KeyboardInterrupt:
+        # Ctrl-C: drop what has not started, stop the running solves, keep what is done.
+        processes = list(getattr(pool, "_processes", {}).values())
+        pool.shutdown(wait=False, cancel_futures=True)
+        for process in processes:
+            process.terminate()
+        raise Interrupted(results) from None
+    pool.shutdown()
+    return results
+
+
+class Interrupted(KeyboardInterrupt):
+    """Ctrl-C during a parallel run; ``results`` holds what finished (None elsewhere)."""
+
+    def __init__(self, results: list):
+        super().__init__("interrupted")
+        self.results = results
+
+
+def _ignore_interrupts():
+    """Workers leave Ctrl-C to the main process, which stops them."""
+    import signal
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def run_sweep(jobs: list[SweepJob], *, workers: int | None = None,

@@ -108,3 +108,17 @@ def test_side_by_side_and_planar_pages(page, tmp_path):
     np.testing.assert_allclose(poses[2], r.state("z"), atol=2e-3)  # resampled on 600 points
     np.testing.assert_allclose(poses[4], -r.state("theta"), atol=2e-3)  # pitch = -theta
     assert np.all(poses[1] == 0)
+
+
+def test_ctrl_c_during_playback_exits_130_without_a_traceback(page):
+    import signal
+    import sys
+    d, _ = page
+    proc = subprocess.Popen([sys.executable, "-m", "drake_energy.cli", "replay",
+                             str(d / "r.json")], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    line = proc.stdout.readline()  # "MeshCat: http://... (open it; playing ...)"
+    assert line.startswith("MeshCat:"), line
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=30)
+    assert proc.returncode == 130 and "Traceback" not in err, err

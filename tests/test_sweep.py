@@ -61,3 +61,26 @@ def test_dask_cluster_runs_the_same_solves():
     local = run_job(jobs[0])
     assert rows[0]["success"] and rows[0]["energy_J"] == pytest.approx(local["energy_J"],
                                                                        rel=1e-9)
+
+
+def test_ctrl_c_keeps_the_rows_a_sweep_has(tmp_path):
+    import signal
+    import subprocess
+    import sys
+    out = tmp_path / "sweep.csv"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "drake_energy.cli", "sweep", "--vehicle", "q2", "--goal", "0",
+         "0", "25", "--goal", "40", "30", "20", "--param", "max-rotor-speed", "--values",
+         "450", "500", "550", "600", "640", "700", "--knots", "61", "--workers", "2",
+         "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    seen = ""
+    while "1/12" not in seen:  # the progress bar: the first row is in
+        ch = proc.stderr.read(1)
+        assert ch, seen
+        seen += ch
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err
+    rows = read_csv(out)
+    assert 1 <= len(rows) < 12 and all(r["success"] for r in rows)

@@ -54,6 +54,9 @@ def _add_solve(sub):
     mode.add_argument("--tf", type=float, help="fixed end time [s] (default 20)")
     mode.add_argument("--free-time", action="store_true",
                       help="minimum energy with free end time in [--tf-min, --tf-max]")
+    mode.add_argument("--min-time", action="store_true",
+                      help="the fastest flight within the rotor and state limits, end time in "
+                           "[--tf-min, --tf-max]")
     mode.add_argument("--energy-budget", type=float, metavar="J",
                       help="fixed energy E_tot [J]: minimize int(eta + w a'a) dt, free end "
                            "time (morbidi2016 eq. 12)")
@@ -313,7 +316,7 @@ def cmd_sweep(args) -> int:
 def build_problem(args):
     """Problem and SolveOptions from parsed arguments (raises InputError)."""
     from .params import get_vehicle
-    from .problems import FixedEnergy, FixedTime, FreeTime, Problem
+    from .problems import FixedEnergy, FixedTime, FreeTime, MinimumTime, Problem
     from .transcription import SolveOptions
 
     vehicle = get_vehicle(args.vehicle, mass=args.mass)
@@ -339,6 +342,8 @@ def build_problem(args):
                          "3D flights always end in hover, imposed exactly")
     if args.free_time:
         time_mode = FreeTime(args.tf_min, args.tf_max)
+    elif args.min_time:
+        time_mode = MinimumTime(args.tf_min, args.tf_max)
     elif args.energy_budget is not None:
         time_mode = FixedEnergy(args.energy_budget, eta=args.eta,
                                 effort_weight=args.effort_weight, tf_min=args.tf_min,
@@ -372,6 +377,9 @@ def _planar_problem(args, vehicle):
                         ("--energy-budget", args.energy_budget)):
         if value is not None:
             raise InputError(f"{flag} does not apply to the planar vehicle '{vehicle.name}'")
+    if args.min_time:
+        raise InputError("--min-time is for the 3D problem; the planar problem (morbidi2021) "
+                         "has fixed or free end time")
     if args.inputs != "rotor-accel":
         raise InputError("--inputs thrust-torque is the 3D OCP-II; the planar model has "
                          "rotor-acceleration inputs")

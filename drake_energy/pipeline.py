@@ -14,7 +14,7 @@ import numpy as np
 
 from .errors import InputError
 from .indirect import certifiable, certificate
-from .problems import FixedEnergy, FixedTime, FreeTime, Problem
+from .problems import FixedEnergy, FixedTime, FreeTime, MinimumTime, Problem
 from .results import Result
 from .solvers import STOP
 from .transcription import SolveOptions, Transcription, interpolate_result
@@ -55,6 +55,8 @@ def solve(problem: Problem, options: SolveOptions | None = None, *, guess: Resul
     options = options or SolveOptions()
     if isinstance(problem.time, FixedEnergy):
         _check_budget(problem, options)
+    if isinstance(problem.time, FixedTime) and isinstance(problem, Problem):
+        _check_end_time(problem, options)
     before: dict = {}
     if guess is None:
         guess = _starting_guess(problem, options, before)
@@ -108,6 +110,10 @@ def _solve_with_rotor_bounds(problem, options, guess, before: dict) -> Result:
     guess, at most three more times (warm starts from the overshooting optimum took more
     iterations)."""
     pairs: set = set()
+    if isinstance(problem.time, MinimumTime) and problem.rotor_bounds_between_knots:
+        # The fastest flight rides the rotor bounds everywhere; bounded at the knots only,
+        # it spins the rotors past w_max between them (0.25 s for scenario 1's flight).
+        pairs = {(k, j) for k in range(options.knots - 1) for j in range(problem.model.n_u)}
     result = _solve_once(problem, options, guess, pairs)
     margin = BETWEEN_KNOTS_MARGIN * problem.vehicle.w_max
     passes = []
@@ -131,6 +137,60 @@ def minimum_energy(problem: Problem, options: SolveOptions | None = None) -> Res
     t = problem.time
     free = replace(problem, time=FreeTime(t.tf_min, t.tf_max))
     return solve(free, options, verify=False)
+
+
+def minimum_time(problem: Problem, options: SolveOptions | None = None) -> Result:
+    """The fastest flight of ``problem``'s mission within its rotor and state limits (not
+    verified)."""
+    tf_max = problem.tf_guess() * 10 + 10.0
+    fastest = replace(problem, time=MinimumTime(0.05, tf_max))
+    return solve(fastest, options, verify=False)
+
+
+def _diagnosis(options: SolveOptions) -> SolveOptions:
+    """Options for a quick feasibility diagnosis (at most 500 iterations)."""
+    return replace(options or SolveOptions(), max_iterations=min(
+        (options or SolveOptions()).max_iterations, 500))
+
+
+def _within_limits(problem, tf: float) -> bool:
+    """Whether the flatness guess at ``tf`` (a trajectory of the model) keeps every state
+    bound, the rotor speeds inside (0, w_max) and the accelerations inside their bound:
+    then the end time is certainly feasible."""
+    t, x, u = problem.model.flat_guess(problem, tf)
+    lo, hi = problem.state_lower_upper()
+    w = x[:, problem.model.rotors]
+    inside = (np.all(x >= lo - 1e-9) and np.all(x <= hi + 1e-9) and np.all(w > 0.0)
+              and np.all(w < problem.vehicle.w_max * (1 - 1e-9)))  # the guess clips w
+    if problem.accel_bound is not None:
+        inside = inside and np.all(np.abs(u) <= problem.accel_bound)
+    return bool(inside)
+
+
+def _check_end_time(problem: Problem, options: SolveOptions):
+    """Refuse a fixed end time shorter than the fastest flight the limits allow, before the
+    solve, naming that time (checked only where the flatness guess breaks a limit)."""
+    tf = problem.time.tf
+    if _within_limits(problem, tf):
+        return
+    # A rigorous bound first: rest to rest over a distance d with |acceleration| <= A, the
+    # rotors' full thrust over the mass plus gravity, takes at least 2 sqrt(d / A).
+    v = problem.vehicle
+    d = float(np.linalg.norm(np.subtract(problem.goal, problem.start)))
+    A = v.n_rotors * v.kappa_b * v.w_max**2 / v.m + v.g
+    bound = 2.0 * np.sqrt(d / A)
+    if tf < bound:
+        raise InputError(
+            f"this flight needs more than {bound:.2f} s: {d:.3g} m from rest to rest at the "
+            f"{A:.3g} m/s^2 the rotors' full thrust can give; --tf is {tf:g} s")
+    fastest = minimum_time(problem, _diagnosis(options))
+    if fastest.solver_converged and fastest.tf_s > tf * (1 + 1e-6):
+        a = problem.accel_bound
+        raise InputError(
+            f"this flight needs at least {fastest.tf_s:.2f} s within the rotor limits "
+            f"(w_max {problem.vehicle.w_max:g} rad/s"
+            + (f", |rotor acceleration| <= {a:g} rad/s^2" if a is not None else "")
+            + f") and the state bounds; --tf is {tf:g} s")
 
 
 def _check_budget(problem: Problem, options: SolveOptions):

@@ -57,7 +57,19 @@ class FixedEnergy:
         _check_time_range(self.tf_min, self.tf_max)
 
 
-TimeMode = Union[FixedTime, FreeTime, FixedEnergy]
+@dataclass(frozen=True)
+class MinimumTime:
+    """The fastest flight within the rotor and state limits: minimize tf [s] in
+    [tf_min, tf_max] (the energy is whatever it takes)."""
+
+    tf_min: float = 0.05
+    tf_max: float = 120.0
+
+    def __post_init__(self):
+        _check_time_range(self.tf_min, self.tf_max)
+
+
+TimeMode = Union[FixedTime, FreeTime, FixedEnergy, MinimumTime]
 
 
 class _FlightProblem:
@@ -98,8 +110,8 @@ class _FlightProblem:
 
     @property
     def kind(self) -> str:
-        return {FixedTime: "fixed_time", FreeTime: "free_time",
-                FixedEnergy: "fixed_energy"}[type(self.time)]
+        return {FixedTime: "fixed_time", FreeTime: "free_time", FixedEnergy: "fixed_energy",
+                MinimumTime: "minimum_time"}[type(self.time)]
 
     def state_lower_upper(self) -> tuple[np.ndarray, np.ndarray]:
         """Lower and upper state bounds (n_x): rotor speeds in [0, w_max] always; the

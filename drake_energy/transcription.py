@@ -32,7 +32,7 @@ from . import dynamics as dyn
 from .errors import InputError
 from .models import Model, model_of
 from .params import Vehicle
-from .problems import FixedTime, FreeTime, Problem
+from .problems import FixedTime, FreeTime, MinimumTime, Problem
 from .results import Result
 from .solvers import SOLVER_NAMES, SOLVERS, Dynamics, SolverSettings, solve_program
 
@@ -260,6 +260,9 @@ class Transcription:
         t = p.time
         if isinstance(t, (FixedTime, FreeTime)):
             prog.AddLinearCost(energy_final)
+        elif isinstance(t, MinimumTime):
+            steps = np.array([mt.time_step(k)[0] for k in range(N - 1)])
+            prog.AddLinearCost(np.ones(N - 1), 0.0, steps)
         else:
             e_tot = t.energy_J / E_REF
             prog.AddBoundingBoxConstraint(e_tot, e_tot, energy_final)
@@ -358,7 +361,10 @@ class Transcription:
         n = len(self.state_names)
         x, u = self._unscale(Z[:, :n], V)
         energy = Z[:, n] * E_REF
-        objective = float(result.get_optimal_cost()) * E_REF  # energy (+ penalty) [J]
+        cost = float(result.get_optimal_cost())
+        # energy (+ penalty) [J]; a time objective (budget, minimum time) is in seconds
+        energy_objective = isinstance(self.problem.time, (FixedTime, FreeTime))
+        objective = cost * E_REF if energy_objective else None
         costate = self.collocation_costate(result, np.diff(t)) if result.is_success() else None
         return Result(
             t=np.asarray(t, float), state_names=self.state_names + ["energy_J"],
@@ -371,7 +377,8 @@ class Transcription:
             solver_converged=bool(result.is_success()), objective_J=objective,
             problem=self.problem.describe(),
             extra=dict(build_time_s=result.build_seconds, solver_cached=result.cached,
-                       collocation_costate=costate))
+                       collocation_costate=costate,
+                       **({} if energy_objective else dict(objective_s=cost))))
 
     def collocation_costate(self, result, h) -> list | None:
         """dJ/dx [J per SI unit] at each interval's midpoint from the collocation multipliers.

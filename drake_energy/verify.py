@@ -272,7 +272,7 @@ def _checks(report: dict, tol: Tolerances, open_loop_meaningful: bool) -> tuple[
         checks["open_loop"] = (report["terminal_position_error_m"] <= tol.position_m
                                and report["terminal_velocity_error_m_s"] <= tol.velocity_m_s
                                and report["terminal_attitude_error_rad"] <= tol.attitude_rad)
-    elif report["terminal_position_error_m"] > tol.position_m:
+    elif report["terminal_position_error_m"] > tol.position_m and all(checks.values()):
         warnings.append(
             f"open loop, the flight ends {report['terminal_position_error_m']:.3g} m from the "
             f"goal: it amplifies its {d['position_m']:.1e} m interval defects to a "

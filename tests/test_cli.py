@@ -190,3 +190,25 @@ def test_corrupt_result_files_are_named_by_field(tmp_path, capsys, change, messa
         assert main(command) == 2
         err = capsys.readouterr().err
         assert message.replace("(", "(") in err and "Traceback" not in err, err
+
+
+@pytest.mark.fast
+def test_an_impossible_end_time_is_refused_with_the_rigorous_bound(capsys):
+    # 8.77 m rest to rest needs 2 sqrt(d / A) with A = full thrust / m + g: 1.24 s.
+    assert main(["solve", "--tf", "0.6"]) == 2
+    err = capsys.readouterr().err
+    assert re.search(r"needs more than 1\.2\d s: 8\.77 m from rest to rest", err), err
+
+
+def test_a_too_short_end_time_is_refused_with_the_fastest_flight(capsys):
+    # Within the bound but beyond the rotor limits: the minimum-time flight says how fast.
+    assert main(["solve", "--tf", "2", "--max-rotor-accel", "1000"]) == 2
+    err = capsys.readouterr().err
+    needed = re.search(r"this flight needs at least (\d+\.\d+) s within the rotor limits "
+                       r"\(w_max 1047\.2 rad/s, \|rotor acceleration\| <= 1000 rad/s\^2\)", err)
+    assert needed, err
+    # ... and that time is the one --min-time finds, a verified flight.
+    assert main(["solve", "--min-time", "--max-rotor-accel", "1000", "--knots", "101"]) == 0
+    out = capsys.readouterr().out
+    tf = float(re.search(r"end time\s+(\d+\.\d+) s", out).group(1))
+    assert tf == pytest.approx(float(needed.group(1)), abs=0.01) and 4.0 < tf < 5.0

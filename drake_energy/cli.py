@@ -65,7 +65,16 @@ def _add_solve(sub):
     s.add_argument("--eta", type=float, default=1.0, help="weight on time with --energy-budget")
     s.add_argument("--effort-weight", type=float, default=0.0,
                    help="Q = w I on rotor accelerations with --energy-budget [s^4/rad^2]")
-    s.add_argument("--knots", type=int, default=101, help="number of knots (N - 1 intervals)")
+    s.add_argument("--knots", type=int, default=101,
+                   help="knots of the starting mesh (N - 1 intervals); intervals too coarse "
+                        "for --defect-tol are split until the result verifies")
+    s.add_argument("--max-knots", type=int, default=401,
+                   help="the mesh refinement stops before exceeding this many knots")
+    s.add_argument("--defect-tol", type=float, default=1e-3, metavar="M",
+                   help="accuracy: each interval replayed from its knot must land within M "
+                        "metres (and M radians) of the next knot")
+    s.add_argument("--end-tol", type=float, default=0.05, metavar="M",
+                   help="accuracy: the flight must end within M metres of the goal")
     s.add_argument("--max-rotor-accel", type=float,
                    help="bound on |rotor acceleration| [rad/s^2] (default: none)")
     s.add_argument("--max-rotor-speed", type=float,
@@ -181,6 +190,16 @@ def _add_plot(sub):
     pl = sub.add_parser("plot", help="plot a result JSON: state/input histories and 3D path")
     pl.add_argument("result", help="result JSON written by drake-energy solve --out")
     pl.add_argument("--out", default=".", help="directory for the PNG files")
+
+
+def _tolerances(args):
+    """The verification's accuracy from --defect-tol and --end-tol."""
+    from .verify import Tolerances
+    for flag, value in (("--defect-tol", args.defect_tol), ("--end-tol", args.end_tol)):
+        if not (math.isfinite(value) and value > 0):
+            raise InputError(f"{flag} must be a positive number of metres, got {value}")
+    return Tolerances(defect_position_m=args.defect_tol, defect_attitude_rad=args.defect_tol,
+                      position_m=args.end_tol)
 
 
 class _Progress:
@@ -330,7 +349,8 @@ def build_problem(args):
     options = SolveOptions(knots=args.knots, method="collocation" if args.method == "indirect"
                            else args.method, solver=args.solver,
                            max_iterations=args.max_iter, time_limit_s=args.time_limit,
-                           print_level=5 if args.verbose else 0, progress=_Progress())
+                           print_level=5 if args.verbose else 0, progress=_Progress(),
+                           max_knots=max(args.max_knots, args.knots))
     from .models import model_of
     if model_of(vehicle).dimension == 2:
         return _planar_problem(args, vehicle), options
@@ -408,6 +428,13 @@ def summary(result) -> str:
         f"{result.solver_status}, {result.iterations} iterations{_passes_note(result)}, "
         f"{result.solve_time_s:.2f} s ({result.knots} knots, {result.method})",
     ]
+    mesh = result.extra.get("mesh_history")
+    if mesh:
+        lines.append(
+            "mesh           " + " -> ".join(str(r["knots"]) for r in mesh) + " knots, worst "
+            "interval defect " + " -> ".join(f"{r['worst_defect_m']:.1e}" for r in mesh)
+            + " m" + (f" ({result.extra['refinement_stopped']})"
+                      if result.extra.get("refinement_stopped") else ""))
     if v:
         lines.append(
             f"verification   {'PASSED' if v.get('passed') else 'FAILED'}: re-simulated energy "
@@ -486,7 +513,7 @@ def cmd_solve(args) -> int:
         result = solve_indirect(problem, IndirectOptions(steps=args.indirect_steps,
                                                          step_rule=args.step_rule))
     else:
-        result = solve(problem, options)
+        result = solve(problem, options, tolerances=_tolerances(args))
     if args.battery and result.solver_converged:
         from .scenarios import SCENARIO1_BATTERY
         result.battery = battery_summary(result, problem.vehicle, SCENARIO1_BATTERY)
@@ -506,6 +533,10 @@ def cmd_solve(args) -> int:
         why = ("the solver did not converge" if not converged
                else "the verification disagrees with the solver")
         why += f" (status {result.solver_status})"
+        if result.extra.get("refinement_stopped"):
+            why += (f"; the mesh is too coarse for the accuracy and "
+                    f"{result.extra['refinement_stopped']} (raise --max-knots or loosen "
+                    "--defect-tol)")
         if result.extra.get("interrupted"):
             why = "interrupted (Ctrl-C): the last iterate is kept, unverified"
         elif problem.kind == "fixed_energy" and not converged:

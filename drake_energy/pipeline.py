@@ -18,7 +18,7 @@ from .problems import FixedEnergy, FixedTime, FreeTime, MinimumTime, Problem
 from .results import Result
 from .solvers import STOP
 from .transcription import SolveOptions, Transcription, interpolate_result
-from .verify import verify_result
+from .verify import Tolerances, verify_result
 
 
 def _solve_once(problem, options, guess, between_knots) -> Result:
@@ -42,15 +42,17 @@ BETWEEN_KNOTS_MARGIN = 0.02  # of w_max: intervals this close to a rotor bound g
 
 
 def solve(problem: Problem, options: SolveOptions | None = None, *, guess: Result | None = None,
-          verify: bool = True) -> Result:
+          verify: bool = True, tolerances: Tolerances | None = None) -> Result:
     """Transcribe, solve and (by default) verify ``problem``; never raises on solver failure
     (an impossible energy budget is bad input: InputError, before any budget solve).
 
-    Steps: refuse a budget below the flight's least energy; find a starting guess (the
-    flatness guess, a coarse mesh if asked, the fixed-T optimum for a free-T problem with a
-    terminal penalty); solve, holding the rotor-speed bounds between the knots when the
-    problem declares them; verify.  ``result.success`` is true only if the solver converged
-    and the verification agrees.
+    Steps: refuse a budget below the flight's least energy (or an end time below the
+    fastest flight's); find a starting guess (the flatness guess, a coarse mesh if asked,
+    the fixed-T optimum for a free-T problem with a terminal penalty); solve, holding the
+    rotor-speed bounds between the knots when the problem declares them; verify to
+    ``tolerances`` and, while intervals are too coarse for them, split those and solve
+    again from the last solution (up to ``options.max_knots``).  ``result.success`` is true
+    only if the solver converged and the verification agrees.
     """
     options = options or SolveOptions()
     if isinstance(problem.time, FixedEnergy):
@@ -68,7 +70,58 @@ def solve(problem: Problem, options: SolveOptions | None = None, *, guess: Resul
         result.success = False
         return result
     if verify:
-        verify_with_certificate(result, problem)
+        tol = tolerances or Tolerances()
+        verify_with_certificate(result, problem, tol)
+        result = _refine(problem, options, result, tol)
+    return result
+
+
+def _mesh_row(result: Result) -> dict:
+    v = result.verification
+    d = v.get("max_interval_defect", {})
+    return dict(knots=result.knots, worst_defect_m=d.get("position_m"),
+                worst_defect_rad=d.get("attitude_rad"),
+                terminal_error_m=v.get("knot_terminal_position_error_m"),
+                open_loop_error_m=v.get("terminal_position_error_m"),
+                energy_J=result.energy_J, tf_s=result.tf_s, passed=bool(v.get("passed")),
+                iterations=result.iterations, solve_time_s=result.solve_time_s)
+
+
+def refined_mesh(fractions: np.ndarray, ratios) -> np.ndarray:
+    """Split each interval whose defect ratio (defect / tolerance) exceeds 1 into
+    ceil(ratio^(1/4)) pieces, at most 4 (the collocation's local error falls as h^4 or
+    faster)."""
+    pieces = np.where(np.asarray(ratios) > 1.0,
+                      np.minimum(np.ceil(np.asarray(ratios) ** 0.25), 4), 1).astype(int)
+    pieces = np.maximum(pieces, np.where(np.asarray(ratios) > 1.0, 2, 1))
+    return np.concatenate([np.full(p, f / p) for f, p in zip(fractions, pieces)])
+
+
+def _refine(problem, options, result: Result, tol) -> Result:
+    """Mesh refinement driven by the verification: while the intervals' defects exceed the
+    tolerance, split those intervals and solve again, warm from the last solution."""
+    history = [_mesh_row(result)]
+    while (not result.success and result.solver_converged and not STOP.is_set()
+           and not result.verification.get("checks", {}).get("defects", True)
+           and result.input_interpolation == "first_order_hold"):
+        mesh = refined_mesh(options.fractions(), result.verification["interval_defect_ratio"])
+        if len(mesh) + 1 > options.max_knots:
+            result.extra["refinement_stopped"] = (
+                f"the next mesh ({len(mesh) + 1} knots) exceeds --max-knots "
+                f"{options.max_knots}")
+            break
+        options = replace(options, knots=len(mesh) + 1, mesh=tuple(mesh))
+        previous = result
+        result = _solve_with_rotor_bounds(problem, options, previous, {})
+        result.solve_time_s += previous.solve_time_s
+        if STOP.is_set():
+            result.extra["interrupted"] = True
+            result.success = False
+            break
+        verify_with_certificate(result, problem, tol)
+        history.append(_mesh_row(result))
+    if len(history) > 1 or "refinement_stopped" in result.extra:
+        result.extra["mesh_history"] = history
     return result
 
 
@@ -242,10 +295,10 @@ def intervals_near_rotor_bounds(result: Result, problem: Problem, margin: float)
     return {(int(k + d), int(j)) for k, j in zip(ks, js) for d in (-1, 0, 1) if 0 <= k + d < K}
 
 
-def verify_with_certificate(result: Result, problem) -> dict:
+def verify_with_certificate(result: Result, problem, tol: Tolerances | None = None) -> dict:
     """:func:`~drake_energy.verify.verify_result`, plus the first-order optimality
     certificate of morbidi2021's planar problems with a terminal penalty."""
-    report = verify_result(result, problem)
+    report = verify_result(result, problem, tol or Tolerances())
     if certifiable(problem):
         report["optimality"] = _optimality(result, problem)
     return report
@@ -269,7 +322,8 @@ def mesh_study(problem: Problem, knots=(26, 51, 101), options=None,
     known = known or {}
     rows = []
     for n in knots:
-        r = known.get(int(n)) or solve(problem, replace(options, knots=int(n)))
+        # each mesh as it is: no refinement
+        r = known.get(int(n)) or solve(problem, replace(options, knots=int(n), max_knots=int(n)))
         rows.append(dict(knots=int(n), energy_J=r.energy_J, tf_s=r.tf_s,
                          energy_resimulated_J=r.verification.get("energy_resimulated_J"),
                          success=r.success, iterations=r.iterations,

@@ -128,6 +128,8 @@ class SolveOptions:
     time_limit_s: float | None = None  # wall time per solve [s]
     solver_options: tuple = ()  # extra (name, value) pairs passed to the solver
     progress: object = field(default=None, compare=False)  # progress(stats) every iteration
+    mesh: tuple | None = None  # interval lengths as fractions of tf (knots - 1); None: even
+    max_knots: int = 401  # mesh refinement to the verification's accuracy stops here
 
     def __post_init__(self):
         if not isinstance(self.knots, int) or self.knots < 2:
@@ -138,6 +140,19 @@ class SolveOptions:
         if self.solver not in SOLVERS:
             raise InputError(f"--solver must be one of {', '.join(SOLVERS)}, got "
                              f"'{self.solver}'")
+        if self.mesh is not None:
+            m = np.asarray(self.mesh, float)
+            if len(m) != self.knots - 1 or not np.all(m > 0) or abs(m.sum() - 1) > 1e-9:
+                raise InputError(f"the mesh must be {self.knots - 1} positive fractions of tf "
+                                 "summing to 1")
+        if not isinstance(self.max_knots, int) or self.max_knots < 2:
+            raise InputError(f"--max-knots must be an integer >= 2, got {self.max_knots}")
+
+    def fractions(self) -> np.ndarray:
+        """Each interval's length as a fraction of the flight time."""
+        if self.mesh is None:
+            return np.full(self.knots - 1, 1.0 / (self.knots - 1))
+        return np.asarray(self.mesh, float)
 
     def settings(self) -> SolverSettings:
         """What :func:`~drake_energy.solvers.solve_program` needs of these options."""
@@ -169,19 +184,32 @@ class Transcription:
         self.context = context = self.plant.CreateDefaultContext()
         N = options.knots
         t = problem.time
+        self.fractions = fr = options.fractions()
         if options.method == "collocation":
             if isinstance(t, FixedTime):
-                h = t.tf / (N - 1)
-                self.mt = DirectCollocation(self.plant, context, N, h, h)
+                h = t.tf * fr
+                self.mt = DirectCollocation(self.plant, context, N, h.min(), h.max())
+                if options.mesh is not None:  # each interval its own length
+                    for k in range(N - 1):
+                        self.mt.prog().AddBoundingBoxConstraint(h[k], h[k],
+                                                                self.mt.time_step(k)[0])
             else:
-                self.mt = DirectCollocation(self.plant, context, N, t.tf_min / (N - 1),
-                                            t.tf_max / (N - 1))
-                self.mt.AddEqualTimeIntervalsConstraints()
+                self.mt = DirectCollocation(self.plant, context, N, t.tf_min * fr.min(),
+                                            t.tf_max * fr.max())
+                if options.mesh is None:
+                    self.mt.AddEqualTimeIntervalsConstraints()
+                else:  # the intervals keep the mesh's proportions: h_k f_0 = h_0 f_k
+                    h0 = self.mt.time_step(0)[0]
+                    for k in range(1, N - 1):
+                        self.mt.prog().AddLinearEqualityConstraint(
+                            np.array([[fr[0], -fr[k]]]), [0.0],
+                            np.array([self.mt.time_step(k)[0], h0]))
             self.interpolation = "first_order_hold"
         else:
-            if not isinstance(t, FixedTime):
+            if not isinstance(t, FixedTime) or options.mesh is not None:
                 raise InputError("--method transcription supports a fixed end time (--tf) "
-                                 "only; use --method collocation for free time or a budget")
+                                 "and an even mesh only; use --method collocation for free "
+                                 "time, a budget or a refined mesh")
             step = DirectTranscription.TimeStep(t.tf / (N - 1))
             self.mt = DirectTranscription(self.plant, context, N, step)
             self.interpolation = "zero_order_hold"
@@ -302,7 +330,7 @@ class Transcription:
         """
         mt, prog = self.mt, self.prog
         t = self.problem.time
-        fixed_h = t.tf / (self.options.knots - 1) if isinstance(t, FixedTime) else None
+        fixed_h = t.tf * self.fractions if isinstance(t, FixedTime) else None
         rotors = self.model.rotors
         coef = INNER_CONTROL_POINTS
         for k, j in pairs:
@@ -310,8 +338,8 @@ class Transcription:
             if fixed_h is not None:  # h is a constant: linear constraints
                 A = np.zeros((len(coef), 3))
                 A[:, 0] = 1.0
-                A[:, 1] = [fixed_h * p0 for p0, _ in coef]
-                A[:, 2] = [fixed_h * p1 for _, p1 in coef]
+                A[:, 1] = [fixed_h[k] * p0 for p0, _ in coef]
+                A[:, 2] = [fixed_h[k] * p1 for _, p1 in coef]
                 prog.AddLinearConstraint(A, np.full(len(coef), lo[j]),
                                          np.full(len(coef), hi[j]), np.array([w0, a0, a1]))
                 continue
@@ -338,9 +366,9 @@ class Transcription:
         if isinstance(self.mt, DirectTranscription):
             return
         N = self.options.knots
-        h = (t[-1] - t[0]) / (N - 1)
+        h = (t[-1] - t[0]) * self.fractions
         for k in range(N - 1):
-            self.prog.SetInitialGuess(self.mt.time_step(k)[0], h)
+            self.prog.SetInitialGuess(self.mt.time_step(k)[0], h[k])
 
     # -- solving ----------------------------------------------------------------------
     def solve(self):

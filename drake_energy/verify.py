@@ -223,6 +223,10 @@ def verify_result(result: Result, problem: Problem, tol: Tolerances = Tolerances
         max_rotor_speed_bound_violation=rotor_violation,
         max_rotor_accel_bound_violation=accel_violation,
         max_interval_defect=_largest(defects, m),
+        # each interval's defect against its tolerance (> 1: too coarse there)
+        interval_defect_ratio=np.maximum(
+            np.abs(defects[:, pos]).max(axis=1) / tol.defect_position_m,
+            np.abs(defects[:, att]).max(axis=1) / tol.defect_attitude_rad).tolist(),
         tolerances=asdict(tol),
     )
     checks, report["warnings"] = _checks(report, tol, open_loop_meaningful)

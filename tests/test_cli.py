@@ -3,6 +3,7 @@ import re
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 from drake_energy.cli import main
@@ -212,3 +213,33 @@ def test_a_too_short_end_time_is_refused_with_the_fastest_flight(capsys):
     out = capsys.readouterr().out
     tf = float(re.search(r"end time\s+(\d+\.\d+) s", out).group(1))
     assert tf == pytest.approx(float(needed.group(1)), abs=0.01) and 4.0 < tf < 5.0
+
+
+def test_the_mesh_is_refined_until_the_flight_verifies(tmp_path, capsys):
+    out = tmp_path / "r.json"
+    # 11 knots are far too coarse for this 8 s flight (1.1 cm interval defects).
+    assert main(["solve", "--goal", "10", "0", "3", "--goal-yaw", "1.57", "--tf", "8",
+                 "--knots", "11", "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert re.search(r"mesh\s+11 -> \d+ .*knots, worst interval defect", text), text
+    d = json.loads(out.read_text())
+    history = d["mesh_history"]
+    assert not history[0]["passed"] and history[0]["worst_defect_m"] > 1e-3
+    assert history[-1]["passed"] and history[-1]["worst_defect_m"] <= 1e-3
+    assert [r["knots"] for r in history] == sorted(r["knots"] for r in history)
+    assert d["success"] and d["knots"] == history[-1]["knots"] == len(d["t"])
+    steps = np.diff(d["t"])
+    assert steps.max() > 1.5 * steps.min()  # the split intervals are shorter: uneven knots
+    assert d["t"][-1] == pytest.approx(8.0)
+    # A cap below the next mesh stops the refinement and says so (exit 1).
+    assert main(["solve", "--goal", "10", "0", "3", "--goal-yaw", "1.57", "--tf", "8",
+                 "--knots", "11", "--max-knots", "15"]) == 1
+    assert "exceeds --max-knots 15 (raise --max-knots" in capsys.readouterr().err
+
+
+@pytest.mark.fast
+def test_refined_mesh_splits_only_the_coarse_intervals():
+    from drake_energy.pipeline import refined_mesh
+    mesh = refined_mesh(np.array([0.25, 0.25, 0.5]), [0.5, 3.0, 300.0])
+    np.testing.assert_allclose(mesh, [0.25, 0.125, 0.125, 0.125, 0.125, 0.125, 0.125])
+    assert mesh.sum() == pytest.approx(1.0)

@@ -42,6 +42,11 @@ CASES = {
     "3d collocation energy budget with effort": (
         lambda: replace(scenarios.scenario3(), time=FixedEnergy(22e3, effort_weight=1e-6)), {}),
     "3d transcription (Euler)": (lambda: scenarios.scenario1(), dict(method="transcription")),
+    "3d collocation fixed time, uneven mesh": (
+        lambda: scenarios.scenario1(), dict(mesh=(0.1, 0.3, 0.2, 0.15, 0.15, 0.1))),
+    "3d collocation free time, uneven mesh, bounds between knots": (
+        lambda: scenarios.mission("M1", "q2"),
+        dict(mesh=(0.1, 0.3, 0.2, 0.15, 0.15, 0.1), between_knots="all")),
     "planar collocation fixed time": (lambda: scenarios.planar_case(1, "t_min"), {}),
     "planar collocation free time": (lambda: scenarios.planar_case(2, "free"), {}),
     "planar transcription (Euler)": (lambda: scenarios.planar_case(1, "t_min"),

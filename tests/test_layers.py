@@ -14,7 +14,7 @@ LAYERS = [
     {"dynamics"},  # the shared equations
     {"models"},  # one module per vehicle model
     {"systems", "problems", "results", "solvers"},  # Drake systems, declarations, solvers
-    {"transcription", "verify", "scenarios"},  # programs, checks, the papers' cases
+    {"transcription", "verify", "scenarios", "missions"},  # programs, checks, cases
     {"indirect", "thrust_torque", "baseline"},  # the other methods
     {"pipeline"},  # solve orchestration
     {"sweep", "plots", "replay", "reports"},  # studies and presentation

@@ -79,6 +79,11 @@ def _add_solve(sub):
                    help="bound on |rotor acceleration| [rad/s^2] (default: none)")
     s.add_argument("--max-rotor-speed", type=float,
                    help="bound on rotor speed [rad/s] (default: the preset's w_max)")
+    s.add_argument("--drag", type=float, nargs=3, metavar=("BX", "BY", "BZ"),
+                   help="3D: linear drag along the body x, y, z axes [1/s] (default none; "
+                        "morbidi2021's planar vehicle uses 0.3)")
+    s.add_argument("--wind", type=float, nargs=3, metavar=("VX", "VY", "VZ"),
+                   help="3D: constant wind, world frame [m/s] (acts through --drag)")
     s.add_argument("--state-bound", nargs=3, action="append", default=[],
                    metavar=("NAME", "LO", "HI"), help="bound a state, e.g. vx -10 10 (SI)")
     s.add_argument("--inputs", default="rotor-accel", choices=["rotor-accel", "thrust-torque"],
@@ -353,7 +358,11 @@ def build_problem(args):
                            max_knots=max(args.max_knots, args.knots))
     from .models import model_of
     if model_of(vehicle).dimension == 2:
+        if args.drag is not None or args.wind is not None:
+            raise InputError("--drag and --wind are for 3D vehicles; the planar vehicle has "
+                             "its own drag (beta_x, beta_z) and still air")
         return _planar_problem(args, vehicle), options
+    vehicle = vehicle.in_air(drag=args.drag, wind=args.wind)
     if args.method == "indirect":
         raise InputError("--method indirect is morbidi2021's planar method; use "
                          "--vehicle planar-morbidi2021 (or --method collocation)")

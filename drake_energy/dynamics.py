@@ -64,6 +64,30 @@ def rigid_body_rhs(z, thrust, tau_phi, tau_theta, tau_psi, w5, vehicle: Vehicle)
     ]
 
 
+def body_axes(phi, theta, psi):
+    """The body x, y, z axes in the world frame (the columns of R = Rz(psi) Ry(theta)
+    Rx(phi), eq. 4's rotation)."""
+    sphi, cphi = sin(phi), cos(phi)
+    sth, cth = sin(theta), cos(theta)
+    spsi, cpsi = sin(psi), cos(psi)
+    return ((cth * cpsi, cth * spsi, -sth),
+            (sphi * sth * cpsi - cphi * spsi, sphi * sth * spsi + cphi * cpsi, sphi * cth),
+            body_z_axis(phi, theta, psi))
+
+
+def body_drag(x, vehicle: Vehicle):
+    """Acceleration [m/s^2] of linear body-frame drag, -R diag(drag) R' (v - wind): the 3D
+    form of morbidi2021's B(theta) v (eq. 22), each body axis with its own coefficient
+    [1/s], against the air moving at the vehicle's ``wind`` [m/s, world]."""
+    vx, vy, vz = x[1] - vehicle.wind[0], x[3] - vehicle.wind[1], x[5] - vehicle.wind[2]
+    out = [0.0, 0.0, 0.0]
+    for d, (bx, by, bz) in zip(vehicle.drag, body_axes(x[6], x[8], x[10])):
+        if d:
+            along = d * (bx * vx + by * vy + bz * vz)
+            out = [out[0] - along * bx, out[1] - along * by, out[2] - along * bz]
+    return out
+
+
 def thrust_torques(squares, vehicle: Vehicle):
     """(T, tau_phi, tau_theta, tau_psi) from squared rotor speeds [rad^2/s^2], eq. (4).
 

@@ -179,6 +179,8 @@ class Vehicle(_RotorLimits):
     max_rotor_accel: float | None = None  # default |rotor acceleration| bound [rad/s^2]
     state_bounds: tuple = ()  # default ((state name, lower, upper), ...) in SI units
     source: str = ""
+    drag: tuple = (0.0, 0.0, 0.0)  # linear drag along the body x, y, z axes [1/s]
+    wind: tuple = (0.0, 0.0, 0.0)  # velocity of the air it flies in, world frame [m/s]
 
     model_name = "quadrotor3d"  # class constant: drake_energy.models.quadrotor3d
     n_rotors = 4
@@ -200,6 +202,20 @@ class Vehicle(_RotorLimits):
             step = self.hover_rpm_step * RPM
             w = round(w / step) * step
         return w
+
+    def in_air(self, *, drag=None, wind=None) -> "Vehicle":
+        """The same vehicle with body-frame linear drag [1/s] and a constant wind [m/s]."""
+        v = self
+        for name, value in (("drag", drag), ("wind", wind)):
+            if value is None:
+                continue
+            value = tuple(float(c) for c in value)
+            if len(value) != 3 or not all(math.isfinite(c) for c in value):
+                raise InputError(f"--{name} needs three finite numbers, got {value}")
+            if name == "drag" and min(value) < 0:
+                raise InputError(f"--drag coefficients must be >= 0 [1/s], got {value}")
+            v = dataclasses.replace(v, **{name: value})
+        return v
 
     def with_mass(self, m: float) -> "Vehicle":
         """The same vehicle with another all-up mass [kg]."""

@@ -24,6 +24,9 @@ def rhs(x, a, vehicle):
                                                         vehicle)
     body = dyn.rigid_body_rhs(x[:12], T, tau_phi, tau_theta, tau_psi, w1 - w2 + w3 - w4,
                               vehicle)
+    if any(vehicle.drag):
+        ax, ay, az = dyn.body_drag(x, vehicle)
+        body[1], body[3], body[5] = body[1] + ax, body[3] + ay, body[5] + az
     return np.array(body + [a[0], a[1], a[2], a[3]])
 
 

@@ -79,6 +79,9 @@ def _add_solve(sub):
                    help="bound on |rotor acceleration| [rad/s^2] (default: none)")
     s.add_argument("--max-rotor-speed", type=float,
                    help="bound on rotor speed [rad/s] (default: the preset's w_max)")
+    s.add_argument("--no-regen", action="store_true",
+                   help="the motor drives cannot return braking energy: count each motor's "
+                        "e*i only where positive (default: net e*i, as the papers)")
     s.add_argument("--drag", type=float, nargs=3, metavar=("BX", "BY", "BZ"),
                    help="3D: linear drag along the body x, y, z axes [1/s] (default none; "
                         "morbidi2021's planar vehicle uses 0.3)")
@@ -386,7 +389,8 @@ def build_problem(args):
         goal_yaw = math.pi / 4 if args.goal is None else 0.0
     problem = Problem(vehicle=vehicle, goal=goal, time=time_mode, start=start,
                       start_yaw=args.start_yaw or 0.0, goal_yaw=goal_yaw,
-                      max_rotor_accel=args.max_rotor_accel, state_bounds=_state_bounds(args))
+                      max_rotor_accel=args.max_rotor_accel, state_bounds=_state_bounds(args),
+                      regeneration=not args.no_regen)
     return problem, options
 
 
@@ -422,7 +426,7 @@ def _planar_problem(args, vehicle):
                          terminal_weight=None if args.hard_terminal else args.terminal_weight,
                          terminal_hover=args.terminal_hover,
                          max_rotor_accel=args.max_rotor_accel,
-                         state_bounds=_state_bounds(args))
+                         state_bounds=_state_bounds(args), regeneration=not args.no_regen)
 
 
 def summary(result) -> str:
@@ -515,6 +519,9 @@ def cmd_solve(args) -> int:
     if args.battery and problem.vehicle.motor is None:  # say so before solving, not after
         raise InputError(f"--battery needs motor constants; vehicle '{problem.vehicle.name}' "
                          "is given by energy coefficients only")
+    if args.no_regen and (args.inputs == "thrust-torque" or args.method == "indirect"):
+        raise InputError("--no-regen is for the rotor-acceleration transcription (--method "
+                         "collocation or transcription, --inputs rotor-accel)")
     if args.inputs == "thrust-torque":
         return _solve_thrust_torque(args, problem, options)
     if args.method == "indirect":

@@ -124,6 +124,26 @@ def total_power(ws, accels, c: EnergyCoefficients):
     return total
 
 
+# Smooth max(0, p) = (p + sqrt(p^2 + eps^2)) / 2 for drives that cannot regenerate: it
+# exceeds max(0, p) by at most eps / 2 (at p = 0) and by eps^2 / (4 |p|) away from it, so
+# with eps = 0.5 W the energy of a motor braking at 50 W is overcounted by 1.25 mW.  The
+# verification integrates the exact max(0, e i) and must agree within its 0.2 %.
+DRAWN_POWER_EPS_W = 0.5
+
+
+def drawn_power(ws, accels, c: EnergyCoefficients, eps: float = DRAWN_POWER_EPS_W):
+    """Power drawn from the battery [W] by motors whose drive cannot regenerate: each
+    motor's e*i counted only where positive (smoothed, see ``DRAWN_POWER_EPS_W``)."""
+    total = 0.0
+    for w, a in zip(ws, accels):
+        p = rotor_power(w, a, c)
+        q = p * p + eps * eps
+        root = np.sqrt(q) if isinstance(q, (float, np.floating, np.ndarray)) else \
+            drake_math.sqrt(q)
+        total = total + 0.5 * (p + root)
+    return total
+
+
 def cumulative_trapezoid(y, t) -> np.ndarray:
     """Running integral of samples ``y`` (last axis) over times ``t``, starting at 0."""
     y = np.asarray(y, float)

@@ -86,6 +86,7 @@ class _FlightProblem:
         t, v = self.time, self.vehicle
         d = dict(name=self.name, kind=self.kind, model=self.model.name, vehicle=v.name,
                  mass_kg=v.m, start=list(self.start), goal=list(self.goal),
+                 regeneration=self.regeneration,
                  hover_speed_rad_s=v.hover_speed, w_max_rad_s=v.w_max,
                  max_rotor_accel=self.accel_bound)
         d.update(self._describe_extra())
@@ -177,6 +178,7 @@ class Problem(_FlightProblem):
     state_bounds: dict = field(default_factory=dict)
     name: str = ""
     rotor_bounds_between_knots: bool = True  # rotor speeds within bounds between knots too
+    regeneration: bool = True  # the drives return braking energy (False: count e*i > 0 only)
 
     terminal_weight = None  # the goal state is a hard constraint
 
@@ -241,6 +243,7 @@ class PlanarProblem(_FlightProblem):
     name: str = ""
     terminal_hover: bool = False  # also theta = 0 and hover rotor speeds at T (not the paper)
     rotor_bounds_between_knots: bool = True  # rotor speeds within bounds between knots too
+    regeneration: bool = True  # the drives return braking energy (False: count e*i > 0 only)
 
     def _describe_extra(self) -> dict:
         return dict(terminal_weight=self.terminal_weight, terminal_hover=self.terminal_hover)

@@ -269,6 +269,33 @@ class Dynamics:
                         float(trajectory_program.fixed_time_step()))
 
 
+@dataclass
+class Template:
+    """Expression constraints made from one template: the same ``expressions`` in other
+    decision variables (for ``variables``) and other numbers (for ``parameters``).  The
+    exact-Hessian backend walks the template once instead of every binding (a 101-knot
+    program of such constraints built in 22 s, walked one by one); Drake's solvers see
+    ordinary ExpressionConstraints."""
+
+    variables: tuple  # Drake Variables: the decision-variable slots
+    parameters: tuple  # Drake Variables standing for each instance's numbers
+    expressions: tuple  # Expressions in variables and parameters
+    instances: dict = field(default_factory=dict)  # id(evaluator) -> (variables, values)
+    bindings: list = field(default_factory=list)  # keeps the evaluators (and ids) alive
+
+    def add(self, prog, variables, values, lb, ub):
+        """Add the instance lb <= expressions(variables, values) <= ub to ``prog``."""
+        from pydrake.solvers import ExpressionConstraint
+        subs = {tv: Expression(iv) for tv, iv in zip(self.variables, variables)}
+        subs.update({tp: Expression(float(val)) for tp, val in zip(self.parameters, values)})
+        exprs = np.array([e.Substitute(subs) for e in self.expressions])
+        constraint = ExpressionConstraint(exprs, np.atleast_1d(lb), np.atleast_1d(ub))
+        binding = prog.AddConstraint(constraint, constraint.vars())
+        self.instances[id(binding.evaluator())] = (tuple(variables), tuple(map(float, values)))
+        self.bindings.append(binding)
+        return binding
+
+
 # -- the translation ------------------------------------------------------------------------
 class _Rows:
     """Sparse polynomial rows of degree <= 2 in x, vectorised:
@@ -423,7 +450,8 @@ class _Group:
 class _Translation:
     """One program, translated: the structure key and the numbers of this instance."""
 
-    def __init__(self, prog: MathematicalProgram, dynamics: Dynamics | None):
+    def __init__(self, prog: MathematicalProgram, dynamics: Dynamics | None,
+                 templates=()):
         self.prog = prog
         self.n = prog.num_vars()
         self.lbx = np.full(self.n, -np.inf)
@@ -440,6 +468,9 @@ class _Translation:
         self.keep = []  # evaluators referenced by key (their Python identity must live)
         self.dynamics = dynamics
         self._dyn_group_key = None
+        self._templates = {i: (t, inst) for t in templates for i, inst in t.instances.items()}
+        self._template_functions: dict = {}  # id(template) -> group key
+        self._template_values: dict = {}  # group key -> the template's own constants
         for b in prog.GetAllCosts():
             self._cost(b)
         for b in prog.GetAllConstraints():
@@ -493,6 +524,9 @@ class _Translation:
             first = self.con_rows.add(idx, e.GetDenseA())
         elif name == "QuadraticConstraint":
             first = self.con_rows.add(idx, e.b()[None, :], Q=e.Q())
+        elif name == "ExpressionConstraint" and id(e) in self._templates:
+            self._template_instance(b, lb, ub)
+            return
         elif name == "ExpressionConstraint":
             self._expression_group(self.con_groups, idx, b.variables(), e.expressions(),
                                    lb, ub, b)
@@ -541,6 +575,37 @@ class _Translation:
             self.con_group_lb[key].append(lb)
             self.con_group_ub[key].append(ub)
             self.where[self._binding_key(b, idx)] = ("group", key, member, len(outs))
+
+    def _template_instance(self, b, lb, ub):
+        """A binding made from a :class:`Template`: its function is built once."""
+        import casadi as ca
+        template, (variables, values) = self._templates[id(b.evaluator())]
+        key = self._template_functions.get(id(template))
+        if key is None:
+            local = [ca.SX.sym(f"v{i}") for i in range(len(template.variables))]
+            params = [ca.SX.sym(f"q{i}") for i in range(len(template.parameters))]
+            walker = _Walker({v.get_id(): s for v, s in zip(template.variables, local)}
+                             | {v.get_id(): s for v, s in zip(template.parameters, params)})
+            outs = [walker(ex) for ex in template.expressions]
+            F = ca.Function("template", [ca.vertcat(*local),
+                                         ca.vertcat(walker.constants, *params)],
+                            [ca.vertcat(*outs)])
+            pos = {v.get_id(): ("v", i) for i, v in enumerate(template.variables)}
+            pos.update({v.get_id(): ("q", i) for i, v in enumerate(template.parameters)})
+            key = ("template", tuple(pos.get(t[1], t) if isinstance(t, tuple) and t[0] == "v"
+                                     else t for t in walker.key))
+            self._template_functions[id(template)] = key
+            self._template_values[key] = walker.values
+            self.con_groups[key] = _Group(F, len(outs))
+            self.con_group_lb[key], self.con_group_ub[key] = [], []
+        group = self.con_groups[key]
+        idx = np.asarray(self.prog.FindDecisionVariableIndices(list(variables)), int)
+        member = len(group.indices)
+        group.indices.append(idx)
+        group.values.append(list(self._template_values[key]) + list(values))
+        self.con_group_lb[key].append(lb)
+        self.con_group_ub[key].append(ub)
+        self.where[self._binding_key(b, self._indices(b))] = ("group", key, member, len(lb))
 
     def _dynamic(self, b, idx, name, lb, ub):
         d = self.dynamics
@@ -812,7 +877,7 @@ def _iteration_callback(nx: int, ng: int, np_: int, box: list):
 
 
 def solve_program(prog: MathematicalProgram, settings: SolverSettings | None = None, *,
-                  dynamics: Dynamics | None = None,
+                  dynamics: Dynamics | None = None, templates=(),
                   initial_guess: np.ndarray | None = None) -> ProgramResult:
     """Solve ``prog`` as ``settings`` say (default: IPOPT with an exact Hessian)."""
     s = settings or SolverSettings()
@@ -823,7 +888,7 @@ def solve_program(prog: MathematicalProgram, settings: SolverSettings | None = N
         return _solve_with_drake(prog, s, x0)
     import casadi as ca
     start = time.perf_counter()
-    tr = _Translation(prog, dynamics)
+    tr = _Translation(prog, dynamics, templates)
     key = (tr.structure_key(), tuple(sorted(_ipopt_options(s).items())))
     cached = key in _CACHE
     if cached:
@@ -955,7 +1020,7 @@ def _drake_status(result) -> str:
 
 
 def translated_values(prog: MathematicalProgram, x: np.ndarray, *,
-                      dynamics: Dynamics | None = None) -> list:
+                      dynamics: Dynamics | None = None, templates=()) -> list:
     """Each constraint binding's value at ``x`` as the exact-Hessian backend computes it,
     beside Drake's own ``Eval`` of the binding: a list of (binding, ours, drake's).
 
@@ -963,7 +1028,7 @@ def translated_values(prog: MathematicalProgram, x: np.ndarray, *,
     and debugging: every rebuilt constraint must equal Drake's to round-off.
     """
     import casadi as ca
-    tr = _Translation(prog, dynamics)
+    tr = _Translation(prog, dynamics, templates)
     nlp, _ = tr.build_nlp()
     g = ca.Function("g", [nlp["x"], nlp["p"]], [nlp["g"]])
     values = np.asarray(g(np.asarray(x, float), tr.parameters())).ravel()
@@ -986,10 +1051,10 @@ def translated_values(prog: MathematicalProgram, x: np.ndarray, *,
 
 
 def translated_cost(prog: MathematicalProgram, x: np.ndarray, *,
-                    dynamics: Dynamics | None = None) -> tuple[float, float]:
+                    dynamics: Dynamics | None = None, templates=()) -> tuple[float, float]:
     """The objective at ``x`` as the backend computes it, and as Drake's costs sum it."""
     import casadi as ca
-    tr = _Translation(prog, dynamics)
+    tr = _Translation(prog, dynamics, templates)
     nlp, _ = tr.build_nlp()
     f = ca.Function("f", [nlp["x"], nlp["p"]], [nlp["f"]])
     drakes = sum(float(np.sum(prog.EvalBinding(b, np.asarray(x, float))))

@@ -75,6 +75,12 @@ Quadrotor3D_ = rigid_body_system(get_model("quadrotor3d"))  # morbidi2016 eq. (9
 PlanarQuadrotor_ = rigid_body_system(get_model("planar"))  # morbidi2021 eq. (22)
 
 
+def _positive(p):
+    """max(0, p) for float, AutoDiffXd and Expression."""
+    from pydrake import math as drake_math
+    return drake_math.max(p, 0.0 * p)
+
+
 @TemplateSystem.define("BldcMotors_")
 def BldcMotors_(T):
     class Impl(LeafSystem_[T]):
@@ -82,7 +88,9 @@ def BldcMotors_(T):
         morbidi2016, (23)-(25) of morbidi2021 (direct feedthrough).
 
         Inputs ``rotor_speed`` [rad/s] and ``rotor_accel`` [rad/s^2] (n each); outputs
-        ``current`` [A] and ``voltage`` [V] (n each) and ``power`` = sum e_j i_j [W] (1).
+        ``current`` [A] and ``voltage`` [V] (n each), ``power`` = sum e_j i_j [W] (1) and
+        ``drawn_power`` = sum max(0, e_j i_j) [W] (1, what a drive that cannot regenerate
+        takes from the battery).
         """
 
         def _construct(self, vehicle: Vehicle, converter=None):
@@ -95,9 +103,15 @@ def BldcMotors_(T):
             self.DeclareVectorOutputPort("current", n, self._calc_current)
             self.DeclareVectorOutputPort("voltage", n, self._calc_voltage)
             self.DeclareVectorOutputPort("power", 1, self._calc_power)
+            self.DeclareVectorOutputPort("drawn_power", 1, self._calc_drawn_power)
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other.vehicle, converter=converter)
+
+        def _calc_drawn_power(self, context, output):
+            w, i = self._current(context)
+            e = self._voltage(w, i)
+            output.SetFromVector([sum(_positive(e[j] * i[j]) for j in range(self.n))])
 
         def _current(self, context):
             w = self.get_input_port(0).Eval(context)
@@ -139,6 +153,7 @@ def RotorPower_(T):
             self.DeclareVectorInputPort("rotor_speed", vehicle.n_rotors)
             self.DeclareVectorInputPort("rotor_accel", vehicle.n_rotors)
             self.DeclareVectorOutputPort("power", 1, self._calc_power)
+            self.DeclareVectorOutputPort("drawn_power", 1, self._calc_drawn_power)
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other.vehicle, converter=converter)
@@ -147,6 +162,12 @@ def RotorPower_(T):
             w = self.get_input_port(0).Eval(context)
             a = self.get_input_port(1).Eval(context)
             output.SetFromVector([dyn.total_power(w, a, self.vehicle.energy)])
+
+        def _calc_drawn_power(self, context, output):
+            w = self.get_input_port(0).Eval(context)
+            a = self.get_input_port(1).Eval(context)
+            output.SetFromVector([sum(_positive(dyn.rotor_power(w[j], a[j], self.vehicle.energy))
+                                      for j in range(len(w)))])
 
     return Impl
 
@@ -212,9 +233,10 @@ KiBaMBattery = KiBaMBattery_[None]
 
 
 def build_flight_diagram(vehicle: Vehicle, *, input_trajectory=None,
-                         battery: Battery | None = None):
+                         battery: Battery | None = None, drawn: bool = False):
     """The vehicle's model (``rigid_body_system``) + motors (or the power polynomial) + energy
-    meter (+ battery).
+    meters (net e*i; with ``drawn``, also e*i > 0 per motor, for drives that cannot
+    regenerate: its kinks slow the integrator) (+ battery).
 
     Returns ``(diagram, parts)`` where ``parts`` maps ``quad``, ``motors``, ``meter`` and
     ``battery`` (or ``None``) to the subsystems, and ``source`` to the trajectory source.
@@ -232,6 +254,11 @@ def build_flight_diagram(vehicle: Vehicle, *, input_trajectory=None,
     meter = builder.AddNamedSystem("energy_meter", EnergyMeter())
     builder.Connect(quad.GetOutputPort("rotor_speed"), motors.GetInputPort("rotor_speed"))
     builder.Connect(motors.GetOutputPort("power"), meter.get_input_port(0))
+    drawn_meter = None
+    if drawn:  # what a drive that cannot regenerate draws: each motor's e*i where positive
+        drawn_meter = builder.AddNamedSystem("drawn_energy_meter", EnergyMeter())
+        builder.Connect(motors.GetOutputPort("drawn_power"), drawn_meter.get_input_port(0))
+        builder.ExportOutput(drawn_meter.get_output_port(0), "drawn_energy")
     source = None
     if input_trajectory is not None:
         source = builder.AddNamedSystem("rotor_accel_source", TrajectorySource(input_trajectory))
@@ -254,4 +281,5 @@ def build_flight_diagram(vehicle: Vehicle, *, input_trajectory=None,
     builder.ExportOutput(meter.get_output_port(0), "energy")
     builder.ExportOutput(motors.GetOutputPort("power"), "power")
     diagram = builder.Build()
-    return diagram, dict(quad=quad, motors=motors, meter=meter, battery=kibam, source=source)
+    return diagram, dict(quad=quad, motors=motors, meter=meter, drawn_meter=drawn_meter,
+                         battery=kibam, source=source)

@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from pydrake.planning import DirectCollocation, DirectTranscription
 from pydrake.solvers import ExpressionCost, QuadraticConstraint
-from pydrake.symbolic import Expression, MakeVectorContinuousVariable
+from pydrake.symbolic import Expression, MakeVectorContinuousVariable, Variable
 from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.primitives import SymbolicVectorSystem
 from pydrake.systems.scalar_conversion import TemplateSystem
@@ -34,7 +34,7 @@ from .models import Model, model_of
 from .params import Vehicle
 from .problems import FixedTime, FreeTime, MinimumTime, Problem
 from .results import Result
-from .solvers import SOLVER_NAMES, SOLVERS, Dynamics, SolverSettings, solve_program
+from .solvers import SOLVER_NAMES, SOLVERS, Dynamics, SolverSettings, Template, solve_program
 
 E_REF = 1000.0  # energy scale [J]: the energy state is in kJ
 
@@ -285,6 +285,12 @@ class Transcription:
         if isinstance(mt, DirectCollocation) and pairs:
             self._bound_rotor_speed_between_knots(lo[m.rotors], hi[m.rotors], pairs)
         energy_final = mt.final_state()[n]
+        self.drawn, self.templates = None, []
+        if not p.regeneration:
+            # The battery gives what the drives draw: the energy of each interval counted
+            # per motor where positive, by its own quadrature (below); the cost and the
+            # budget are on that, the net energy state stays as what regeneration would net.
+            energy_final = self._add_drawn_energy()
         t = p.time
         if isinstance(t, (FixedTime, FreeTime)):
             prog.AddLinearCost(energy_final)
@@ -296,6 +302,47 @@ class Transcription:
             prog.AddBoundingBoxConstraint(e_tot, e_tot, energy_final)
             self._add_running_cost(lambda v: t.eta + t.effort_weight * self.w_ref**2
                                    * sum(v[j] * v[j] for j in range(m.n_u)))
+
+    def _add_drawn_energy(self):
+        """Per-interval drawn energy D_k [kJ] = int sum_j max(0, e_j i_j) dt, one variable per
+        interval: the rotor speed is exactly quadratic and the acceleration linear inside an
+        interval (first-order hold), so each motor's power is a known polynomial there,
+        integrated by 8-point Gauss-Legendre of its smoothed positive part
+        (``dynamics.drawn_power``).  Evaluating max(0, p) only at the collocation points
+        (knots and midpoints) was exploited: bang-bang accelerations between knots hid
+        20-40 % of the drawn energy (morbidi2021 Case 1: 468 J against 612 J replayed).
+        Returns the expression of the total (kJ)."""
+        mt, prog, m = self.mt, self.prog, self.model
+        N, energy = self.options.knots, self.problem.vehicle.energy
+        nodes, weights = np.polynomial.legendre.leggauss(8)
+        nodes, weights = 0.5 * (nodes + 1.0), 0.5 * weights  # on [0, 1]
+        fixed = isinstance(self.problem.time, FixedTime)
+        # One template, D - h sum_q weight_q drawn(w(c_q), a(c_q)) [J], in scaled variables
+        # (D [kJ], w0 / w_ref, a0 / w_ref, a1 / w_ref; h a variable or, fixed, a parameter).
+        D, h = Variable("D"), Variable("h")
+        w0 = [Variable(f"w{j}") for j in range(m.n_u)]
+        a0 = [Variable(f"a{j}") for j in range(m.n_u)]
+        a1 = a0 if self.interpolation == "zero_order_hold" else [
+            Variable(f"b{j}") for j in range(m.n_u)]  # (ZOH: the input holds a_k)
+        total = 0.0
+        for c, weight in zip(nodes, weights):
+            a = [(a0[j] + (a1[j] - a0[j]) * c) * self.w_ref for j in range(m.n_u)]
+            w = [(w0[j] + h * (a0[j] * c + (a1[j] - a0[j]) * c * c / 2)) * self.w_ref
+                 for j in range(m.n_u)]
+            total = total + weight * dyn.drawn_power(w, a, energy)
+        slots = [D] + ([] if fixed else [h]) + w0 + a0 + (
+            [] if a1 is a0 else a1)
+        self.templates = [Template(tuple(slots), (h,) if fixed else (),
+                                   (D * E_REF - h * total,))]
+        self.drawn = prog.NewContinuousVariables(N - 1, "drawn_kJ")
+        prog.AddBoundingBoxConstraint(0.0, np.inf, self.drawn)
+        h_fixed = self.problem.time.tf * self.fractions if fixed else None
+        for k in range(N - 1):
+            inputs = list(mt.input(k)) + ([] if a1 is a0 else list(mt.input(k + 1)))
+            variables = ([self.drawn[k]] + ([] if fixed else [mt.time_step(k)[0]])
+                         + list(mt.state(k)[m.rotors]) + inputs)
+            self.templates[0].add(prog, variables, [h_fixed[k]] if fixed else [], 0.0, 0.0)
+        return sum(self.drawn[k] for k in range(N - 1))
 
     def _add_running_cost(self, g):
         """int g(v) dt as Drake's AddRunningCost writes it (trapezoid over the knots for
@@ -363,10 +410,16 @@ class Transcription:
         x_traj = PiecewisePolynomial.FirstOrderHold(t, Z)
         u_traj = PiecewisePolynomial.FirstOrderHold(t, V)
         self.mt.SetInitialTrajectory(u_traj, x_traj)
-        if isinstance(self.mt, DirectTranscription):
-            return
         N = self.options.knots
         h = (t[-1] - t[0]) * self.fractions
+        if self.drawn is not None:  # the guess's drawn energy per interval [kJ]
+            drawn = dyn.cumulative_trapezoid(dyn.drawn_power(
+                x[:, self.model.rotors].T, np.asarray(u, float).T,
+                self.problem.vehicle.energy), t)
+            knots = t[0] + np.concatenate([[0.0], np.cumsum(h)])
+            self.prog.SetInitialGuess(self.drawn, np.diff(np.interp(knots, t, drawn)) / E_REF)
+        if isinstance(self.mt, DirectTranscription):
+            return
         for k in range(N - 1):
             self.prog.SetInitialGuess(self.mt.time_step(k)[0], h[k])
 
@@ -374,7 +427,8 @@ class Transcription:
     def solve(self):
         """Run the solver; a :class:`~drake_energy.solvers.ProgramResult`."""
         return solve_program(self.prog, self.options.settings(),
-                             dynamics=Dynamics.of(self.mt, self.plant, self.context))
+                             dynamics=Dynamics.of(self.mt, self.plant, self.context),
+                             templates=self.templates)
 
     def extract(self, result) -> Result:
         """Knot values in SI units as a (not yet verified) :class:`Result`."""
@@ -389,6 +443,11 @@ class Transcription:
         n = len(self.state_names)
         x, u = self._unscale(Z[:, :n], V)
         energy = Z[:, n] * E_REF
+        net = {}
+        if self.drawn is not None:  # the energy the battery gives: drawn, per interval
+            net = dict(energy_net_J=float(energy[-1]))
+            drawn = np.asarray(result.GetSolution(self.drawn), float)
+            energy = np.concatenate([[0.0], np.cumsum(drawn)]) * E_REF
         cost = float(result.get_optimal_cost())
         # energy (+ penalty) [J]; a time objective (budget, minimum time) is in seconds
         energy_objective = isinstance(self.problem.time, (FixedTime, FreeTime))
@@ -405,7 +464,7 @@ class Transcription:
             solver_converged=bool(result.is_success()), objective_J=objective,
             problem=self.problem.describe(),
             extra=dict(build_time_s=result.build_seconds, solver_cached=result.cached,
-                       collocation_costate=costate,
+                       collocation_costate=costate, **net,
                        **({} if energy_objective else dict(objective_s=cost))))
 
     def collocation_costate(self, result, h) -> list | None:

@@ -45,10 +45,12 @@ def input_trajectory(result: Result) -> PiecewisePolynomial:
     return PiecewisePolynomial.FirstOrderHold(result.t, u)
 
 
-def _replay_simulator(result: Result, vehicle: Vehicle, battery, accuracy: float):
+def _replay_simulator(result: Result, vehicle: Vehicle, battery, accuracy: float,
+                      drawn: bool = False):
     """The flight Diagram driven by the result's input, in an error-controlled RK5 simulator."""
     traj = input_trajectory(result)
-    diagram, parts = build_flight_diagram(vehicle, input_trajectory=traj, battery=battery)
+    diagram, parts = build_flight_diagram(vehicle, input_trajectory=traj, battery=battery,
+                                          drawn=drawn)
     simulator = Simulator(diagram)
     ResetIntegratorFromFlags(simulator, "runge_kutta5", max(result.tf_s / 200.0, 1e-3))
     simulator.get_mutable_integrator().set_target_accuracy(accuracy)
@@ -56,21 +58,26 @@ def _replay_simulator(result: Result, vehicle: Vehicle, battery, accuracy: float
 
 
 def simulate(result: Result, vehicle: Vehicle, *, battery: Battery | None = None,
-             samples: int = 2001, accuracy: float = 1e-10) -> dict:
+             samples: int = 2001, accuracy: float = 1e-10, drawn: bool = False) -> dict:
     """Replay ``result``'s input from its initial state; dense samples of the flight.
 
-    Returns arrays ``t`` (M), ``x`` (M, n_x), ``energy_J`` (M), ``power_W`` (M) and, with a
+    Returns arrays ``t`` (M), ``x`` (M, n_x), ``energy_J`` (M, net e*i), ``power_W`` (M),
+    with ``drawn`` ``drawn_energy_J`` (M, each motor's e*i where positive) and, with a
     battery, ``charge_As`` (M, 2).
     """
     n = model_of(vehicle).n_x
-    traj, diagram, parts, simulator = _replay_simulator(result, vehicle, battery, accuracy)
+    traj, diagram, parts, simulator = _replay_simulator(result, vehicle, battery, accuracy,
+                                                        drawn)
     context = simulator.get_mutable_context()
     quad_context = parts["quad"].GetMyMutableContextFromRoot(context)
     quad_context.SetContinuousState(np.asarray(result.x[0, :n], float))
-    parts["meter"].GetMyMutableContextFromRoot(context).SetContinuousState([0.0])
+    meters = [parts["meter"]] + ([parts["drawn_meter"]] if drawn else [])
+    for meter in meters:
+        meter.GetMyMutableContextFromRoot(context).SetContinuousState([0.0])
     simulator.Initialize()
     ts = np.linspace(result.t[0], result.t[-1], samples)
-    xs, es, ps, qs = [], [], [], []
+    xs, es, ds, ps, qs = [], [], [], [], []
+    drawn_port = diagram.GetOutputPort("drawn_energy") if drawn else None
     state_port = diagram.GetOutputPort("state")
     energy_port = diagram.GetOutputPort("energy")
     power_port = diagram.GetOutputPort("power")
@@ -79,11 +86,15 @@ def simulate(result: Result, vehicle: Vehicle, *, battery: Battery | None = None
         simulator.AdvanceTo(t)
         xs.append(state_port.Eval(context).copy())
         es.append(energy_port.Eval(context)[0])
+        if drawn_port is not None:
+            ds.append(drawn_port.Eval(context)[0])
         ps.append(power_port.Eval(context)[0])
         if charge_port is not None:
             qs.append(charge_port.Eval(context).copy())
     out = dict(t=ts, x=np.array(xs), energy_J=np.array(es), power_W=np.array(ps),
                u=traj.vector_values(ts).T)
+    if drawn:
+        out["drawn_energy_J"] = np.array(ds)
     if charge_port is not None:
         out["charge_As"] = np.array(qs)
     return out
@@ -174,7 +185,8 @@ def verify_result(result: Result, problem: Problem, tol: Tolerances = Tolerances
         result.verification = report
         result.success = False
         return report
-    sim = simulate(result, problem.vehicle, accuracy=tol.integrator_accuracy)
+    sim = simulate(result, problem.vehicle, accuracy=tol.integrator_accuracy,
+                   drawn=not problem.regeneration)
     m = problem.model
     goal = problem.x_goal
     imposed = np.isin(np.arange(m.n_x), problem.terminal_indices)
@@ -185,7 +197,10 @@ def verify_result(result: Result, problem: Problem, tol: Tolerances = Tolerances
     drift = sim["x"][-1] - result.x[-1, :m.n_x]
     predicted = predicted_drift(result, problem.vehicle, defects)
     pos, vel, att = list(m.position), list(m.velocity), list(m.attitude)
-    e_sim = float(sim["energy_J"][-1])
+    net = float(sim["energy_J"][-1])
+    # A drive that cannot regenerate counts each motor's e*i only where positive.
+    drawn = net if problem.regeneration else float(sim["drawn_energy_J"][-1])
+    e_sim = net if problem.regeneration else drawn
     w = sim["x"][:, m.rotors]
     state_violation, rotor_violation, accel_violation = _bound_violations(sim, problem)
     predicted_m = float(np.linalg.norm(predicted[pos]))
@@ -200,9 +215,14 @@ def verify_result(result: Result, problem: Problem, tol: Tolerances = Tolerances
         energy_optimizer_J=result.energy_J,
         energy_resimulated_J=e_sim,
         energy_rel_error=abs(e_sim - result.energy_J) / max(abs(e_sim), 1e-12),
-        # negative e*i (the motors braking as generators) is part of the model; say how much
-        regenerated_energy_J=float(-cumulative_trapezoid(np.minimum(sim["power_W"], 0.0),
-                                                         sim["t"])[-1]),
+        energy_accounting=("net e*i (the drives regenerate)" if problem.regeneration
+                           else "e*i > 0 per motor (the drives cannot regenerate)"),
+        energy_net_resimulated_J=net,
+        energy_drawn_resimulated_J=drawn if not problem.regeneration else None,
+        # negative e*i (the motors braking as generators): what regeneration returns (with
+        # regeneration: the net negative power of all motors; without: per motor)
+        regenerated_energy_J=(drawn - net if not problem.regeneration else float(
+            -cumulative_trapezoid(np.minimum(sim["power_W"], 0.0), sim["t"])[-1])),
         terminal_position_error_m=float(np.linalg.norm(err[pos])),
         terminal_velocity_error_m_s=float(np.linalg.norm(err[vel])),
         terminal_attitude_error_rad=float(np.max(np.abs(err[att]))),

@@ -48,3 +48,23 @@ def test_drag_and_wind_input_is_checked():
         phantom2().in_air(drag=(-0.1, 0, 0))
     with pytest.raises(InputError, match="--wind needs three finite numbers"):
         phantom2().in_air(wind=(1.0, 2.0))
+
+
+def test_no_regeneration_costs_what_the_drive_draws():
+    """morbidi2021 Case 1, free T: the regenerating optimum spins the rotors down and banks
+    their energy; a drive that cannot regenerate pays each motor's e*i where positive.  The
+    no-regeneration optimum draws more than the regenerating one nets, less than the
+    regenerating trajectory would draw, and the replay's exact integral of max(0, e*i)
+    agrees with it."""
+    from dataclasses import replace
+    p = scenarios.planar_case(1, "free")
+    regen = solve(p, SolveOptions(knots=101))
+    plain = solve(replace(p, regeneration=False), SolveOptions(knots=101))
+    assert regen.success and plain.success, plain.verification.get("checks")
+    v = plain.verification
+    assert v["energy_accounting"].startswith("e*i > 0 per motor")
+    assert plain.energy_J == pytest.approx(v["energy_drawn_resimulated_J"], rel=2e-3)
+    from drake_energy.verify import simulate
+    regen_drawn = simulate(regen, p.vehicle, drawn=True)["drawn_energy_J"][-1]
+    assert regen.energy_J < plain.energy_J < regen_drawn
+    assert plain.extra["energy_net_J"] <= plain.energy_J + 1e-6  # regeneration would return

@@ -51,6 +51,10 @@ CASES = {
     "planar collocation free time": (lambda: scenarios.planar_case(2, "free"), {}),
     "planar transcription (Euler)": (lambda: scenarios.planar_case(1, "t_min"),
                                       dict(method="transcription")),
+    "planar collocation free time, no regeneration (template rows)": (
+        lambda: replace(scenarios.planar_case(1, "free"), regeneration=False), {}),
+    "3d collocation fixed time, no regeneration (template rows)": (
+        lambda: replace(scenarios.scenario1(), regeneration=False), {}),
 }
 
 
@@ -65,14 +69,18 @@ def test_every_rebuilt_binding_equals_drakes_eval(case):
     kinds = set()
     for _ in range(3):
         x = _random_point(tr, rng)
-        for binding, ours, drakes in solvers.translated_values(tr.prog, x, dynamics=dyn):
+        for binding, ours, drakes in solvers.translated_values(tr.prog, x, dynamics=dyn,
+                                                               templates=tr.templates):
             kinds.add(type(binding.evaluator()).__name__)
             np.testing.assert_allclose(ours, drakes, rtol=1e-10, atol=1e-10,
                                        err_msg=str(binding))
-        ours_cost, drakes_cost = solvers.translated_cost(tr.prog, x, dynamics=dyn)
+        ours_cost, drakes_cost = solvers.translated_cost(tr.prog, x, dynamics=dyn,
+                                                         templates=tr.templates)
         assert ours_cost == pytest.approx(drakes_cost, rel=1e-10, abs=1e-10)
     # The dynamic constraints were among them (Hermite-Simpson or Euler defects).
     assert kinds & {"DirectCollocationConstraint", "Constraint"}
+    if not tr.problem.regeneration:
+        assert "ExpressionConstraint" in kinds
 
 
 def _qp():

@@ -47,6 +47,13 @@ def _add_solve(sub):
     s.add_argument("--goal", type=float, nargs="+", metavar="C",
                    help="goal position [m]: X Y Z (planar: X Z) (default: scenario 1, "
                         "[4 5 6] with yaw pi/4)")
+    s.add_argument("--via", type=float, nargs="+", action="append", default=[], metavar="C",
+                   help="a waypoint [m] the flight passes through, X Y Z (planar: X Z); "
+                        "repeat for more, in order")
+    s.add_argument("--via-time", type=float, nargs="+", metavar="S",
+                   help="the waypoints' passing times [s], one per --via (default: free)")
+    s.add_argument("--via-stop", action="store_true",
+                   help="come to rest at each waypoint (default: fly through)")
     s.add_argument("--start-yaw", type=float, help="start yaw [rad] (default 0)")
     s.add_argument("--goal-yaw", type=float, help="goal yaw [rad] (default 0; pi/4 without "
                    "--goal)")
@@ -390,8 +397,20 @@ def build_problem(args):
     problem = Problem(vehicle=vehicle, goal=goal, time=time_mode, start=start,
                       start_yaw=args.start_yaw or 0.0, goal_yaw=goal_yaw,
                       max_rotor_accel=args.max_rotor_accel, state_bounds=_state_bounds(args),
-                      regeneration=not args.no_regen)
+                      regeneration=not args.no_regen, via=_waypoints(args))
     return problem, options
+
+
+def _waypoints(args) -> tuple:
+    """--via, --via-time, --via-stop as Waypoints."""
+    from .problems import Waypoint
+    times = args.via_time or [None] * len(args.via)
+    if len(times) != len(args.via):
+        raise InputError(f"--via-time needs one time per --via: {len(args.via)} waypoints, "
+                         f"{len(times)} times")
+    if args.via_stop and not args.via:
+        raise InputError("--via-stop needs --via waypoints")
+    return tuple(Waypoint(tuple(p), t, args.via_stop) for p, t in zip(args.via, times))
 
 
 def _state_bounds(args) -> dict:
@@ -426,7 +445,8 @@ def _planar_problem(args, vehicle):
                          terminal_weight=None if args.hard_terminal else args.terminal_weight,
                          terminal_hover=args.terminal_hover,
                          max_rotor_accel=args.max_rotor_accel,
-                         state_bounds=_state_bounds(args), regeneration=not args.no_regen)
+                         state_bounds=_state_bounds(args), regeneration=not args.no_regen,
+                         via=_waypoints(args))
 
 
 def summary(result) -> str:

@@ -17,7 +17,8 @@ from .indirect import certifiable, certificate
 from .problems import FixedEnergy, FixedTime, FreeTime, MinimumTime, Problem
 from .results import Result
 from .solvers import STOP
-from .transcription import SolveOptions, Transcription, interpolate_result
+from .transcription import (SolveOptions, Transcription, interpolate_result, waypoint_guess,
+                            waypoint_mesh)
 from .verify import Tolerances, verify_result
 
 
@@ -27,6 +28,8 @@ def _solve_once(problem, options, guess, between_knots) -> Result:
     tr = Transcription(problem, options, between_knots=sorted(between_knots))
     if guess is not None:
         tr.set_initial_guess(*interpolate_result(guess))
+    elif problem.via:
+        tr.set_initial_guess(*waypoint_guess(problem, problem.tf_guess()))
     else:
         tr.set_initial_guess(*problem.model.flat_guess(problem, problem.tf_guess()))
     build_time = time.perf_counter() - start
@@ -55,6 +58,9 @@ def solve(problem: Problem, options: SolveOptions | None = None, *, guess: Resul
     only if the solver converged and the verification agrees.
     """
     options = options or SolveOptions()
+    if problem.via and len(options.junctions) != len(problem.via):
+        mesh, junctions = waypoint_mesh(problem, options.knots)
+        options = replace(options, mesh=mesh, junctions=junctions)
     if isinstance(problem.time, FixedEnergy):
         _check_budget(problem, options)
     if isinstance(problem.time, FixedTime) and isinstance(problem, Problem):
@@ -97,6 +103,12 @@ def refined_mesh(fractions: np.ndarray, ratios) -> np.ndarray:
     return np.concatenate([np.full(p, f / p) for f, p in zip(fractions, pieces)])
 
 
+def refined_junctions(ratios, junctions) -> tuple:
+    """The waypoints' knots after :func:`refined_mesh` split the intervals before them."""
+    pieces = [len(refined_mesh(np.ones(1), [r])) for r in ratios]
+    return tuple(int(j + sum(p - 1 for p in pieces[:j])) for j in junctions)
+
+
 def _refine(problem, options, result: Result, tol) -> Result:
     """Mesh refinement driven by the verification: while the intervals' defects exceed the
     tolerance, split those intervals and solve again, warm from the last solution."""
@@ -104,13 +116,15 @@ def _refine(problem, options, result: Result, tol) -> Result:
     while (not result.success and result.solver_converged and not STOP.is_set()
            and not result.verification.get("checks", {}).get("defects", True)
            and result.input_interpolation == "first_order_hold"):
-        mesh = refined_mesh(options.fractions(), result.verification["interval_defect_ratio"])
+        ratios = result.verification["interval_defect_ratio"]
+        mesh = refined_mesh(options.fractions(), ratios)
         if len(mesh) + 1 > options.max_knots:
             result.extra["refinement_stopped"] = (
                 f"the next mesh ({len(mesh) + 1} knots) exceeds --max-knots "
                 f"{options.max_knots}")
             break
-        options = replace(options, knots=len(mesh) + 1, mesh=tuple(mesh))
+        options = replace(options, knots=len(mesh) + 1, mesh=tuple(mesh),
+                          junctions=refined_junctions(ratios, options.junctions))
         previous = result
         result = _solve_with_rotor_bounds(problem, options, previous, {})
         result.solve_time_s += previous.solve_time_s

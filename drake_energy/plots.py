@@ -90,7 +90,10 @@ def plot_path(results, ax=None, *, labels=None):
         fig = ax.figure
     for i, r in enumerate(results):
         lab = labels[i] if labels else f"{r.problem.get('goal')}"
-        ax.plot(*[r.state(n) for n in names], label=lab)
+        line, = ax.plot(*[r.state(n) for n in names], label=lab)
+        for w in r.extra.get("waypoints", []):  # the waypoints and their passing times
+            ax.scatter(*[[c] for c in w["position"]], marker="D", color=line.get_color())
+            ax.text(*w["position"], f"  t = {w['time_s']:.2f} s", fontsize=8)
     setters = (ax.set_xlabel, ax.set_ylabel) + ((ax.set_zlabel,) if len(names) == 3 else ())
     for set_label, name in zip(setters, names):
         set_label(f"{name} [m]")

@@ -72,6 +72,16 @@ class MinimumTime:
 TimeMode = Union[FixedTime, FreeTime, FixedEnergy, MinimumTime]
 
 
+@dataclass(frozen=True)
+class Waypoint:
+    """A point the flight passes through [m], in order: at a free passing time or at
+    ``time`` [s], flying through it or, with ``stop``, at rest there."""
+
+    position: tuple
+    time: float | None = None
+    stop: bool = False
+
+
 class _FlightProblem:
     """What the 3D and the planar problem share (no fields; subclasses are dataclasses with
     ``vehicle``, ``goal``, ``start``, ``time``, ``max_rotor_accel``, ``state_bounds``)."""
@@ -90,10 +100,39 @@ class _FlightProblem:
                  hover_speed_rad_s=v.hover_speed, w_max_rad_s=v.w_max,
                  max_rotor_accel=self.accel_bound)
         d.update(self._describe_extra())
+        if self.via:
+            d["via"] = [dict(position=list(w.position), time=w.time, stop=w.stop)
+                        for w in self.via]
         d.update({k: getattr(t, k) for k in t.__dataclass_fields__})
         if self.state_bounds:
             d["state_bounds"] = {k: list(b) for k, b in self.state_bounds.items()}
         return d
+
+    def _validate_via(self, dim: int, axes: str):
+        via = tuple(w if isinstance(w, Waypoint) else Waypoint(tuple(w)) for w in self.via)
+        object.__setattr__(self, "via", via)
+        times = [w.time for w in via if w.time is not None]
+        for w in via:
+            if len(w.position) != dim or not all(math.isfinite(float(c)) for c in w.position):
+                raise InputError(f"--via needs {dim} finite coordinates {axes} in m, got "
+                                 f"{tuple(w.position)}")
+            if w.time is not None:
+                _check_positive("--via-time", w.time)
+        if any(b <= a for a, b in zip(times, times[1:])):
+            raise InputError(f"--via-time must increase along the waypoints, got {times}")
+        if via and isinstance(self.time, MinimumTime):
+            raise InputError("waypoints are for fixed time, free time or an energy budget")
+        t_end = self.time.tf if isinstance(self.time, FixedTime) else getattr(
+            self.time, "tf_max", None)
+        if times and t_end is not None and times[-1] >= t_end:
+            raise InputError(f"--via-time {times[-1]:g} s is not before the end time "
+                             f"({t_end:g} s)")
+
+    @property
+    def waypoint_positions(self) -> list:
+        """start, the waypoints, goal [m]."""
+        return [self.start] + [tuple(float(c) for c in w.position) for w in self.via] + [
+            self.goal]
 
     def _require_dimension(self, dim: int, other: str):
         if self.model.dimension != dim:
@@ -137,6 +176,7 @@ class _FlightProblem:
                                  f"vehicle '{self.vehicle.name}', got {tuple(p)}")
         object.__setattr__(self, "goal", tuple(float(c) for c in self.goal))
         object.__setattr__(self, "start", tuple(float(c) for c in self.start))
+        self._validate_via(dim, axes)
         if self.max_rotor_accel is not None and not self.max_rotor_accel > 0:
             raise InputError(
                 f"--max-rotor-accel must be positive (rad/s^2), got {self.max_rotor_accel}")
@@ -179,6 +219,7 @@ class Problem(_FlightProblem):
     name: str = ""
     rotor_bounds_between_knots: bool = True  # rotor speeds within bounds between knots too
     regeneration: bool = True  # the drives return braking energy (False: count e*i > 0 only)
+    via: tuple = ()  # Waypoints (or positions) passed in order
 
     terminal_weight = None  # the goal state is a hard constraint
 
@@ -244,6 +285,7 @@ class PlanarProblem(_FlightProblem):
     terminal_hover: bool = False  # also theta = 0 and hover rotor speeds at T (not the paper)
     rotor_bounds_between_knots: bool = True  # rotor speeds within bounds between knots too
     regeneration: bool = True  # the drives return braking energy (False: count e*i > 0 only)
+    via: tuple = ()  # Waypoints (or positions (x, z)) passed in order
 
     def _describe_extra(self) -> dict:
         return dict(terminal_weight=self.terminal_weight, terminal_hover=self.terminal_hover)

@@ -129,6 +129,7 @@ class SolveOptions:
     solver_options: tuple = ()  # extra (name, value) pairs passed to the solver
     progress: object = field(default=None, compare=False)  # progress(stats) every iteration
     mesh: tuple | None = None  # interval lengths as fractions of tf (knots - 1); None: even
+    junctions: tuple = ()  # knot indices of the waypoints (with ``mesh``; see waypoint_mesh)
     max_knots: int = 401  # mesh refinement to the verification's accuracy stops here
 
     def __post_init__(self):
@@ -185,7 +186,14 @@ class Transcription:
         N = options.knots
         t = problem.time
         self.fractions = fr = options.fractions()
-        if options.method == "collocation":
+        if problem.via and len(options.junctions) != len(problem.via):
+            raise InputError("a flight with waypoints needs their knots: use "
+                             "waypoint_mesh(problem, knots) (drake_energy.solve does)")
+        self.fixed_steps = t.tf * fr if isinstance(t, FixedTime) and not problem.via else None
+        if options.method == "collocation" and problem.via:
+            self.mt = self._waypoint_collocation(N, fr)
+            self.interpolation = "first_order_hold"
+        elif options.method == "collocation":
             if isinstance(t, FixedTime):
                 h = t.tf * fr
                 self.mt = DirectCollocation(self.plant, context, N, h.min(), h.max())
@@ -206,10 +214,10 @@ class Transcription:
                             np.array([self.mt.time_step(k)[0], h0]))
             self.interpolation = "first_order_hold"
         else:
-            if not isinstance(t, FixedTime) or options.mesh is not None:
+            if not isinstance(t, FixedTime) or options.mesh is not None or problem.via:
                 raise InputError("--method transcription supports a fixed end time (--tf) "
                                  "and an even mesh only; use --method collocation for free "
-                                 "time, a budget or a refined mesh")
+                                 "time, a budget, waypoints or a refined mesh")
             step = DirectTranscription.TimeStep(t.tf / (N - 1))
             self.mt = DirectTranscription(self.plant, context, N, step)
             self.interpolation = "zero_order_hold"
@@ -316,7 +324,7 @@ class Transcription:
         N, energy = self.options.knots, self.problem.vehicle.energy
         nodes, weights = np.polynomial.legendre.leggauss(8)
         nodes, weights = 0.5 * (nodes + 1.0), 0.5 * weights  # on [0, 1]
-        fixed = isinstance(self.problem.time, FixedTime)
+        fixed = self.fixed_steps is not None
         # One template, D - h sum_q weight_q drawn(w(c_q), a(c_q)) [J], in scaled variables
         # (D [kJ], w0 / w_ref, a0 / w_ref, a1 / w_ref; h a variable or, fixed, a parameter).
         D, h = Variable("D"), Variable("h")
@@ -336,13 +344,47 @@ class Transcription:
                                    (D * E_REF - h * total,))]
         self.drawn = prog.NewContinuousVariables(N - 1, "drawn_kJ")
         prog.AddBoundingBoxConstraint(0.0, np.inf, self.drawn)
-        h_fixed = self.problem.time.tf * self.fractions if fixed else None
+        h_fixed = self.fixed_steps
         for k in range(N - 1):
             inputs = list(mt.input(k)) + ([] if a1 is a0 else list(mt.input(k + 1)))
             variables = ([self.drawn[k]] + ([] if fixed else [mt.time_step(k)[0]])
                          + list(mt.state(k)[m.rotors]) + inputs)
             self.templates[0].add(prog, variables, [h_fixed[k]] if fixed else [], 0.0, 0.0)
         return sum(self.drawn[k] for k in range(N - 1))
+
+    def _waypoint_collocation(self, N: int, fr: np.ndarray):
+        """DirectCollocation for a flight through waypoints: one phase per segment, each
+        with its own time step (the intervals of a segment keep the mesh's proportions and
+        share its free duration), the full state continuous at the junction knots (they are
+        knots), the waypoint's position imposed there (and zero velocity with ``stop``);
+        the total time fixed or within bounds, a waypoint's passing time where given."""
+        p, t = self.problem, self.problem.time
+        lo = getattr(t, "tf_min", getattr(t, "tf", 0.0))
+        hi = getattr(t, "tf_max", getattr(t, "tf", 0.0))
+        mt = DirectCollocation(self.plant, self.context, N, 1e-3 * lo * fr.min(), hi)
+        prog = mt.prog()
+        h = [mt.time_step(k)[0] for k in range(N - 1)]
+        bounds = [0, *self.options.junctions, N - 1]
+        for s in range(len(bounds) - 1):  # within a segment: h_k f_first = h_first f_k
+            first = bounds[s]
+            for k in range(first + 1, bounds[s + 1]):
+                prog.AddLinearEqualityConstraint(np.array([[fr[first], -fr[k]]]), [0.0],
+                                                 np.array([h[k], h[first]]))
+        if isinstance(t, FixedTime):
+            prog.AddLinearEqualityConstraint(np.ones((1, N - 1)), [t.tf], np.array(h))
+        else:
+            prog.AddLinearConstraint(np.ones((1, N - 1)), [t.tf_min], [t.tf_max], np.array(h))
+        m = self.model
+        for w, j in zip(p.via, self.options.junctions):
+            x = mt.state(j)
+            position = np.array([x[i] for i in m.position])
+            prog.AddBoundingBoxConstraint(np.array(w.position, float),
+                                          np.array(w.position, float), position)
+            if w.stop:
+                prog.AddBoundingBoxConstraint(0.0, 0.0, np.array([x[i] for i in m.velocity]))
+            if w.time is not None:
+                prog.AddLinearEqualityConstraint(np.ones((1, j)), [w.time], np.array(h[:j]))
+        return mt
 
     def _add_running_cost(self, g):
         """int g(v) dt as Drake's AddRunningCost writes it (trapezoid over the knots for
@@ -376,8 +418,7 @@ class Transcription:
         missions and ended 0.01-0.4 J higher; these three rows take 25-30.)
         """
         mt, prog = self.mt, self.prog
-        t = self.problem.time
-        fixed_h = t.tf * self.fractions if isinstance(t, FixedTime) else None
+        fixed_h = self.fixed_steps
         rotors = self.model.rotors
         coef = INNER_CONTROL_POINTS
         for k, j in pairs:
@@ -464,8 +505,16 @@ class Transcription:
             solver_converged=bool(result.is_success()), objective_J=objective,
             problem=self.problem.describe(),
             extra=dict(build_time_s=result.build_seconds, solver_cached=result.cached,
+                       **self._waypoint_report(t),
                        collocation_costate=costate, **net,
                        **({} if energy_objective else dict(objective_s=cost))))
+
+    def _waypoint_report(self, t) -> dict:
+        if not self.problem.via:
+            return {}
+        return dict(waypoints=[dict(position=list(w.position), knot=int(j), time_s=float(t[j]),
+                                    stop=w.stop)
+                               for w, j in zip(self.problem.via, self.options.junctions)])
 
     def collocation_costate(self, result, h) -> list | None:
         """dJ/dx [J per SI unit] at each interval's midpoint from the collocation multipliers.
@@ -488,6 +537,65 @@ class Transcription:
 
 
 # -- initial guess ----------------------------------------------------------------------
+def segment_durations(problem, tf: float) -> np.ndarray:
+    """Guess durations [s] of the segments between start, waypoints and goal: the given
+    passing times, the rest of ``tf`` shared by segment length."""
+    points = np.array(problem.waypoint_positions, float)
+    lengths = np.maximum(np.linalg.norm(np.diff(points, axis=0), axis=1), 1e-3)
+    times = [0.0] + [w.time for w in problem.via] + [tf]
+    out = np.zeros(len(lengths))
+    s = 0
+    while s < len(lengths):  # runs of segments between two known times
+        e = s + 1
+        while times[e] is None:
+            e += 1
+        span = times[e] - times[s]
+        out[s:e] = span * lengths[s:e] / lengths[s:e].sum()
+        s = e
+    return out
+
+
+def waypoint_mesh(problem, knots: int, tf: float | None = None) -> tuple:
+    """(mesh, junctions) for a flight through waypoints: the intervals shared out by the
+    segments' guess durations (at least two each), even within a segment."""
+    d = segment_durations(problem, problem.tf_guess() if tf is None else tf)
+    S = len(d)
+    if knots - 1 < 2 * S:
+        raise InputError(f"--knots {knots} is too few for {S} segments (at least "
+                         f"{2 * S + 1})")
+    n = np.maximum(2, np.round((knots - 1) * d / d.sum()).astype(int))
+    while n.sum() != knots - 1:  # fix the rounding on the longest / shortest segment
+        i = int(np.argmax(n)) if n.sum() > knots - 1 else int(np.argmin(n))
+        n[i] += -1 if n.sum() > knots - 1 else 1
+    mesh = np.concatenate([np.full(k, di / d.sum() / k) for k, di in zip(n, d)])
+    return tuple(mesh), tuple(int(j) for j in np.cumsum(n)[:-1])
+
+
+def waypoint_guess(problem, tf: float, samples: int = 401):
+    """The flatness guess through the waypoints: rest to rest on each segment (a stop at
+    every waypoint), the yaw shared out by length; durations by :func:`segment_durations`."""
+    from dataclasses import replace
+    points = problem.waypoint_positions
+    d = segment_durations(problem, tf)
+    yaw = {}
+    if hasattr(problem, "goal_yaw"):
+        frac = np.concatenate([[0.0], np.cumsum(d) / d.sum()])
+        yaw = [problem.start_yaw + f * (problem.goal_yaw - problem.start_yaw) for f in frac]
+    ts, xs, us, t0 = [], [], [], 0.0
+    for s in range(len(d)):
+        kw = dict(start_yaw=yaw[s], goal_yaw=yaw[s + 1]) if yaw else {}
+        sub = replace(problem, start=points[s], goal=points[s + 1], via=(),
+                      time=FixedTime(float(d[s])), **kw)
+        m = max(20, int(samples * d[s] / d.sum()))
+        t, x, u = problem.model.flat_guess(sub, float(d[s]), m)
+        keep = slice(1, None) if s else slice(None)
+        ts.append(t[keep] + t0)
+        xs.append(x[keep])
+        us.append(u[keep])
+        t0 += d[s]
+    return np.concatenate(ts), np.concatenate(xs), np.concatenate(us)
+
+
 def interpolate_result(result: Result, samples: int = 401):
     """Resample a result's knots (states cubic-ish via FOH, inputs FOH) on a uniform grid."""
     t = np.linspace(result.t[0], result.t[-1], samples)

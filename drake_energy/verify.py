@@ -249,6 +249,8 @@ def verify_result(result: Result, problem: Problem, tol: Tolerances = Tolerances
             np.abs(defects[:, att]).max(axis=1) / tol.defect_attitude_rad).tolist(),
         tolerances=asdict(tol),
     )
+    if problem.via:
+        report.update(_waypoint_report(result, problem, sim))
     checks, report["warnings"] = _checks(report, tol, open_loop_meaningful)
     report["checks"] = checks
     report["passed"] = all(checks.values())
@@ -274,6 +276,21 @@ def _bound_violations(sim: dict, problem) -> tuple:
     return state, rotor, accel
 
 
+def _waypoint_report(result: Result, problem, sim: dict) -> dict:
+    """How close the flight passes each waypoint [m]: at its knot (the optimum) and, open
+    loop, at its passing time (the replay)."""
+    pos = list(problem.model.position)
+    knot, open_loop = [], []
+    for w in result.extra.get("waypoints", []):
+        target = np.asarray(w["position"], float)
+        knot.append(float(np.linalg.norm(result.x[w["knot"], pos] - target)))
+        at = [np.interp(w["time_s"], sim["t"], sim["x"][:, i]) for i in pos]
+        open_loop.append(float(np.linalg.norm(np.asarray(at) - target)))
+    missing = len(problem.via) - len(knot)
+    return dict(waypoint_knot_error_m=knot + [float("inf")] * missing,
+                waypoint_open_loop_error_m=open_loop)
+
+
 def _checks(report: dict, tol: Tolerances, open_loop_meaningful: bool) -> tuple[dict, list]:
     """The checks that decide ``passed`` from the report, and the warnings."""
     d = report["max_interval_defect"]
@@ -287,6 +304,8 @@ def _checks(report: dict, tol: Tolerances, open_loop_meaningful: bool) -> tuple[
                    report["max_rotor_accel_bound_violation"]) <= tol.bound_violation,
         defects=(d["position_m"] <= tol.defect_position_m
                  and d["attitude_rad"] <= tol.defect_attitude_rad),
+        **({} if "waypoint_knot_error_m" not in report else dict(
+            waypoints=max(report["waypoint_knot_error_m"]) <= tol.position_m)),
         # The open-loop drift is what the defects explain to first order, nothing else.
         drift_explained=(report["unexplained_open_loop_drift_m"]
                          <= tol.position_m + 0.25 * report["predicted_open_loop_drift_m"]),

@@ -68,3 +68,54 @@ def test_no_regeneration_costs_what_the_drive_draws():
     regen_drawn = simulate(regen, p.vehicle, drawn=True)["drawn_energy_J"][-1]
     assert regen.energy_J < plain.energy_J < regen_drawn
     assert plain.extra["energy_net_J"] <= plain.energy_J + 1e-6  # regeneration would return
+
+
+def test_a_waypoint_is_passed_at_a_free_time_and_costs_energy(tmp_path, capsys):
+    """Phantom 2 from the origin to [4, 5, 6] through [2, 2, 3] in 20 s (the issue's case)."""
+    import json
+
+    from drake_energy.cli import main
+    out = tmp_path / "via.json"
+    assert main(["solve", "--via", "2", "2", "3", "--out", str(out)]) == 0
+    d = json.loads(out.read_text())
+    v = d["verification"]
+    assert d["success"] and v["checks"]["waypoints"]
+    (w,) = d["waypoints"]
+    assert w["position"] == [2.0, 2.0, 3.0] and 0.0 < w["time_s"] < 20.0
+    assert max(v["waypoint_knot_error_m"]) < 1e-6  # the knot is on the waypoint
+    assert max(v["waypoint_open_loop_error_m"]) < 0.01  # the replay passes within 1 cm
+    direct = scenarios.MORBIDI2016["scenario1_energy"].value
+    assert d["energy_J"] > 26237.247 and d["energy_J"] == pytest.approx(direct, rel=1e-3)
+    # At rest there at 5 s: more energy again.
+    assert main(["solve", "--via", "2", "2", "3", "--via-time", "5", "--via-stop", "--out",
+                 str(out)]) == 0
+    stop = json.loads(out.read_text())
+    assert stop["waypoints"][0]["time_s"] == pytest.approx(5.0)
+    assert stop["energy_J"] > d["energy_J"]
+    j = stop["waypoints"][0]["knot"]
+    assert np.abs(np.array(stop["x"])[j, [1, 3, 5]]).max() < 1e-9  # at rest at the knot
+
+
+def test_a_planar_waypoint_with_free_end_time_verifies():
+    from dataclasses import replace
+    p = scenarios.planar_case(2, "free")
+    direct = solve(p, SolveOptions(knots=101))
+    via = solve(replace(p, via=((1.0, 6.0),)), SolveOptions(knots=101))
+    assert via.success, via.verification.get("checks")
+    assert via.energy_J > direct.energy_J
+    assert 0.0 < via.extra["waypoints"][0]["time_s"] < via.tf_s
+
+
+@pytest.mark.fast
+def test_bad_waypoints_are_named(capsys):
+    from drake_energy.cli import main
+    for args, message in (
+            (["--via", "1", "2"], "--via needs 3 finite coordinates X Y Z"),
+            (["--via", "1", "1", "1", "--via", "2", "2", "2", "--via-time", "5", "3"],
+             "--via-time must increase along the waypoints"),
+            (["--via", "1", "1", "1", "--via-time", "30"], "is not before the end time"),
+            (["--via", "1", "1", "1", "--via-time", "1", "2"], "--via-time needs one time "
+                                                               "per --via"),
+            (["--via-stop"], "--via-stop needs --via waypoints")):
+        assert main(["solve", *args]) == 2
+        assert message in capsys.readouterr().err

@@ -15,11 +15,38 @@ DEFAULT_GOAL = (4.0, 5.0, 6.0)
 PLANAR_DEFAULT = dict(start=(0.0, 0.0), goal=(0.0, 10.0), tf=2.2)  # morbidi2021 Case 1, T_min
 
 
+class _Help(argparse.HelpFormatter):
+    """Adds "(default: X)" to a flag's help once, unless the help already says its default
+    or there is none to say."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        quiet = (None, False, True, [], argparse.SUPPRESS)
+        if ("default" in text.lower() or not action.option_strings
+                or any(action.default is q or action.default == q for q in quiet)):
+            return text
+        return text + " (default: %(default)s)"
+
+
+VEHICLE_HELP = ("vehicle: a preset (phantom2, q1, q2, planar-morbidi2021) or the path of a "
+                "vehicle .toml file; `drake-energy vehicles` lists them")
+
+
+def version() -> str:
+    from importlib.metadata import PackageNotFoundError
+    from importlib.metadata import version as _v
+    try:
+        return _v("drake_energy")
+    except PackageNotFoundError:
+        return "unknown (not installed)"
+
+
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
-        prog="drake-energy",
+        prog="drake-energy", formatter_class=_Help,
         description="Energy-optimal quadrotor trajectories (BLDC motor model) on Drake. "
                     "Units: m, s, rad, rad/s, rad/s^2, J, kg.")
+    p.add_argument("--version", action="version", version=f"drake-energy {version()}")
     sub = p.add_subparsers(dest="command", required=True)
     _add_solve(sub)
     _add_sweep(sub)
@@ -27,6 +54,8 @@ def _parser() -> argparse.ArgumentParser:
     _add_reproduce(sub)
     _add_baseline(sub)
     _add_plot(sub)
+    _add_vehicles(sub)
+    _add_export(sub)
     return p
 
 
@@ -39,8 +68,8 @@ def _add_solve(sub):
                     "tf = 20 s, 101 knots. A planar vehicle (planar-morbidi2021) takes 2D "
                     "positions X Z; without --goal it flies morbidi2021 Case 1 (A -> B, "
                     "T = 2.2 s).",
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
-    s.add_argument("--vehicle", default="phantom2", help="vehicle preset")
+        formatter_class=_Help)
+    s.add_argument("--vehicle", default="phantom2", help=VEHICLE_HELP)
     s.add_argument("--mass", type=float, help="all-up mass [kg] (default: the preset's)")
     s.add_argument("--start", type=float, nargs="+", metavar="C",
                    help="start position [m]: X Y Z (planar: X Z); default the origin")
@@ -143,24 +172,27 @@ def _add_sweep(sub):
         "sweep", help="sweep a vehicle parameter over missions (free end time), write a CSV",
         description="Solve the open-final-time problem for every mission and value, in "
                     "parallel worker processes (or on a Dask cluster); one CSV row per solve.",
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
-    w.add_argument("--vehicle", default="q1")
+        formatter_class=_Help)
+    w.add_argument("--vehicle", default="q1", help=VEHICLE_HELP)
     w.add_argument("--goal", type=float, nargs=3, action="append", metavar=("X", "Y", "Z"),
                    help="a mission's goal [m]; repeat for more missions")
     w.add_argument("--param", required=True, help="one of: " + ", ".join(
         f"{k} ({v})" for k, v in _sweep_params().items()))
-    w.add_argument("--values", type=float, nargs="+", required=True)
-    w.add_argument("--knots", type=int, default=61)
+    w.add_argument("--values", type=float, nargs="+", required=True,
+                   help="the parameter's values, in its unit (see --param)")
+    w.add_argument("--knots", type=int, default=61, help="collocation knots per solve")
     w.add_argument("--workers", type=int, help="local worker processes (default: cores)")
     w.add_argument("--dask-scheduler", metavar="ADDRESS",
                    help="run the solves on this Dask distributed scheduler instead")
     w.add_argument("--figure", help="also write the energy/time figure (PNG) here")
-    w.add_argument("--out", required=True, help="CSV file to write")
+    w.add_argument("--out", required=True,
+                   help="CSV file to write (one row per solve: energy [J], end time [s], ...)")
 
 
 def _add_replay(sub):
     """The ``replay`` command's arguments."""
-    rp = sub.add_parser("replay", help="replay a result in MeshCat (browser) or write a page")
+    rp = sub.add_parser("replay", help="replay a result in MeshCat (browser) or write a page",
+                        formatter_class=_Help)
     rp.add_argument("result", nargs="+",
                     help="result JSON(s) written by solve/baseline --out; several play side "
                          "by side (e.g. the optimum and the baseline)")
@@ -174,8 +206,10 @@ def _add_replay(sub):
 
 def _add_reproduce(sub):
     """The ``reproduce`` command's arguments."""
-    rr = sub.add_parser("reproduce", help="solve a paper's cases, write report.md and figures")
-    rr.add_argument("paper", help="morbidi2016, morbidi2021 or ganchaudhuri")
+    rr = sub.add_parser("reproduce", help="solve a paper's cases, write report.md and figures",
+                        formatter_class=_Help)
+    rr.add_argument("paper", choices=["morbidi2016", "morbidi2021", "ganchaudhuri"],
+                    help="which paper's tables")
     rr.add_argument("--out", required=True, help="output directory")
     rr.add_argument("--quick", action="store_true", help="fewer cases and knots")
 
@@ -187,10 +221,11 @@ def _add_baseline(sub):
         description="Fly the sliding-mode position / PD attitude controller from hover at the "
                     "origin to the goal and integrate the motors' e*i energy (compare with "
                     "`drake-energy solve`). Gains and readings: drake_energy/baseline.py.",
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
-    bl.add_argument("--vehicle", default="phantom2")
+        formatter_class=_Help)
+    bl.add_argument("--vehicle", default="phantom2", help=VEHICLE_HELP)
     bl.add_argument("--mass", type=float, help="all-up mass [kg] (default: the preset's)")
-    bl.add_argument("--goal", type=float, nargs=3, default=DEFAULT_GOAL, metavar=("X", "Y", "Z"))
+    bl.add_argument("--goal", type=float, nargs=3, default=DEFAULT_GOAL, metavar=("X", "Y", "Z"),
+                    help="goal position [m]")
     bl.add_argument("--goal-yaw", type=float, default=math.pi / 4, help="psi_d [rad]")
     bl.add_argument("--tf", type=float, default=20.0, help="simulated time [s]")
     bl.add_argument("--paper-gains", action="store_true",
@@ -202,9 +237,45 @@ def _add_baseline(sub):
 
 def _add_plot(sub):
     """The ``plot`` command's arguments."""
-    pl = sub.add_parser("plot", help="plot a result JSON: state/input histories and 3D path")
+    pl = sub.add_parser("plot", help="plot a result JSON: state/input histories and 3D path",
+                        formatter_class=_Help)
     pl.add_argument("result", help="result JSON written by drake-energy solve --out")
     pl.add_argument("--out", default=".", help="directory for the PNG files")
+
+
+def _add_vehicles(sub):
+    """The ``vehicles`` command's arguments."""
+    v = sub.add_parser(
+        "vehicles", help="list the vehicle presets, or show a vehicle file's figures",
+        formatter_class=_Help,
+        description="`drake-energy vehicles` lists the presets with their derived figures; "
+                    "`drake-energy vehicles show FILE_OR_NAME` prints one vehicle's. A "
+                    "preset's file (printed as its path) is the documented example of the "
+                    "format: copy it, edit it, pass it with --vehicle FILE.")
+    v.add_argument("action", nargs="?", choices=["list", "show"], default="list",
+                   help="list the presets, or show one vehicle")
+    v.add_argument("vehicle", nargs="?", help="with show: a preset name or a .toml file")
+
+
+def _add_export(sub):
+    """The ``export`` command's arguments."""
+    e = sub.add_parser(
+        "export", help="write a result's flight sampled at a rate: CSV, NPZ, setpoints, mission",
+        formatter_class=_Help,
+        description="Sample the result's own interpolants (cubic Hermite states and "
+                    "first-order-hold inputs for collocation, zero-order hold for "
+                    "transcription) at --rate and write them.")
+    e.add_argument("result", help="result JSON written by solve --out")
+    e.add_argument("--format", default="csv", choices=["csv", "npz", "setpoints", "mission"],
+                   help="csv/npz: every state, input, power and energy with units; setpoints: "
+                        "t, position, velocity, acceleration, yaw (an offboard position "
+                        "controller's input); mission: a QGC WPL 110 waypoint list")
+    e.add_argument("--rate", type=float,
+                   help="samples per second [Hz] (default: 50; 1 for --format mission)")
+    e.add_argument("--home", type=float, nargs=3, metavar=("LAT", "LON", "ALT"),
+                   help="--format mission: the home point [deg, deg, m]; x points east, y "
+                        "north, z up, from it (default: 0 0 0)")
+    e.add_argument("--out", required=True, help="file to write")
 
 
 def _tolerances(args):
@@ -349,7 +420,7 @@ def cmd_sweep(args) -> int:
 
 def build_problem(args):
     """Problem and SolveOptions from parsed arguments (raises InputError)."""
-    from .params import get_vehicle
+    from .vehicle_files import get_vehicle
     from .problems import FixedEnergy, FixedTime, FreeTime, MinimumTime, Problem
     from .transcription import SolveOptions
 
@@ -615,7 +686,7 @@ def cmd_baseline(args) -> int:
     from dataclasses import replace
 
     from .baseline import BaselineGains, simulate_baseline
-    from .params import get_vehicle
+    from .vehicle_files import get_vehicle
     vehicle = get_vehicle(args.vehicle, mass=args.mass)
     _writable(args.out, "--out")
     gains = BaselineGains.paper() if args.paper_gains else BaselineGains()
@@ -632,6 +703,38 @@ def cmd_baseline(args) -> int:
           f"simulation     {r.solve_time_s:.2f} s\n"
           f"success        {r.success}")
     return _finish(args, r, f"the closed loop did not reach the goal ({r.solver_status})")
+
+
+def cmd_vehicles(args) -> int:
+    from .vehicle_files import PRESETS, describe_vehicle, get_vehicle, preset_path
+    if args.action == "show":
+        if not args.vehicle:
+            raise InputError("vehicles show needs a preset name or a vehicle .toml file")
+        names = [args.vehicle]
+    else:
+        if args.vehicle:
+            raise InputError(f"vehicles list takes no argument, got '{args.vehicle}' "
+                             "(did you mean `vehicles show`?)")
+        names = list(PRESETS)
+    for i, name in enumerate(names):
+        rows = describe_vehicle(get_vehicle(name))
+        where = preset_path(name) if name in PRESETS else name
+        print(("\n" if i else "") + f"{rows[0][1]}  ({where})")
+        width = max(len(k) for k, _ in rows)
+        for k, val in rows[1:]:
+            print(f"  {k:<{width}}  {val}")
+    return 0
+
+
+def cmd_export(args) -> int:
+    from .exports import export
+    from .results import Result
+    r = Result.load(args.result)
+    out = _writable(args.out, "--out")
+    n = export(r, out, fmt=args.format, rate=args.rate, home=args.home)
+    print(f"wrote {out}: {n} {'waypoints' if args.format == 'mission' else 'samples'} "
+          f"({args.format}, {r.tf_s:.2f} s of flight)")
+    return 0
 
 
 INTERRUPTED = 130  # the shell's exit code for Ctrl-C
@@ -656,7 +759,8 @@ def main(argv=None) -> int:
     parser = _parser()
     args = parser.parse_args(argv)
     commands = {"solve": cmd_solve, "sweep": cmd_sweep, "plot": cmd_plot,
-                "replay": cmd_replay, "reproduce": cmd_reproduce, "baseline": cmd_baseline}
+                "replay": cmd_replay, "reproduce": cmd_reproduce, "baseline": cmd_baseline,
+                "vehicles": cmd_vehicles, "export": cmd_export}
     if args.command not in commands:
         parser.error(f"unknown command {args.command}")
     handler = None
@@ -676,6 +780,10 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("\ndrake-energy: interrupted", file=sys.stderr)
         return INTERRUPTED
+    except BrokenPipeError:  # output piped into `head` and the like
+        import os
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
     finally:
         STOP.clear()
         if handler is not None:

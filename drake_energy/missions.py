@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .params import get_vehicle
+from .vehicle_files import get_vehicle
 from .problems import FixedEnergy, FixedTime, FreeTime, PlanarProblem, Problem
 
 GROUPS = ("phantom2 fixed time", "phantom2 free time", "planar fixed time",

@@ -236,27 +236,6 @@ def vehicle_from_physical(name: str, motor: MotorParams, propeller: PropellerPar
         w_max=w_max, motor=motor, propeller=propeller, source=source, **kwargs)
 
 
-def phantom2(m: float = 1.3) -> Vehicle:
-    """DJI Phantom 2 with E300 2212/920KV motors, morbidi2016 Table I.
-
-    The paper quotes hover speeds rounded to 10 rpm (912.109 rad/s = 8710 rpm at 1.3 kg,
-    800.059 rad/s = 7640 rpm at 1.0 kg) while the exact equilibrium of eq. (9) is
-    912.168 rad/s at 1.3 kg.  The preset keeps the paper's rounding (``hover_rpm_step=10``)
-    so that its boundary states are the paper's; the vehicle then starts with a thrust
-    deficit of 0.013 % of its weight, which the optimizer absorbs.
-    """
-    v = vehicle_from_physical(
-        "phantom2",
-        MotorParams(K_V=920.0, T_f=4e-2, D_f=2e-4, R=0.2, m_rot=0.025, r_rot=0.014),
-        PropellerParams(n_B=2, m_B=0.0055, r=0.12, eps=0.004, C_T=0.0048, rho=1.225),
-        Airframe(m=1.3, ell=0.175, I_x=0.081, I_y=0.081, I_z=0.142),
-        w_max=1047.197,  # 10000 rpm [rad/s]
-        hover_rpm_step=10.0,
-        source="morbidi2016 Table I",
-    )
-    return v.with_mass(m) if m != 1.3 else v
-
-
 def vehicle_from_coefficients(name: str, airframe: Airframe, *, kappa_b: float,
                               kappa_tau: float, J: float, c1: float, c2: float, c3: float,
                               c4: float, c5: float, c_accel2: float, w_max: float,
@@ -271,43 +250,6 @@ def vehicle_from_coefficients(name: str, airframe: Airframe, *, kappa_b: float,
                                 c8=0.0, c9=0.0)
     return Vehicle(name=name, airframe=airframe, kappa_b=kappa_b, kappa_tau=kappa_tau, J=J,
                    energy=energy, w_max=w_max, **kwargs)
-
-
-def _ganchaudhuri_bounds(v_xy, vz_lo, vz_hi, angle, rate):
-    return (("x", 0.0, 60.0), ("vx", -v_xy, v_xy), ("y", 0.0, 60.0), ("vy", -v_xy, v_xy),
-            ("z", 0.0, 40.0), ("vz", vz_lo, vz_hi), ("phi", -angle, angle),
-            ("phi_dot", -rate, rate), ("theta", -angle, angle), ("theta_dot", -rate, rate),
-            ("psi", -math.pi, math.pi), ("psi_dot", -rate, rate))
-
-
-def q1(horizontal_speed: float = 10.0) -> Vehicle:
-    """Quadrotor Q1 of ganchaudhuri Table I (the Phantom 2 of morbidi2016), Table II bounds.
-
-    Readings of the paper: Table I bounds the horizontal speed by 15 m/s, Table II (the
-    OCP's constraint vector) by 10 m/s; the OCP's 10 m/s is the default, overridable.
-    The yaw-torque row of eq. (1) is printed with the thrust coefficient; the yaw torque
-    here is kappa_tau (w1^2 - w2^2 + w3^2 - w4^2) as in morbidi2016.  Table I's J = 3.9e-5
-    disagrees with its own c6 = R J^2 / K_T^2 = 3.259e-6, which needs J = 4.19e-5 (the
-    Phantom 2's J_m + J_L); the dynamics use Table I's printed J.
-    """
-    return vehicle_from_coefficients(
-        "q1", Airframe(m=1.3, ell=0.175, I_x=0.081, I_y=0.081, I_z=0.142),
-        kappa_b=3.8305e-6, kappa_tau=2.2518e-8, J=3.9e-5,
-        c1=2.9702, c2=0.069702, c3=0.0002776, c4=3.924e-8, c5=9.413e-13, c_accel2=3.259e-6,
-        w_max=1047.19, max_rotor_accel=1000.0,
-        state_bounds=_ganchaudhuri_bounds(horizontal_speed, -2.0, 6.0, math.radians(35), 1.5),
-        source="ganchaudhuri Table I (Q1), Table II bounds")
-
-
-def q2() -> Vehicle:
-    """Quadrotor Q2 of ganchaudhuri Table I, with its Table II bounds."""
-    return vehicle_from_coefficients(
-        "q2", Airframe(m=3.0, ell=0.3, I_x=0.0429, I_y=0.0429, I_z=0.077),
-        kappa_b=4.848e-5, kappa_tau=8.891e-7, J=8.02e-4,
-        c1=1.12, c2=0.0527, c3=0.00027281, c4=1.115e-6, c5=5.019e-10, c_accel2=0.00040838,
-        w_max=640.0, max_rotor_accel=600.0,
-        state_bounds=_ganchaudhuri_bounds(20.0, -8.0, 10.0, 1.0, 1.0),
-        source="ganchaudhuri Table I (Q2), Table II bounds")
 
 
 @dataclass(frozen=True)
@@ -402,36 +344,3 @@ class PlanarVehicle(_RotorLimits):
         if not (m > 0 and math.isfinite(m)):
             raise InputError(f"mass must be a positive number of kg, got {m}")
         return dataclasses.replace(self, m=float(m))
-
-
-def planar_morbidi2021() -> PlanarVehicle:
-    """The planar quadrotor of morbidi2021 Table I (hover 357.89 rad/s, Sect. VI).
-
-    Table I gives c_f and c_tau directly; J_m = M_mot r_rot^2 / 2 (solid cylinder, unlike
-    morbidi2016's shell) and J_L = n_bl M_bl (r - eps_cl)^2 / 4.  Bounds of Sect. VI:
-    |u| <= 1e3 rad/s^2, 0 <= w <= 1e4 rpm.
-    """
-    motor = MotorParams(K_V=760.0, T_f=4e-2, D_f=2e-4, R=0.07, m_rot=0.1, r_rot=0.0175,
-                        inertia_shape=0.5)
-    kappa_tau = 4.0013e-7
-    J = motor.J_m + load_inertia(2, 0.056, 0.2134, 0.0056)
-    return PlanarVehicle(
-        name="planar-morbidi2021", m=1.0, I=0.081, d=0.175, kappa_b=3.8281e-5,
-        kappa_tau=kappa_tau, beta_x=0.3, beta_z=0.3, J=J,
-        energy=EnergyCoefficients.from_motor(motor, kappa_tau, J),
-        w_max=10000 * RPM, motor=motor, max_rotor_accel=1000.0,
-        source="morbidi2021 Table I, Sect. VI")
-
-
-PRESETS = {"phantom2": phantom2, "q1": q1, "q2": q2, "planar-morbidi2021": planar_morbidi2021}
-
-
-def get_vehicle(name: str, *, mass: float | None = None) -> Vehicle:
-    """Look up a preset by name, optionally with another mass [kg]."""
-    key = name.strip().lower()
-    if key not in PRESETS:
-        known = ", ".join(sorted(PRESETS))
-        raise InputError(f"unknown vehicle '{name}'; known vehicles: {known}")
-    v = PRESETS[key]()
-    return v.with_mass(mass) if mass is not None else v
-

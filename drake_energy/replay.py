@@ -103,7 +103,8 @@ def pose_trajectory(result: Result, spin_scale: float = 0.02,
     its states to the world pose (a planar result flies in the world xz-plane)."""
     model = result_model(result)
     t = np.linspace(result.t[0], result.t[-1], samples)
-    col = {n: np.interp(t, result.t, result.state(n)) for n in model.state_names}
+    x, _ = result.sample(t)  # the transcription's own interpolant between knots
+    col = {n: x[:, result.state_names.index(n)] for n in model.state_names}
     pose = model.world_pose(col)
     rotor_names = model.state_names[model.rotors]
     spins = [sign * spin_scale * dyn.cumulative_trapezoid(col[name], t)

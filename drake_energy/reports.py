@@ -165,7 +165,7 @@ def _ganchaudhuri_sweeps(out: Path) -> list[str]:
 def _baseline_rows(results) -> list[str]:
     """The closed-loop sliding-mode baseline against the scenario-1 optimum (Sect. IV-A)."""
     from .baseline import simulate_baseline
-    from .params import phantom2
+    from .vehicle_files import phantom2
     optimum = next((r for c, r in results if c.name == "scenario 1 [4,5,6]"), None)
     b = simulate_baseline(phantom2())
     extra = "" if optimum is None else f", {b.energy_J - optimum.energy_J:+.1f} J vs the optimum"

@@ -19,7 +19,9 @@ class Result:
     """Named time series and metadata of one trajectory (SI units).
 
     ``x`` has one row per knot (columns ``state_names``), ``u`` likewise for
-    ``input_names``; ``input_interpolation`` says how u is meant between knots.
+    ``input_names``; ``input_interpolation`` says how u is meant between knots.  ``xdot``
+    (collocation results) holds the dynamics' state derivatives at the knots, so that
+    :meth:`state_trajectory` is the collocation's own cubic Hermite interpolant.
     ``solver_converged`` is the solver's own verdict, ``success`` that and the
     verification's; ``objective_J`` is what was minimized (energy, plus a terminal penalty
     or time weight where the problem has one).  ``extra`` holds free-form diagnostics.
@@ -48,6 +50,7 @@ class Result:
     verification: dict = field(default_factory=dict)
     battery: dict | None = None
     extra: dict = field(default_factory=dict)
+    xdot: np.ndarray | None = None  # d/dt of x at the knots (SI units per second)
     schema_version: int = SCHEMA_VERSION
 
     def state(self, name: str) -> np.ndarray:
@@ -58,12 +61,42 @@ class Result:
         """Knot values of one input by name."""
         return self.u[:, self.input_names.index(name)]
 
+    def state_trajectory(self):
+        """The states between knots as the transcription means them, a Drake
+        ``PiecewisePolynomial`` (columns ``state_names``, SI): cubic Hermite through the
+        knot values and the dynamics' derivatives for collocation (what
+        ``DirectCollocation.ReconstructStateTrajectory`` returns), piecewise linear
+        otherwise (explicit Euler's straight steps; dense simulated samples)."""
+        from pydrake.trajectories import PiecewisePolynomial
+        if self.xdot is not None:
+            return PiecewisePolynomial.CubicHermite(self.t, self.x.T, self.xdot.T)
+        return PiecewisePolynomial.FirstOrderHold(self.t, self.x.T)
+
+    def input_trajectory(self):
+        """The inputs between knots (columns ``input_names``, SI), a Drake
+        ``PiecewisePolynomial``: first-order hold or zero-order hold, per
+        ``input_interpolation``."""
+        from pydrake.trajectories import PiecewisePolynomial
+        if self.input_interpolation == "zero_order_hold":
+            return PiecewisePolynomial.ZeroOrderHold(self.t, self.u.T)
+        return PiecewisePolynomial.FirstOrderHold(self.t, self.u.T)
+
+    def sample(self, t) -> tuple:
+        """States (M, n_x) and inputs (M, n_u) at times ``t`` [s] from the interpolants."""
+        t = np.clip(np.atleast_1d(np.asarray(t, float)), self.t[0], self.t[-1])
+        X, U = self.state_trajectory(), self.input_trajectory()
+        return X.vector_values(t).T, U.vector_values(t).T
+
     def to_dict(self) -> dict:
         d = asdict(self)
         d["t"] = self.t.tolist()
         d["x"] = self.x.tolist()
         d["u"] = self.u.tolist()
         extra = d.pop("extra")
+        if d["xdot"] is None:
+            d.pop("xdot")
+        else:
+            d["xdot"] = np.asarray(self.xdot).tolist()
         if d["battery"] is None:
             d.pop("battery")
         d.update(extra)
@@ -86,6 +119,9 @@ class Result:
         known = {f for f in Result.__dataclass_fields__ if f != "extra"}
         extra = {k: v for k, v in d.items() if k not in known}
         t, x, u, state_names, input_names = _checked_arrays(d, source)
+        xdot = None
+        if d.get("xdot") is not None:
+            xdot = _array(d, "xdot", x.shape, "the state derivatives at the knots", source)
         return Result(
             t=t, state_names=state_names, x=x, input_names=input_names, u=u,
             input_interpolation=d.get("input_interpolation", "first_order_hold"),
@@ -96,7 +132,7 @@ class Result:
             solver_name=d.get("solver_name", ""), solver_converged=d.get("solver_converged"),
             objective_J=d.get("objective_J"), problem=d.get("problem", {}),
             verification=d.get("verification", {}), battery=d.get("battery"), extra=extra,
-            schema_version=version)
+            xdot=xdot, schema_version=version)
 
     @staticmethod
     def load(path) -> "Result":

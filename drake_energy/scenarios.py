@@ -7,7 +7,8 @@ import math
 from dataclasses import dataclass
 
 from .errors import InputError
-from .params import Battery, phantom2
+from .params import Battery
+from .vehicle_files import phantom2
 from .problems import FixedEnergy, FixedTime, Problem
 
 
@@ -46,7 +47,7 @@ GANCHAUDHURI_THEOREM1_Q1 = {"T": 16.79, "T_dot": 32.08, "tau": 0.73, "tau_dot": 
 def mission(name: str, vehicle: str = "q1", *, tf_min: float = 0.5,
             tf_max: float = 60.0) -> Problem:
     """ganchaudhuri OCP-I: open final time, Table II bounds, hover to hover from the origin."""
-    from .params import get_vehicle
+    from .vehicle_files import get_vehicle
     from .problems import FreeTime
     goal, _ = GANCHAUDHURI_TABLE3[name]
     return Problem(vehicle=get_vehicle(vehicle), goal=goal, time=FreeTime(tf_min, tf_max),
@@ -135,7 +136,7 @@ MORBIDI2021 = {
 
 def planar_case(number: int, mode: str = "t_min", *, hard_terminal: bool = False):
     """The PlanarProblem of Table II case ``number``; mode "t_min", "free" or "compare"."""
-    from .params import planar_morbidi2021
+    from .vehicle_files import planar_morbidi2021
     from .problems import FreeTime, PlanarProblem
     if number not in MORBIDI2021_TABLE2:
         raise InputError(f"morbidi2021 has cases 1-5, not {number}")

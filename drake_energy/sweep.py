@@ -38,7 +38,7 @@ class SweepJob:
     solver: str = "ipopt"
 
     def problem(self):
-        from .params import get_vehicle
+        from .vehicle_files import get_vehicle
         from .problems import FreeTime, Problem
         v = get_vehicle(self.vehicle)
         if self.param == "max-rotor-speed":

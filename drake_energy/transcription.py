@@ -489,6 +489,8 @@ class Transcription:
             net = dict(energy_net_J=float(energy[-1]))
             drawn = np.asarray(result.GetSolution(self.drawn), float)
             energy = np.concatenate([[0.0], np.cumsum(drawn)]) * E_REF
+        xdot = (self._knot_rates(Z, V, x, u) if isinstance(mt, DirectCollocation)
+                and np.all(np.isfinite(Z)) else None)
         cost = float(result.get_optimal_cost())
         # energy (+ penalty) [J]; a time objective (budget, minimum time) is in seconds
         energy_objective = isinstance(self.problem.time, (FixedTime, FreeTime))
@@ -503,11 +505,33 @@ class Transcription:
             solve_time_s=result.seconds, vehicle=self.problem.vehicle.name, knots=N,
             method=self.options.method, solver_name=SOLVER_NAMES[result.solver],
             solver_converged=bool(result.is_success()), objective_J=objective,
-            problem=self.problem.describe(),
+            problem=self.problem.describe(), xdot=xdot,
             extra=dict(build_time_s=result.build_seconds, solver_cached=result.cached,
                        **self._waypoint_report(t),
                        collocation_costate=costate, **net,
                        **({} if energy_objective else dict(objective_s=cost))))
+
+    def _knot_rates(self, Z, V, x, u) -> np.ndarray:
+        """d/dt of the SI knot states, energy last [W]: the plant's derivatives at each knot
+        (the slopes of DirectCollocation's cubic Hermite), unscaled (the scaling is linear).
+        Without regeneration the energy column is the drawn energy, its rate the drawn
+        power."""
+        ctx = self.plant.CreateDefaultContext()
+        port = self.plant.get_input_port(0)
+        rates = []
+        for z, v in zip(Z, V):
+            ctx.SetContinuousState(z)
+            port.FixValue(ctx, v)
+            rates.append(self.plant.EvalTimeDerivatives(ctx).CopyToVector())
+        R = np.array(rates)
+        n = len(self.state_names)
+        xd, _ = self._unscale(R[:, :n], V)
+        power = R[:, n] * E_REF
+        if self.drawn is not None:
+            r = self.model.rotors
+            power = np.array(dyn.drawn_power(x[:, r].T, u.T, self.problem.vehicle.energy),
+                             float)
+        return np.column_stack([xd, power])
 
     def _waypoint_report(self, t) -> dict:
         if not self.problem.via:
@@ -597,9 +621,8 @@ def waypoint_guess(problem, tf: float, samples: int = 401):
 
 
 def interpolate_result(result: Result, samples: int = 401):
-    """Resample a result's knots (states cubic-ish via FOH, inputs FOH) on a uniform grid."""
+    """Resample a result on a uniform grid from its own interpolants (cubic Hermite states
+    for collocation, the input's hold): ``t``, ``x`` (energy dropped), ``u``, SI."""
     t = np.linspace(result.t[0], result.t[-1], samples)
-    n_x, n_u = len(result.state_names) - 1, len(result.input_names)
-    x = np.column_stack([np.interp(t, result.t, result.x[:, i]) for i in range(n_x)])
-    u = np.column_stack([np.interp(t, result.t, result.u[:, i]) for i in range(n_u)])
-    return t, x, u
+    x, u = result.sample(t)
+    return t, x[:, :len(result.state_names) - 1], u

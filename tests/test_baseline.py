@@ -8,7 +8,7 @@ import pytest
 from drake_energy import scenarios
 from drake_energy.baseline import (BaselineGains, SlidingModeController, attitude_targets,
                                    simulate_baseline)
-from drake_energy.params import phantom2
+from drake_energy.vehicle_files import phantom2
 
 
 def test_attitude_targets_recover_the_attitude_that_points_the_thrust():

@@ -17,7 +17,8 @@ def _run(*args):
 @pytest.mark.fast
 @pytest.mark.parametrize("args, message", [
     (["--vehicle", "falcon"],
-     "unknown vehicle 'falcon'; known vehicles: phantom2, planar-morbidi2021, q1, q2"),
+     "unknown vehicle 'falcon'; presets: phantom2, q1, q2, planar-morbidi2021 (or give the "
+     "path of a vehicle .toml file)"),
     (["--tf", "-3"], "end time --tf must be a positive number"),
     (["--tf", "0"], "end time --tf must be a positive number"),
     (["--free-time", "--tf-min", "9", "--tf-max", "3"], "--tf-min (9.0 s) is larger"),
@@ -243,3 +244,30 @@ def test_refined_mesh_splits_only_the_coarse_intervals():
     mesh = refined_mesh(np.array([0.25, 0.25, 0.5]), [0.5, 3.0, 300.0])
     np.testing.assert_allclose(mesh, [0.25, 0.125, 0.125, 0.125, 0.125, 0.125, 0.125])
     assert mesh.sum() == pytest.approx(1.0)
+
+
+@pytest.mark.fast
+def test_help_documents_every_flag_once_with_its_default_and_lists_the_presets(capsys):
+    import argparse
+
+    from drake_energy.cli import _Help, _parser
+    parser = _parser()
+    subs = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    for name, sub in subs.choices.items():
+        formatter = _Help(prog=name)
+        for action in sub._actions:
+            if isinstance(action, argparse._HelpAction):
+                continue
+            text = formatter._expand_help(action) if action.help else ""
+            flag = "/".join(action.option_strings) or action.dest
+            assert text.strip(), f"{name} {flag} has no help"
+            assert text.lower().count("default") <= 1, f"{name} {flag}: {text}"
+    with pytest.raises(SystemExit):
+        main(["solve", "--help"])
+    out = " ".join(capsys.readouterr().out.split()).replace("planar- ", "planar-")
+    assert "phantom2, q1, q2, planar-morbidi2021" in out
+    assert "(default: 101)" in out  # --knots
+    with pytest.raises(SystemExit) as e:
+        main(["--version"])
+    assert e.value.code == 0
+    assert re.match(r"drake-energy \d+\.\d+", capsys.readouterr().out)

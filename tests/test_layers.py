@@ -12,12 +12,12 @@ PACKAGE = Path(__file__).resolve().parents[1] / "drake_energy"
 LAYERS = [
     {"errors", "params"},  # plain data, no Drake
     {"dynamics"},  # the shared equations
-    {"models"},  # one module per vehicle model
+    {"models", "vehicle_files"},  # one module per vehicle model; vehicle files
     {"systems", "problems", "results", "solvers"},  # Drake systems, declarations, solvers
     {"transcription", "verify", "scenarios", "missions"},  # programs, checks, cases
     {"indirect", "thrust_torque", "baseline"},  # the other methods
     {"pipeline"},  # solve orchestration
-    {"sweep", "plots", "replay", "reports"},  # studies and presentation
+    {"sweep", "plots", "replay", "reports", "exports"},  # studies and presentation
     {"cli", "__init__"},  # the top
 ]
 LAYER = {name: i for i, names in enumerate(LAYERS) for name in names}

@@ -9,7 +9,8 @@ import pytest
 
 from drake_energy import FixedTime, PlanarProblem, SolveOptions, solve
 from drake_energy.models import get_model, model_of, planar, register, registered
-from drake_energy.params import PlanarVehicle, planar_morbidi2021
+from drake_energy.params import PlanarVehicle
+from drake_energy.vehicle_files import planar_morbidi2021
 
 pytestmark = pytest.mark.fast
 

@@ -12,7 +12,7 @@ from drake_energy import scenarios
 from drake_energy.cli import main
 from drake_energy.indirect import Compiled, Indirect, IndirectOptions, solve_indirect
 from drake_energy.models import planar
-from drake_energy.params import planar_morbidi2021
+from drake_energy.vehicle_files import planar_morbidi2021
 from drake_energy.systems import PlanarQuadrotor, PlanarQuadrotor_
 from drake_energy.pipeline import SolveOptions, solve
 

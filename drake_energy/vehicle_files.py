@@ -1,0 +1,339 @@
+"""Vehicle files (TOML) and the presets, which are such files shipped in ``vehicles/``.
+
+A file gives a vehicle in one of the two forms the papers use: ``form = "physical"``
+(motor, propeller and airframe, morbidi2016 Table I; the energy coefficients are derived)
+or ``form = "coefficients"`` (the energy coefficients given, ganchaudhuri Table I).  The
+presets' files are the documented examples: each field has its unit and source in a
+comment.  Any unknown key, missing key or invalid value is refused with one line that
+names the file and the key.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+from importlib import resources
+from pathlib import Path
+
+from .errors import InputError
+from .params import (Airframe, EnergyCoefficients, MotorParams, PlanarVehicle,
+                     PropellerParams, Vehicle, load_inertia, vehicle_from_physical)
+
+PRESET_DIR = resources.files("drake_energy") / "vehicles"
+PRESETS = ("phantom2", "q1", "q2", "planar-morbidi2021")
+FORMS = ("physical", "coefficients")
+
+
+class _Table:
+    """One TOML table being read: typed, range-checked values; leftover keys refused."""
+
+    def __init__(self, data, name: str, file: str):
+        if not isinstance(data, dict):
+            raise InputError(f"{file}: [{name}] must be a table")
+        self.data, self.name, self.file, self.used = data, name, file, set()
+
+    def _where(self, key):
+        return f"{self.file}: [{self.name}] {key}" if self.name else f"{self.file}: {key}"
+
+    def has(self, key) -> bool:
+        return key in self.data
+
+    def raw(self, key, default=dataclasses.MISSING):
+        if key not in self.data:
+            if default is dataclasses.MISSING:
+                raise InputError(f"{self._where(key)} is missing")
+            return default
+        self.used.add(key)
+        return self.data[key]
+
+    def number(self, key, unit: str, *, low: float = 0.0, strict: bool = True,
+               default=dataclasses.MISSING) -> float:
+        """A finite number > low (>= low when not ``strict``) [unit]."""
+        v = self.raw(key, default)
+        if v is default and key not in self.data:
+            return v
+        ok = isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+        if not ok or (v <= low if strict else v < low):
+            cmp = ">" if strict else ">="
+            raise InputError(f"{self._where(key)} must be a finite number {cmp} {low:g} "
+                             f"[{unit}], got {v!r}")
+        return float(v)
+
+    def integer(self, key, unit: str) -> int:
+        v = self.raw(key)
+        if not isinstance(v, int) or isinstance(v, bool) or v < 1:
+            raise InputError(f"{self._where(key)} must be a positive integer [{unit}], got {v!r}")
+        return v
+
+    def text(self, key, default=dataclasses.MISSING) -> str:
+        v = self.raw(key, default)
+        if not isinstance(v, str):
+            raise InputError(f"{self._where(key)} must be a string, got {v!r}")
+        return v
+
+    def vector(self, key, n: int, unit: str, default=None) -> tuple:
+        v = self.raw(key, default)
+        if v is default and key not in self.data:
+            return v
+        if not (isinstance(v, list) and len(v) == n
+                and all(isinstance(c, (int, float)) and not isinstance(c, bool)
+                        and math.isfinite(c) for c in v)):
+            raise InputError(f"{self._where(key)} must be a list of {n} finite numbers "
+                             f"[{unit}], got {v!r}")
+        return tuple(float(c) for c in v)
+
+    def table(self, key, optional: bool = False):
+        if optional and key not in self.data:
+            return None
+        return _Table(self.raw(key), key, self.file)
+
+    def done(self):
+        extra = sorted(set(self.data) - self.used)
+        if extra:
+            where = f"[{self.name}]" if self.name else "the top level"
+            raise InputError(f"{self.file}: unknown key '{extra[0]}' in {where}")
+
+
+def _motor(t: _Table) -> MotorParams:
+    m = MotorParams(K_V=t.number("K_V", "rpm/V"), T_f=t.number("T_f", "N m", strict=False),
+                    D_f=t.number("D_f", "N m s/rad", strict=False), R=t.number("R", "Ohm"),
+                    m_rot=t.number("m_rot", "kg"), r_rot=t.number("r_rot", "m"),
+                    inertia_shape=t.number("inertia_shape", "-", default=1.0))
+    t.done()
+    return m
+
+
+def _airframe_3d(t: _Table) -> Airframe:
+    a = Airframe(m=t.number("m", "kg"), ell=t.number("ell", "m"),
+                 I_x=t.number("I_x", "kg m^2"), I_y=t.number("I_y", "kg m^2"),
+                 I_z=t.number("I_z", "kg m^2"))
+    t.done()
+    return a
+
+
+def _limits(t: _Table) -> dict:
+    out = dict(w_max=t.number("w_max", "rad/s"))
+    accel = t.number("max_rotor_accel", "rad/s^2", default=None)
+    if accel is not None:
+        out["max_rotor_accel"] = accel
+    return out
+
+
+def _state_bounds(t: _Table | None, state_names: tuple) -> tuple:
+    if t is None:
+        return ()
+    out = []
+    for key in list(t.data):
+        if key not in state_names:
+            raise InputError(f"{t.file}: [state_bounds] unknown state '{key}'; states: "
+                             + ", ".join(state_names))
+        lo, hi = t.vector(key, 2, "SI")
+        if not lo < hi:
+            raise InputError(f"{t.file}: [state_bounds] {key} needs lower < upper, got "
+                             f"[{lo:g}, {hi:g}]")
+        out.append((key, lo, hi))
+    t.done()
+    return tuple(out)
+
+
+def _energy(t: _Table) -> EnergyCoefficients:
+    # c6, c8, c9 (linear in the acceleration) may be omitted: 0, exact for hover-to-hover
+    # flights (morbidi2016 Remark 2); ganchaudhuri Table I gives only c1..c5 and c7.
+    units = ["W", "W/(rad/s)", "W/(rad/s)^2", "W/(rad/s)^3", "W/(rad/s)^4", "W/(rad/s^2)",
+             "W/(rad/s^2)^2", "W/((rad/s)(rad/s^2))", "W/((rad/s)^2(rad/s^2))"]
+    c = {}
+    for i, unit in enumerate(units, start=1):
+        optional = i in (6, 8, 9)
+        v = t.raw(f"c{i}", 0.0 if optional else dataclasses.MISSING)
+        if not (isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)):
+            raise InputError(f"{t.file}: [energy] c{i} must be a finite number [{unit}], "
+                             f"got {v!r}")
+        c[f"c{i}"] = float(v)
+    if not (c["c1"] >= 0 and c["c5"] >= 0 and c["c7"] > 0):
+        raise InputError(f"{t.file}: [energy] needs c1 >= 0, c5 >= 0 and c7 > 0 (the power "
+                         "at rest, the aerodynamic and the acceleration terms)")
+    t.done()
+    return EnergyCoefficients(**c)
+
+
+def _quadrotor3d(top: _Table, name: str, source: str, form: str) -> Vehicle:
+    from .models.quadrotor3d import STATE_NAMES
+    airframe = _airframe_3d(top.table("airframe"))
+    lim = top.table("limits")
+    limits = _limits(lim)
+    limits["hover_rpm_step"] = lim.number("hover_rpm_step", "rpm", strict=False, default=0.0)
+    lim.done()
+    air = top.table("air", optional=True)
+    extra = dict(state_bounds=_state_bounds(top.table("state_bounds", optional=True),
+                                            STATE_NAMES), source=source, **limits)
+    if air is not None:
+        extra["drag"] = air.vector("drag", 3, "1/s", default=(0.0, 0.0, 0.0))
+        extra["wind"] = air.vector("wind", 3, "m/s", default=(0.0, 0.0, 0.0))
+        if min(extra["drag"]) < 0:
+            raise InputError(f"{top.file}: [air] drag must be >= 0 [1/s]")
+        air.done()
+    if form == "physical":
+        motor = _motor(top.table("motor"))
+        p = top.table("propeller")
+        prop = PropellerParams(n_B=p.integer("n_B", "-"), m_B=p.number("m_B", "kg"),
+                               r=p.number("r", "m"), eps=p.number("eps", "m", strict=False),
+                               C_T=p.number("C_T", "-"), rho=p.number("rho", "kg/m^3",
+                                                                      default=1.225))
+        p.done()
+        if not prop.eps < prop.r:
+            raise InputError(f"{top.file}: [propeller] eps must be smaller than r")
+        return vehicle_from_physical(name, motor, prop, airframe, **extra)
+    r, e = top.table("rotor"), top.table("energy")
+    rotor = dict(kappa_b=r.number("kappa_b", "N s^2/rad^2"),
+                 kappa_tau=r.number("kappa_tau", "N m s^2/rad^2"), J=r.number("J", "kg m^2"))
+    r.done()
+    energy = _energy(e)
+    return Vehicle(name=name, airframe=airframe, energy=energy, **rotor, **extra)
+
+
+def _planar(top: _Table, name: str, source: str, form: str) -> PlanarVehicle:
+    from .models.planar import STATE_NAMES
+    a = top.table("airframe")
+    body = dict(m=a.number("m", "kg"), I=a.number("I", "kg m^2"), d=a.number("d", "m"),
+                beta_x=a.number("beta_x", "1/s", strict=False),
+                beta_z=a.number("beta_z", "1/s", strict=False))
+    a.done()
+    lim = top.table("limits")
+    limits = _limits(lim)
+    lim.done()
+    bounds = _state_bounds(top.table("state_bounds", optional=True), STATE_NAMES)
+    common = dict(name=name, source=source, state_bounds=bounds, **body, **limits)
+    if form == "physical":
+        motor = _motor(top.table("motor"))
+        p = top.table("propeller")
+        n_B, m_B = p.integer("n_B", "-"), p.number("m_B", "kg")
+        r, eps = p.number("r", "m"), p.number("eps", "m", strict=False)
+        kb, kt = p.number("kappa_b", "N s^2/rad^2"), p.number("kappa_tau", "N m s^2/rad^2")
+        p.done()
+        J = motor.J_m + load_inertia(n_B, m_B, r, eps)
+        return PlanarVehicle(kappa_b=kb, kappa_tau=kt, J=J, motor=motor,
+                             energy=EnergyCoefficients.from_motor(motor, kt, J), **common)
+    rt = top.table("rotor")
+    rotor = dict(kappa_b=rt.number("kappa_b", "N s^2/rad^2"),
+                 kappa_tau=rt.number("kappa_tau", "N m s^2/rad^2"), J=rt.number("J", "kg m^2"))
+    rt.done()
+    return PlanarVehicle(energy=_energy(top.table("energy")), **rotor, **common)
+
+
+# model name -> reader of its file; a new model registers its reader here.
+READERS = {"quadrotor3d": _quadrotor3d, "planar": _planar}
+
+
+def load_vehicle(path) -> Vehicle | PlanarVehicle:
+    """Read a vehicle TOML file (see ``vehicles/phantom2.toml`` for the format)."""
+    p = Path(path)
+    file = str(p)
+    if not p.is_file():
+        raise InputError(f"vehicle file {p} does not exist")
+    try:
+        doc = tomllib.loads(p.read_text())
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
+        raise InputError(f"{file}: not a valid TOML file: {e}") from None
+    return vehicle_from_dict(doc, file=file, default_name=p.stem)
+
+
+def vehicle_from_dict(doc: dict, *, file: str = "<vehicle>", default_name: str = "custom"):
+    """A vehicle from the parsed contents of a vehicle file."""
+    top = _Table(doc, "", file)
+    name = top.text("name", default_name)
+    source = top.text("source", "")
+    model = top.text("model")
+    form = top.text("form")
+    if model not in READERS:
+        raise InputError(f"{file}: model '{model}' is not known; known: "
+                         + ", ".join(sorted(READERS)))
+    if form not in FORMS:
+        raise InputError(f"{file}: form '{form}' must be one of " + ", ".join(FORMS))
+    vehicle = READERS[model](top, name, source, form)
+    top.done()
+    return vehicle
+
+
+def preset_path(name: str):
+    return PRESET_DIR / f"{name}.toml"
+
+
+def phantom2(m: float = 1.3) -> Vehicle:
+    """DJI Phantom 2 (``vehicles/phantom2.toml``, morbidi2016 Table I), mass m [kg].
+
+    The paper quotes hover speeds rounded to 10 rpm (912.109 rad/s = 8710 rpm at 1.3 kg,
+    800.059 rad/s = 7640 rpm at 1.0 kg) while the exact equilibrium of eq. (9) is
+    912.168 rad/s at 1.3 kg; the file keeps the paper's rounding (``hover_rpm_step = 10``)
+    so that the boundary states are the paper's (a thrust deficit of 0.013 % of the weight,
+    which the optimizer absorbs).
+    """
+    v = load_vehicle(preset_path("phantom2"))
+    return v.with_mass(m) if m != 1.3 else v
+
+
+def q1(horizontal_speed: float = 10.0) -> Vehicle:
+    """Quadrotor Q1 (``vehicles/q1.toml``, ganchaudhuri Table I), horizontal speed bound
+    [m/s]: Table II's 10 m/s by default (Table I says 15 m/s)."""
+    v = load_vehicle(preset_path("q1"))
+    if horizontal_speed != 10.0:
+        bounds = tuple((n, -horizontal_speed, horizontal_speed) if n in ("vx", "vy")
+                       else (n, lo, hi) for n, lo, hi in v.state_bounds)
+        v = dataclasses.replace(v, state_bounds=bounds)
+    return v
+
+
+def q2() -> Vehicle:
+    """Quadrotor Q2 (``vehicles/q2.toml``, ganchaudhuri Table I and Table II bounds)."""
+    return load_vehicle(preset_path("q2"))
+
+
+def planar_morbidi2021() -> PlanarVehicle:
+    """The planar quadrotor of morbidi2021 (``vehicles/planar-morbidi2021.toml``, Table I;
+    hover 357.89 rad/s, Sect. VI)."""
+    return load_vehicle(preset_path("planar-morbidi2021"))
+
+
+def get_vehicle(name: str, *, mass: float | None = None):
+    """A preset by name, or a vehicle file by path; optionally with another mass [kg]."""
+    key = str(name).strip()
+    if key.lower() in PRESETS:
+        v = load_vehicle(preset_path(key.lower()))
+    elif key.endswith(".toml") or Path(key).is_file():
+        v = load_vehicle(key)
+    else:
+        raise InputError(f"unknown vehicle '{name}'; presets: {', '.join(PRESETS)} "
+                         "(or give the path of a vehicle .toml file)")
+    return v.with_mass(mass) if mass is not None else v
+
+
+def hover_power(vehicle) -> float:
+    """Electrical power [W] of all rotors at the exact hover speed."""
+    c = vehicle.energy
+    w = vehicle.hover_speed_exact
+    return vehicle.n_rotors * (c.c1 + c.c2 * w + c.c3 * w**2 + c.c4 * w**3 + c.c5 * w**4)
+
+
+def describe_vehicle(vehicle) -> list:
+    """(label, value) rows of a vehicle's derived figures, for ``drake-energy vehicles``."""
+    rpm = 30.0 / math.pi
+    w = vehicle.hover_speed_exact
+    rows = [("name", vehicle.name), ("model", vehicle.model_name),
+            ("source", vehicle.source or "-"), ("mass [kg]", f"{vehicle.m:g}"),
+            ("hover speed [rad/s]", f"{w:.3f} ({w * rpm:.0f} rpm)" + (
+                f"; boundary states {vehicle.hover_speed:.3f} (rounded)"
+                if abs(vehicle.hover_speed - w) > 1e-9 else "")),
+            ("hover power [W]", f"{hover_power(vehicle):.2f}"),
+            ("max rotor speed [rad/s]", f"{vehicle.w_max:g} ({vehicle.w_max * rpm:.0f} rpm)"),
+            ("max rotor accel [rad/s^2]", f"{vehicle.max_rotor_accel or '-'}"),
+            ("thrust/weight at w_max [-]", f"{(vehicle.w_max / w) ** 2:.2f}"),
+            ("kappa_b [N s^2/rad^2]", f"{vehicle.kappa_b:.5g}"),
+            ("kappa_tau [N m s^2/rad^2]", f"{vehicle.kappa_tau:.5g}"),
+            ("J [kg m^2]", f"{vehicle.J:.5g}")]
+    letter = "b" if vehicle.model_name == "planar" else "c"
+    rows += [(f"{letter}{i} [{unit}]", f"{v:.6g}") for i, (v, unit) in enumerate(
+        zip(vehicle.energy.as_tuple(), ["W", "W s", "W s^2", "W s^3", "W s^4", "W s^2",
+                                        "W s^4", "W s^3", "W s^4"]), start=1)]
+    for n, lo, hi in vehicle.state_bounds:
+        rows.append((f"bound {n}", f"[{lo:g}, {hi:g}]"))
+    return rows

@@ -7,6 +7,10 @@ Propellers turn at a rate proportional to the rotor speeds, slowed by ``spin_sca
 
 from __future__ import annotations
 
+import html
+import json
+import logging
+
 import numpy as np
 from pydrake.geometry import (Box, Cylinder, FramePoseVector, GeometryFrame, GeometryInstance,
                               MakePhongIllustrationProperties, Meshcat, MeshcatVisualizer,
@@ -38,26 +42,33 @@ class QuadrotorGeometry(LeafSystem):
 
     def __init__(self, scene_graph: SceneGraph, rotor_arms=(0.0, np.pi / 2, np.pi,
                                                             3 * np.pi / 2),
-                 arm: float = 0.175, prop_radius: float = 0.12, name: str = "quadrotor"):
+                 arm: float = 0.175, prop_radius: float = 0.12, name: str = "quadrotor",
+                 scale: float = 1.0):
+        """``scale``: the drone is drawn this many times its size [-] (see
+        :func:`drone_scale`), so that it stays readable on a long flight."""
         super().__init__()
         self.source_id = scene_graph.RegisterSource(f"drake_energy_{name}")
+        arm, prop_radius = arm * scale, prop_radius * scale
+        self.scale = scale
         self.arm = arm
         self.rotor_arms = tuple(rotor_arms)
         self.body_frame = scene_graph.RegisterFrame(self.source_id,
                                                     GeometryFrame("quadrotor_body"))
-        self._add(scene_graph, self.body_frame, "body", Box(0.12, 0.12, 0.05), BODY)
+        k = scale
+        self._add(scene_graph, self.body_frame, "body", Box(0.12 * k, 0.12 * k, 0.05 * k), BODY)
         for j, angle in enumerate(self.rotor_arms):
             X = RigidTransform(RotationMatrix.MakeZRotation(angle)) @ RigidTransform(
                 [arm / 2, 0, 0])
-            self._add(scene_graph, self.body_frame, f"arm{j}", Box(arm, 0.02, 0.015), BODY, X)
+            self._add(scene_graph, self.body_frame, f"arm{j}", Box(arm, 0.02 * k, 0.015 * k),
+                      BODY, X)
         self.prop_frames = []
         for j in range(len(self.rotor_arms)):
             frame = scene_graph.RegisterFrame(self.source_id, self.body_frame,
                                               GeometryFrame(f"propeller{j + 1}"))
             color = MOTOR1 if j == 0 else OTHER
-            self._add(scene_graph, frame, f"prop{j + 1}", Box(2 * prop_radius, 0.025, 0.006),
-                      color)
-            self._add(scene_graph, frame, f"hub{j + 1}", Cylinder(0.018, 0.03), color)
+            self._add(scene_graph, frame, f"prop{j + 1}",
+                      Box(2 * prop_radius, 0.025 * k, 0.006 * k), color)
+            self._add(scene_graph, frame, f"hub{j + 1}", Cylinder(0.018 * k, 0.03 * k), color)
             self.prop_frames.append(frame)
         self.DeclareVectorInputPort("pose_and_spin", 6 + len(self.rotor_arms))
         self.DeclareAbstractOutputPort("geometry_pose",
@@ -79,7 +90,7 @@ class QuadrotorGeometry(LeafSystem):
         for j, (frame, angle) in enumerate(zip(self.prop_frames, self.rotor_arms)):
             offset = self.arm * np.array([np.cos(angle), np.sin(angle), 0.0])
             poses.set_value(frame, RigidTransform(RotationMatrix.MakeZRotation(q[6 + j]),
-                                                  offset + [0, 0, 0.02]))
+                                                  offset + [0, 0, 0.02 * self.scale]))
 
 
 def result_model(result: Result):
@@ -123,45 +134,78 @@ def start_meshcat() -> Meshcat:
 
 
 PATH_COLORS = (Rgba(0.9, 0.4, 0.1, 1.0), Rgba(0.2, 0.6, 0.9, 1.0), Rgba(0.6, 0.2, 0.8, 1.0))
+START, GOAL = Rgba(0.1, 0.8, 0.2, 1.0), Rgba(0.9, 0.1, 0.1, 1.0)
+
+
+def _world_path(result: Result) -> np.ndarray:
+    """(3, M) world positions of a result's path on a dense grid of its interpolant."""
+    model = result_model(result)
+    t = np.linspace(result.t[0], result.t[-1], 400)
+    x, _ = result.sample(t)
+    pose = model.world_pose({n: x[:, result.state_names.index(n)] for n in model.state_names})
+    return np.vstack([pose["x"], pose["y"], pose["z"]])
+
+
+def framing(paths) -> tuple:
+    """Centre [m], extent [m] (largest side of the box around all paths, at least 1 m) and
+    the drone's drawing scale for a set of paths."""
+    pts = np.hstack(paths)
+    lo, hi = pts.min(axis=1), pts.max(axis=1)
+    extent = max(float((hi - lo).max()), 1.0)
+    return 0.5 * (lo + hi), extent, drone_scale(extent)
+
+
+def drone_scale(extent: float) -> float:
+    """How many times its size the drone is drawn [-]: true size up to a 6 m flight, then
+    growing with the flight so that it spans about 1/10 of it (a 60 m flight: 10x).  The
+    camera frames the whole flight, so the drone keeps about the same size on the screen."""
+    return max(1.0, extent / (10 * 0.6))  # 0.6 m: span of the drawn airframe + propellers
+
+
+def _label(r: Result) -> str:
+    what = r.method or "result"
+    return f"{r.vehicle} {what}: {r.energy_J:.0f} J in {r.tf_s:.2f} s"
 
 
 def replay(result, *, meshcat: Meshcat | None = None, realtime: bool = True,
            record: bool = True, spin_scale: float = 0.02) -> Meshcat:
     """Play ``result`` (or a list of results, side by side: e.g. the optimum and the
-    closed-loop baseline) in MeshCat, optionally at real time, and keep the recording."""
+    closed-loop baseline) in MeshCat, optionally at real time, and keep the recording.
+
+    The camera frames the whole flight and the drone is drawn larger on long flights
+    (:func:`drone_scale`); start (green) and goal (red) are marked.  Live, MeshCat's
+    control panel shows read-outs of the time [s], the energy spent so far [J] and the
+    rotor speeds [rad/s] of the first result as the flight plays (:func:`write_html`
+    draws them on the page)."""
     results = list(result) if isinstance(result, (list, tuple)) else [result]
     meshcat = meshcat or start_meshcat()
+    paths = [_world_path(r) for r in results]
+    center, extent, scale = framing(paths)
     builder = DiagramBuilder()
     scene_graph = builder.AddSystem(SceneGraph())
-    paths = []
-    for i, r in enumerate(results):
+    for i, (r, path) in enumerate(zip(results, paths)):
         model = result_model(r)
         geometry = builder.AddSystem(QuadrotorGeometry(scene_graph, model.rotor_arms,
-                                                       name=f"quadrotor{i}"))
+                                                       name=f"quadrotor{i}", scale=scale))
         source = builder.AddSystem(TrajectorySource(pose_trajectory(r, spin_scale)))
         builder.Connect(source.get_output_port(0), geometry.get_input_port(0))
         builder.Connect(geometry.get_output_port(0),
                         scene_graph.get_source_pose_port(geometry.source_id))
-        pose = model.world_pose({n: r.state(n) for n in model.state_names})
-        path = np.vstack([pose["x"], pose["y"], pose["z"]])
-        meshcat.SetLine(f"/drake_energy/path{i}" if i else "/drake_energy/path", path, 2.0,
+        meshcat.SetLine(f"/drake_energy/path{i}" if i else "/drake_energy/path", path, 3.0,
                         PATH_COLORS[i % len(PATH_COLORS)])
-        paths.append(path)
     params = MeshcatVisualizerParams()
     params.role = Role.kIllustration
     MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat, params)
     diagram = builder.Build()
-    path = paths[0]
-    for name, k, color in (("start", 0, Rgba(0.1, 0.8, 0.2, 1)), ("goal", -1,
-                                                                   Rgba(0.9, 0.1, 0.1, 1))):
-        meshcat.SetObject(f"/drake_energy/{name}", Sphere(0.08), color)
-        meshcat.SetTransform(f"/drake_energy/{name}", RigidTransform(path[:, k]))
-    center = 0.5 * (path[:, 0] + path[:, -1])
-    extent = max(float(np.ptp(path, axis=1).max()), 1.0)
-    meshcat.SetCameraPose(center + extent * np.array([0.8, -1.1, 0.6]), center)
+    for name, k, color in (("start", 0, START), ("goal", -1, GOAL)):
+        meshcat.SetObject(f"/drake_energy/{name}", Sphere(0.08 * scale), color)
+        meshcat.SetTransform(f"/drake_energy/{name}", RigidTransform(paths[0][:, k]))
+    view = np.array([0.5, -0.8, 0.65])  # from the front right, above: the flight fills the view
+    meshcat.SetCameraPose(center + (0.8 * extent + 0.5) * view / np.linalg.norm(view), center)
     simulator = Simulator(diagram)
     if realtime:
         simulator.set_target_realtime_rate(1.0)
+        _live_readouts(simulator, meshcat, results[0])
     if record:
         meshcat.StartRecording(frames_per_second=30.0)
     simulator.Initialize()
@@ -172,8 +216,139 @@ def replay(result, *, meshcat: Meshcat | None = None, realtime: bool = True,
     return meshcat
 
 
+def _readout_table(r: Result, rate: float = 20.0) -> dict:
+    """Time [s], energy so far [J] and rotor speeds [rad/s] sampled at ``rate`` [Hz]."""
+    model = result_model(r)
+    t = np.linspace(r.t[0], r.t[-1], max(2, int(r.tf_s * rate) + 1))
+    x, _ = r.sample(t)
+    names = list(model.state_names[model.rotors])
+    w = x[:, [r.state_names.index(n) for n in names]]
+    e = x[:, r.state_names.index("energy_J")] if "energy_J" in r.state_names else 0 * t
+    return dict(t=t.round(4).tolist(), e=e.round(2).tolist(), w=w.round(1).tolist(),
+                names=names)
+
+
+def _live_readouts(simulator, meshcat: Meshcat, r: Result) -> None:
+    """Read-outs in MeshCat's control panel, updated as the real-time replay advances."""
+    from pydrake.systems.framework import EventStatus
+    table = _readout_table(r)
+    w_max = float(np.max(table["w"])) * 1.2 + 1.0
+    meshcat.AddSlider("time [s]", 0.0, r.tf_s, 0.01, 0.0)
+    meshcat.AddSlider("energy [J]", min(0.0, min(table["e"])), max(table["e"]) + 1.0, 0.1, 0.0)
+    for n in table["names"]:
+        meshcat.AddSlider(f"{n} [rad/s]", 0.0, w_max, 0.1, 0.0)
+    last = [-1.0]
+
+    def monitor(context):
+        t = context.get_time()
+        if t - last[0] >= 0.1:
+            last[0] = t
+            meshcat.SetSliderValue("time [s]", t)
+            meshcat.SetSliderValue("energy [J]", float(np.interp(t, table["t"], table["e"])))
+            for j, n in enumerate(table["names"]):
+                meshcat.SetSliderValue(f"{n} [rad/s]", float(np.interp(
+                    t, table["t"], [row[j] for row in table["w"]])))
+        return EventStatus.Succeeded()
+    simulator.set_monitor(monitor)
+
+
+def _css(c: Rgba) -> str:
+    return f"rgb({int(255 * c.r())},{int(255 * c.g())},{int(255 * c.b())})"
+
+
+HUD_TEMPLATE = """
+<div id="drake-energy-hud" style="position:absolute; left:10px; bottom:10px; z-index:10;
+  font:13px/1.35 sans-serif; color:#111; background:rgba(255,255,255,0.88); padding:8px 10px;
+  border-radius:6px; pointer-events:none; min-width:260px">
+  <div style="font-weight:bold">__TITLE__</div>
+  <div>__LEGEND__</div>
+  <div id="drake-energy-readout" style="font-family:monospace; margin-top:4px"></div>
+</div>
+<div id="drake-energy-start" class="drake-energy-label" style="color:__START__">start</div>
+<div id="drake-energy-goal" class="drake-energy-label" style="color:__GOAL__">goal</div>
+<style>.drake-energy-label {position:absolute; z-index:9; font:bold 14px sans-serif;
+  pointer-events:none; text-shadow:0 0 3px #fff, 0 0 3px #fff}</style>
+<script>
+(function() {
+  const data = __DATA__;
+  function at(t, ts, ys) {  // linear interpolation in the 20 Hz read-out table
+    if (t <= ts[0]) return ys[0];
+    for (let k = 1; k < ts.length; k++) if (t <= ts[k]) {
+      const s = (t - ts[k - 1]) / (ts[k] - ts[k - 1]);
+      return ys[k - 1] + s * (ys[k] - ys[k - 1]);
+    }
+    return ys[ys.length - 1];
+  }
+  function place(id, path) {
+    const el = document.getElementById(id);
+    try {
+      const THREE = MeshCat.THREE;
+      const p = viewer.scene_tree.find(path).object.getWorldPosition(new THREE.Vector3());
+      p.project(viewer.camera);
+      const rect = viewer.renderer.domElement.getBoundingClientRect();
+      el.style.left = (rect.left + (p.x + 1) / 2 * rect.width + 8) + "px";
+      el.style.top = (rect.top + (1 - p.y) / 2 * rect.height - 8) + "px";
+      el.style.display = p.z < 1 ? "block" : "none";
+    } catch (e) { el.style.display = "none"; }
+  }
+  function tick() {
+    let t = 0;
+    try {
+      const a = viewer.animator;
+      t = a.actions.length ? a.actions[0].time : a.time;
+    } catch (e) {}
+    const lines = data.map(d => {
+      const w = d.names.map((n, j) => at(t, d.t, d.w.map(r => r[j])).toFixed(0)).join(" ");
+      return "t " + Math.min(t, d.t[d.t.length - 1]).toFixed(2) + " s  E " +
+        at(t, d.t, d.e).toFixed(0) + " J  w " + w + " rad/s";
+    });
+    document.getElementById("drake-energy-readout").innerHTML = lines.join("<br>");
+    place("drake-energy-start", ["drake_energy", "start"]);
+    place("drake-energy-goal", ["drake_energy", "goal"]);
+    requestAnimationFrame(tick);
+  }
+  requestAnimationFrame(tick);
+})();
+</script>
+"""
+
+
+def hud_html(results, scale: float) -> str:
+    """The page's overlay: title, legend, and time / energy / rotor-speed read-outs that
+    follow the animation; start and goal labels that follow the camera."""
+    r0 = results[0]
+    p = r0.problem
+    what = p.get("name") or (f"{p.get('start')} -> {p.get('goal')} m" if "goal" in p else "")
+    title = (f"{r0.vehicle}: {what}" if len(results) == 1
+             else f"{len(results)} flights side by side")
+    swatch = ('<span style="display:inline-block; width:18px; height:4px; margin:0 4px 3px 0;'
+              ' background:{}"></span>{}')
+    legend = [swatch.format(_css(PATH_COLORS[i % len(PATH_COLORS)]), html.escape(_label(r)))
+              for i, r in enumerate(results)]
+    legend.append(swatch.format(_css(MOTOR1), "motor 1") + " &nbsp; "
+                  + swatch.format(_css(START), "start") + " &nbsp; "
+                  + swatch.format(_css(GOAL), "goal")
+                  + (f" &nbsp; drone drawn {scale:.1f}x" if scale > 1.0 else ""))
+    data = json.dumps([_readout_table(r) for r in results])
+    return (HUD_TEMPLATE.replace("__TITLE__", html.escape(title))
+            .replace("__LEGEND__", "<br>".join(legend)).replace("__DATA__", data)
+            .replace("__START__", _css(START)).replace("__GOAL__", _css(GOAL)))
+
+
 def write_html(result, path, *, spin_scale: float = 0.02) -> None:
-    """Record the replay (one result or a list) and write a standalone page."""
-    meshcat = replay(result, realtime=False, spin_scale=spin_scale)
+    """Record the replay (one result or a list) and write a standalone page with its
+    overlay (:func:`hud_html`).  The recording server it needs is started quietly."""
+    results = list(result) if isinstance(result, (list, tuple)) else [result]
+    drake_log = logging.getLogger("drake")
+    level = drake_log.level
+    drake_log.setLevel(logging.WARNING)  # no "Meshcat listening ..." for a file
+    try:
+        meshcat = start_meshcat()
+    finally:
+        drake_log.setLevel(level)
+    replay(results, meshcat=meshcat, realtime=False, spin_scale=spin_scale)
+    _, _, scale = framing([_world_path(r) for r in results])
+    page = meshcat.StaticHtml()
+    cut = page.rfind("</body>")
     with open(path, "w") as f:
-        f.write(meshcat.StaticHtml())
+        f.write(page[:cut] + hud_html(results, scale) + page[cut:])

@@ -2,6 +2,7 @@
 
 import shutil
 import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -112,7 +113,6 @@ def test_side_by_side_and_planar_pages(page, tmp_path):
 
 def test_ctrl_c_during_playback_exits_130_without_a_traceback(page):
     import signal
-    import sys
     d, _ = page
     proc = subprocess.Popen([sys.executable, "-m", "drake_energy.cli", "replay",
                              str(d / "r.json")], stdout=subprocess.PIPE,
@@ -122,3 +122,68 @@ def test_ctrl_c_during_playback_exits_130_without_a_traceback(page):
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=30)
     assert proc.returncode == 130 and "Traceback" not in err, err
+
+
+def _flight_page(tmp_path, goal, tf):
+    from drake_energy import FixedTime, Problem, SolveOptions, phantom2, solve
+    from drake_energy.replay import write_html
+    r = solve(Problem(phantom2(), goal, time=FixedTime(tf)), SolveOptions(knots=31))
+    html = tmp_path / f"flight{int(goal[0])}.html"
+    write_html(r, html)
+    return r, html
+
+
+def _drone_pixels(html, out_dir):
+    """Pixels that change while the drone flies (the drone at two moments), outside the
+    overlay box (bottom left) and MeshCat's control bar (top)."""
+    a = _screenshot(html, out_dir / "a.png", 1500)
+    b = _screenshot(html, out_dir / "b.png", 5000)
+    changed = np.abs(a - b).sum(axis=2) > 40
+    changed[:30, :] = False  # "Open Controls"
+    changed[480:, :400] = False  # the overlay's read-outs change too
+    return int(changed.sum())
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="Debian's chromium is not installed "
+                    "(apt-get install chromium)")
+@pytest.mark.parametrize("goal, tf", [((10.0, 0.0, 2.0), 8.0), ((60.0, 0.0, 5.0), 30.0)])
+def test_the_drone_stays_visible_from_a_10_m_to_a_60_m_flight(tmp_path, goal, tf):
+    from drake_energy.replay import drone_scale, framing
+    r, html = _flight_page(tmp_path, goal, tf)
+    pixels = _drone_pixels(html, tmp_path)
+    # Drawn at true size, a 0.6 m drone on a 60 m flight framed whole covers ~10 pixels.
+    assert pixels > 200, pixels
+    _, extent, scale = framing([np.vstack([r.state("x"), r.state("y"), r.state("z")])])
+    assert scale == pytest.approx(drone_scale(extent)) and (scale > 9 if goal[0] == 60 else
+                                                            scale < 2)
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="Debian's chromium is not installed "
+                    "(apt-get install chromium)")
+def test_the_page_shows_time_energy_rotor_speeds_and_labels_start_and_goal(page):
+    import re
+    d, html = page
+    dom = subprocess.run([CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu",
+                          "--enable-unsafe-swiftshader", "--use-angle=swiftshader",
+                          "--no-first-run", f"--user-data-dir={d / 'dom-profile'}",
+                          "--window-size=900,600", "--virtual-time-budget=4000", "--dump-dom",
+                          html.as_uri()], capture_output=True, text=True, timeout=180).stdout
+    readout = re.search(r'id="drake-energy-readout"[^>]*>([^<]*)<', dom).group(1)
+    t, e = re.match(r"t (\d+\.\d+) s\s+E (-?\d+) J\s+w( \d+){4} rad/s", readout).groups()[:2]
+    r = Result.load(d / "r.json")
+    assert 1.0 < float(t) <= r.tf_s  # the read-out follows the animation
+    # the energy read-out is the result's energy at that time
+    assert float(e) == pytest.approx(np.interp(float(t), r.t, r.state("energy_J")), abs=60)
+    for name in ("start", "goal"):
+        tag = re.search(rf'<div id="drake-energy-{name}"[^>]*>', dom).group(0)
+        assert "display: block" in tag and "left:" in tag, tag
+    assert "motor 1" in dom and "collocation" in dom
+
+
+def test_writing_a_page_announces_no_server(page, tmp_path):
+    d, _ = page
+    proc = subprocess.run([sys.executable, "-m", "drake_energy.cli", "replay",
+                           str(d / "r.json"), "--html", str(tmp_path / "q.html")],
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0
+    assert "listening" not in proc.stdout + proc.stderr and "http" not in proc.stdout

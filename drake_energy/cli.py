@@ -767,6 +767,9 @@ def main(argv=None) -> int:
     if threading.current_thread() is threading.main_thread():
         handler = signal.signal(signal.SIGINT, _on_interrupt if args.command == "solve"
                                 else signal.default_int_handler)
+    if args.command in ("plot", "sweep", "reproduce"):  # files, never a window
+        import matplotlib
+        matplotlib.use("Agg")
     STOP.clear()
     try:
         code = commands[args.command](args)

@@ -1,12 +1,11 @@
 """Matplotlib figures from results (compute elsewhere; each function takes data and optional
-axes and returns the figure)."""
+axes and returns the figure).  No backend is chosen here: notebooks show the figures inline,
+the CLI and scripts choose Agg."""
 
 from __future__ import annotations
 
-import matplotlib
-
-matplotlib.use("Agg", force=False)
-import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
 
 def plot_sweep(rows: list[dict], axes=None):
@@ -24,7 +23,7 @@ def plot_sweep(rows: list[dict], axes=None):
         ok = sorted((r for r in rows if r["goal"] == goal and r["success"]),
                     key=lambda r: r["value"])
         failed = [r for r in rows if r["goal"] == goal and not r["success"]]
-        label = f"M({goal})"
+        label = f"goal {tuple(goal) if not isinstance(goal, str) else goal} m"
         line, = ax_e.plot([r["value"] for r in ok], [r["energy_J"] for r in ok], "o-",
                           label=label)
         ax_t.plot([r["value"] for r in ok], [r["tf_s"] for r in ok], "o-", label=label,
@@ -32,9 +31,10 @@ def plot_sweep(rows: list[dict], axes=None):
         if failed:
             ax_e.plot([r["value"] for r in failed], [ax_e.get_ylim()[0]] * len(failed), "x",
                       color=line.get_color())
+    from .sweep import PARAMS
     param = rows[0]["param"] if rows else ""
     for ax, name in ((ax_e, "optimal energy [J]"), (ax_t, "optimal time [s]")):
-        ax.set_xlabel(param)
+        ax.set_xlabel(PARAMS.get(param, param))
         ax.set_ylabel(name)
         ax.grid(True, alpha=0.3)
         ax.ticklabel_format(axis="y", useOffset=False)
@@ -48,111 +48,135 @@ def _model(result):
     return result_model(result)
 
 
+def _dense(result, samples: int = 600):
+    """Times and states/inputs from the result's own interpolants (what the transcription
+    means between knots)."""
+    t = np.linspace(result.t[0], result.t[-1], samples)
+    x, u = result.sample(t)
+    return t, x, u
+
+
+def _power(result, t):
+    """Electrical power [W] at times t: the derivative of the energy interpolant."""
+    if "energy_J" not in result.state_names:
+        return None
+    k = result.state_names.index("energy_J")
+    return result.state_trajectory().derivative(1).vector_values(t)[k]
+
+
+def _title(result) -> str:
+    p = result.problem
+    what = p.get("name") or (f"{p.get('start')} -> {p.get('goal')} m" if "goal" in p else "")
+    return (f"{result.vehicle}: {what}\nenergy {result.energy_J:.1f} J, end time "
+            f"{result.tf_s:.2f} s ({result.method or 'result'})")
+
+
 def plot_histories(result, axes=None):
     """State and input histories of a result of any model, in its model's panels
-    (``Model.histories``) plus one for the inputs; times [s], units on every axis."""
+    (``Model.histories``), the inputs, the electrical power [W] and the energy [kJ]; drawn
+    from the transcription's interpolants; times [s], units on every axis."""
     model = _model(result)
     inputs = (model.input_label if tuple(result.input_names) == model.input_names
               else "inputs [N, N m]" if result.input_names[0] == "T" else "inputs")
     panels = list(model.histories) + [(inputs, tuple(result.input_names))]
+    t, x, u = _dense(result)
+    power = _power(result, t)
+    extra = [("power [W]", None), ("energy [kJ]", None)] if power is not None else []
     if axes is None:
-        cols = 3
-        rows = (len(panels) + cols - 1) // cols
-        fig, grid = plt.subplots(rows, cols, figsize=(4.3 * cols, 3.2 * rows), sharex=True)
-        axes = list(grid.flat)
-        for ax in axes[len(panels):]:
+        n = len(panels) + len(extra)
+        cols = 4 if n % 4 == 0 or n > 6 else 3
+        rows = (n + cols - 1) // cols
+        fig, grid = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.0 * rows + 0.6),
+                                 sharex=True, layout="constrained")
+        axes = list(np.atleast_1d(grid).flat)
+        for ax in axes[n:]:
             ax.axis("off")
+        fig.suptitle(_title(result), fontsize=11)
     else:
         axes = list(getattr(axes, "flat", axes))
         fig = axes[0].figure
-    for ax, (title, names) in zip(axes, panels):
+    hold = "steps-post" if result.input_interpolation == "zero_order_hold" else "default"
+    for ax, (label, names) in zip(axes, panels):
         for name in names:
-            values = (result.state(name) if name in result.state_names
-                      else result.input(name))
-            ax.plot(result.t, values, label=name)
-        ax.set_title(title, fontsize=10)
+            if name in result.state_names:
+                ax.plot(t, x[:, result.state_names.index(name)], label=name)
+            else:
+                ax.plot(result.t, result.input(name), label=name, drawstyle=hold)
+        ax.set_ylabel(label)
+        ax.legend(fontsize=7, loc="best")
+    if extra:
+        ax_p, ax_e = axes[len(panels):len(panels) + 2]
+        ax_p.plot(t, power, color="C3")
+        ax_p.set_ylabel("power [W]")
+        ax_e.plot(t, x[:, result.state_names.index("energy_J")] / 1e3, color="C4")
+        ax_e.set_ylabel("energy [kJ]")
+    for ax in axes[:len(panels) + len(extra)]:
         ax.set_xlabel("t [s]")
         ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=7)
-    fig.tight_layout()
     return fig
+
+
+def plot_states(result, axes=None):
+    """morbidi2016 Fig. 4 (position, velocity, attitude, rates, rotor speeds, inputs), with
+    power and energy: :func:`plot_histories`."""
+    return plot_histories(result, axes)
+
+
+def _equal_axes(ax, points: np.ndarray) -> None:
+    """The same scale on every axis (a 1 mm wiggle must not look like a hook)."""
+    lo, hi = points.min(axis=1), points.max(axis=1)
+    half = max(float((hi - lo).max()) / 2, 0.5) * 1.08
+    mid = (lo + hi) / 2
+    if points.shape[0] == 3:
+        ax.set_xlim(mid[0] - half, mid[0] + half)
+        ax.set_ylim(mid[1] - half, mid[1] + half)
+        ax.set_zlim(mid[2] - half, mid[2] + half)
+        ax.set_box_aspect((1, 1, 1))
+    else:
+        ax.set_aspect("equal", adjustable="datalim")
 
 
 def plot_path(results, ax=None, *, labels=None):
-    """The paths of results of one model in its position coordinates (``Model.path``):
-    3D axes for three, a plane for two."""
+    """The paths of results of one model in its position coordinates (``Model.path``),
+    3D axes for three, a plane for two, equal scales, start (o) and goal (*) marked;
+    legend: vehicle, energy and end time (or ``labels``)."""
+    results = list(results) if isinstance(results, (list, tuple)) else [results]
     model = _model(results[0])
     names = model.path
     if ax is None:
-        fig = plt.figure(figsize=(6, 5))
+        fig = plt.figure(figsize=(6.4, 5.6), layout="constrained")
         ax = fig.add_subplot(projection="3d" if len(names) == 3 else None)
     else:
         fig = ax.figure
+    points = []
     for i, r in enumerate(results):
-        lab = labels[i] if labels else f"{r.problem.get('goal')}"
-        line, = ax.plot(*[r.state(n) for n in names], label=lab)
+        t, x, _ = _dense(r)
+        p = np.vstack([x[:, r.state_names.index(n)] for n in names])
+        points.append(p)
+        lab = labels[i] if labels else f"{r.vehicle}: {r.energy_J:.0f} J, {r.tf_s:.2f} s"
+        line, = ax.plot(*p, label=lab)
         for w in r.extra.get("waypoints", []):  # the waypoints and their passing times
             ax.scatter(*[[c] for c in w["position"]], marker="D", color=line.get_color())
             ax.text(*w["position"], f"  t = {w['time_s']:.2f} s", fontsize=8)
+    first = points[0]
+    ax.scatter(*[[c] for c in first[:, 0]], marker="o", s=40, color="tab:green",
+               label="start", zorder=5)
+    ax.scatter(*[[c] for c in first[:, -1]], marker="*", s=120, color="tab:red",
+               label="goal", zorder=5)
     setters = (ax.set_xlabel, ax.set_ylabel) + ((ax.set_zlabel,) if len(names) == 3 else ())
     for set_label, name in zip(setters, names):
         set_label(f"{name} [m]")
-    ax.legend(fontsize=7)
-    return fig
-
-
-def plot_states(result, axes=None, *, label: str | None = None, style: str = "-"):
-    """State and input histories of a 3D result, as morbidi2016 Fig. 4 (2x3 panels).
-
-    Panels: position [m], velocity [m/s], attitude [rad], attitude rates [rad/s], rotor
-    speeds [rad/s], rotor accelerations [rad/s^2] (or thrust/torques for OCP-II results).
-    """
-    if axes is None:
-        fig, axes = plt.subplots(2, 3, figsize=(13, 6.5), sharex=True)
-    else:
-        fig = axes.flat[0].figure
-    axes = list(getattr(axes, "flat", axes))
-    t = result.t
-    groups = [("position [m]", ["x", "y", "z"]), ("velocity [m/s]", ["vx", "vy", "vz"]),
-              ("attitude [rad]", ["phi", "theta", "psi"]),
-              ("attitude rate [rad/s]", ["phi_dot", "theta_dot", "psi_dot"]),
-              ("rotor speed [rad/s]", ["w1", "w2", "w3", "w4"])]
-    for ax, (title, names) in zip(axes, groups):
-        for name in names:
-            if name in result.state_names:
-                ax.plot(t, result.state(name), style, label=f"{name}" + (f" {label}" if label
-                                                                           else ""))
-        ax.set_title(title, fontsize=10)
-    ax = axes[5]
-    for name in result.input_names:
-        ax.plot(t, result.input(name), style, label=name)
-    ax.set_title("inputs " + ("[rad/s^2]" if result.input_names[0] == "a1" else "[N, N m]"),
-                 fontsize=10)
-    for ax in axes:
-        ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=7)
-    for ax in axes[3:]:
-        ax.set_xlabel("t [s]")
-    fig.tight_layout()
+    _equal_axes(ax, np.hstack(points))
+    if len(results) == 1 and not labels:
+        ax.set_title(_title(results[0]), fontsize=10)
+    ax.legend(fontsize=8, loc="upper left")
     return fig
 
 
 def plot_path_3d(results, ax=None, *, labels=None):
-    """3D paths of one or more results (morbidi2016 Fig. 3, ganchaudhuri Fig. 2)."""
-    if ax is None:
-        fig = plt.figure(figsize=(6, 5))
-        ax = fig.add_subplot(projection="3d")
-    else:
-        fig = ax.figure
-    for i, r in enumerate(results):
-        lab = labels[i] if labels else f"{r.problem.get('goal')}"
-        ax.plot(r.state("x"), r.state("y"), r.state("z"), label=lab)
-        ax.scatter([r.state("x")[-1]], [r.state("y")[-1]], [r.state("z")[-1]], marker="o")
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
-    ax.set_zlabel("z [m]")
-    ax.legend(fontsize=7)
-    return fig
+    """3D paths of one or more results (morbidi2016 Fig. 3, ganchaudhuri Fig. 2):
+    :func:`plot_path`."""
+    return plot_path(results, ax, labels=labels)
 
 
 def plot_planar(results, axes=None, *, labels=None, styles=None):

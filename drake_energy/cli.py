@@ -208,8 +208,8 @@ def _add_reproduce(sub):
     """The ``reproduce`` command's arguments."""
     rr = sub.add_parser("reproduce", help="solve a paper's cases, write report.md and figures",
                         formatter_class=_Help)
-    rr.add_argument("paper", choices=["morbidi2016", "morbidi2021", "ganchaudhuri"],
-                    help="which paper's tables")
+    rr.add_argument("paper", help="which paper's tables: morbidi2016, morbidi2021 or "
+                                  "ganchaudhuri")
     rr.add_argument("--out", required=True, help="output directory")
     rr.add_argument("--quick", action="store_true", help="fewer cases and knots")
 

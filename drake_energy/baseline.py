@@ -34,6 +34,7 @@ Our readings, because the paper leaves them open (its quadrotor has no rotor sta
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from dataclasses import dataclass
@@ -45,9 +46,9 @@ from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from . import dynamics as dyn
 from .models import get_model, model_of
 from .errors import InputError
-from .params import Vehicle
+from .params import Disturbance, Vehicle
 from .results import Result
-from .systems import build_flight_diagram
+from .systems import build_disturbed_flight_diagram, build_flight_diagram, disturbance_wind
 
 
 MODEL = get_model("quadrotor3d")  # the controller flies the 16-state quadrotor
@@ -189,13 +190,16 @@ def _largest_feasible(feasible, iterations: int = 24) -> float:
 
 def simulate_baseline(vehicle: Vehicle, goal=(4.0, 5.0, 6.0), *, tf: float = 20.0,
                       psi_d: float = math.pi / 4, gains: BaselineGains = BaselineGains(),
-                      samples: int = 201, accuracy: float = 1e-6) -> Result:
+                      samples: int = 201, accuracy: float = 1e-6,
+                      disturbance: Disturbance | None = None) -> Result:
     """Fly the closed loop from hover at the origin for ``tf`` s; the motors' e*i energy.
 
     Returns a :class:`Result` in the solver's schema (``energy_J`` = motors' energy) so that
     replay and plots accept it; ``success`` means the flight ended within 10 cm of the goal
     (the boundary-layer sliding term leaves an offset of up to k3 / k2 = 3.3 cm per axis that
-    the integral in sigma removes only slowly).
+    the integral in sigma removes only slowly).  ``disturbance``: the same wind, gusts and
+    model error as ``drake-energy track`` (the controller keeps the nominal vehicle's
+    parameters; the flown vehicle has the errors).
     """
     if model_of(vehicle) is not MODEL:
         raise InputError("the sliding-mode baseline is morbidi2016's 3D quadrotor controller; "
@@ -207,12 +211,18 @@ def simulate_baseline(vehicle: Vehicle, goal=(4.0, 5.0, 6.0), *, tf: float = 20.
         raise InputError(f"--goal needs three finite coordinates X Y Z in m, got {goal}")
     start = time.perf_counter()
     builder = DiagramBuilder()
-    flight, parts = build_flight_diagram(vehicle)
+    if disturbance is None:
+        flight, parts = build_flight_diagram(vehicle)
+        accel_input = "rotor_accel"
+    else:
+        flight, parts = build_disturbed_flight_diagram(
+            disturbance.flown(vehicle), wind=disturbance_wind(disturbance, tf))
+        accel_input = "rotor_accel_command"
     builder.AddNamedSystem("flight", flight)
     ctrl = builder.AddNamedSystem("sliding_mode_controller",
                                   SlidingModeController(vehicle, goal, psi_d, gains))
     builder.Connect(flight.GetOutputPort("state"), ctrl.get_input_port(0))
-    builder.Connect(ctrl.GetOutputPort("rotor_accel"), flight.GetInputPort("rotor_accel"))
+    builder.Connect(ctrl.GetOutputPort("rotor_accel"), flight.GetInputPort(accel_input))
     diagram = builder.Build()
     simulator = Simulator(diagram)
     ResetIntegratorFromFlags(simulator, "runge_kutta3", ctrl.period)
@@ -220,6 +230,8 @@ def simulate_baseline(vehicle: Vehicle, goal=(4.0, 5.0, 6.0), *, tf: float = 20.
     context = simulator.get_mutable_context()
     x0 = np.zeros(16)
     x0[12:16] = vehicle.hover_speed
+    if disturbance is not None:
+        x0[[0, 2, 4]] += np.asarray(disturbance.initial_offset, float)
     parts["quad"].GetMyMutableContextFromRoot(context).SetContinuousState(x0)
     simulator.Initialize()
     ts = np.linspace(0.0, tf, samples)
@@ -250,4 +262,5 @@ def simulate_baseline(vehicle: Vehicle, goal=(4.0, 5.0, 6.0), *, tf: float = 20.
                           min_rotor_speed_rad_s=float(x[:, 12:16].min()),
                           energy_model="motor voltage x current, eqs. (1)-(3)"),
         extra=dict(integrator="runge_kutta3", integrator_accuracy=accuracy,
-                   controller_period_s=ctrl.period))
+                   controller_period_s=ctrl.period,
+                   disturbance=None if disturbance is None else dataclasses.asdict(disturbance)))

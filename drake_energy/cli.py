@@ -56,6 +56,7 @@ def _parser() -> argparse.ArgumentParser:
     _add_plot(sub)
     _add_vehicles(sub)
     _add_export(sub)
+    _add_track(sub)
     return p
 
 
@@ -232,6 +233,7 @@ def _add_baseline(sub):
                     help="k_po = k_do = 0.75 on all axes as printed (diverges in this model)")
     bl.add_argument("--no-speed-limit", action="store_true",
                     help="allocate rotor speeds without the w_max bound")
+    _add_disturbance(bl)
     bl.add_argument("--out", help="write the result JSON here (replay/plot accept it)")
 
 
@@ -276,6 +278,79 @@ def _add_export(sub):
                    help="--format mission: the home point [deg, deg, m]; x points east, y "
                         "north, z up, from it (default: 0 0 0)")
     e.add_argument("--out", required=True, help="file to write")
+
+
+def _add_disturbance(a, *, wind_help=""):
+    """The disturbance flags shared by ``track`` and ``baseline``."""
+    a.add_argument("--wind", type=float, nargs=3, metavar=("VX", "VY", "VZ"),
+                   help="constant wind, world frame [m/s]; it acts through the body drag "
+                        "(--drag, or the vehicle's reference_drag: Phantom 2 0.3 1/s)"
+                   + wind_help)
+    a.add_argument("--gusts", type=float, default=0.0, metavar="SIGMA",
+                   help="seeded band-limited gusts: standard deviation per axis [m/s]")
+    a.add_argument("--gust-bandwidth", type=float, default=0.5, metavar="HZ",
+                   help="corner frequency of the gusts [Hz]")
+    a.add_argument("--seed", type=int, default=0, help="seed of the gusts (first draw)")
+    a.add_argument("--drag", type=float, nargs=3, metavar=("BX", "BY", "BZ"),
+                   help="the flown vehicle's body-frame drag [1/s] (default: the plan's, "
+                        "or the vehicle's reference drag in wind)")
+    a.add_argument("--mass-error", type=float, default=1.0, metavar="F",
+                   help="flown mass = F x planned mass [-]")
+    a.add_argument("--inertia-error", type=float, default=1.0, metavar="F",
+                   help="flown inertia = F x planned inertia [-]")
+    a.add_argument("--thrust-error", type=float, default=1.0, metavar="F",
+                   help="flown propeller thrust and drag factors = F x planned [-]")
+    a.add_argument("--resistance-error", type=float, default=1.0, metavar="F",
+                   help="flown motor resistance = F x planned [-] (energy only)")
+    a.add_argument("--start-offset", type=float, nargs="+", metavar="D",
+                   help="initial position error [m]: DX DY DZ (planar: DX DZ) (default: "
+                        "none)")
+
+
+def _disturbance(args):
+    from .params import Disturbance
+    offset = tuple(args.start_offset or ())
+    offset = offset + (0.0,) * (3 - len(offset)) if len(offset) <= 3 else offset
+    return Disturbance(wind=tuple(args.wind or (0.0, 0.0, 0.0)), gust_sigma=args.gusts,
+                       gust_bandwidth_hz=args.gust_bandwidth, mass_factor=args.mass_error,
+                       inertia_factor=args.inertia_error, thrust_factor=args.thrust_error,
+                       resistance_factor=args.resistance_error, initial_offset=offset,
+                       drag=tuple(args.drag) if args.drag else None, seed=args.seed)
+
+
+def _add_track(sub):
+    """The ``track`` command's arguments."""
+    t = sub.add_parser(
+        "track", help="fly a result in closed loop (TVLQR) under wind and model error",
+        formatter_class=_Help,
+        description="Track the planned trajectory with a time-varying LQR (Drake's "
+                    "FiniteHorizonLinearQuadraticRegulator on the vehicle's LeafSystem, "
+                    "integral action, 200 Hz) in a Diagram with the flown vehicle, rotor "
+                    "limits, motors and energy meter; print planned vs realized energy "
+                    "(the motors' e*i), terminal and tracking errors, time at a rotor limit.")
+    t.add_argument("result", help="result JSON written by solve --out")
+    t.add_argument("--vehicle", help=VEHICLE_HELP + " (default: the result's preset)")
+    _add_disturbance(t)
+    t.add_argument("--max-rotor-speed", type=float,
+                   help="the flown rotors' speed limit [rad/s] (default: the plan's; plan "
+                        "with a margin below it to leave the controller room)")
+    t.add_argument("--max-rotor-accel", type=float,
+                   help="the flown rotors' acceleration limit [rad/s^2] (default: the plan's)")
+    t.add_argument("--end-tol", type=float, default=0.1, metavar="M",
+                   help="success: the flight ends within M metres of the planned end")
+    t.add_argument("--baseline", action="store_true",
+                   help="also fly morbidi2016's sliding-mode baseline to the same goal in the "
+                        "same time and disturbance, and compare (3D)")
+    t.add_argument("--monte-carlo", type=int, metavar="N",
+                   help="fly N gust draws (seeds --seed ...) in parallel; needs --gusts")
+    t.add_argument("--workers", type=int, help="local worker processes (default: cores)")
+    t.add_argument("--dask-scheduler", metavar="ADDRESS",
+                   help="run the draws on this Dask distributed scheduler instead")
+    t.add_argument("--csv", help="--monte-carlo: one row per draw to this CSV")
+    t.add_argument("--figure", help="--monte-carlo: histogram of energy and terminal error "
+                                    "(PNG); else planned vs flown histories (PNG)")
+    t.add_argument("--out", help="write the flown flight as a result JSON (replay and plot "
+                                 "show it against the plan)")
 
 
 def _tolerances(args):
@@ -380,6 +455,9 @@ def cmd_plot(args) -> int:
     figures = [(f"{stem}_states.png", plot_histories(r)), (f"{stem}_path.png", plot_path([r]))]
     if r.extra.get("history_J"):  # an indirect solve: its convergence (morbidi2021 Fig. 4a)
         figures.append((f"{stem}_convergence.png", plot_convergence(r)))
+    if isinstance(r.extra.get("planned"), dict):  # a tracked flight: planned vs flown
+        from .plots import plot_tracking
+        figures.append((f"{stem}_tracking.png", plot_tracking(r)))
     for name, fig in figures:
         fig.savefig(out / name, dpi=110)
         print(f"wrote {out / name}")
@@ -655,7 +733,7 @@ def cmd_solve(args) -> int:
 def _finish(args, result, why: str) -> int:
     """Report a failure with its status, write ``--out`` (marked), return the exit code."""
     if not result.success:
-        print(f"drake-energy: error: solve failed: {why}", file=sys.stderr)
+        print(f"drake-energy: error: {why}", file=sys.stderr)
     if args.out:
         result.save(args.out)
         print(f"wrote {args.out}" + ("" if result.success else " (marked success: false)"))
@@ -692,8 +770,9 @@ def cmd_baseline(args) -> int:
     gains = BaselineGains.paper() if args.paper_gains else BaselineGains()
     if args.no_speed_limit:
         gains = replace(gains, limit_rotor_speed=False)
+    d = _disturbance(args)
     r = simulate_baseline(vehicle, tuple(args.goal), tf=args.tf, psi_d=args.goal_yaw,
-                          gains=gains)
+                          gains=gains, disturbance=None if d == type(d)() else d)
     v = r.verification
     print(f"vehicle        {r.vehicle}   closed-loop sliding-mode baseline   goal "
           f"{r.problem['goal']} m\n"
@@ -737,6 +816,80 @@ def cmd_export(args) -> int:
     return 0
 
 
+def cmd_track(args) -> int:
+    from .results import Result
+    from .tracking import summary, track
+    r = Result.load(args.result)
+    for path, flag in ((args.out, "--out"), (args.csv, "--csv"), (args.figure, "--figure")):
+        _writable(path, flag)
+    d = _disturbance(args)
+    limits = dict(w_max=args.max_rotor_speed, max_rotor_accel=args.max_rotor_accel)
+    if args.monte_carlo is not None:
+        return _monte_carlo(args, r, d, limits)
+    flown = track(r, d, vehicle=args.vehicle, end_tol=args.end_tol, **limits)
+    print(summary(flown))
+    if args.baseline:
+        print(_baseline_comparison(r, d, flown, args.vehicle))
+    if args.figure:
+        from .plots import plot_tracking
+        plot_tracking(flown).savefig(args.figure, dpi=110)
+        print(f"wrote {args.figure}")
+    return _finish(args, flown, f"the tracked flight ends "
+                                f"{flown.extra['terminal_error_m']:.3f} m from the planned end")
+
+
+def _baseline_comparison(r, d, flown, vehicle) -> str:
+    """The sliding-mode baseline under the same disturbance, to the same goal, in the same
+    time: its energy and end error against the tracked optimum."""
+    from .baseline import simulate_baseline
+    from .tracking import planned_vehicle
+    p = r.problem
+    if p.get("model") != "quadrotor3d":
+        raise InputError("--baseline is morbidi2016's 3D controller; this result is planar")
+    b = simulate_baseline(planned_vehicle(r, vehicle), tuple(p["goal"]), tf=r.tf_s,
+                          psi_d=p.get("goal_yaw", 0.0), disturbance=d)
+    err = b.verification["terminal_position_error_m"]
+    saved = b.energy_J - flown.energy_J
+    return (f"baseline       sliding mode, same disturbance: {b.energy_J:.2f} J, ends "
+            f"{err * 100:.2f} cm from the goal\n"
+            f"saving         {saved:.2f} J ({100 * saved / b.energy_J:.2f} %) by the "
+            "optimal trajectory + tracking")
+
+
+def _monte_carlo(args, r, d, limits) -> int:
+    import math
+
+    from .sweep import MC_COLUMNS, Interrupted, monte_carlo, write_rows
+    if not args.csv:
+        raise InputError("--monte-carlo writes its draws to --csv FILE")
+    try:
+        rows = monte_carlo(r, d, args.monte_carlo, vehicle=args.vehicle,
+                           workers=args.workers, dask_scheduler=args.dask_scheduler, **limits)
+    except Interrupted as stop:
+        done = [row for row in stop.results if row is not None]
+        write_rows(done, args.csv, MC_COLUMNS)
+        print(f"\ndrake-energy: interrupted; wrote the {len(done)} draws done to {args.csv}",
+              file=sys.stderr)
+        raise
+    write_rows(rows, args.csv, MC_COLUMNS)
+    flown = [row for row in rows if row.get("realized_energy_J") is not None]
+    ok = sum(row["success"] for row in rows)
+    print(f"wrote {args.csv}: {len(rows)} draws, {ok} within {args.end_tol:g} m")
+    if flown:
+        e = [row["realized_energy_J"] for row in flown]
+        t = [row["terminal_error_m"] for row in flown]
+        mean = sum(e) / len(e)
+        sd = math.sqrt(sum((v - mean) ** 2 for v in e) / max(1, len(e) - 1))
+        print(f"energy         planned {flown[0]['planned_energy_J']:.2f} J, realized "
+              f"{mean:.2f} +- {sd:.2f} J (min {min(e):.2f}, max {max(e):.2f})\n"
+              f"end error      mean {100 * sum(t) / len(t):.2f} cm, max {100 * max(t):.2f} cm")
+    if args.figure:
+        from .plots import plot_monte_carlo
+        plot_monte_carlo(rows).savefig(args.figure, dpi=110)
+        print(f"wrote {args.figure}")
+    return 0 if ok == len(rows) else 1
+
+
 INTERRUPTED = 130  # the shell's exit code for Ctrl-C
 
 
@@ -760,14 +913,14 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     commands = {"solve": cmd_solve, "sweep": cmd_sweep, "plot": cmd_plot,
                 "replay": cmd_replay, "reproduce": cmd_reproduce, "baseline": cmd_baseline,
-                "vehicles": cmd_vehicles, "export": cmd_export}
+                "vehicles": cmd_vehicles, "export": cmd_export, "track": cmd_track}
     if args.command not in commands:
         parser.error(f"unknown command {args.command}")
     handler = None
     if threading.current_thread() is threading.main_thread():
         handler = signal.signal(signal.SIGINT, _on_interrupt if args.command == "solve"
                                 else signal.default_int_handler)
-    if args.command in ("plot", "sweep", "reproduce"):  # files, never a window
+    if args.command in ("plot", "sweep", "reproduce", "track"):  # files, never a window
         import matplotlib
         matplotlib.use("Agg")
     STOP.clear()

@@ -181,6 +181,7 @@ class Vehicle(_RotorLimits):
     source: str = ""
     drag: tuple = (0.0, 0.0, 0.0)  # linear drag along the body x, y, z axes [1/s]
     wind: tuple = (0.0, 0.0, 0.0)  # velocity of the air it flies in, world frame [m/s]
+    reference_drag: tuple = (0.0, 0.0, 0.0)  # drag the flown vehicle meets in wind [1/s]
 
     model_name = "quadrotor3d"  # class constant: drake_energy.models.quadrotor3d
     n_rotors = 4
@@ -344,3 +345,84 @@ class PlanarVehicle(_RotorLimits):
         if not (m > 0 and math.isfinite(m)):
             raise InputError(f"mass must be a positive number of kg, got {m}")
         return dataclasses.replace(self, m=float(m))
+
+
+@dataclass(frozen=True)
+class Disturbance:
+    """What the flown vehicle meets that the plan did not know (``drake-energy track``).
+
+    Model error as factors on the planned vehicle's values [-]; wind as a constant vector
+    plus seeded band-limited gusts [m/s, world], acting through linear body-frame drag
+    ``drag`` [1/s] (None: the plan's drag, or -- when there is wind and the plan has none --
+    the vehicle's documented ``reference_drag``); an initial position offset [m].
+    """
+
+    wind: tuple = (0.0, 0.0, 0.0)  # constant wind, world frame [m/s]
+    gust_sigma: float = 0.0  # standard deviation of the gusts per axis [m/s]
+    gust_bandwidth_hz: float = 0.5  # gusts are filtered white noise with this corner [Hz]
+    mass_factor: float = 1.0  # flown mass / planned mass [-]
+    inertia_factor: float = 1.0  # flown / planned inertia [-]
+    thrust_factor: float = 1.0  # flown / planned kappa_b and kappa_tau (propellers) [-]
+    resistance_factor: float = 1.0  # flown / planned motor resistance R [-]
+    initial_offset: tuple = (0.0, 0.0, 0.0)  # start position error [m]
+    drag: tuple | None = None  # drag of the flown vehicle [1/s] (see above)
+    seed: int = 0  # seed of the gusts
+
+    def __post_init__(self):
+        for name in ("mass_factor", "inertia_factor", "thrust_factor", "resistance_factor"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+                raise InputError(f"{name.replace('_factor', '')} error factor must be a "
+                                 f"positive number, got {value}")
+        if not (math.isfinite(self.gust_sigma) and self.gust_sigma >= 0):
+            raise InputError(f"--gusts must be a standard deviation >= 0 [m/s], got "
+                             f"{self.gust_sigma}")
+        if not self.gust_bandwidth_hz > 0:
+            raise InputError("the gust bandwidth must be positive [Hz]")
+        for name in ("wind", "initial_offset") + (("drag",) if self.drag is not None else ()):
+            value = getattr(self, name)
+            if len(value) != 3 or not all(math.isfinite(c) for c in value):
+                raise InputError(f"{name} needs three finite numbers, got {value}")
+        if self.drag is not None and min(self.drag) < 0:
+            raise InputError(f"drag coefficients must be >= 0 [1/s], got {self.drag}")
+
+    @property
+    def windy(self) -> bool:
+        return any(self.wind) or self.gust_sigma > 0
+
+    def flown(self, vehicle):
+        """The vehicle as flown: the planned one with these errors."""
+        if isinstance(vehicle, PlanarVehicle):
+            return self._flown_planar(vehicle)
+        a = vehicle.airframe
+        f = self.inertia_factor
+        airframe = dataclasses.replace(a, m=a.m * self.mass_factor, I_x=a.I_x * f,
+                                       I_y=a.I_y * f, I_z=a.I_z * f)
+        kb, kt = vehicle.kappa_b * self.thrust_factor, vehicle.kappa_tau * self.thrust_factor
+        energy, motor = vehicle.energy, vehicle.motor
+        if motor is not None:  # the energy coefficients follow the motor and the propellers
+            motor = dataclasses.replace(motor, R=motor.R * self.resistance_factor)
+            energy = EnergyCoefficients.from_motor(motor, kt, vehicle.J)
+        elif self.resistance_factor != 1.0:
+            raise InputError(f"vehicle '{vehicle.name}' is given by energy coefficients, "
+                             "without a motor resistance to change")
+        drag = self.drag
+        if drag is None:
+            drag = vehicle.drag if any(vehicle.drag) or not self.windy else vehicle.reference_drag
+        if self.windy and not any(drag):
+            raise InputError(f"wind acts through drag, and vehicle '{vehicle.name}' has none "
+                             "(no [air] reference_drag in its file): give --drag BX BY BZ")
+        return dataclasses.replace(vehicle, airframe=airframe, kappa_b=kb, kappa_tau=kt,
+                                   energy=energy, motor=motor, drag=tuple(drag),
+                                   wind=tuple(float(c) for c in self.wind))
+
+    def _flown_planar(self, vehicle):
+        if self.windy or self.drag is not None:
+            raise InputError("the planar model has its own drag and no wind input; wind, "
+                             "gusts and --drag are for the 3D quadrotor")
+        kb, kt = vehicle.kappa_b * self.thrust_factor, vehicle.kappa_tau * self.thrust_factor
+        motor = dataclasses.replace(vehicle.motor, R=vehicle.motor.R * self.resistance_factor)
+        return dataclasses.replace(vehicle, m=vehicle.m * self.mass_factor,
+                                   I=vehicle.I * self.inertia_factor, kappa_b=kb, kappa_tau=kt,
+                                   motor=motor,
+                                   energy=EnergyCoefficients.from_motor(motor, kt, vehicle.J))

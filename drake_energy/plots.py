@@ -249,3 +249,63 @@ def plot_xz(results, ax=None, *, labels=None, styles=None):
     ax.legend(fontsize=8)
     fig.tight_layout()
     return fig
+
+
+def plot_monte_carlo(rows: list[dict], axes=None):
+    """Histograms of realized energy [J] (the planned energy marked) and terminal error
+    [cm] over Monte Carlo draws of the closed-loop tracking."""
+    if axes is None:
+        fig, axes = plt.subplots(1, 2, figsize=(10, 4), layout="constrained")
+    else:
+        fig = axes[0].figure
+    ok = [r for r in rows if r.get("realized_energy_J") is not None
+          and np.isfinite(r["realized_energy_J"])]
+    ax_e, ax_t = axes
+    ax_e.hist([r["realized_energy_J"] for r in ok], bins=max(5, len(ok) // 3), color="C0")
+    if ok:
+        ax_e.axvline(ok[0]["planned_energy_J"], color="k", ls="--", label="planned")
+        ax_e.legend(fontsize=8)
+    ax_e.set_xlabel("realized energy [J]")
+    ax_t.hist([100 * r["terminal_error_m"] for r in ok], bins=max(5, len(ok) // 3),
+              color="C1")
+    ax_t.set_xlabel("terminal error [cm]")
+    for ax in axes:
+        ax.set_ylabel("draws [-]")
+        ax.grid(True, alpha=0.3)
+    fig.suptitle(f"closed-loop tracking, {len(ok)} of {len(rows)} draws flown", fontsize=10)
+    return fig
+
+
+def plot_tracking(flown, axes=None):
+    """Planned (dashed) against flown (solid) position [m] and rotor speeds [rad/s], the
+    tracking error [cm] and the energy [kJ] of a ``drake-energy track`` result."""
+    from .results import Result
+    planned = Result.from_dict(flown.extra["planned"])
+    model = _model(flown)
+    if axes is None:
+        fig, grid = plt.subplots(2, 2, figsize=(11, 7), sharex=True, layout="constrained")
+        axes = list(grid.flat)
+        fig.suptitle(f"{flown.vehicle}: planned (dashed) and flown (solid)", fontsize=11)
+    else:
+        axes = list(getattr(axes, "flat", axes))
+        fig = axes[0].figure
+    t, xp, _ = _dense(planned)
+    for name in model.position_names:
+        line, = axes[0].plot(flown.t, flown.state(name), label=name)
+        axes[0].plot(t, xp[:, planned.state_names.index(name)], "--", color=line.get_color())
+    axes[0].set_ylabel("position [m]")
+    for name in model.state_names[model.rotors]:
+        line, = axes[1].plot(flown.t, flown.state(name), label=name)
+        axes[1].plot(t, xp[:, planned.state_names.index(name)], "--", color=line.get_color())
+    axes[1].set_ylabel("rotor speed [rad/s]")
+    axes[2].plot(flown.t, 100 * np.asarray(flown.extra["tracking_error_m"]))
+    axes[2].set_ylabel("tracking error [cm]")
+    axes[3].plot(flown.t, flown.state("energy_J") / 1e3, label="flown")
+    axes[3].plot(t, xp[:, planned.state_names.index("energy_J")] / 1e3, "--", label="planned")
+    axes[3].set_ylabel("energy [kJ]")
+    for ax in axes:
+        ax.set_xlabel("t [s]")
+        ax.grid(True, alpha=0.3)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=7)
+    return fig

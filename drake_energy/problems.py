@@ -224,7 +224,9 @@ class Problem(_FlightProblem):
     terminal_weight = None  # the goal state is a hard constraint
 
     def _describe_extra(self) -> dict:
-        return dict(start_yaw=self.start_yaw, goal_yaw=self.goal_yaw)
+        v = self.vehicle
+        return dict(start_yaw=self.start_yaw, goal_yaw=self.goal_yaw, drag=list(v.drag),
+                    wind=list(v.wind))
 
     def __post_init__(self):
         self._require_dimension(3, "give a 2D goal X Z (PlanarProblem), not a 3D one")

@@ -43,10 +43,12 @@ class QuadrotorGeometry(LeafSystem):
     def __init__(self, scene_graph: SceneGraph, rotor_arms=(0.0, np.pi / 2, np.pi,
                                                             3 * np.pi / 2),
                  arm: float = 0.175, prop_radius: float = 0.12, name: str = "quadrotor",
-                 scale: float = 1.0):
+                 scale: float = 1.0, alpha: float = 1.0):
         """``scale``: the drone is drawn this many times its size [-] (see
-        :func:`drone_scale`), so that it stays readable on a long flight."""
+        :func:`drone_scale`), so that it stays readable on a long flight; ``alpha`` its
+        opacity (a planned flight shown as a ghost beside the flown one)."""
         super().__init__()
+        self.alpha = float(alpha)
         self.source_id = scene_graph.RegisterSource(f"drake_energy_{name}")
         arm, prop_radius = arm * scale, prop_radius * scale
         self.scale = scale
@@ -79,7 +81,7 @@ class QuadrotorGeometry(LeafSystem):
         g = scene_graph.RegisterGeometry(
             self.source_id, frame, GeometryInstance(X or RigidTransform(), shape, name))
         scene_graph.AssignRole(self.source_id, g, MakePhongIllustrationProperties(
-            [color.r(), color.g(), color.b(), color.a()]))
+            [color.r(), color.g(), color.b(), color.a() * self.alpha]))
 
     def _calc_poses(self, context, output):
         q = self.get_input_port(0).Eval(context)
@@ -162,7 +164,23 @@ def drone_scale(extent: float) -> float:
     return max(1.0, extent / (10 * 0.6))  # 0.6 m: span of the drawn airframe + propellers
 
 
+def with_ghosts(result) -> list:
+    """The results to show: each tracked flight (``drake-energy track --out``) is preceded
+    by its plan, marked as a ghost."""
+    results = list(result) if isinstance(result, (list, tuple)) else [result]
+    out = []
+    for r in results:
+        if isinstance(r.extra.get("planned"), dict):
+            plan = Result.from_dict(r.extra["planned"])
+            plan.extra["ghost"] = True
+            out.append(plan)
+        out.append(r)
+    return out
+
+
 def _label(r: Result) -> str:
+    if r.extra.get("ghost"):
+        return f"planned (ghost): {r.energy_J:.0f} J in {r.tf_s:.2f} s"
     what = r.method or "result"
     return f"{r.vehicle} {what}: {r.energy_J:.0f} J in {r.tf_s:.2f} s"
 
@@ -177,7 +195,7 @@ def replay(result, *, meshcat: Meshcat | None = None, realtime: bool = True,
     control panel shows read-outs of the time [s], the energy spent so far [J] and the
     rotor speeds [rad/s] of the first result as the flight plays (:func:`write_html`
     draws them on the page)."""
-    results = list(result) if isinstance(result, (list, tuple)) else [result]
+    results = with_ghosts(result)
     meshcat = meshcat or start_meshcat()
     paths = [_world_path(r) for r in results]
     center, extent, scale = framing(paths)
@@ -185,8 +203,9 @@ def replay(result, *, meshcat: Meshcat | None = None, realtime: bool = True,
     scene_graph = builder.AddSystem(SceneGraph())
     for i, (r, path) in enumerate(zip(results, paths)):
         model = result_model(r)
-        geometry = builder.AddSystem(QuadrotorGeometry(scene_graph, model.rotor_arms,
-                                                       name=f"quadrotor{i}", scale=scale))
+        geometry = builder.AddSystem(QuadrotorGeometry(
+            scene_graph, model.rotor_arms, name=f"quadrotor{i}", scale=scale,
+            alpha=0.3 if r.extra.get("ghost") else 1.0))
         source = builder.AddSystem(TrajectorySource(pose_trajectory(r, spin_scale)))
         builder.Connect(source.get_output_port(0), geometry.get_input_port(0))
         builder.Connect(geometry.get_output_port(0),
@@ -338,7 +357,7 @@ def hud_html(results, scale: float) -> str:
 def write_html(result, path, *, spin_scale: float = 0.02) -> None:
     """Record the replay (one result or a list) and write a standalone page with its
     overlay (:func:`hud_html`).  The recording server it needs is started quietly."""
-    results = list(result) if isinstance(result, (list, tuple)) else [result]
+    results = with_ghosts(result)
     drake_log = logging.getLogger("drake")
     level = drake_log.level
     drake_log.setLevel(logging.WARNING)  # no "Meshcat listening ..." for a file
@@ -346,7 +365,8 @@ def write_html(result, path, *, spin_scale: float = 0.02) -> None:
         meshcat = start_meshcat()
     finally:
         drake_log.setLevel(level)
-    replay(results, meshcat=meshcat, realtime=False, spin_scale=spin_scale)
+    replay([r for r in results if not r.extra.get("ghost")], meshcat=meshcat, realtime=False,
+           spin_scale=spin_scale)
     _, _, scale = framing([_world_path(r) for r in results])
     page = meshcat.StaticHtml()
     cut = page.rfind("</body>")

@@ -190,3 +190,81 @@ def read_csv(path) -> list[dict]:
             row[key] = float(row[key]) if row[key] not in ("", None) else float("nan")
         row["success"] = row["success"] == "True"
     return rows
+
+
+# -- Monte Carlo of the closed-loop tracking (drake-energy track --monte-carlo N) -----------
+MC_COLUMNS = ["seed", "wind_x", "wind_y", "wind_z", "gust_sigma", "mass_factor",
+              "inertia_factor", "thrust_factor", "resistance_factor", "planned_energy_J",
+              "realized_energy_J", "energy_change_pct", "terminal_error_m",
+              "max_tracking_error_m", "time_at_rotor_limit_s", "success", "status"]
+
+
+@dataclass(frozen=True)
+class TrackJob:
+    """One Monte Carlo draw: the plan (a result dict), its disturbance (with the draw's
+    seed), the vehicle and the flown rotor limits (plain data, picklable)."""
+
+    result: dict
+    disturbance: object
+    vehicle: str | None = None
+    w_max: float | None = None
+    max_rotor_accel: float | None = None
+
+
+def run_track_job(job: TrackJob) -> dict:
+    """Fly one draw; always a row (``status`` says what went wrong)."""
+    from .results import Result
+    from .tracking import track
+    d = job.disturbance
+    row = dict(seed=d.seed, wind_x=d.wind[0], wind_y=d.wind[1], wind_z=d.wind[2],
+               gust_sigma=d.gust_sigma, mass_factor=d.mass_factor,
+               inertia_factor=d.inertia_factor, thrust_factor=d.thrust_factor,
+               resistance_factor=d.resistance_factor, success=False, status="")
+    try:
+        f = track(Result.from_dict(job.result), d, vehicle=job.vehicle, w_max=job.w_max,
+                  max_rotor_accel=job.max_rotor_accel)
+    except Exception as e:  # noqa: BLE001 - a study reports, it does not crash
+        row["status"] = f"error: {type(e).__name__}: {e}"
+        return row
+    row.update({k: f.extra[k] for k in ("planned_energy_J", "realized_energy_J",
+                                        "energy_change_pct", "terminal_error_m",
+                                        "max_tracking_error_m", "time_at_rotor_limit_s")})
+    row.update(success=f.success, status=f.solver_status)
+    return row
+
+
+def monte_carlo(result, base, n: int, *, vehicle=None, w_max=None, max_rotor_accel=None,
+                workers: int | None = None, dask_scheduler: str | None = None,
+                progress: bool = True) -> list[dict]:
+    """``n`` draws of ``base`` (a Disturbance) with seeds base.seed .. base.seed + n - 1, in
+    parallel; rows in seed order."""
+    import dataclasses
+    if not (isinstance(n, int) and n >= 1):
+        raise InputError(f"--monte-carlo needs a positive number of draws, got {n}")
+    if base.gust_sigma <= 0:
+        raise InputError("--monte-carlo draws gusts: give --gusts SIGMA > 0 [m/s]")
+    plan = result.to_dict()
+    jobs = [TrackJob(plan, dataclasses.replace(base, seed=base.seed + i), vehicle, w_max,
+                     max_rotor_accel) for i in range(n)]
+    bar = _DrawProgress(n) if progress else None
+    return parallel_map(run_track_job, jobs, workers=workers, dask_scheduler=dask_scheduler,
+                        on_result=bar.update if bar else None)
+
+
+class _DrawProgress(Progress):
+    def update(self, row: dict):
+        self.done += 1
+        elapsed = time.perf_counter() - self.start
+        self.stream.write(f"\r{self.done}/{self.total} draws  {elapsed:5.1f} s")
+        if self.done == self.total:
+            self.stream.write("\n")
+        self.stream.flush()
+
+
+def write_rows(rows: list[dict], path, columns: list) -> None:
+    """A CSV with these columns, one row per dict."""
+    with open(path, "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=columns)
+        writer.writeheader()
+        for row in rows:
+            writer.writerow({k: row.get(k) for k in columns})

@@ -7,6 +7,7 @@ back to defaults.
 
 from __future__ import annotations
 
+import dataclasses
 import re
 
 import numpy as np
@@ -14,6 +15,7 @@ from pydrake.common.containers import namedview
 from pydrake.systems.framework import BasicVector_, DiagramBuilder, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 from pydrake.systems.primitives import MatrixGain, TrajectorySource
+from pydrake.trajectories import PiecewisePolynomial
 
 from . import dynamics as dyn
 from .models import Model, get_model, model_of
@@ -283,3 +285,131 @@ def build_flight_diagram(vehicle: Vehicle, *, input_trajectory=None,
     diagram = builder.Build()
     return diagram, dict(quad=quad, motors=motors, meter=meter, drawn_meter=drawn_meter,
                          battery=kibam, source=source)
+
+
+def gust_trajectory(sigma: float, tf: float, *, seed: int = 0, bandwidth_hz: float = 0.5,
+                    rate_hz: float = 10.0) -> PiecewisePolynomial:
+    """Seeded band-limited gusts [m/s, world] on [0, tf]: white noise through a first-order
+    low-pass of corner ``bandwidth_hz`` (a Dryden-like spectrum), scaled to a standard
+    deviation ``sigma`` per axis, started from its stationary distribution; a C2 cubic
+    spline through samples at ``rate_hz`` (smooth, so the integrator takes long steps)."""
+    rng = np.random.default_rng(seed)
+    n = max(2, int(np.ceil(tf * rate_hz)) + 1)
+    t = np.linspace(0.0, tf, n)
+    dt = t[1] - t[0]
+    a = np.exp(-2 * np.pi * bandwidth_hz * dt)
+    g = np.zeros((3, n))
+    g[:, 0] = rng.normal(0.0, sigma, 3)
+    for k in range(1, n):  # AR(1): stationary standard deviation sigma
+        g[:, k] = a * g[:, k - 1] + np.sqrt(1 - a * a) * rng.normal(0.0, sigma, 3)
+    return PiecewisePolynomial.CubicWithContinuousSecondDerivatives(t, g, False)
+
+
+class FlownQuadrotor(LeafSystem_[float]):
+    """The 3D quadrotor as flown, with a ``wind`` input [m/s, world] (3) besides
+    ``rotor_accel`` (4): the model's equations with the vehicle's drag against the air's
+    velocity at each instant.  Outputs ``state`` (16) and ``rotor_speed`` (4) [rad/s].
+    Simulation only (float)."""
+
+    def __init__(self, vehicle: Vehicle):
+        super().__init__()
+        self.vehicle = vehicle
+        self.model = model_of(vehicle)
+        self.DeclareVectorInputPort("rotor_accel", self.model.n_u)
+        self.DeclareVectorInputPort("wind", 3)
+        index = self.DeclareContinuousState(self.model.n_x)
+        self.DeclareStateOutputPort("state", index)
+        self.DeclareVectorOutputPort("rotor_speed", self.model.n_u, self._calc_rotor_speed,
+                                     prerequisites_of_calc={self.xc_ticket()})
+        self._air = {}
+
+    def _in_air(self, wind) -> Vehicle:
+        if not hasattr(self.vehicle, "wind"):  # the planar model: still air
+            return self.vehicle
+        key = tuple(wind)
+        v = self._air.get(key)
+        if v is None:
+            if len(self._air) > 64:
+                self._air.clear()
+            v = self._air[key] = dataclasses.replace(self.vehicle, wind=key)
+        return v
+
+    def DoCalcTimeDerivatives(self, context, derivatives):
+        x = context.get_continuous_state_vector().CopyToVector()
+        a = self.get_input_port(0).Eval(context)
+        wind = self.get_input_port(1).Eval(context)
+        derivatives.get_mutable_vector().SetFromVector(
+            np.asarray(self.model.rhs(x, a, self._in_air(wind)), float))
+
+    def _calc_rotor_speed(self, context, output):
+        output.SetFromVector(context.get_continuous_state_vector().CopyToVector()[
+            self.model.rotors])
+
+
+class RotorLimits(LeafSystem_[float]):
+    """A rotor-acceleration command ``command`` made flyable: clipped to +-``accel`` [rad/s^2]
+    and faded out over ``margin`` [rad/s] before it would push a rotor speed ``rotor_speed``
+    past [0, w_max]. Output ``rotor_accel``."""
+
+    def __init__(self, n: int, w_max: float, accel: float | None, margin: float = 5.0):
+        super().__init__()
+        self.w_max, self.accel, self.margin = float(w_max), accel, float(margin)
+        self.DeclareVectorInputPort("command", n)
+        self.DeclareVectorInputPort("rotor_speed", n)
+        self.DeclareVectorOutputPort("rotor_accel", n, self._calc)
+
+    def limit(self, a, w):
+        a = np.asarray(a, float)
+        if self.accel is not None:
+            a = np.clip(a, -self.accel, self.accel)
+        up = np.clip((self.w_max - w) / self.margin, 0.0, 1.0)
+        down = np.clip(w / self.margin, 0.0, 1.0)
+        return np.where(a > 0, a * up, a * down)
+
+    def _calc(self, context, output):
+        output.SetFromVector(self.limit(self.get_input_port(0).Eval(context),
+                                        self.get_input_port(1).Eval(context)))
+
+
+def build_disturbed_flight_diagram(vehicle: Vehicle, *, wind=None, accel: float | None = None):
+    """The flown vehicle (:class:`FlownQuadrotor`), its rotor limits (:class:`RotorLimits`),
+    motors (e*i of eqs. (1)-(3), or the c1..c9 polynomial) and energy meter; the wind from a
+    trajectory [m/s] (None: the vehicle's constant wind).  Input ``rotor_accel_command``
+    (4); outputs ``state``, ``energy`` [J], ``power`` [W], ``rotor_accel`` (applied).
+    Returns ``(diagram, parts)``."""
+    from pydrake.systems.primitives import ConstantVectorSource
+    builder = DiagramBuilder()
+    quad = builder.AddNamedSystem("flown_quadrotor", FlownQuadrotor(vehicle))
+    limits = builder.AddNamedSystem("rotor_limits", RotorLimits(vehicle.n_rotors, vehicle.w_max,
+                                                                accel))
+    motors = builder.AddNamedSystem(
+        "motors", BldcMotors(vehicle) if vehicle.motor is not None else RotorPower(vehicle))
+    meter = builder.AddNamedSystem("energy_meter", EnergyMeter())
+    still = np.asarray(getattr(vehicle, "wind", (0.0, 0.0, 0.0)), float)  # planar: no wind
+    air = builder.AddNamedSystem("wind", TrajectorySource(wind) if wind is not None
+                                 else ConstantVectorSource(still))
+    builder.Connect(air.get_output_port(0), quad.GetInputPort("wind"))
+    builder.Connect(quad.GetOutputPort("rotor_speed"), limits.GetInputPort("rotor_speed"))
+    builder.Connect(limits.get_output_port(0), quad.GetInputPort("rotor_accel"))
+    builder.Connect(limits.get_output_port(0), motors.GetInputPort("rotor_accel"))
+    builder.Connect(quad.GetOutputPort("rotor_speed"), motors.GetInputPort("rotor_speed"))
+    builder.Connect(motors.GetOutputPort("power"), meter.get_input_port(0))
+    builder.ExportInput(limits.GetInputPort("command"), "rotor_accel_command")
+    builder.ExportOutput(quad.GetOutputPort("state"), "state")
+    builder.ExportOutput(meter.get_output_port(0), "energy")
+    builder.ExportOutput(motors.GetOutputPort("power"), "power")
+    builder.ExportOutput(limits.get_output_port(0), "rotor_accel")
+    return builder.Build(), dict(quad=quad, limits=limits, motors=motors, meter=meter, air=air)
+
+
+def disturbance_wind(disturbance, tf: float):
+    """The wind [m/s, world] of a :class:`~drake_energy.params.Disturbance` on [0, tf]: its
+    constant wind plus its seeded gusts, or None without gusts (the flown vehicle's
+    constant wind then applies)."""
+    if disturbance.gust_sigma <= 0:
+        return None
+    gust = gust_trajectory(disturbance.gust_sigma, tf, seed=disturbance.seed,
+                           bandwidth_hz=disturbance.gust_bandwidth_hz)
+    ts = gust.get_segment_times()
+    return PiecewisePolynomial.CubicWithContinuousSecondDerivatives(
+        ts, gust.vector_values(ts) + np.asarray(disturbance.wind, float)[:, None], False)

@@ -170,8 +170,10 @@ def _quadrotor3d(top: _Table, name: str, source: str, form: str) -> Vehicle:
     if air is not None:
         extra["drag"] = air.vector("drag", 3, "1/s", default=(0.0, 0.0, 0.0))
         extra["wind"] = air.vector("wind", 3, "m/s", default=(0.0, 0.0, 0.0))
-        if min(extra["drag"]) < 0:
-            raise InputError(f"{top.file}: [air] drag must be >= 0 [1/s]")
+        extra["reference_drag"] = air.vector("reference_drag", 3, "1/s",
+                                             default=(0.0, 0.0, 0.0))
+        if min(extra["drag"] + extra["reference_drag"]) < 0:
+            raise InputError(f"{top.file}: [air] drag coefficients must be >= 0 [1/s]")
         air.done()
     if form == "physical":
         motor = _motor(top.table("motor"))

@@ -36,7 +36,8 @@ def test_the_phantom2_file_is_table_one_of_morbidi2016():
         MotorParams(K_V=920.0, T_f=4e-2, D_f=2e-4, R=0.2, m_rot=0.025, r_rot=0.014),
         PropellerParams(n_B=2, m_B=0.0055, r=0.12, eps=0.004, C_T=0.0048, rho=1.225),
         Airframe(m=1.3, ell=0.175, I_x=0.081, I_y=0.081, I_z=0.142),
-        w_max=1047.197, hover_rpm_step=10.0, source="morbidi2016 Table I")
+        w_max=1047.197, hover_rpm_step=10.0, source="morbidi2016 Table I",
+        reference_drag=(0.3, 0.3, 0.3))  # the drag a flown Phantom 2 meets in wind
     assert phantom2() == table
     assert load_vehicle(preset_path("phantom2")) == table
 

@@ -1,0 +1,295 @@
+"""Fly it: the optimal trajectory tracked in closed loop by a time-varying LQR, in a Drake
+Diagram with the flown vehicle (model error), wind and gusts, rotor limits, motors and an
+energy meter (the motors' e*i integrated inside the simulation).
+
+Controller: Drake's ``FiniteHorizonLinearQuadraticRegulator`` on the package's own LeafSystem
+plant (the planned vehicle), linearised along the result's own interpolants (cubic Hermite
+states, first-order-hold inputs): u = u0(t) - K(t) (x - x0(t)) with integral action on the
+position, sampled at 200 Hz (:class:`Tvlqr`), then made flyable by
+:class:`~drake_energy.systems.RotorLimits` (the rotor-acceleration bound, rotor speeds in
+[0, w_max]).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
+from pydrake.systems.controllers import (FiniteHorizonLinearQuadraticRegulator,
+                                         FiniteHorizonLinearQuadraticRegulatorOptions)
+from pydrake.systems.framework import DiagramBuilder, LeafSystem
+from pydrake.trajectories import PiecewisePolynomial
+
+from .errors import InputError
+from .models import model_of
+from .params import Disturbance
+from .results import Result
+from .systems import build_disturbed_flight_diagram, disturbance_wind, rigid_body_system
+from .vehicle_files import get_vehicle
+
+
+@dataclass(frozen=True)
+class TrackingWeights:
+    """Diagonal LQR weights: Q on position [1/m^2], velocity [s^2/m^2], angles [1/rad^2],
+    rates [s^2/rad^2], rotor speeds [s^2/rad^2]; R on rotor accelerations [s^4/rad^2];
+    Q_f = ``terminal`` Q."""
+
+    position: float = 300.0
+    velocity: float = 20.0
+    angle: float = 100.0
+    rate: float = 5.0
+    rotor: float = 1e-6
+    accel: float = 1e-6
+    terminal: float = 10.0
+    integral: float = 1.0  # k_i of the integral action [1/s] (0: none)
+    hold: float = 5.0  # the LQR horizon's hover past the end time [s]
+
+    def Q(self, model) -> np.ndarray:
+        q = np.zeros(model.n_x)
+        q[list(model.position)] = self.position
+        q[list(model.velocity)] = self.velocity
+        q[list(model.attitude)] = self.angle
+        q[list(model.rates)] = self.rate
+        q[model.rotors] = self.rotor
+        return np.diag(q)
+
+    def R(self, model) -> np.ndarray:
+        return self.accel * np.eye(model.n_u)
+
+
+def planned_vehicle(result: Result, vehicle=None):
+    """The vehicle a result was planned for: ``vehicle`` (a preset name, a file path or a
+    vehicle) or the result's own preset, with the result's mass, rotor limits, drag and
+    wind."""
+    p = result.problem
+    if vehicle is None or isinstance(vehicle, str):
+        name = vehicle or p.get("vehicle") or result.vehicle
+        try:
+            vehicle = get_vehicle(name)
+        except InputError as e:
+            raise InputError(f"{e}; this result was planned for '{name}': pass its vehicle "
+                             "file with --vehicle") from None
+    if p.get("mass_kg"):
+        vehicle = vehicle.with_mass(float(p["mass_kg"]))
+    vehicle = vehicle.with_limits(w_max=p.get("w_max_rad_s"),
+                                  max_rotor_accel=p.get("max_rotor_accel"))
+    if "drag" in p and hasattr(vehicle, "in_air"):
+        vehicle = vehicle.in_air(drag=p["drag"], wind=p.get("wind", (0.0, 0.0, 0.0)))
+    return vehicle
+
+
+def _plan(result: Result, model, hold: float = 0.0):
+    """x0(t) (the model's states, cubic Hermite for collocation) and u0(t) of a result,
+    continued by ``hold`` [s] of hover at its end state (zero inputs)."""
+    n = model.n_x
+    if list(result.state_names[:n]) != list(model.state_names):
+        raise InputError("this result's states are not the vehicle model's (a thrust/torque "
+                         "OCP-II result has no rotor states to track)")
+    t, x, u = result.t, result.x[:, :n], result.u
+    xdot = result.xdot[:, :n] if result.xdot is not None else None
+    if hold > 0:
+        extra = t[-1] + hold * np.array([0.5, 1.0])
+        t = np.concatenate([t, extra])
+        x = np.vstack([x, x[-1:], x[-1:]])
+        u = np.vstack([u, np.zeros((2, u.shape[1]))])
+        if xdot is not None:
+            xdot = np.vstack([xdot, np.zeros((2, n))])
+    X = (PiecewisePolynomial.CubicHermite(t, x.T, xdot.T) if xdot is not None
+         else PiecewisePolynomial.FirstOrderHold(t, x.T))
+    U = (PiecewisePolynomial.ZeroOrderHold(t, u.T)
+         if result.input_interpolation == "zero_order_hold"
+         else PiecewisePolynomial.FirstOrderHold(t, u.T))
+    return X, U
+
+
+_GAINS: dict = {}  # (plan, vehicle, weights) -> Drake's LQR result, per process
+
+
+def ends_in_hover(result: Result, vehicle, tol: float = 0.05) -> bool:
+    """Whether the plan's end state is an equilibrium of the planned vehicle (its state
+    derivative below ``tol`` in SI units): then the LQR horizon may continue in hover
+    (a morbidi2021 end under a terminal penalty, rotors spun down, is not one)."""
+    model = model_of(vehicle)
+    x = result.x[-1, :model.n_x]
+    rate = np.asarray(model.rhs(x, np.zeros(model.n_u), vehicle), float)
+    return bool(np.max(np.abs(rate)) < tol)
+
+
+def tvlqr_gains(result: Result, vehicle, weights: TrackingWeights = TrackingWeights()):
+    """Drake's ``FiniteHorizonLinearQuadraticRegulator`` along the result on the planned
+    vehicle's LeafSystem plant: K(t), k0(t), x0(t), u0(t).  The horizon runs
+    ``weights.hold`` s past the end, in hover at the goal, so that the gains at the end time
+    are those of a vehicle that must stay there (a horizon ending at tf lets the last
+    second's errors go).  Cached per plan in the process (Monte Carlo draws share it)."""
+    key = (result.t.tobytes(), result.x.tobytes(), result.u.tobytes(), repr(vehicle), weights)
+    if key in _GAINS:
+        return _GAINS[key]
+    model = model_of(vehicle)
+    plant = rigid_body_system(model)[None](vehicle)
+    hold = weights.hold if ends_in_hover(result, vehicle) else 0.0
+    X, U = _plan(result, model, hold)
+    options = FiniteHorizonLinearQuadraticRegulatorOptions()
+    options.x0, options.u0 = X, U
+    Q = weights.Q(model)
+    options.Qf = weights.terminal * Q
+    options.input_port_index = plant.get_input_port(0).get_index()
+    gains = FiniteHorizonLinearQuadraticRegulator(
+        plant, plant.CreateDefaultContext(), result.t[0], result.t[-1] + hold, Q,
+        weights.R(model), options)
+    if len(_GAINS) > 8:
+        _GAINS.clear()
+    _GAINS[key] = gains
+    return gains
+
+
+class Tvlqr(LeafSystem):
+    """The tracking controller, sampled as a flight controller runs (``period`` s, 200 Hz):
+    u = u0(t) - K(t) (x~ - x0(t)) - k0(t) with x~ the state whose positions are shifted by
+    k_i z, z the integral of the position error p - p0(t) (integral action: a steady force
+    such as wind or a mass error leaves no steady position error).  Input ``state``
+    (n_x); output ``rotor_accel_command`` (n_u) [rad/s^2], held between samples."""
+
+    def __init__(self, gains, model, k_i: float, period: float = 5e-3):
+        super().__init__()
+        self.gains, self.k_i, self.period = gains, float(k_i), float(period)
+        self.pos = list(model.position)
+        self.n_z = len(self.pos)
+        self.DeclareVectorInputPort("state", model.n_x)
+        u0 = gains.u0.value(0.0).ravel()
+        index = self.DeclareDiscreteState(np.concatenate([np.zeros(self.n_z), u0]))
+        self.DeclarePeriodicDiscreteUpdateEvent(self.period, 0.0, self._update)
+        self.DeclareStateOutputPort("controller_state", index)
+        self.DeclareVectorOutputPort("rotor_accel_command", model.n_u, self._calc,
+                                     prerequisites_of_calc={self.xd_ticket()})
+
+    def _update(self, context, discrete_state):
+        t, g = context.get_time(), self.gains
+        x = self.get_input_port(0).Eval(context).copy()
+        x0 = g.x0.value(t).ravel()
+        z = context.get_discrete_state_vector().CopyToVector()[:self.n_z]
+        if self.k_i > 0:
+            z = z + self.period * (x[self.pos] - x0[self.pos])
+            x[self.pos] += self.k_i * z
+        u = g.u0.value(t).ravel() - g.K.value(t) @ (x - x0) - g.k0.value(t).ravel()
+        discrete_state.get_mutable_vector().SetFromVector(np.concatenate([z, u]))
+
+    def _calc(self, context, output):
+        output.SetFromVector(context.get_discrete_state_vector().CopyToVector()[self.n_z:])
+
+
+def track(result: Result, disturbance: Disturbance = Disturbance(), *, vehicle=None,
+          weights: TrackingWeights = TrackingWeights(), accuracy: float = 1e-6,
+          rate_hz: float = 50.0, end_tol: float = 0.1, w_max: float | None = None,
+          max_rotor_accel: float | None = None) -> Result:
+    """Fly ``result`` with the TVLQR under ``disturbance``; the flown flight as a
+    :class:`Result` (``method`` "closed loop tracking", ``energy_J`` the motors' e*i of the
+    flight) whose ``extra`` holds the report: planned and realized energy [J], terminal
+    error [m], largest tracking error [m], time at a rotor limit [s], the disturbance, and
+    the planned result (for replay and plots).  ``success``: the flight ends within
+    ``end_tol`` [m] of the planned end.  ``w_max`` [rad/s] and ``max_rotor_accel``
+    [rad/s^2] are the flown rotors' limits (default: the plan's); a plan made with a margin
+    below them leaves the controller room to correct (an optimum that rides the limits
+    cannot be tracked: any correction needs more than the rotors give)."""
+    if not result.success and result.solver_converged is False:
+        raise InputError("this result did not converge; there is no optimum to track")
+    start = time.perf_counter()
+    planned = planned_vehicle(result, vehicle)
+    model = model_of(planned)
+    flown = disturbance.flown(planned).with_limits(w_max=w_max,
+                                                   max_rotor_accel=max_rotor_accel)
+    tf = float(result.t[-1])
+    gusts = disturbance_wind(disturbance, tf)
+    controller = Tvlqr(tvlqr_gains(result, planned, weights), model, weights.integral)
+    builder = DiagramBuilder()
+    flight, parts = build_disturbed_flight_diagram(flown, wind=gusts,
+                                                   accel=flown.max_rotor_accel)
+    builder.AddNamedSystem("flight", flight)
+    builder.AddNamedSystem("tvlqr", controller)
+    builder.Connect(flight.GetOutputPort("state"), controller.get_input_port(0))
+    builder.Connect(controller.GetOutputPort("rotor_accel_command"),
+                    flight.GetInputPort("rotor_accel_command"))
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    ResetIntegratorFromFlags(simulator, "runge_kutta3", controller.period)
+    simulator.get_mutable_integrator().set_target_accuracy(accuracy)
+    context = simulator.get_mutable_context()
+    x0 = result.x[0, :model.n_x].copy()
+    x0[list(model.position)] += np.asarray(disturbance.initial_offset, float)[:model.dimension]
+    parts["quad"].GetMyMutableContextFromRoot(context).SetContinuousState(x0)
+    simulator.Initialize()
+    ts = np.linspace(result.t[0], tf, max(2, int(round(tf * rate_hz)) + 1))
+    fctx = flight.GetMyContextFromRoot(context)
+    cctx = controller.GetMyContextFromRoot(context)
+    xs, es, us, cmds = [], [], [], []
+    for t in ts:
+        simulator.AdvanceTo(t)
+        xs.append(flight.GetOutputPort("state").Eval(fctx).copy())
+        es.append(flight.GetOutputPort("energy").Eval(fctx)[0])
+        us.append(flight.GetOutputPort("rotor_accel").Eval(fctx).copy())
+        cmds.append(controller.GetOutputPort("rotor_accel_command").Eval(cctx).copy())
+    x, energy, u = np.array(xs), np.array(es), np.array(us)
+    return _report(result, planned, flown, disturbance, ts, x, energy, u, np.array(cmds),
+                   time.perf_counter() - start, end_tol)
+
+
+def _report(result, planned, flown, disturbance, ts, x, energy, u, cmds, seconds, end_tol):
+    model = model_of(planned)
+    pos = list(model.position)
+    X, _ = _plan(result, model)
+    plan_pos = X.vector_values(ts)[pos].T
+    tracking = np.linalg.norm(x[:, pos] - plan_pos, axis=1)
+    goal = result.x[-1, pos]
+    terminal = float(np.linalg.norm(x[-1, pos] - goal))
+    limited = np.any(np.abs(u - cmds) > 1e-6 * (1.0 + np.abs(cmds)), axis=1)
+    dt = np.diff(ts, prepend=ts[0])
+    realized = float(energy[-1])
+    planned_energy = float(result.energy_J)
+    report = dict(
+        planned_energy_J=planned_energy, realized_energy_J=realized,
+        energy_change_pct=100.0 * (realized - planned_energy) / planned_energy,
+        terminal_error_m=terminal, max_tracking_error_m=float(tracking.max()),
+        time_at_rotor_limit_s=float(np.sum(dt[limited])),
+        max_rotor_speed_rad_s=float(x[:, model.rotors].max()),
+        disturbance=dataclasses.asdict(disturbance), flown_mass_kg=float(flown.m),
+        tracking_error_m=tracking.tolist(), planned=result.to_dict())
+    return Result(
+        t=ts, state_names=list(model.state_names) + ["energy_J"],
+        x=np.column_stack([x, energy]), input_names=list(model.input_names), u=u,
+        input_interpolation="first_order_hold", energy_J=realized, tf_s=float(ts[-1]),
+        success=terminal <= end_tol, solver="tvlqr (closed loop)",
+        solver_status=f"tracked {ts[-1]:g} s, end {terminal:.3g} m from the planned end",
+        iterations=None, solve_time_s=seconds, vehicle=result.vehicle,
+        method="closed loop tracking", problem=dict(result.problem),
+        verification=dict(terminal_position_error_m=terminal,
+                          energy_model="motor voltage x current, eqs. (1)-(3)"
+                          if flown.motor is not None else "c1..c9 power polynomial, eq. (7)",
+                          end_tolerance_m=end_tol),
+        extra=report)
+
+
+def summary(r: Result) -> str:
+    """The lines ``drake-energy track`` prints."""
+    e = r.extra
+    d = e["disturbance"]
+    what = [f"wind {tuple(d['wind'])} m/s"] if any(d["wind"]) else []
+    if d["gust_sigma"]:
+        what.append(f"gusts {d['gust_sigma']:g} m/s (seed {d['seed']})")
+    for k in ("mass", "inertia", "thrust", "resistance"):
+        if d[f"{k}_factor"] != 1.0:
+            what.append(f"{k} x{d[f'{k}_factor']:g}")
+    if any(d["initial_offset"]):
+        what.append(f"start offset {tuple(d['initial_offset'])} m")
+    return "\n".join([
+        f"flight         {r.vehicle}, {r.tf_s:.2f} s tracked by TVLQR; disturbance: "
+        + (", ".join(what) or "none"),
+        f"energy         planned {e['planned_energy_J']:.2f} J, realized "
+        f"{e['realized_energy_J']:.2f} J ({e['energy_change_pct']:+.3f} %, motors' e*i)",
+        f"end            {e['terminal_error_m'] * 100:.2f} cm from the planned end; largest "
+        f"tracking error {e['max_tracking_error_m'] * 100:.2f} cm",
+        f"rotor limits   active {e['time_at_rotor_limit_s']:.2f} s; top rotor speed "
+        f"{e['max_rotor_speed_rad_s']:.1f} rad/s",
+        f"simulation     {r.solve_time_s:.2f} s",
+        f"success        {r.success}"])

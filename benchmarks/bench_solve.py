@@ -8,7 +8,9 @@ on the same programs, in one run.
 Groups: s1 (morbidi2016 scenario 1, 101 knots), table2 (morbidi2021 Table II, 15 problems,
 101 knots), table3 (ganchaudhuri Table III, 8 missions, 101 knots), s3 (scenario 3, 61
 knots), sweep (40 free-time solves: Q2 M1-M4 x 10 w_max, 61 knots, 2 workers, verified),
-reproduce (``drake-energy reproduce`` of each paper, default solver only).
+reproduce (``drake-energy reproduce`` of each paper, default solver only), track (the
+closed-loop TVLQR flight of scenario 1: the LQR's construction, then nominal, windy and
+gusty flights that reuse its gains).
 
 Wall time includes building the program (and the solver's derivatives) but not the
 verification, except for the sweep and reproduce, which are timed as a user runs them.
@@ -95,10 +97,27 @@ def reproduce_all():
                   f"{time.perf_counter() - start:7.2f}", flush=True)
 
 
+def track_flights():
+    from drake_energy.params import Disturbance
+    from drake_energy.tracking import _GAINS, track
+    r = solve(scenarios.scenario1(), SolveOptions(knots=101))
+    _GAINS.clear()
+    for name, d in (("track s1 nominal (+ LQR)", Disturbance()),
+                    ("track s1 wind 3 m/s, mass x1.1", Disturbance(wind=(3.0, 0, 0),
+                                                                   mass_factor=1.1)),
+                    ("track s1 gusts 1 m/s", Disturbance(gust_sigma=1.0))):
+        start = time.perf_counter()
+        f = track(r, d)
+        wall = time.perf_counter() - start
+        end = 100 * f.extra["terminal_error_m"]
+        print(f"{name:30s} {'tvlqr':>11s} {'':>5s} {'':>12s} {wall:7.2f} {f.energy_J:11.2f} "
+              f"{f.tf_s:8.3f}  ends {end:.2f} cm from the goal", flush=True)
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--groups", nargs="+",
-                    default=["s1", "table2", "table3", "s3", "sweep", "reproduce"])
+                    default=["s1", "table2", "table3", "s3", "sweep", "reproduce", "track"])
     ap.add_argument("--exact-only", action="store_true", help="skip Drake's IpoptSolver")
     args = ap.parse_args()
     solvers = ["ipopt"] + ([] if args.exact_only else ["drake-ipopt"])
@@ -111,6 +130,9 @@ def main():
             continue
         if group == "reproduce":
             reproduce_all()
+            continue
+        if group == "track":
+            track_flights()
             continue
         for name, problem, knots in group_cases(group):
             for s in solvers:

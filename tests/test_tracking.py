@@ -1,0 +1,141 @@
+"""Flying the optimum in closed loop: TVLQR tracking under wind, gusts and model error, the
+energy integrated from the motors' e*i inside the simulation, against the sliding-mode
+baseline under the same disturbance."""
+
+import csv
+import dataclasses
+
+import numpy as np
+import pytest
+
+from drake_energy import Result, SolveOptions, dynamics, scenarios, solve
+from drake_energy.cli import main
+from drake_energy.errors import InputError
+from drake_energy.params import Disturbance
+from drake_energy.tracking import planned_vehicle, track
+
+
+@pytest.fixture(scope="module")
+def s1(tmp_path_factory):
+    r = solve(scenarios.scenario1(), SolveOptions(knots=101))
+    assert r.success
+    path = tmp_path_factory.mktemp("track") / "s1.json"
+    r.save(path)
+    return r, path
+
+
+def _ei_energy(flown: Result, vehicle) -> float:
+    """The motors' e*i recomputed afterwards from the sampled flight (a cross-check)."""
+    w, a = flown.x[:, 12:16], flown.u
+    p = sum(dynamics.motor_voltage(w[:, j], dynamics.motor_current(w[:, j], a[:, j], vehicle),
+                                   vehicle.motor)
+            * dynamics.motor_current(w[:, j], a[:, j], vehicle) for j in range(4))
+    return float(np.trapezoid(p, flown.t))
+
+
+def test_nominal_tracking_of_scenario1_ends_at_the_goal_with_the_planned_energy(s1):
+    r, _ = s1
+    flown = track(r)
+    e = flown.extra
+    assert e["terminal_error_m"] < 0.02
+    assert abs(e["realized_energy_J"] - e["planned_energy_J"]) < 2e-3 * e["planned_energy_J"]
+    # the meter of the simulation, not a sum afterwards: it agrees with e*i recomputed from
+    # the 50 Hz samples (trapezoid) to the sampling error
+    assert flown.energy_J == flown.state("energy_J")[-1] == e["realized_energy_J"]
+    assert _ei_energy(flown, planned_vehicle(r)) == pytest.approx(flown.energy_J, rel=1e-3)
+
+
+def test_wind_and_a_heavier_vehicle_end_within_10_cm_and_cost_more(s1, tmp_path, capsys):
+    r, path = s1
+    out = tmp_path / "t.json"
+    assert main(["track", str(path), "--wind", "3", "0", "0", "--mass-error", "1.1",
+                 "--baseline", "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    flown = Result.load(out)
+    e = flown.extra
+    assert e["terminal_error_m"] < 0.10
+    assert e["realized_energy_J"] > 1.05 * e["planned_energy_J"]  # 10 % heavier, headwind
+    assert e["disturbance"]["wind"] == [3.0, 0.0, 0.0]
+    assert e["flown_mass_kg"] == pytest.approx(1.43, rel=1e-12)
+    assert f"realized {e['realized_energy_J']:.2f} J" in text
+    # the sliding-mode baseline under the same wind and mass error, to the same goal
+    assert "baseline       sliding mode, same disturbance" in text and "saving" in text
+    saving = float(text.split("saving")[1].split("J")[0])
+    assert saving > 0
+    # the track JSON carries the report and the plan: replay shows the plan as a ghost
+    for key in ("planned_energy_J", "realized_energy_J", "terminal_error_m",
+                "max_tracking_error_m"):
+        assert isinstance(e[key], float)
+    from drake_energy.replay import hud_html, with_ghosts
+    shown = with_ghosts(flown)
+    assert [s.extra.get("ghost", False) for s in shown] == [True, False]
+    assert "planned (ghost)" in hud_html(shown, 1.0)
+    assert main(["plot", str(out), "--out", str(tmp_path)]) == 0
+    assert (tmp_path / "t_tracking.png").stat().st_size > 20_000
+
+
+def test_scenario3_planned_with_a_margin_is_tracked_to_the_goal():
+    """The isoenergetic optimum rides the rotor-speed limit 80 % of the time, so a tracking
+    controller has no room to correct; planned 3 % below the limits and flown with the true
+    ones it ends within 5 cm, where open loop the same plan drifts metres."""
+    p = scenarios.scenario3()
+    v = p.vehicle
+    margin = dataclasses.replace(p, vehicle=v.with_limits(w_max=0.97 * v.w_max,
+                                                          max_rotor_accel=900.0))
+    r = solve(margin, SolveOptions(knots=61))
+    assert r.success and r.energy_J == pytest.approx(22000.0, abs=1.0)
+    assert r.verification["open_loop_drift_m"] > 0.5
+    flown = track(r, w_max=v.w_max, max_rotor_accel=1000.0)
+    assert flown.extra["terminal_error_m"] < 0.05
+    assert flown.extra["max_rotor_speed_rad_s"] <= v.w_max + 1e-6
+
+
+def test_planar_tracking_and_its_model_error():
+    r = solve(scenarios.planar_case(1, "free"), SolveOptions(knots=101))
+    nominal = track(r)
+    assert nominal.extra["terminal_error_m"] < 0.02
+    heavier = track(r, Disturbance(mass_factor=1.05))
+    assert heavier.extra["terminal_error_m"] < 0.05
+    assert heavier.energy_J > nominal.energy_J
+    with pytest.raises(InputError, match="the planar model has its own drag and no wind"):
+        track(r, Disturbance(wind=(1.0, 0.0, 0.0)))
+
+
+def test_monte_carlo_of_gust_draws_on_two_workers_writes_csv_and_figure(s1, tmp_path,
+                                                                          capsys):
+    _, path = s1
+    out, fig = tmp_path / "mc.csv", tmp_path / "mc.png"
+    code = main(["track", str(path), "--gusts", "0.5", "--seed", "7", "--monte-carlo", "4",
+                 "--workers", "2", "--csv", str(out), "--figure", str(fig)])
+    assert code == 0, capsys.readouterr()
+    rows = list(csv.DictReader(out.open()))
+    assert [int(row["seed"]) for row in rows] == [7, 8, 9, 10]
+    assert all(float(row["gust_sigma"]) == 0.5 for row in rows)
+    energies = [float(row["realized_energy_J"]) for row in rows]
+    assert len(set(energies)) == 4  # different draws, different flights
+    assert all(float(row["terminal_error_m"]) < 0.1 for row in rows)
+    assert fig.stat().st_size > 10_000
+
+
+@pytest.mark.slow
+def test_monte_carlo_of_20_gust_draws(s1, tmp_path):
+    _, path = s1
+    assert main(["track", str(path), "--gusts", "1.0", "--monte-carlo", "20", "--workers", "2",
+                 "--csv", str(tmp_path / "mc.csv"), "--figure", str(tmp_path / "mc.png")]) in (
+        0, 1)
+    assert len(list(csv.DictReader((tmp_path / "mc.csv").open()))) == 20
+
+
+@pytest.mark.fast
+@pytest.mark.parametrize("args, message", [
+    (["--monte-carlo", "3", "--csv", "x.csv"], "--monte-carlo draws gusts: give --gusts"),
+    (["--mass-error", "-1"], "mass error factor must be a positive number"),
+    (["--gusts", "-1"], "--gusts must be a standard deviation >= 0"),
+    (["--vehicle", "q1", "--wind", "2", "0", "0"], "wind acts through drag, and vehicle 'q1'"),
+])
+def test_bad_tracking_input_is_one_line(s1, tmp_path, args, message, capsys, monkeypatch):
+    _, path = s1
+    monkeypatch.chdir(tmp_path)
+    assert main(["track", str(path), *args]) == 2
+    err = capsys.readouterr().err
+    assert message in err and len(err.strip().splitlines()) == 1, err

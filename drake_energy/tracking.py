@@ -247,12 +247,15 @@ def _report(result, planned, flown, disturbance, ts, x, energy, u, cmds, seconds
     dt = np.diff(ts, prepend=ts[0])
     realized = float(energy[-1])
     planned_energy = float(result.energy_J)
+    w_plan = result.x[:, model.rotors]
+    at_limit = float(np.mean(np.any(w_plan >= flown.w_max * (1 - 2e-3), axis=1)))
     report = dict(
         planned_energy_J=planned_energy, realized_energy_J=realized,
         energy_change_pct=100.0 * (realized - planned_energy) / planned_energy,
         terminal_error_m=terminal, max_tracking_error_m=float(tracking.max()),
         time_at_rotor_limit_s=float(np.sum(dt[limited])),
         max_rotor_speed_rad_s=float(x[:, model.rotors].max()),
+        plan_at_rotor_limit_fraction=at_limit,
         disturbance=dataclasses.asdict(disturbance), flown_mass_kg=float(flown.m),
         tracking_error_m=tracking.tolist(), planned=result.to_dict())
     return Result(
@@ -292,4 +295,9 @@ def summary(r: Result) -> str:
         f"rotor limits   active {e['time_at_rotor_limit_s']:.2f} s; top rotor speed "
         f"{e['max_rotor_speed_rad_s']:.1f} rad/s",
         f"simulation     {r.solve_time_s:.2f} s",
+        *([f"hint           the plan rides the rotor-speed limit at "
+           f"{100 * e['plan_at_rotor_limit_fraction']:.0f} % of its knots, leaving the "
+           "controller no room: plan with a margin (solve --max-rotor-speed about 97 % of "
+           "the limit) and track with the true limit (track --max-rotor-speed)"]
+          if e.get("plan_at_rotor_limit_fraction", 0.0) > 0.1 else []),
         f"success        {r.success}"])

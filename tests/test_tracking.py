@@ -12,7 +12,7 @@ from drake_energy import Result, SolveOptions, dynamics, scenarios, solve
 from drake_energy.cli import main
 from drake_energy.errors import InputError
 from drake_energy.params import Disturbance
-from drake_energy.tracking import planned_vehicle, track
+from drake_energy.tracking import planned_vehicle, summary, track
 
 
 @pytest.fixture(scope="module")
@@ -88,6 +88,7 @@ def test_scenario3_planned_with_a_margin_is_tracked_to_the_goal():
     flown = track(r, w_max=v.w_max, max_rotor_accel=1000.0)
     assert flown.extra["terminal_error_m"] < 0.05
     assert flown.extra["max_rotor_speed_rad_s"] <= v.w_max + 1e-6
+    assert flown.extra["plan_at_rotor_limit_fraction"] == 0.0 and "hint" not in summary(flown)
 
 
 def test_planar_tracking_and_its_model_error():

@@ -21,9 +21,9 @@ class _Help(argparse.HelpFormatter):
 
     def _get_help_string(self, action):
         text = action.help or ""
-        quiet = (None, False, True, [], argparse.SUPPRESS)
-        if ("default" in text.lower() or not action.option_strings
-                or any(action.default is q or action.default == q for q in quiet)):
+        d = action.default
+        quiet = d is None or isinstance(d, bool) or d == [] or d is argparse.SUPPRESS
+        if "default" in text.lower() or not action.option_strings or quiet:
             return text
         return text + " (default: %(default)s)"
 

@@ -262,6 +262,10 @@ def test_help_documents_every_flag_once_with_its_default_and_lists_the_presets(c
             flag = "/".join(action.option_strings) or action.dest
             assert text.strip(), f"{name} {flag} has no help"
             assert text.lower().count("default") <= 1, f"{name} {flag}: {text}"
+            d = action.default
+            if (action.option_strings and isinstance(d, (int, float))
+                    and not isinstance(d, bool)):  # a number default is always said
+                assert "default" in text.lower(), f"{name} {flag} hides its default {d}"
     with pytest.raises(SystemExit):
         main(["solve", "--help"])
     out = " ".join(capsys.readouterr().out.split()).replace("planar- ", "planar-")

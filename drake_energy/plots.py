@@ -100,10 +100,14 @@ def plot_histories(result, axes=None):
         for name in names:
             if name in result.state_names:
                 ax.plot(t, x[:, result.state_names.index(name)], label=name)
-            else:
+            elif name in result.input_names:
                 ax.plot(result.t, result.input(name), label=name, drawstyle=hold)
+        if not ax.lines:  # e.g. the rotor speeds of an OCP-II (thrust/torque) result
+            ax.text(0.5, 0.5, "not a state of this formulation", ha="center",
+                    transform=ax.transAxes, fontsize=8, color="0.4")
         ax.set_ylabel(label)
-        ax.legend(fontsize=7, loc="best")
+        if ax.lines:
+            ax.legend(fontsize=7, loc="best")
     if extra:
         ax_p, ax_e = axes[len(panels):len(panels) + 2]
         ax_p.plot(t, power, color="C3")

@@ -95,6 +95,14 @@ class QuadrotorGeometry(LeafSystem):
                                                   offset + [0, 0, 0.02 * self.scale]))
 
 
+def _columns(result: Result, model, t) -> dict:
+    """The model's states at times t from the result's interpolant; states the result does
+    not have (the rotor speeds of an OCP-II thrust/torque result) are zero: no spin."""
+    x, _ = result.sample(t)  # the transcription's own interpolant between knots
+    return {n: (x[:, result.state_names.index(n)] if n in result.state_names
+                else np.zeros_like(t)) for n in model.state_names}
+
+
 def result_model(result: Result):
     """The model a result was computed with (its problem's ``model``, else found from its
     state names)."""
@@ -116,8 +124,7 @@ def pose_trajectory(result: Result, spin_scale: float = 0.02,
     its states to the world pose (a planar result flies in the world xz-plane)."""
     model = result_model(result)
     t = np.linspace(result.t[0], result.t[-1], samples)
-    x, _ = result.sample(t)  # the transcription's own interpolant between knots
-    col = {n: x[:, result.state_names.index(n)] for n in model.state_names}
+    col = _columns(result, model, t)
     pose = model.world_pose(col)
     rotor_names = model.state_names[model.rotors]
     spins = [sign * spin_scale * dyn.cumulative_trapezoid(col[name], t)
@@ -143,8 +150,7 @@ def _world_path(result: Result) -> np.ndarray:
     """(3, M) world positions of a result's path on a dense grid of its interpolant."""
     model = result_model(result)
     t = np.linspace(result.t[0], result.t[-1], 400)
-    x, _ = result.sample(t)
-    pose = model.world_pose({n: x[:, result.state_names.index(n)] for n in model.state_names})
+    pose = model.world_pose(_columns(result, model, t))
     return np.vstack([pose["x"], pose["y"], pose["z"]])
 
 
@@ -240,7 +246,7 @@ def _readout_table(r: Result, rate: float = 20.0) -> dict:
     model = result_model(r)
     t = np.linspace(r.t[0], r.t[-1], max(2, int(r.tf_s * rate) + 1))
     x, _ = r.sample(t)
-    names = list(model.state_names[model.rotors])
+    names = [n for n in model.state_names[model.rotors] if n in r.state_names]
     w = x[:, [r.state_names.index(n) for n in names]]
     e = x[:, r.state_names.index("energy_J")] if "energy_J" in r.state_names else 0 * t
     return dict(t=t.round(4).tolist(), e=e.round(2).tolist(), w=w.round(1).tolist(),
@@ -251,7 +257,7 @@ def _live_readouts(simulator, meshcat: Meshcat, r: Result) -> None:
     """Read-outs in MeshCat's control panel, updated as the real-time replay advances."""
     from pydrake.systems.framework import EventStatus
     table = _readout_table(r)
-    w_max = float(np.max(table["w"])) * 1.2 + 1.0
+    w_max = float(np.max(table["w"])) * 1.2 + 1.0 if table["names"] else 1.0
     meshcat.AddSlider("time [s]", 0.0, r.tf_s, 0.01, 0.0)
     meshcat.AddSlider("energy [J]", min(0.0, min(table["e"])), max(table["e"]) + 1.0, 0.1, 0.0)
     for n in table["names"]:
@@ -319,7 +325,7 @@ HUD_TEMPLATE = """
     const lines = data.map(d => {
       const w = d.names.map((n, j) => at(t, d.t, d.w.map(r => r[j])).toFixed(0)).join(" ");
       return "t " + Math.min(t, d.t[d.t.length - 1]).toFixed(2) + " s  E " +
-        at(t, d.t, d.e).toFixed(0) + " J  w " + w + " rad/s";
+        at(t, d.t, d.e).toFixed(0) + " J" + (w ? "  w " + w + " rad/s" : "");
     });
     document.getElementById("drake-energy-readout").innerHTML = lines.join("<br>");
     place("drake-energy-start", ["drake_energy", "start"]);

@@ -198,6 +198,7 @@ def track(result: Result, disturbance: Disturbance = Disturbance(), *, vehicle=N
     start = time.perf_counter()
     planned = planned_vehicle(result, vehicle)
     model = model_of(planned)
+    _plan(result, model)  # refuses results without the model's states (OCP-II)
     flown = disturbance.flown(planned).with_limits(w_max=w_max,
                                                    max_rotor_accel=max_rotor_accel)
     tf = float(result.t[-1])

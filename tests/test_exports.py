@@ -128,3 +128,22 @@ def test_bad_export_options_are_one_line(s1, tmp_path, args, message, capsys):
     r, path = s1
     assert main(["export", str(path), *args, "--out", str(tmp_path / "o")]) == 2
     assert message in capsys.readouterr().err
+
+
+def test_a_thrust_torque_result_plots_replays_exports_and_is_refused_by_track(tmp_path,
+                                                                             capsys):
+    """OCP-II has no rotor states: the figures leave that panel empty, the replay does not
+    spin the propellers, the export writes its states, and tracking is refused in one line."""
+    out = tmp_path / "tt.json"
+    assert main(["solve", "--vehicle", "q1", "--goal", "0", "0", "5", "--free-time",
+                 "--inputs", "thrust-torque", "--knots", "21", "--out", str(out)]) in (0, 1)
+    r = Result.load(out)
+    assert "w1" not in r.state_names and r.input_names[0] == "T"
+    assert main(["plot", str(out), "--out", str(tmp_path)]) == 0
+    assert main(["replay", str(out), "--html", str(tmp_path / "tt.html")]) == 0
+    assert main(["export", str(out), "--out", str(tmp_path / "tt.csv")]) == 0
+    header = (tmp_path / "tt.csv").read_text().splitlines()[0].split(",")
+    assert header[:2] == ["t", "x"] and "T" in header
+    capsys.readouterr()
+    assert main(["track", str(out)]) == 2
+    assert "has no rotor states to track" in capsys.readouterr().err

@@ -68,7 +68,10 @@ def solve(problem: Problem, options: SolveOptions | None = None, *, guess: Resul
     before: dict = {}
     if guess is None:
         guess = _starting_guess(problem, options, before)
-    result = _solve_with_rotor_bounds(problem, options, guess, before)
+    first = options
+    if not problem.regeneration:  # a failing 0.5 W solve falls back on the eps steps below
+        first = replace(options, max_iterations=min(options.max_iterations, NO_REGEN_FIRST))
+    result = _solve_with_rotor_bounds(problem, first, guess, before)
     result.solve_time_s += sum(step["solve_time_s"] for step in _steps(before))
     result.extra.update(before)
     if STOP.is_set():  # Ctrl-C: the last iterate, unverified
@@ -78,8 +81,42 @@ def solve(problem: Problem, options: SolveOptions | None = None, *, guess: Resul
     if verify:
         tol = tolerances or Tolerances()
         verify_with_certificate(result, problem, tol)
+        if not problem.regeneration and not result.success and not STOP.is_set():
+            result, options = _drawn_power_continuation(problem, options, guess, result, tol)
         result = _refine(problem, options, result, tol)
     return result
+
+
+DRAWN_EPS_STEPS = (20.0, 5.0, 2.0, 1.0, 0.5)  # [W], see _drawn_power_continuation
+NO_REGEN_FIRST = 300  # iterations allowed to the first 0.5 W solve and to each eps step
+
+
+def _drawn_power_continuation(problem, options, guess, failed: Result, tol):
+    """Without regeneration, when the solve at the smoothing eps = 0.5 W fails: solve with a
+    smooth max(0, e*i) (eps = 20 W) and lower eps in steps, each solve warm from the last,
+    down to 0.5 W, and keep the smallest eps whose result the verification (the exact
+    max(0, e*i)) accepts.  Near-zero motor powers make
+    the 0.5 W kink too sharp to reach from the flatness guess (morbidi2021 Case 3, T = 2.5
+    s: 3000 iterations; with the steps 28 + 24 + 15 + 20 iterations, verified at 1 W).
+    Returns the result and the options it was solved with (the failed ones if no step
+    helps)."""
+    steps, start, best = [], guess, None
+    for eps in DRAWN_EPS_STEPS:
+        step_options = replace(options, drawn_eps=eps,
+                               max_iterations=min(options.max_iterations, NO_REGEN_FIRST))
+        r = _solve_with_rotor_bounds(problem, step_options, start, {})
+        steps.append(dict(_summary(r), drawn_power_eps_W=eps, converged=r.solver_converged))
+        if not r.solver_converged or STOP.is_set():
+            break
+        verify_with_certificate(r, problem, tol)
+        start = r
+        if r.success:  # keep the smallest eps that verifies
+            best = (r, step_options)
+    spent = failed.solve_time_s + sum(s["solve_time_s"] for s in steps)
+    r, used = best or (failed, options)
+    r.solve_time_s = spent
+    r.extra["drawn_power_continuation"] = steps
+    return r, used
 
 
 def _mesh_row(result: Result) -> dict:

@@ -128,6 +128,8 @@ class SolveOptions:
     time_limit_s: float | None = None  # wall time per solve [s]
     solver_options: tuple = ()  # extra (name, value) pairs passed to the solver
     progress: object = field(default=None, compare=False)  # progress(stats) every iteration
+    drawn_eps: float | None = None  # smoothing of max(0, e*i) without regeneration [W]
+    # (None: dynamics.DRAWN_POWER_EPS_W; pipeline.solve lowers it in steps when needed)
     mesh: tuple | None = None  # interval lengths as fractions of tf (knots - 1); None: even
     junctions: tuple = ()  # knot indices of the waypoints (with ``mesh``; see waypoint_mesh)
     max_knots: int = 401  # mesh refinement to the verification's accuracy stops here
@@ -179,6 +181,8 @@ class Transcription:
         self.problem = problem
         self.between_knots = between_knots
         self.options = options
+        self.drawn_eps = (dyn.DRAWN_POWER_EPS_W if options.drawn_eps is None
+                          else float(options.drawn_eps))
         self.model = problem.model
         self.w_ref = problem.vehicle.hover_speed
         self.plant = self._make_plant()
@@ -337,7 +341,7 @@ class Transcription:
             a = [(a0[j] + (a1[j] - a0[j]) * c) * self.w_ref for j in range(m.n_u)]
             w = [(w0[j] + h * (a0[j] * c + (a1[j] - a0[j]) * c * c / 2)) * self.w_ref
                  for j in range(m.n_u)]
-            total = total + weight * dyn.drawn_power(w, a, energy)
+            total = total + weight * dyn.drawn_power(w, a, energy, self.drawn_eps)
         slots = [D] + ([] if fixed else [h]) + w0 + a0 + (
             [] if a1 is a0 else a1)
         self.templates = [Template(tuple(slots), (h,) if fixed else (),
@@ -486,7 +490,7 @@ class Transcription:
         energy = Z[:, n] * E_REF
         net = {}
         if self.drawn is not None:  # the energy the battery gives: drawn, per interval
-            net = dict(energy_net_J=float(energy[-1]))
+            net = dict(energy_net_J=float(energy[-1]), drawn_power_eps_W=self.drawn_eps)
             drawn = np.asarray(result.GetSolution(self.drawn), float)
             energy = np.concatenate([[0.0], np.cumsum(drawn)]) * E_REF
         xdot = (self._knot_rates(Z, V, x, u) if isinstance(mt, DirectCollocation)
@@ -529,8 +533,8 @@ class Transcription:
         power = R[:, n] * E_REF
         if self.drawn is not None:
             r = self.model.rotors
-            power = np.array(dyn.drawn_power(x[:, r].T, u.T, self.problem.vehicle.energy),
-                             float)
+            power = np.array(dyn.drawn_power(x[:, r].T, u.T, self.problem.vehicle.energy,
+                                             self.drawn_eps), float)
         return np.column_stack([xd, power])
 
     def _waypoint_report(self, t) -> dict:

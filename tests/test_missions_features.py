@@ -119,3 +119,25 @@ def test_bad_waypoints_are_named(capsys):
             (["--via-stop"], "--via-stop needs --via waypoints")):
         assert main(["solve", *args]) == 2
         assert message in capsys.readouterr().err
+
+
+def test_no_regen_case3_is_reached_by_lowering_the_smoothing_in_steps():
+    """morbidi2021 Case 3 at T = 2.5 s without regeneration: the 0.5 W smoothing of
+    max(0, e*i) is not reached from the flatness guess (3000 iterations); lowering it from
+    20 W in steps, each solve warm from the last, converges and verifies."""
+    import dataclasses
+
+    from drake_energy import SolveOptions, solve
+    p = dataclasses.replace(scenarios.planar_case(3, "compare"), regeneration=False)
+    r = solve(p, SolveOptions(knots=101))
+    assert r.success, r.verification.get("checks")
+    steps = r.extra["drawn_power_continuation"]
+    assert [s["drawn_power_eps_W"] for s in steps][:4] == [20.0, 5.0, 2.0, 1.0]
+    assert r.extra["drawn_power_eps_W"] <= 1.0
+    from drake_energy.verify import Tolerances, verify_result
+    regen = solve(scenarios.planar_case(3, "compare"), SolveOptions(knots=101))
+    drawn_by_regen = verify_result(regen, p, Tolerances())["energy_drawn_resimulated_J"]
+    # drawing only the positive e*i costs more than the net of the regenerating optimum,
+    # and less than what that optimum would draw from a drive that cannot regenerate
+    assert regen.energy_J < r.energy_J < drawn_by_regen
+    assert abs(r.verification["energy_rel_error"]) < 2e-3

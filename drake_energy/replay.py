@@ -316,10 +316,18 @@ HUD_TEMPLATE = """
       el.style.display = p.z < 1 ? "block" : "none";
     } catch (e) { el.style.display = "none"; }
   }
+  // page.html#t=3.5 opens the flight paused at 3.5 s (a link to a moment of the flight)
+  const hash = /t=([0-9.]+)/.exec(window.location.hash);
+  let seekTo = hash ? parseFloat(hash[1]) : null;
   function tick() {
     let t = 0;
     try {
       const a = viewer.animator;
+      if (seekTo !== null && a.actions.length) {
+        a.pause();
+        a.seek(seekTo);
+        seekTo = null;
+      }
       t = a.actions.length ? a.actions[0].time : a.time;
     } catch (e) {}
     const lines = data.map(d => {

@@ -44,14 +44,14 @@ def test_missing_or_foreign_result_files_are_named(tmp_path, capsys):
     assert "none.json does not exist" in err and "bad.json holds a JSON list" in err
 
 
-def _screenshot(html, out, virtual_ms):
+def _screenshot(html, out, virtual_ms, fragment=""):
     subprocess.run([CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu",
                     "--enable-unsafe-swiftshader", "--use-angle=swiftshader", "--disable-quic",
                     "--no-first-run", "--disable-background-networking",
                     "--disable-component-update", "--disable-sync",
                     f"--user-data-dir={out.parent / ('profile%d' % virtual_ms)}",
                     "--window-size=900,600", f"--virtual-time-budget={virtual_ms}",
-                    f"--screenshot={out}", html.as_uri()],
+                    f"--screenshot={out}", html.as_uri() + fragment],
                    check=True, capture_output=True, timeout=180)
     from PIL import Image
     return np.asarray(Image.open(out).convert("RGB")).astype(int)
@@ -133,11 +133,12 @@ def _flight_page(tmp_path, goal, tf):
     return r, html
 
 
-def _drone_pixels(html, out_dir):
-    """Pixels that change while the drone flies (the drone at two moments), outside the
-    overlay box (bottom left) and MeshCat's control bar (top)."""
-    a = _screenshot(html, out_dir / "a.png", 1500)
-    b = _screenshot(html, out_dir / "b.png", 5000)
+def _drone_pixels(html, out_dir, tf):
+    """Pixels that change while the drone flies (the drone at two moments, opened paused
+    there with page.html#t=...), outside the overlay box (bottom left) and MeshCat's
+    control bar (top)."""
+    a = _screenshot(html, out_dir / "a.png", 3000, f"#t={0.1 * tf:.2f}")
+    b = _screenshot(html, out_dir / "b.png", 3000, f"#t={0.5 * tf:.2f}")
     changed = np.abs(a - b).sum(axis=2) > 40
     changed[:30, :] = False  # "Open Controls"
     changed[480:, :400] = False  # the overlay's read-outs change too
@@ -150,7 +151,7 @@ def _drone_pixels(html, out_dir):
 def test_the_drone_stays_visible_from_a_10_m_to_a_60_m_flight(tmp_path, goal, tf):
     from drake_energy.replay import drone_scale, framing
     r, html = _flight_page(tmp_path, goal, tf)
-    pixels = _drone_pixels(html, tmp_path)
+    pixels = _drone_pixels(html, tmp_path, tf)
     # Drawn at true size, a 0.6 m drone on a 60 m flight framed whole covers ~10 pixels.
     assert pixels > 200, pixels
     _, extent, scale = framing([np.vstack([r.state("x"), r.state("y"), r.state("z")])])
@@ -167,13 +168,13 @@ def test_the_page_shows_time_energy_rotor_speeds_and_labels_start_and_goal(page)
                           "--enable-unsafe-swiftshader", "--use-angle=swiftshader",
                           "--no-first-run", f"--user-data-dir={d / 'dom-profile'}",
                           "--window-size=900,600", "--virtual-time-budget=6000", "--dump-dom",
-                          html.as_uri()], capture_output=True, text=True, timeout=180).stdout
+                          html.as_uri() + "#t=3.5"], capture_output=True, text=True,
+                         timeout=180).stdout
     readout = re.search(r'id="drake-energy-readout"[^>]*>([^<]*)<', dom).group(1)
     t, e = re.match(r"t (\d+\.\d+) s\s+E (-?\d+) J\s+w( \d+){4} rad/s", readout).groups()[:2]
     r = Result.load(d / "r.json")
-    # the read-out follows the animation (how far it got in 6 s of virtual time depends on
-    # how long the page took to load its recording)
-    assert 0.0 < float(t) <= r.tf_s
+    # page.html#t=3.5 opens the flight at 3.5 s: the read-out says the animation's time
+    assert float(t) == pytest.approx(3.5, abs=0.01)
     # the energy read-out is the result's energy at that time
     assert float(e) == pytest.approx(np.interp(float(t), r.t, r.state("energy_J")), abs=60)
     for name in ("start", "goal"):

@@ -273,8 +273,10 @@ def plot_monte_carlo(rows: list[dict], axes=None):
     ax_t.hist([100 * r["terminal_error_m"] for r in ok], bins=max(5, len(ok) // 3),
               color="C1")
     ax_t.set_xlabel("terminal error [cm]")
+    from matplotlib.ticker import MaxNLocator
     for ax in axes:
         ax.set_ylabel("draws [-]")
+        ax.yaxis.set_major_locator(MaxNLocator(integer=True))
         ax.grid(True, alpha=0.3)
     fig.suptitle(f"closed-loop tracking, {len(ok)} of {len(rows)} draws flown", fontsize=10)
     return fig

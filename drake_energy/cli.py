@@ -342,7 +342,14 @@ def _add_track(sub):
                    help="also fly morbidi2016's sliding-mode baseline to the same goal in the "
                         "same time and disturbance, and compare (3D)")
     t.add_argument("--monte-carlo", type=int, metavar="N",
-                   help="fly N gust draws (seeds --seed ...) in parallel; needs --gusts")
+                   help="fly N seeded draws (seeds --seed ...) in parallel: gusts (--gusts) "
+                        "and/or mass and thrust errors (--mass-spread, --thrust-spread)")
+    t.add_argument("--mass-spread", type=float, default=0.0, metavar="S",
+                   help="--monte-carlo: each draw's mass factor is --mass-error x "
+                        "(1 + S N(0, 1)) [-]")
+    t.add_argument("--thrust-spread", type=float, default=0.0, metavar="S",
+                   help="--monte-carlo: each draw's thrust factor is --thrust-error x "
+                        "(1 + S N(0, 1)) [-]")
     t.add_argument("--workers", type=int, help="local worker processes (default: cores)")
     t.add_argument("--dask-scheduler", metavar="ADDRESS",
                    help="run the draws on this Dask distributed scheduler instead")
@@ -864,7 +871,9 @@ def _monte_carlo(args, r, d, limits) -> int:
         raise InputError("--monte-carlo writes its draws to --csv FILE")
     try:
         rows = monte_carlo(r, d, args.monte_carlo, vehicle=args.vehicle,
-                           workers=args.workers, dask_scheduler=args.dask_scheduler, **limits)
+                           workers=args.workers, dask_scheduler=args.dask_scheduler,
+                           mass_spread=args.mass_spread, thrust_spread=args.thrust_spread,
+                           **limits)
     except Interrupted as stop:
         done = [row for row in stop.results if row is not None]
         write_rows(done, args.csv, MC_COLUMNS)

@@ -233,19 +233,42 @@ def run_track_job(job: TrackJob) -> dict:
     return row
 
 
+def draw_disturbance(base, seed: int, *, mass_spread: float = 0.0,
+                     thrust_spread: float = 0.0):
+    """One Monte Carlo draw: ``base`` with this gust seed, and its mass and thrust factors
+    multiplied by 1 + spread x N(0, 1) (seeded by the same seed; relative standard
+    deviations [-], the factor kept within [0.5, 1.5])."""
+    import dataclasses
+
+    import numpy as np
+    rng = np.random.default_rng([seed, 1])  # its own stream, apart from the gusts'
+    m, k = rng.standard_normal(2)
+    return dataclasses.replace(
+        base, seed=seed,
+        mass_factor=base.mass_factor * float(np.clip(1 + mass_spread * m, 0.5, 1.5)),
+        thrust_factor=base.thrust_factor * float(np.clip(1 + thrust_spread * k, 0.5, 1.5)))
+
+
 def monte_carlo(result, base, n: int, *, vehicle=None, w_max=None, max_rotor_accel=None,
                 workers: int | None = None, dask_scheduler: str | None = None,
-                progress: bool = True) -> list[dict]:
-    """``n`` draws of ``base`` (a Disturbance) with seeds base.seed .. base.seed + n - 1, in
-    parallel; rows in seed order."""
-    import dataclasses
+                progress: bool = True, mass_spread: float = 0.0,
+                thrust_spread: float = 0.0) -> list[dict]:
+    """``n`` draws of ``base`` (a Disturbance) with seeds base.seed .. base.seed + n - 1
+    (:func:`draw_disturbance`: gusts, and mass and thrust errors when spreads are given),
+    in parallel; rows in seed order."""
     if not (isinstance(n, int) and n >= 1):
         raise InputError(f"--monte-carlo needs a positive number of draws, got {n}")
-    if base.gust_sigma <= 0:
-        raise InputError("--monte-carlo draws gusts: give --gusts SIGMA > 0 [m/s]")
+    for name, spread in (("--mass-spread", mass_spread), ("--thrust-spread", thrust_spread)):
+        if not (spread >= 0 and spread < 0.5):
+            raise InputError(f"{name} is a relative standard deviation in [0, 0.5), got "
+                             f"{spread}")
+    if base.gust_sigma <= 0 and not (mass_spread or thrust_spread):
+        raise InputError("--monte-carlo draws gusts or model errors: give --gusts SIGMA > 0 "
+                         "[m/s], --mass-spread or --thrust-spread")
     plan = result.to_dict()
-    jobs = [TrackJob(plan, dataclasses.replace(base, seed=base.seed + i), vehicle, w_max,
-                     max_rotor_accel) for i in range(n)]
+    jobs = [TrackJob(plan, draw_disturbance(base, base.seed + i, mass_spread=mass_spread,
+                                            thrust_spread=thrust_spread),
+                     vehicle, w_max, max_rotor_accel) for i in range(n)]
     bar = _DrawProgress(n) if progress else None
     return parallel_map(run_track_job, jobs, workers=workers, dask_scheduler=dask_scheduler,
                         on_result=bar.update if bar else None)

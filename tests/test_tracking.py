@@ -118,6 +118,25 @@ def test_monte_carlo_of_gust_draws_on_two_workers_writes_csv_and_figure(s1, tmp_
     assert fig.stat().st_size > 10_000
 
 
+def test_monte_carlo_draws_mass_errors_reproducibly(s1, tmp_path, capsys):
+    """--mass-spread: each draw flies its own seeded mass (a payload error); the heavier
+    draws spend more, and the same seeds draw the same masses."""
+    from drake_energy.params import Disturbance
+    from drake_energy.sweep import draw_disturbance
+    _, path = s1
+    out = tmp_path / "mc.csv"
+    assert main(["track", str(path), "--mass-spread", "0.05", "--monte-carlo", "3",
+                 "--workers", "2", "--csv", str(out)]) == 0
+    rows = list(csv.DictReader(out.open()))
+    masses = [float(row["mass_factor"]) for row in rows]
+    assert len(set(masses)) == 3 and all(0.8 < m < 1.2 for m in masses)
+    assert masses == [draw_disturbance(Disturbance(), i, mass_spread=0.05).mass_factor
+                      for i in range(3)]
+    energy = [float(row["realized_energy_J"]) for row in rows]
+    assert np.argsort(masses).tolist() == np.argsort(energy).tolist()
+    assert all(float(row["gust_sigma"]) == 0.0 for row in rows)
+
+
 @pytest.mark.slow
 def test_monte_carlo_of_20_gust_draws(s1, tmp_path):
     _, path = s1
@@ -129,7 +148,9 @@ def test_monte_carlo_of_20_gust_draws(s1, tmp_path):
 
 @pytest.mark.fast
 @pytest.mark.parametrize("args, message", [
-    (["--monte-carlo", "3", "--csv", "x.csv"], "--monte-carlo draws gusts: give --gusts"),
+    (["--monte-carlo", "3", "--csv", "x.csv"], "--monte-carlo draws gusts or model errors"),
+    (["--monte-carlo", "3", "--csv", "x.csv", "--mass-spread", "0.7"],
+     "--mass-spread is a relative standard deviation in [0, 0.5)"),
     (["--mass-error", "-1"], "mass error factor must be a positive number"),
     (["--gusts", "-1"], "--gusts must be a standard deviation >= 0"),
     (["--vehicle", "q1", "--wind", "2", "0", "0"], "wind acts through drag, and vehicle 'q1'"),

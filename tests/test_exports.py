@@ -11,14 +11,10 @@ from drake_energy.cli import main
 from drake_energy.transcription import E_REF, Transcription
 
 
-@pytest.fixture(scope="module")
-def s1(tmp_path_factory):
-    """Scenario 1 at 101 knots (h = 0.2 s), saved."""
-    r = solve(scenarios.scenario1(), SolveOptions(knots=101))
-    assert r.success
-    path = tmp_path_factory.mktemp("s1") / "s1.json"
-    r.save(path)
-    return Result.load(path), path
+@pytest.fixture
+def s1(scenario1_file):
+    """Scenario 1 at 101 knots (h = 0.2 s), saved (conftest)."""
+    return scenario1_file
 
 
 def test_state_trajectory_is_drakes_collocation_interpolant():

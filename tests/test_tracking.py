@@ -15,13 +15,10 @@ from drake_energy.params import Disturbance
 from drake_energy.tracking import planned_vehicle, summary, track
 
 
-@pytest.fixture(scope="module")
-def s1(tmp_path_factory):
-    r = solve(scenarios.scenario1(), SolveOptions(knots=101))
-    assert r.success
-    path = tmp_path_factory.mktemp("track") / "s1.json"
-    r.save(path)
-    return r, path
+@pytest.fixture
+def s1(scenario1_file):
+    """Scenario 1 at 101 knots, saved (conftest)."""
+    return scenario1_file
 
 
 def _ei_energy(flown: Result, vehicle) -> float:

@@ -477,17 +477,14 @@ def _sweep_params():
 
 
 def cmd_sweep(args) -> int:
-    from .sweep import Interrupted, make_jobs, run_sweep, write_csv
+    from .sweep import COLUMNS, Interrupted, make_jobs, run_sweep, write_csv, write_done
     jobs = make_jobs(args.vehicle, args.goal, args.param, args.values, knots=args.knots)
     _writable(args.out, "--out")
     _writable(args.figure, "--figure")
     try:
         rows = run_sweep(jobs, workers=args.workers, dask_scheduler=args.dask_scheduler)
     except Interrupted as stop:
-        done = [r for r in stop.results if r is not None]
-        write_csv(done, args.out)
-        print(f"\ndrake-energy: interrupted; wrote the {len(done)} of {len(jobs)} solves done "
-              f"to {args.out}", file=sys.stderr)
+        write_done(stop, args.out, COLUMNS, "solves")
         raise
     write_csv(rows, args.out)
     failed = sum(not r["success"] for r in rows)
@@ -866,7 +863,7 @@ def _baseline_comparison(r, d, flown, vehicle) -> str:
 def _monte_carlo(args, r, d, limits) -> int:
     import math
 
-    from .sweep import MC_COLUMNS, Interrupted, monte_carlo, write_rows
+    from .sweep import MC_COLUMNS, Interrupted, monte_carlo, write_done, write_rows
     if not args.csv:
         raise InputError("--monte-carlo writes its draws to --csv FILE")
     try:
@@ -875,10 +872,7 @@ def _monte_carlo(args, r, d, limits) -> int:
                            mass_spread=args.mass_spread, thrust_spread=args.thrust_spread,
                            **limits)
     except Interrupted as stop:
-        done = [row for row in stop.results if row is not None]
-        write_rows(done, args.csv, MC_COLUMNS)
-        print(f"\ndrake-energy: interrupted; wrote the {len(done)} draws done to {args.csv}",
-              file=sys.stderr)
+        write_done(stop, args.csv, MC_COLUMNS, "draws")
         raise
     write_rows(rows, args.csv, MC_COLUMNS)
     flown = [row for row in rows if row.get("realized_energy_J") is not None]

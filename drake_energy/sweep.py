@@ -174,12 +174,26 @@ def run_sweep(jobs: list[SweepJob], *, workers: int | None = None,
                         on_result=bar.update if bar else None)
 
 
-def write_csv(rows: list[dict], path) -> None:
+def write_rows(rows: list[dict], path, columns: list) -> None:
+    """A CSV with these columns, one row per dict."""
     with open(path, "w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=COLUMNS)
+        writer = csv.DictWriter(f, fieldnames=columns)
         writer.writeheader()
         for row in rows:
-            writer.writerow({k: row.get(k) for k in COLUMNS})
+            writer.writerow({k: row.get(k) for k in columns})
+
+
+def write_csv(rows: list[dict], path) -> None:
+    """A sweep's rows (:data:`COLUMNS`) as CSV."""
+    write_rows(rows, path, COLUMNS)
+
+
+def write_done(stop: Interrupted, path, columns: list, what: str) -> None:
+    """After Ctrl-C: write the rows that finished, and say so on stderr."""
+    done = [row for row in stop.results if row is not None]
+    write_rows(done, path, columns)
+    print(f"\ndrake-energy: interrupted; wrote the {len(done)} of {len(stop.results)} "
+          f"{what} done to {path}", file=sys.stderr)
 
 
 def read_csv(path) -> list[dict]:
@@ -282,12 +296,3 @@ class _DrawProgress(Progress):
         if self.done == self.total:
             self.stream.write("\n")
         self.stream.flush()
-
-
-def write_rows(rows: list[dict], path, columns: list) -> None:
-    """A CSV with these columns, one row per dict."""
-    with open(path, "w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=columns)
-        writer.writeheader()
-        for row in rows:
-            writer.writerow({k: row.get(k) for k in columns})

@@ -288,11 +288,12 @@ def build_flight_diagram(vehicle: Vehicle, *, input_trajectory=None,
 
 
 def gust_trajectory(sigma: float, tf: float, *, seed: int = 0, bandwidth_hz: float = 0.5,
-                    rate_hz: float = 10.0) -> PiecewisePolynomial:
-    """Seeded band-limited gusts [m/s, world] on [0, tf]: white noise through a first-order
-    low-pass of corner ``bandwidth_hz`` (a Dryden-like spectrum), scaled to a standard
-    deviation ``sigma`` per axis, started from its stationary distribution; a C2 cubic
-    spline through samples at ``rate_hz`` (smooth, so the integrator takes long steps)."""
+                    rate_hz: float = 10.0, mean=(0.0, 0.0, 0.0)) -> PiecewisePolynomial:
+    """Seeded band-limited gusts [m/s, world] on [0, tf] about a ``mean`` wind: white noise
+    through a first-order low-pass of corner ``bandwidth_hz`` (a Dryden-like spectrum),
+    scaled to a standard deviation ``sigma`` per axis, started from its stationary
+    distribution; a C2 cubic spline through samples at ``rate_hz`` (smooth, so the
+    integrator takes long steps)."""
     rng = np.random.default_rng(seed)
     n = max(2, int(np.ceil(tf * rate_hz)) + 1)
     t = np.linspace(0.0, tf, n)
@@ -302,6 +303,7 @@ def gust_trajectory(sigma: float, tf: float, *, seed: int = 0, bandwidth_hz: flo
     g[:, 0] = rng.normal(0.0, sigma, 3)
     for k in range(1, n):  # AR(1): stationary standard deviation sigma
         g[:, k] = a * g[:, k - 1] + np.sqrt(1 - a * a) * rng.normal(0.0, sigma, 3)
+    g += np.asarray(mean, float)[:, None]
     return PiecewisePolynomial.CubicWithContinuousSecondDerivatives(t, g, False)
 
 
@@ -408,8 +410,5 @@ def disturbance_wind(disturbance, tf: float):
     constant wind then applies)."""
     if disturbance.gust_sigma <= 0:
         return None
-    gust = gust_trajectory(disturbance.gust_sigma, tf, seed=disturbance.seed,
-                           bandwidth_hz=disturbance.gust_bandwidth_hz)
-    ts = gust.get_segment_times()
-    return PiecewisePolynomial.CubicWithContinuousSecondDerivatives(
-        ts, gust.vector_values(ts) + np.asarray(disturbance.wind, float)[:, None], False)
+    return gust_trajectory(disturbance.gust_sigma, tf, seed=disturbance.seed,
+                           bandwidth_hz=disturbance.gust_bandwidth_hz, mean=disturbance.wind)

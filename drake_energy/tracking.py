@@ -82,26 +82,31 @@ def planned_vehicle(result: Result, vehicle=None):
 
 
 def _plan(result: Result, model, hold: float = 0.0):
-    """x0(t) (the model's states, cubic Hermite for collocation) and u0(t) of a result,
-    continued by ``hold`` [s] of hover at its end state (zero inputs)."""
+    """x0(t) (the model's states) and u0(t) of a result: its own interpolants
+    (:meth:`Result.state_trajectory`, :meth:`Result.input_trajectory`), continued by
+    ``hold`` [s] of hover at its end state (zero inputs)."""
     n = model.n_x
     if list(result.state_names[:n]) != list(model.state_names):
         raise InputError("this result's states are not the vehicle model's (a thrust/torque "
                          "OCP-II result has no rotor states to track)")
-    t, x, u = result.t, result.x[:, :n], result.u
-    xdot = result.xdot[:, :n] if result.xdot is not None else None
+    X = result.state_trajectory().Block(0, 0, n, 1)
+    U = result.input_trajectory()
     if hold > 0:
-        extra = t[-1] + hold * np.array([0.5, 1.0])
-        t = np.concatenate([t, extra])
-        x = np.vstack([x, x[-1:], x[-1:]])
-        u = np.vstack([u, np.zeros((2, u.shape[1]))])
-        if xdot is not None:
-            xdot = np.vstack([xdot, np.zeros((2, n))])
-    X = (PiecewisePolynomial.CubicHermite(t, x.T, xdot.T) if xdot is not None
-         else PiecewisePolynomial.FirstOrderHold(t, x.T))
-    U = (PiecewisePolynomial.ZeroOrderHold(t, u.T)
-         if result.input_interpolation == "zero_order_hold"
-         else PiecewisePolynomial.FirstOrderHold(t, u.T))
+        end, still = result.x[-1:, :n].T, np.zeros((n, 1))
+        u_end = np.zeros((result.u.shape[1], 1))
+        if result.input_interpolation == "zero_order_hold":
+            # a hold appends no segment to a zero-order hold: rebuild it with the knots
+            t = np.concatenate([result.t, result.t[-1] + hold * np.array([0.5, 1.0])])
+            U = PiecewisePolynomial.ZeroOrderHold(
+                t, np.hstack([result.u.T, u_end, u_end]))
+        for s in (0.5, 1.0):
+            t_s = result.t[-1] + hold * s
+            if result.xdot is not None:
+                X.AppendCubicHermiteSegment(t_s, end, still)
+            else:
+                X.AppendFirstOrderSegment(t_s, end)
+            if result.input_interpolation != "zero_order_hold":
+                U.AppendFirstOrderSegment(t_s, u_end)
     return X, U
 
 
@@ -198,7 +203,7 @@ def track(result: Result, disturbance: Disturbance = Disturbance(), *, vehicle=N
     start = time.perf_counter()
     planned = planned_vehicle(result, vehicle)
     model = model_of(planned)
-    _plan(result, model)  # refuses results without the model's states (OCP-II)
+    X, _ = _plan(result, model)  # refuses results without the model's states (OCP-II)
     flown = disturbance.flown(planned).with_limits(w_max=w_max,
                                                    max_rotor_accel=max_rotor_accel)
     tf = float(result.t[-1])
@@ -232,14 +237,13 @@ def track(result: Result, disturbance: Disturbance = Disturbance(), *, vehicle=N
         us.append(flight.GetOutputPort("rotor_accel").Eval(fctx).copy())
         cmds.append(controller.GetOutputPort("rotor_accel_command").Eval(cctx).copy())
     x, energy, u = np.array(xs), np.array(es), np.array(us)
-    return _report(result, planned, flown, disturbance, ts, x, energy, u, np.array(cmds),
+    return _report(result, X, model, flown, disturbance, ts, x, energy, u, np.array(cmds),
                    time.perf_counter() - start, end_tol)
 
 
-def _report(result, planned, flown, disturbance, ts, x, energy, u, cmds, seconds, end_tol):
-    model = model_of(planned)
+def _report(result, X, model, flown, disturbance, ts, x, energy, u, cmds, seconds, end_tol):
+    """The flown flight as a Result with the tracking report; ``X`` the planned states."""
     pos = list(model.position)
-    X, _ = _plan(result, model)
     plan_pos = X.vector_values(ts)[pos].T
     tracking = np.linalg.norm(x[:, pos] - plan_pos, axis=1)
     goal = result.x[-1, pos]

@@ -393,11 +393,30 @@ class Disturbance:
     def flown(self, vehicle):
         """The vehicle as flown: the planned one with these errors."""
         if isinstance(vehicle, PlanarVehicle):
-            return self._flown_planar(vehicle)
+            if self.windy or self.drag is not None:
+                raise InputError("the planar model has its own drag and no wind input; wind, "
+                                 "gusts and --drag are for the 3D quadrotor")
+            return dataclasses.replace(vehicle, m=vehicle.m * self.mass_factor,
+                                       I=vehicle.I * self.inertia_factor,
+                                       **self._rotors(vehicle))
         a = vehicle.airframe
         f = self.inertia_factor
         airframe = dataclasses.replace(a, m=a.m * self.mass_factor, I_x=a.I_x * f,
                                        I_y=a.I_y * f, I_z=a.I_z * f)
+        drag = self.drag
+        if drag is None:
+            drag = vehicle.drag if any(vehicle.drag) or not self.windy else vehicle.reference_drag
+        if self.windy and not any(drag):
+            raise InputError(f"wind acts through drag, and vehicle '{vehicle.name}' has none "
+                             "(no [air] reference_drag in its file): give --drag BX BY BZ")
+        return dataclasses.replace(vehicle, airframe=airframe, drag=tuple(drag),
+                                   wind=tuple(float(c) for c in self.wind),
+                                   **self._rotors(vehicle))
+
+    def _rotors(self, vehicle) -> dict:
+        """The flown propellers' factors and motor, and the energy coefficients that follow
+        from them (a vehicle given by coefficients keeps its own, and has no resistance to
+        change)."""
         kb, kt = vehicle.kappa_b * self.thrust_factor, vehicle.kappa_tau * self.thrust_factor
         energy, motor = vehicle.energy, vehicle.motor
         if motor is not None:  # the energy coefficients follow the motor and the propellers
@@ -406,23 +425,4 @@ class Disturbance:
         elif self.resistance_factor != 1.0:
             raise InputError(f"vehicle '{vehicle.name}' is given by energy coefficients, "
                              "without a motor resistance to change")
-        drag = self.drag
-        if drag is None:
-            drag = vehicle.drag if any(vehicle.drag) or not self.windy else vehicle.reference_drag
-        if self.windy and not any(drag):
-            raise InputError(f"wind acts through drag, and vehicle '{vehicle.name}' has none "
-                             "(no [air] reference_drag in its file): give --drag BX BY BZ")
-        return dataclasses.replace(vehicle, airframe=airframe, kappa_b=kb, kappa_tau=kt,
-                                   energy=energy, motor=motor, drag=tuple(drag),
-                                   wind=tuple(float(c) for c in self.wind))
-
-    def _flown_planar(self, vehicle):
-        if self.windy or self.drag is not None:
-            raise InputError("the planar model has its own drag and no wind input; wind, "
-                             "gusts and --drag are for the 3D quadrotor")
-        kb, kt = vehicle.kappa_b * self.thrust_factor, vehicle.kappa_tau * self.thrust_factor
-        motor = dataclasses.replace(vehicle.motor, R=vehicle.motor.R * self.resistance_factor)
-        return dataclasses.replace(vehicle, m=vehicle.m * self.mass_factor,
-                                   I=vehicle.I * self.inertia_factor, kappa_b=kb, kappa_tau=kt,
-                                   motor=motor,
-                                   energy=EnergyCoefficients.from_motor(motor, kt, vehicle.J))
+        return dict(kappa_b=kb, kappa_tau=kt, motor=motor, energy=energy)

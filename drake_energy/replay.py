@@ -201,8 +201,15 @@ def replay(result, *, meshcat: Meshcat | None = None, realtime: bool = True,
     control panel shows read-outs of the time [s], the energy spent so far [J] and the
     rotor speeds [rad/s] of the first result as the flight plays (:func:`write_html`
     draws them on the page)."""
-    results = with_ghosts(result)
     meshcat = meshcat or start_meshcat()
+    _record(with_ghosts(result), meshcat, realtime=realtime, record=record,
+            spin_scale=spin_scale)
+    return meshcat
+
+
+def _record(results: list, meshcat: Meshcat, *, realtime: bool, record: bool,
+            spin_scale: float) -> float:
+    """Build the scene of ``results`` (ghosts included) and play it; the drone scale."""
     paths = [_world_path(r) for r in results]
     center, extent, scale = framing(paths)
     builder = DiagramBuilder()
@@ -230,7 +237,8 @@ def replay(result, *, meshcat: Meshcat | None = None, realtime: bool = True,
     simulator = Simulator(diagram)
     if realtime:
         simulator.set_target_realtime_rate(1.0)
-        _live_readouts(simulator, meshcat, results[0])
+        _live_readouts(simulator, meshcat, next(r for r in results if not r.extra.get(
+            "ghost")))  # the first flown result, not its plan
     if record:
         meshcat.StartRecording(frames_per_second=30.0)
     simulator.Initialize()
@@ -238,7 +246,7 @@ def replay(result, *, meshcat: Meshcat | None = None, realtime: bool = True,
     if record:
         meshcat.StopRecording()
         meshcat.PublishRecording()
-    return meshcat
+    return scale
 
 
 def _readout_table(r: Result, rate: float = 20.0) -> dict:
@@ -379,9 +387,7 @@ def write_html(result, path, *, spin_scale: float = 0.02) -> None:
         meshcat = start_meshcat()
     finally:
         drake_log.setLevel(level)
-    replay([r for r in results if not r.extra.get("ghost")], meshcat=meshcat, realtime=False,
-           spin_scale=spin_scale)
-    _, _, scale = framing([_world_path(r) for r in results])
+    scale = _record(results, meshcat, realtime=False, record=True, spin_scale=spin_scale)
     page = meshcat.StaticHtml()
     cut = page.rfind("</body>")
     with open(path, "w") as f:

@@ -47,14 +47,13 @@ def dense(result: Result, rate: float) -> dict:
     power_W = dE/dt of the energy interpolant (the motors' e*i of the dynamics at the knots
     of a collocation result)."""
     t = sample_times(result, rate)
-    X, U = result.state_trajectory(), result.input_trajectory()
-    x, u = X.vector_values(t).T, U.vector_values(t).T
+    x, u = result.sample(t)
     out = {"t": t}
     out.update({n: x[:, i] for i, n in enumerate(result.state_names)})
     out.update({n: u[:, i] for i, n in enumerate(result.input_names)})
-    if "energy_J" in result.state_names:
-        k = result.state_names.index("energy_J")
-        out["power_W"] = X.derivative(1).vector_values(t)[k]
+    power = result.power(t)
+    if power is not None:
+        out["power_W"] = power
     return out
 
 

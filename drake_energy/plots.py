@@ -56,14 +56,6 @@ def _dense(result, samples: int = 600):
     return t, x, u
 
 
-def _power(result, t):
-    """Electrical power [W] at times t: the derivative of the energy interpolant."""
-    if "energy_J" not in result.state_names:
-        return None
-    k = result.state_names.index("energy_J")
-    return result.state_trajectory().derivative(1).vector_values(t)[k]
-
-
 def _title(result) -> str:
     p = result.problem
     what = p.get("name") or (f"{p.get('start')} -> {p.get('goal')} m" if "goal" in p else "")
@@ -80,7 +72,7 @@ def plot_histories(result, axes=None):
               else "inputs [N, N m]" if result.input_names[0] == "T" else "inputs")
     panels = list(model.histories) + [(inputs, tuple(result.input_names))]
     t, x, u = _dense(result)
-    power = _power(result, t)
+    power = result.power(t)
     extra = [("power [W]", None), ("energy [kJ]", None)] if power is not None else []
     if axes is None:
         n = len(panels) + len(extra)

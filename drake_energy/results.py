@@ -87,6 +87,15 @@ class Result:
         X, U = self.state_trajectory(), self.input_trajectory()
         return X.vector_values(t).T, U.vector_values(t).T
 
+    def power(self, t) -> np.ndarray | None:
+        """Electrical power [W] at times ``t`` [s]: the derivative of the energy column's
+        interpolant (at a collocation result's knots, the motors' e*i of the dynamics);
+        None without an energy column."""
+        if "energy_J" not in self.state_names:
+            return None
+        k = self.state_names.index("energy_J")
+        return self.state_trajectory().derivative(1).vector_values(np.atleast_1d(t))[k]
+
     def to_dict(self) -> dict:
         d = asdict(self)
         d["t"] = self.t.tolist()

@@ -137,6 +137,14 @@ def _state_bounds(t: _Table | None, state_names: tuple) -> tuple:
     return tuple(out)
 
 
+def _rotor(t: _Table) -> dict:
+    """[rotor] of the coefficient form: thrust and drag-torque factors, rotor inertia."""
+    rotor = dict(kappa_b=t.number("kappa_b", "N s^2/rad^2"),
+                 kappa_tau=t.number("kappa_tau", "N m s^2/rad^2"), J=t.number("J", "kg m^2"))
+    t.done()
+    return rotor
+
+
 def _energy(t: _Table) -> EnergyCoefficients:
     # c6, c8, c9 (linear in the acceleration) may be omitted: 0, exact for hover-to-hover
     # flights (morbidi2016 Remark 2); ganchaudhuri Table I gives only c1..c5 and c7.
@@ -186,12 +194,9 @@ def _quadrotor3d(top: _Table, name: str, source: str, form: str) -> Vehicle:
         if not prop.eps < prop.r:
             raise InputError(f"{top.file}: [propeller] eps must be smaller than r")
         return vehicle_from_physical(name, motor, prop, airframe, **extra)
-    r, e = top.table("rotor"), top.table("energy")
-    rotor = dict(kappa_b=r.number("kappa_b", "N s^2/rad^2"),
-                 kappa_tau=r.number("kappa_tau", "N m s^2/rad^2"), J=r.number("J", "kg m^2"))
-    r.done()
-    energy = _energy(e)
-    return Vehicle(name=name, airframe=airframe, energy=energy, **rotor, **extra)
+    rotor = _rotor(top.table("rotor"))
+    return Vehicle(name=name, airframe=airframe, energy=_energy(top.table("energy")), **rotor,
+                   **extra)
 
 
 def _planar(top: _Table, name: str, source: str, form: str) -> PlanarVehicle:
@@ -216,10 +221,7 @@ def _planar(top: _Table, name: str, source: str, form: str) -> PlanarVehicle:
         J = motor.J_m + load_inertia(n_B, m_B, r, eps)
         return PlanarVehicle(kappa_b=kb, kappa_tau=kt, J=J, motor=motor,
                              energy=EnergyCoefficients.from_motor(motor, kt, J), **common)
-    rt = top.table("rotor")
-    rotor = dict(kappa_b=rt.number("kappa_b", "N s^2/rad^2"),
-                 kappa_tau=rt.number("kappa_tau", "N m s^2/rad^2"), J=rt.number("J", "kg m^2"))
-    rt.done()
+    rotor = _rotor(top.table("rotor"))
     return PlanarVehicle(energy=_energy(top.table("energy")), **rotor, **common)
 
 

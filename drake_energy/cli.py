@@ -6,6 +6,7 @@ Exit codes: 0 verified success, 1 solver failure or failed verification, 2 bad i
 from __future__ import annotations
 
 import argparse
+import functools
 import math
 import sys
 
@@ -47,7 +48,9 @@ def _parser() -> argparse.ArgumentParser:
         description="Energy-optimal quadrotor trajectories (BLDC motor model) on Drake. "
                     "Units: m, s, rad, rad/s, rad/s^2, J, kg.")
     p.add_argument("--version", action="version", version=f"drake-energy {version()}")
-    sub = p.add_subparsers(dest="command", required=True)
+    # every command's parser says its defaults the same way (_Help)
+    sub = p.add_subparsers(dest="command", required=True, parser_class=functools.partial(
+        argparse.ArgumentParser, formatter_class=_Help))
     _add_solve(sub)
     _add_sweep(sub)
     _add_replay(sub)
@@ -68,8 +71,7 @@ def _add_solve(sub):
                     "scenario 1: Phantom 2 from the origin to [4, 5, 6] m, yaw pi/4 rad, "
                     "tf = 20 s, 101 knots. A planar vehicle (planar-morbidi2021) takes 2D "
                     "positions X Z; without --goal it flies morbidi2021 Case 1 (A -> B, "
-                    "T = 2.2 s).",
-        formatter_class=_Help)
+                    "T = 2.2 s).")
     s.add_argument("--vehicle", default="phantom2", help=VEHICLE_HELP)
     s.add_argument("--mass", type=float, help="all-up mass [kg] (default: the preset's)")
     s.add_argument("--start", type=float, nargs="+", metavar="C",
@@ -172,8 +174,7 @@ def _add_sweep(sub):
     w = sub.add_parser(
         "sweep", help="sweep a vehicle parameter over missions (free end time), write a CSV",
         description="Solve the open-final-time problem for every mission and value, in "
-                    "parallel worker processes (or on a Dask cluster); one CSV row per solve.",
-        formatter_class=_Help)
+                    "parallel worker processes (or on a Dask cluster); one CSV row per solve.")
     w.add_argument("--vehicle", default="q1", help=VEHICLE_HELP)
     w.add_argument("--goal", type=float, nargs=3, action="append", metavar=("X", "Y", "Z"),
                    help="a mission's goal [m]; repeat for more missions")
@@ -192,8 +193,7 @@ def _add_sweep(sub):
 
 def _add_replay(sub):
     """The ``replay`` command's arguments."""
-    rp = sub.add_parser("replay", help="replay a result in MeshCat (browser) or write a page",
-                        formatter_class=_Help)
+    rp = sub.add_parser("replay", help="replay a result in MeshCat (browser) or write a page")
     rp.add_argument("result", nargs="+",
                     help="result JSON(s) written by solve/baseline --out; several play side "
                          "by side (e.g. the optimum and the baseline)")
@@ -207,8 +207,7 @@ def _add_replay(sub):
 
 def _add_reproduce(sub):
     """The ``reproduce`` command's arguments."""
-    rr = sub.add_parser("reproduce", help="solve a paper's cases, write report.md and figures",
-                        formatter_class=_Help)
+    rr = sub.add_parser("reproduce", help="solve a paper's cases, write report.md and figures")
     rr.add_argument("paper", help="which paper's tables: morbidi2016, morbidi2021 or "
                                   "ganchaudhuri")
     rr.add_argument("--out", required=True, help="output directory")
@@ -221,8 +220,7 @@ def _add_baseline(sub):
         "baseline", help="closed-loop sliding-mode baseline of morbidi2016 Sect. IV-A",
         description="Fly the sliding-mode position / PD attitude controller from hover at the "
                     "origin to the goal and integrate the motors' e*i energy (compare with "
-                    "`drake-energy solve`). Gains and readings: drake_energy/baseline.py.",
-        formatter_class=_Help)
+                    "`drake-energy solve`). Gains and readings: drake_energy/baseline.py.")
     bl.add_argument("--vehicle", default="phantom2", help=VEHICLE_HELP)
     bl.add_argument("--mass", type=float, help="all-up mass [kg] (default: the preset's)")
     bl.add_argument("--goal", type=float, nargs=3, default=DEFAULT_GOAL, metavar=("X", "Y", "Z"),
@@ -239,8 +237,7 @@ def _add_baseline(sub):
 
 def _add_plot(sub):
     """The ``plot`` command's arguments."""
-    pl = sub.add_parser("plot", help="plot a result JSON: state/input histories and 3D path",
-                        formatter_class=_Help)
+    pl = sub.add_parser("plot", help="plot a result JSON: state/input histories and 3D path")
     pl.add_argument("result", help="result JSON written by drake-energy solve --out")
     pl.add_argument("--out", default=".", help="directory for the PNG files")
 
@@ -249,7 +246,6 @@ def _add_vehicles(sub):
     """The ``vehicles`` command's arguments."""
     v = sub.add_parser(
         "vehicles", help="list the vehicle presets, or show a vehicle file's figures",
-        formatter_class=_Help,
         description="`drake-energy vehicles` lists the presets with their derived figures; "
                     "`drake-energy vehicles show FILE_OR_NAME` prints one vehicle's. A "
                     "preset's file (printed as its path) is the documented example of the "
@@ -263,7 +259,6 @@ def _add_export(sub):
     """The ``export`` command's arguments."""
     e = sub.add_parser(
         "export", help="write a result's flight sampled at a rate: CSV, NPZ, setpoints, mission",
-        formatter_class=_Help,
         description="Sample the result's own interpolants (cubic Hermite states and "
                     "first-order-hold inputs for collocation, zero-order hold for "
                     "transcription) at --rate and write them.")
@@ -322,7 +317,6 @@ def _add_track(sub):
     """The ``track`` command's arguments."""
     t = sub.add_parser(
         "track", help="fly a result in closed loop (TVLQR) under wind and model error",
-        formatter_class=_Help,
         description="Track the planned trajectory with a time-varying LQR (Drake's "
                     "FiniteHorizonLinearQuadraticRegulator on the vehicle's LeafSystem, "
                     "integral action, 200 Hz) in a Diagram with the flown vehicle, rotor "

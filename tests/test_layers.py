@@ -15,7 +15,7 @@ LAYERS = [
     {"models", "vehicle_files"},  # one module per vehicle model; vehicle files
     {"systems", "problems", "results", "solvers"},  # Drake systems, declarations, solvers
     {"transcription", "verify", "scenarios", "missions"},  # programs, checks, cases
-    {"indirect", "thrust_torque", "baseline", "tracking"},  # the other methods; flying it
+    {"indirect", "thrust_torque", "baseline", "tracking", "flight"},  # other methods; flying it
     {"pipeline"},  # solve orchestration
     {"sweep", "plots", "replay", "reports", "exports"},  # studies and presentation
     {"cli", "__init__"},  # the top
@@ -23,15 +23,23 @@ LAYERS = [
 LAYER = {name: i for i, names in enumerate(LAYERS) for name in names}
 
 
+def _package_of(path: Path) -> str:
+    """The top-level name a file belongs to: its module, or the folder below the package
+    it sits in (``solvers/translation.py`` is ``solvers``)."""
+    rel = path.relative_to(PACKAGE)
+    return rel.parts[0] if len(rel.parts) > 1 else path.stem
+
+
 def _imports(path: Path) -> set:
-    """Top-level package modules that ``path`` imports (relative imports)."""
-    inside_models = path.parent.name == "models"
+    """Top-level package modules (or folders) that ``path`` imports, by relative imports;
+    imports within its own folder are its own business."""
+    depth = len(path.relative_to(PACKAGE).parts) - 1  # folders below the package
     out = set()
     for node in ast.walk(ast.parse(path.read_text())):
         if not isinstance(node, ast.ImportFrom) or not node.level:
             continue
-        up = node.level - (1 if inside_models else 0)
-        if up == 0:  # within models/
+        up = node.level - depth
+        if up <= 0:  # within its own folder
             continue
         if node.module:
             out.add(node.module.split(".")[0])
@@ -42,7 +50,7 @@ def _imports(path: Path) -> set:
 
 def _modules():
     for path in sorted(PACKAGE.rglob("*.py")):
-        yield ("models" if path.parent.name == "models" else path.stem), path
+        yield _package_of(path), path
 
 
 def test_every_module_has_a_layer():
@@ -56,5 +64,8 @@ def test_imports_go_down_the_layers(name, path):
 
 
 def test_verification_imports_no_solver():
-    assert not _imports(PACKAGE / "verify.py") & {"solvers", "transcription", "indirect",
-                                                  "pipeline", "thrust_torque"}
+    paths = [p for name, p in _modules() if name == "verify"]
+    assert paths
+    for path in paths:
+        assert not _imports(path) & {"solvers", "transcription", "indirect", "pipeline",
+                                     "thrust_torque"}

@@ -1,0 +1,14 @@
+"""Solvers for a Drake ``MathematicalProgram``: the default translates it into CasADi and
+solves it with IPOPT and an exact Hessian (``translation``, ``ipopt``); Drake's own
+IpoptSolver and SNOPT are the others (``drake``); ``registry`` names them for
+:func:`solve_program`."""
+
+from .expressions import Dynamics, Template, symbolic_dynamics
+from .ipopt import STOP, clear_cache, request_stop, translated_cost, translated_values
+from .registry import BACKENDS, SOLVER_NAMES, SOLVERS, Backend, solve_program
+from .settings import ProgramResult, SolverSettings, UnsupportedBinding
+
+__all__ = ["BACKENDS", "SOLVERS", "SOLVER_NAMES", "STOP", "Backend", "Dynamics",
+           "ProgramResult", "SolverSettings", "Template", "UnsupportedBinding", "clear_cache",
+           "request_stop", "solve_program", "symbolic_dynamics", "translated_cost",
+           "translated_values"]

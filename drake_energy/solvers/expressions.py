@@ -1,0 +1,240 @@
+"""Drake ``Expression`` -> CasADi: the expression walker, the plant's symbolic dynamics and
+their defects (:class:`Dynamics`), and expression constraints made from one
+:class:`Template`."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.symbolic import Expression, ExpressionKind, MakeVectorContinuousVariable
+
+from .settings import UnsupportedBinding
+
+
+class _Walker:
+    """Drake ``Expression`` -> CasADi SX in local symbols.
+
+    ``variables`` maps a Drake variable id to an SX scalar.  Every float constant becomes the
+    next entry of the SX vector ``self.constants`` (its value in ``self.values``), except
+    exponents of ``pow`` (part of the structure); ``self.key`` records the structure.
+    """
+
+    _UNARY = {ExpressionKind.Sin: "sin", ExpressionKind.Cos: "cos", ExpressionKind.Tan: "tan",
+              ExpressionKind.Asin: "asin", ExpressionKind.Acos: "acos",
+              ExpressionKind.Atan: "atan", ExpressionKind.Sinh: "sinh",
+              ExpressionKind.Cosh: "cosh", ExpressionKind.Tanh: "tanh",
+              ExpressionKind.Exp: "exp", ExpressionKind.Log: "log",
+              ExpressionKind.Sqrt: "sqrt", ExpressionKind.Abs: "fabs",
+              ExpressionKind.Ceil: "ceil", ExpressionKind.Floor: "floor"}
+    _BINARY = {ExpressionKind.Atan2: "atan2", ExpressionKind.Min: "fmin",
+               ExpressionKind.Max: "fmax"}
+
+    def __init__(self, variables: dict):
+        import casadi as ca
+        self.ca = ca
+        self.variables = variables
+        self.values: list[float] = []
+        self._symbols: list = []
+        self.key: list = []
+
+    @property
+    def constants(self):
+        return self.ca.vertcat(*self._symbols) if self._symbols else self.ca.SX(0, 1)
+
+    def constant(self, value: float):
+        s = self.ca.SX.sym(f"c{len(self._symbols)}")
+        self._symbols.append(s)
+        self.values.append(float(value))
+        self.key.append("c")
+        return s
+
+    def structure(self, slots: dict) -> tuple:
+        """``key`` with each variable named by its slot (``slots``: variable id -> slot), so
+        that expressions of one shape in other variables share one key."""
+        return tuple(slots.get(t[1], t) if isinstance(t, tuple) and t[0] == "v" else t
+                     for t in self.key)
+
+    def __call__(self, e):
+        if not isinstance(e, Expression):
+            return self.constant(float(e))
+        return self._walk(e)
+
+    def _walk(self, e: Expression):
+        ca = self.ca
+        kind = e.get_kind()
+        _, args = e.Unapply()
+        key = self.key
+        if kind == ExpressionKind.Constant:
+            return self.constant(args[0])
+        if kind == ExpressionKind.Var:
+            key.append(("v", args[0].get_id()))
+            try:
+                return self.variables[args[0].get_id()]
+            except KeyError:
+                raise UnsupportedBinding(f"expression uses variable {args[0]} that is not a "
+                                         "decision variable of the program") from None
+        key.append((kind.name, len(args)))
+        if kind == ExpressionKind.Add:
+            out = self(args[0])
+            for a in args[1:]:
+                out = out + self(a)
+            return out
+        if kind == ExpressionKind.Mul:
+            out = self(args[0])
+            for a in args[1:]:
+                out = out * self(a)
+            return out
+        if kind == ExpressionKind.Div:
+            return self(args[0]) / self(args[1])
+        if kind == ExpressionKind.Pow:
+            base, exponent = args
+            if exponent.get_kind() == ExpressionKind.Constant:
+                p = float(exponent.Evaluate())
+                key.append(("exp", p))
+                b = self(base)
+                if p == 2.0:
+                    return b * b
+                if p == int(p):
+                    return ca.constpow(b, int(p))
+                return ca.power(b, p)
+            return ca.power(self(base), self(exponent))
+        if kind in self._UNARY:
+            return getattr(ca, self._UNARY[kind])(self(args[0]))
+        if kind in self._BINARY:
+            return getattr(ca, self._BINARY[kind])(self(args[0]), self(args[1]))
+        raise UnsupportedBinding(f"expression node {kind.name} is not supported by the "
+                                 f"exact-Hessian backend (in {str(e)[:80]})")
+
+
+def _symbolic(binding):
+    """The binding's evaluator evaluated on its symbolic variables (Expressions), or None
+    where the evaluator has no symbolic form (Drake's dynamic constraints, for one)."""
+    try:
+        out = binding.evaluator().Eval(binding.variables())
+    except (RuntimeError, TypeError):
+        return None
+    return [e if isinstance(e, Expression) else Expression(e) for e in np.atleast_1d(out)]
+
+
+def symbolic_dynamics(system, context):
+    """The plant's xdot = f(x, u) traced to Drake Expressions (``ToSymbolic()``), with the
+    context's time and parameters, like Drake's dynamic constraints.
+
+    Returns ``(x_vars, u_vars, xdot_expressions)``.
+    """
+    sym = system.ToSymbolic()
+    ctx = sym.CreateDefaultContext()
+    ctx.SetTimeStateAndParametersFrom(context)
+    n = context.num_continuous_states()
+    x = MakeVectorContinuousVariable(n, "x")
+    ctx.SetContinuousState([Expression(v) for v in x])
+    u = MakeVectorContinuousVariable(0, "u")
+    if sym.num_input_ports() > 0:
+        port = sym.get_input_port(0)
+        u = MakeVectorContinuousVariable(port.size(), "u")
+        port.FixValue(ctx, [Expression(v) for v in u])
+    xdot = sym.EvalTimeDerivatives(ctx).CopyToVector()
+    return x, u, xdot
+
+
+@dataclass(frozen=True)
+class Dynamics:
+    """How a transcription's dynamic constraints are rebuilt: ``kind`` is "collocation"
+    (DirectCollocation) or "euler" (DirectTranscription of a continuous plant with a fixed
+    ``time_step`` [s]); ``system`` and ``context`` are what the transcription was given."""
+
+    kind: str
+    system: object
+    context: object
+    time_step: float | None = None
+
+    @staticmethod
+    def of(trajectory_program, system, context) -> "Dynamics":
+        """The dynamics of a ``DirectCollocation`` or ``DirectTranscription``."""
+        from pydrake.planning import DirectCollocation
+        if isinstance(trajectory_program, DirectCollocation):
+            return Dynamics("collocation", system, context)
+        return Dynamics("euler", system, context,
+                        float(trajectory_program.fixed_time_step()))
+
+
+def defect_function(d: Dynamics):
+    """One interval's defect as an SX function ``F(binding variables, constants)``, exactly
+    Drake's formula (see :mod:`.translation`); returns ``(structure key, F, constants)``."""
+    import casadi as ca
+    xv, uv, xdot = symbolic_dynamics(d.system, d.context)
+    n, m = len(xv), len(uv)
+    xs, us = ca.SX.sym("x", n), ca.SX.sym("u", m)
+    walker = _Walker({v.get_id(): xs[i] for i, v in enumerate(xv)}
+                     | {v.get_id(): us[i] for i, v in enumerate(uv)})
+    fx = ca.vertcat(*[walker(ex) for ex in xdot])
+    slots = {v.get_id(): ("x", i) for i, v in enumerate(xv)}
+    slots.update({v.get_id(): ("u", i) for i, v in enumerate(uv)})
+    key_f = walker.structure(slots)
+    values = list(walker.values)
+    if d.kind == "collocation":
+        f = ca.Function("f", [xs, us, walker.constants], [fx])
+        h = ca.SX.sym("h")
+        x0, x1 = ca.SX.sym("x0", n), ca.SX.sym("x1", n)
+        u0, u1 = ca.SX.sym("u0", m), ca.SX.sym("u1", m)
+        c = walker.constants
+        xdot0, xdot1 = f(x0, u0, c), f(x1, u1, c)
+        xcol = 0.5 * (x0 + x1) + h / 8 * (xdot0 - xdot1)
+        xdotcol = -1.5 * (x0 - x1) / h - 0.25 * (xdot0 + xdot1)
+        defect = xdotcol - f(xcol, 0.5 * (u0 + u1), c)
+        args = ca.vertcat(h, x0, x1, u0, u1)  # Drake's binding order
+    else:
+        # DirectTranscription, continuous plant: next - (x + h f(x, u)), h fixed.
+        step = walker.constant(d.time_step)
+        values = list(walker.values)
+        c = walker.constants
+        u, x0, x1 = ca.SX.sym("u", m), ca.SX.sym("x0", n), ca.SX.sym("x1", n)
+        f = ca.Function("f", [xs, us, c], [fx])
+        defect = x1 - (x0 + step * f(x0, u, c))
+        args = ca.vertcat(u, x0, x1)  # Drake's binding order
+    F = ca.Function("defect", [args, c], [defect])
+    return ("dynamics", d.kind, n, m, key_f), F, values
+
+
+def template_function(template: "Template"):
+    """The template's expressions as one SX function ``F(variables, (constants,
+    parameters))``, walked once; returns ``(structure key, F, constants)``."""
+    import casadi as ca
+    local = [ca.SX.sym(f"v{i}") for i in range(len(template.variables))]
+    params = [ca.SX.sym(f"q{i}") for i in range(len(template.parameters))]
+    walker = _Walker({v.get_id(): s for v, s in zip(template.variables, local)}
+                     | {v.get_id(): s for v, s in zip(template.parameters, params)})
+    outs = [walker(ex) for ex in template.expressions]
+    F = ca.Function("template", [ca.vertcat(*local), ca.vertcat(walker.constants, *params)],
+                    [ca.vertcat(*outs)])
+    slots = {v.get_id(): ("v", i) for i, v in enumerate(template.variables)}
+    slots.update({v.get_id(): ("q", i) for i, v in enumerate(template.parameters)})
+    return ("template", walker.structure(slots)), F, walker.values
+
+
+@dataclass
+class Template:
+    """Expression constraints made from one template: the same ``expressions`` in other
+    decision variables (for ``variables``) and other numbers (for ``parameters``).  The
+    exact-Hessian backend walks the template once instead of every binding (a 101-knot
+    program of such constraints built in 22 s, walked one by one); Drake's solvers see
+    ordinary ExpressionConstraints."""
+
+    variables: tuple  # Drake Variables: the decision-variable slots
+    parameters: tuple  # Drake Variables standing for each instance's numbers
+    expressions: tuple  # Expressions in variables and parameters
+    instances: dict = field(default_factory=dict)  # id(evaluator) -> (variables, values)
+    bindings: list = field(default_factory=list)  # keeps the evaluators (and ids) alive
+
+    def add(self, prog, variables, values, lb, ub):
+        """Add the instance lb <= expressions(variables, values) <= ub to ``prog``."""
+        from pydrake.solvers import ExpressionConstraint
+        subs = {tv: Expression(iv) for tv, iv in zip(self.variables, variables)}
+        subs.update({tp: Expression(float(val)) for tp, val in zip(self.parameters, values)})
+        exprs = np.array([e.Substitute(subs) for e in self.expressions])
+        constraint = ExpressionConstraint(exprs, np.atleast_1d(lb), np.atleast_1d(ub))
+        binding = prog.AddConstraint(constraint, constraint.vars())
+        self.instances[id(binding.evaluator())] = (tuple(variables), tuple(map(float, values)))
+        self.bindings.append(binding)
+        return binding

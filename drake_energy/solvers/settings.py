@@ -1,0 +1,91 @@
+"""What every backend takes and returns: :class:`SolverSettings` in, :class:`ProgramResult`
+out; :class:`UnsupportedBinding` when the exact-Hessian backend cannot translate a binding.
+
+A :class:`ProgramResult` is Drake's ``MathematicalProgramResult`` (solution, status, cost)
+plus what pydrake cannot set on it (solver name, status text, iterations, the multipliers as
+``GetDualSolution`` gives them: d(optimal cost)/d(bound)).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import InputError
+
+
+class UnsupportedBinding(InputError):
+    """The program holds a binding the exact-Hessian backend cannot translate."""
+
+
+@dataclass(frozen=True)
+class SolverSettings:
+    """How to run a solver on a program.
+
+    ``solver`` names a backend (``SOLVERS``).  ``tol`` is IPOPT's overall tolerance on the
+    (scaled) KKT conditions, ``constr_viol_tol`` its absolute constraint tolerance;
+    ``acceptable`` allows IPOPT's acceptable-point stop (off by default: a solve either
+    converges to ``tol`` or says it did not).  ``time_limit_s`` caps the wall time [s];
+    ``callback(stats: dict)`` is called every iteration of the exact-Hessian backend with
+    ``iteration``, ``objective`` (scaled), ``constraint_violation`` and ``elapsed_s``, and
+    stops the solve when it returns True.
+    """
+
+    solver: str = "ipopt"
+    tol: float = 1e-8
+    constr_viol_tol: float = 1e-8
+    max_iterations: int = 3000
+    mu_init: float | None = None  # None: IPOPT's default (0.1)
+    mu_strategy: str = "adaptive"
+    acceptable: bool = False
+    time_limit_s: float | None = None
+    print_level: int = 0
+    options: tuple = ()  # extra (name, value) pairs for the solver
+    callback: object = field(default=None, compare=False, hash=False)
+
+    def __post_init__(self):
+        from .registry import SOLVERS  # the registry imports the backends, which import this
+        if self.solver not in SOLVERS:
+            raise InputError(f"--solver must be one of {', '.join(SOLVERS)}, got "
+                             f"'{self.solver}'")
+
+
+class ProgramResult:
+    """Drake's ``MathematicalProgramResult`` with the solver's name, status text, iteration
+    count, wall time [s] and multipliers (pydrake has no setters for those).
+
+    Reads like a ``MathematicalProgramResult`` (``GetSolution``, ``is_success``,
+    ``get_solution_result``, ``get_optimal_cost``, ``GetDualSolution``); pass ``.drake`` to
+    Drake functions that need the C++ type (``GetSampleTimes``, ``Reconstruct...``).
+    """
+
+    def __init__(self, drake_result, *, solver: str, status: str, iterations: int | None,
+                 seconds: float, cost: float | None = None, duals=None,
+                 build_seconds: float = 0.0, cached: bool = False):
+        self.drake = drake_result
+        self.solver = solver
+        self.status = status
+        self.iterations = iterations
+        self.seconds = seconds
+        self.build_seconds = build_seconds
+        self.cached = cached
+        self._cost = cost
+        self._duals = duals
+
+    def GetSolution(self, v):
+        return self.drake.GetSolution(v)
+
+    def is_success(self) -> bool:
+        return self.drake.is_success()
+
+    def get_solution_result(self):
+        return self.drake.get_solution_result()
+
+    def get_optimal_cost(self) -> float:
+        return self.drake.get_optimal_cost() if self._cost is None else self._cost
+
+    def GetDualSolution(self, binding) -> np.ndarray:
+        if self._duals is None:
+            return self.drake.GetDualSolution(binding)
+        return self._duals(binding)

@@ -26,7 +26,7 @@ from pydrake.symbolic import Jacobian, Variable
 from . import dynamics as dyn
 from .models import get_model
 from .errors import InputError
-from .problems import FixedTime, FreeTime, PlanarProblem
+from .problems import FixedTime, PlanarProblem
 from .results import Result
 from .solvers import STOP
 from .verify import verify_result
@@ -288,7 +288,7 @@ def projected_gradient_norm(u, gu, T, gT, problem) -> dict:
     du = np.clip(u - gu, lo, hi) - u
     out = dict(control=float(math.sqrt(np.sum(du * du) / len(u))))
     t = problem.time
-    if isinstance(t, FreeTime):
+    if t.fixed_tf is None:
         out["end_time"] = float(abs(np.clip(T - gT, t.tf_min, t.tf_max) - T))
     return out
 
@@ -306,11 +306,12 @@ def solve_indirect(problem: PlanarProblem, options: IndirectOptions | None = Non
     _check_problem(problem)
     t = problem.time
     if u0 is None:
-        if isinstance(t, FreeTime) and o.step_rule == "bb":
+        free = t.fixed_tf is None
+        if free and o.step_rule == "bb":
             return _free_time_reduced(problem, o, verify)
-        if isinstance(t, FixedTime) and o.step_rule == "bb" and o.alpha_continuation > 0:
+        if not free and o.step_rule == "bb" and o.alpha_continuation > 0:
             return _alpha_continuation(problem, o, verify)
-        if isinstance(t, FreeTime):
+        if free:
             return _paper_free_time(problem, o, verify)
     return _finalize(_algorithm1(problem, o, u0, T0), problem, verify)
 
@@ -348,8 +349,8 @@ def _algorithm1(problem, o: IndirectOptions, u0, T0) -> Result:
     t = problem.time
     ind = Indirect(problem, o.steps)
     lo, hi = _bounds(problem)
-    free = isinstance(t, FreeTime)
-    T = float(t.tf if isinstance(t, FixedTime) else (T0 if T0 is not None else t.tf_min))
+    free = t.fixed_tf is None
+    T = float(t.fixed_tf if not free else (T0 if T0 is not None else t.tf_min))
     if free:
         T = float(np.clip(T, t.tf_min, t.tf_max))
     u = np.zeros((o.steps, 2)) if u0 is None else np.clip(np.asarray(u0, float), lo, hi)

@@ -16,6 +16,9 @@ import numpy as np
 
 from .vehicle_files import get_vehicle
 from .problems import FixedEnergy, FixedTime, FreeTime, PlanarProblem, Problem
+from .problems.world import World
+
+SPACE = World.empty()  # the envelope of the dynamics: goals below the start, no floor
 
 GROUPS = ("phantom2 fixed time", "phantom2 free time", "planar fixed time",
           "planar free time", "q1 open time", "q2 open time", "budget feasible",
@@ -50,7 +53,7 @@ def mission(group: str, seed: int) -> Mission:
         time = (FixedTime(float(rng.uniform(3.0, 4.0) * math.sqrt(dist) + 2.0))
                 if group.endswith("fixed time") else FreeTime(1.0, 30.0))
         return Mission(group, seed, Problem(get_vehicle("phantom2"), goal, time,
-                                            goal_yaw=yaw, max_rotor_accel=1000.0))
+                                            goal_yaw=yaw, max_rotor_accel=1000.0, world=SPACE))
     if group.startswith("planar"):
         start = (float(rng.uniform(-3, 3)), float(rng.uniform(0, 5)))
         goal = (start[0] + float(rng.uniform(-4, 4)), start[1] + float(rng.uniform(-6, 8)))
@@ -58,11 +61,11 @@ def mission(group: str, seed: int) -> Mission:
         T = float(np.clip(0.6 * math.sqrt(max(dist, 0.5)) + 1.2, 1.5, 5.0))
         time = FixedTime(T) if group.endswith("fixed time") else FreeTime(T, 10.0)
         return Mission(group, seed, PlanarProblem(get_vehicle("planar-morbidi2021"), goal,
-                                                  time, start=start))
+                                                  time, start=start, world=SPACE))
     if group in ("q1 open time", "q2 open time"):
         vehicle = get_vehicle(group[:2])
         goal = (float(rng.uniform(0, 40)), float(rng.uniform(0, 40)), float(rng.uniform(2, 35)))
-        return Mission(group, seed, Problem(vehicle, goal, FreeTime(0.5, 60.0)))
+        return Mission(group, seed, Problem(vehicle, goal, FreeTime(0.5, 60.0), world=SPACE))
     if group.startswith("budget"):
         goal = _goal3(rng, min_dist=2.0)
         feasible = group == "budget feasible"
@@ -75,13 +78,13 @@ def mission(group: str, seed: int) -> Mission:
         budget = factor * hover_power(v) * (pace if feasible else 0.5 * pace)
         return Mission(group, seed, Problem(v, goal, FixedEnergy(budget, tf_min=0.5,
                                                                   tf_max=30.0),
-                                            max_rotor_accel=1000.0),
+                                            max_rotor_accel=1000.0, world=SPACE),
                        infeasible=not feasible, note=f"budget {budget:.0f} J")
     if group == "end time too short":
         goal = _goal3(rng, min_dist=3.0)
         tf = float(rng.uniform(0.3, 1.5))
         return Mission(group, seed, Problem(get_vehicle("phantom2"), goal, FixedTime(tf),
-                                            max_rotor_accel=1000.0),
+                                            max_rotor_accel=1000.0, world=SPACE),
                        infeasible=True, note=f"tf {tf:.2f} s")
     raise ValueError(f"unknown mission group '{group}'")
 

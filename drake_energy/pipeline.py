@@ -14,11 +14,12 @@ import numpy as np
 
 from .errors import InputError
 from .indirect import certifiable, certificate
-from .problems import FixedEnergy, FixedTime, FreeTime, MinimumTime, Problem
+from .problems import FixedTime, FreeTime, MinimumTime, Problem
+from .problems.terms import interval_extrema, rotor_speed_overshoot
 from .results import Result
 from .solvers import STOP
-from .transcription import (SolveOptions, Transcription, interpolate_result, waypoint_guess,
-                            waypoint_mesh)
+from .transcription import (SolveOptions, Transcription, interpolate_result, routed_guess,
+                            waypoint_guess, waypoint_mesh)
 from .verify import Tolerances, verify_result
 
 
@@ -26,14 +27,18 @@ def _solve_once(problem, options, guess, between_knots) -> Result:
     """One transcription and solve, from ``guess`` (a Result) or the flatness guess."""
     start = time.perf_counter()
     tr = Transcription(problem, options, between_knots=sorted(between_knots))
+    corners = None
     if guess is not None:
         tr.set_initial_guess(*interpolate_result(guess))
     elif problem.via:
         tr.set_initial_guess(*waypoint_guess(problem, problem.tf_guess()))
-    else:
-        tr.set_initial_guess(*problem.model.flat_guess(problem, problem.tf_guess()))
+    else:  # round the obstacles (straight where the line is clear)
+        *samples, corners = routed_guess(problem, problem.tf_guess())
+        tr.set_initial_guess(*samples)
     build_time = time.perf_counter() - start
     result = tr.extract(tr.solve())
+    if corners:
+        result.extra["guess_route_m"] = corners
     result.extra["build_and_guess_time_s"] = build_time
     result.extra["between_knot_bounds"] = len(between_knots)
     result.extra["rotor_speed_overshoot_between_knots_rad_s"] = rotor_speed_overshoot(
@@ -58,12 +63,11 @@ def solve(problem: Problem, options: SolveOptions | None = None, *, guess: Resul
     only if the solver converged and the verification agrees.
     """
     options = options or SolveOptions()
-    if problem.via and len(options.junctions) != len(problem.via):
-        mesh, junctions = waypoint_mesh(problem, options.knots)
-        options = replace(options, mesh=mesh, junctions=junctions)
-    if isinstance(problem.time, FixedEnergy):
+    if problem.via and options.mesh is None:
+        options = replace(options, mesh=waypoint_mesh(problem, options.knots)[0])
+    if problem.kind == "fixed_energy":
         _check_budget(problem, options)
-    if isinstance(problem.time, FixedTime) and isinstance(problem, Problem):
+    if problem.time.fixed_tf is not None and isinstance(problem, Problem):
         _check_end_time(problem, options)
     before: dict = {}
     if guess is None:
@@ -140,12 +144,6 @@ def refined_mesh(fractions: np.ndarray, ratios) -> np.ndarray:
     return np.concatenate([np.full(p, f / p) for f, p in zip(fractions, pieces)])
 
 
-def refined_junctions(ratios, junctions) -> tuple:
-    """The waypoints' knots after :func:`refined_mesh` split the intervals before them."""
-    pieces = [len(refined_mesh(np.ones(1), [r])) for r in ratios]
-    return tuple(int(j + sum(p - 1 for p in pieces[:j])) for j in junctions)
-
-
 def _refine(problem, options, result: Result, tol) -> Result:
     """Mesh refinement driven by the verification: while the intervals' defects exceed the
     tolerance, split those intervals and solve again, warm from the last solution."""
@@ -160,8 +158,7 @@ def _refine(problem, options, result: Result, tol) -> Result:
                 f"the next mesh ({len(mesh) + 1} knots) exceeds --max-knots "
                 f"{options.max_knots}")
             break
-        options = replace(options, knots=len(mesh) + 1, mesh=tuple(mesh),
-                          junctions=refined_junctions(ratios, options.junctions))
+        options = replace(options, knots=len(mesh) + 1, mesh=tuple(mesh))
         previous = result
         result = _solve_with_rotor_bounds(problem, options, previous, {})
         result.solve_time_s += previous.solve_time_s
@@ -193,7 +190,7 @@ def _starting_guess(problem, options, before: dict) -> Result | None:
         before["coarse"] = _summary(coarse)
         if coarse.solver_converged:
             return coarse
-    if isinstance(problem.time, FreeTime) and problem.terminal_weight:
+    if problem.kind == "free_time" and problem.terminal_weight:
         # Continuation for a soft end (terminal penalty): the fixed-end-time optimum at the
         # guess time starts the free-time solve.  With the penalty the objective is very
         # stiff in T, and from the flatness guess alone IPOPT found poor local minima
@@ -210,11 +207,11 @@ def _starting_guess(problem, options, before: dict) -> Result | None:
 def _solve_with_rotor_bounds(problem, options, guess, before: dict) -> Result:
     """Solve; while the optimum overshoots a rotor-speed bound between knots (and the problem
     says its bounds hold there), bound the intervals near a bound inside too
-    (:meth:`Transcription._bound_rotor_speed_between_knots`) and solve again from the same
+    (:class:`~drake_energy.problems.terms.RotorBoundsBetweenKnots`) and solve again from the same
     guess, at most three more times (warm starts from the overshooting optimum took more
     iterations)."""
     pairs: set = set()
-    if isinstance(problem.time, MinimumTime) and problem.rotor_bounds_between_knots:
+    if problem.kind == "minimum_time" and problem.rotor_bounds_between_knots:
         # The fastest flight rides the rotor bounds everywhere; bounded at the knots only,
         # it spins the rotors past w_max between them (0.25 s for scenario 1's flight).
         pairs = {(k, j) for k in range(options.knots - 1) for j in range(problem.model.n_u)}
@@ -308,38 +305,12 @@ def _check_budget(problem: Problem, options: SolveOptions):
             f"tf = {least.tf_s:.2f} s); the energy budget is {budget:g} J")
 
 
-def _interval_extrema(result: Result, problem: Problem):
-    """Largest and smallest rotor speed [rad/s] inside each interval, (N-1, n_u) each.
-
-    Exact for a first-order-hold input: in each interval w is a quadratic whose extremum is
-    where the interpolated acceleration crosses zero.
-    """
-    r = problem.model.rotors
-    w, a, h = result.x[:-1, r], result.u, np.diff(result.t)[:, None]
-    a0, a1 = a[:-1], a[1:]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        c = np.where(a0 * a1 < 0, a0 / (a0 - a1), 0.0)
-    peak = w + h * (a0 * c + (a1 - a0) * c * c / 2)
-    ends = np.stack([w, result.x[1:, r]])
-    return np.maximum(peak, ends.max(0)), np.minimum(peak, ends.min(0))
-
-
-def rotor_speed_overshoot(result: Result, problem: Problem) -> float:
-    """Largest excursion [rad/s] of the rotor speeds beyond [0, w_max] inside intervals."""
-    if result.input_interpolation != "first_order_hold" or not np.all(np.isfinite(result.u)):
-        return 0.0
-    lo, hi = problem.state_lower_upper()
-    r = problem.model.rotors
-    top, bottom = _interval_extrema(result, problem)
-    return float(max(np.max(top - hi[r]), np.max(lo[r] - bottom), 0.0))
-
-
 def intervals_near_rotor_bounds(result: Result, problem: Problem, margin: float) -> set:
     """(interval, rotor) pairs whose rotor speed comes within ``margin`` [rad/s] of its
     bounds inside the interval, with their neighbouring intervals."""
     lo, hi = problem.state_lower_upper()
     r = problem.model.rotors
-    top, bottom = _interval_extrema(result, problem)
+    top, bottom = interval_extrema(result, problem)
     near = (top > hi[r] - margin) | (bottom < lo[r] + margin)
     ks, js = np.nonzero(near)
     K = len(result.t) - 1

@@ -10,6 +10,7 @@ from .errors import InputError
 from .params import Battery
 from .vehicle_files import phantom2
 from .problems import FixedEnergy, FixedTime, Problem
+from .problems.world import World
 
 
 @dataclass(frozen=True)
@@ -51,8 +52,12 @@ def mission(name: str, vehicle: str = "q1", *, tf_min: float = 0.5,
     from .problems import FreeTime
     goal, _ = GANCHAUDHURI_TABLE3[name]
     return Problem(vehicle=get_vehicle(vehicle), goal=goal, time=FreeTime(tf_min, tf_max),
-                   name=f"ganchaudhuri {name} on {vehicle.upper()}")
+                   name=f"ganchaudhuri {name} on {vehicle.upper()}", world=PAPERS_WORLD)
 
+
+# The papers fly in empty space: no floor (morbidi2021's Cases 4 and 5 end 2 cm below
+# their goal's z = 0 under the terminal penalty), no obstacles.
+PAPERS_WORLD = World.empty()
 
 SCENARIO1_BATTERY = Battery(C=18720.0, gamma=0.85, k_F=4.5e-5)
 
@@ -60,7 +65,8 @@ SCENARIO1_BATTERY = Battery(C=18720.0, gamma=0.85, k_F=4.5e-5)
 def scenario1(goal=(4.0, 5.0, 6.0), *, mass: float = 1.3) -> Problem:
     """morbidi2016 scenario 1 (eq. 13): origin to a vertex, psi_f = pi/4, tf = 20 s."""
     return Problem(vehicle=phantom2(mass), goal=tuple(goal), goal_yaw=math.pi / 4,
-                   time=FixedTime(20.0), name=f"morbidi2016 scenario 1 {list(goal)}")
+                   time=FixedTime(20.0), name=f"morbidi2016 scenario 1 {list(goal)}",
+                   world=PAPERS_WORLD)
 
 
 def scenario1_vertices() -> list[tuple]:
@@ -72,7 +78,7 @@ def scenario2() -> Problem:
     """morbidi2016 scenario 2: scenario 1 to [4, 5, 6] with the dry mass 1.0 kg."""
     p = scenario1(mass=1.0)
     return Problem(vehicle=p.vehicle, goal=p.goal, goal_yaw=p.goal_yaw, time=p.time,
-                   name="morbidi2016 scenario 2 (m = 1.0 kg)")
+                   name="morbidi2016 scenario 2 (m = 1.0 kg)", world=PAPERS_WORLD)
 
 
 def scenario3(*, tf_min: float = 0.5, tf_max: float = 30.0,
@@ -88,7 +94,7 @@ def scenario3(*, tf_min: float = 0.5, tf_max: float = 30.0,
                    time=FixedEnergy(22e3, eta=1.0, effort_weight=0.0, tf_min=tf_min,
                                     tf_max=tf_max),
                    max_rotor_accel=max_rotor_accel,
-                   name="morbidi2016 scenario 3 (E_tot = 22 kJ)")
+                   name="morbidi2016 scenario 3 (E_tot = 22 kJ)", world=PAPERS_WORLD)
 
 
 # -- morbidi2021 (planar) -------------------------------------------------------------------
@@ -148,4 +154,4 @@ def planar_case(number: int, mode: str = "t_min", *, hard_terminal: bool = False
     return PlanarProblem(planar_morbidi2021(), MORBIDI2021_POINTS[c.goal], time_mode,
                          start=MORBIDI2021_POINTS[c.start],
                          terminal_weight=None if hard_terminal else MORBIDI2021["alpha"].value,
-                         name=f"{c.name} ({mode})")
+                         name=f"{c.name} ({mode})", world=PAPERS_WORLD)

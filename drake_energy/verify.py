@@ -35,6 +35,7 @@ class Tolerances:
     defect_position_m: float = 1e-3  # one interval replayed from its knot vs the next knot
     defect_attitude_rad: float = 1e-3
     integrator_accuracy: float = 1e-10
+    clearance_m: float = 1e-3  # the interpolant may come this much closer than the clearance
 
 
 def input_trajectory(result: Result) -> PiecewisePolynomial:
@@ -178,21 +179,51 @@ def predicted_drift(result: Result, vehicle: Vehicle, defects: np.ndarray) -> np
     return e
 
 
+@dataclass
+class Flight:
+    """What the checks of a problem's terms look at (SI units): the ``result``, its
+    ``problem`` and ``model``; ``sim``, the open-loop replay on a dense grid
+    (:func:`simulate`: ``t``, ``x``, ``u``, ``energy_J``, ...); ``dense_t`` / ``dense_x``, the
+    result's own interpolant at >= ``DENSE_PER_INTERVAL`` points per interval; and
+    ``energy_resimulated_J``, the energy the battery pays in the replay."""
+
+    result: Result
+    problem: object
+    model: object
+    sim: dict
+    dense_t: np.ndarray
+    dense_x: np.ndarray
+    energy_resimulated_J: float
+
+
+DENSE_PER_INTERVAL = 20  # interpolant samples per interval for the terms' checks
+
+
+def dense_times(t: np.ndarray, per_interval: int = DENSE_PER_INTERVAL) -> np.ndarray:
+    """``per_interval`` points in every interval of the knot times ``t`` (and the last knot)."""
+    c = np.arange(per_interval) / per_interval
+    t = np.asarray(t, float)
+    return np.append((t[:-1, None] + np.diff(t)[:, None] * c[None, :]).ravel(), t[-1])
+
+
 def verify_result(result: Result, problem: Problem, tol: Tolerances = Tolerances()) -> dict:
-    """Fill ``result.verification`` and set ``result.success``; return the report."""
+    """Fill ``result.verification`` and set ``result.success``; return the report.
+
+    The dynamics' own checks (energy from e*i, interval defects, the open-loop drift they
+    explain) and every check of the problem's terms and time mode
+    (:mod:`drake_energy.problems.terms`); ``passed`` is all of them."""
     if not np.all(np.isfinite(result.x)) or not np.all(np.isfinite(result.u)):
         report = dict(passed=False, reason="the solver returned non-finite values")
         result.verification = report
         result.success = False
         return report
-    sim = simulate(result, problem.vehicle, accuracy=tol.integrator_accuracy,
-                   drawn=not problem.regeneration)
     m = problem.model
-    goal = problem.x_goal
+    sim = simulate(result, problem.vehicle, accuracy=tol.integrator_accuracy,
+                   drawn=not problem.regeneration,
+                   samples=max(2001, DENSE_PER_INTERVAL * (len(result.t) - 1) + 1))
     imposed = np.isin(np.arange(m.n_x), problem.terminal_indices)
     # Only the states imposed at tf are compared (the planar problem leaves theta, w free).
-    err = np.where(imposed, sim["x"][-1] - goal, 0.0)  # the open-loop replay's end
-    knot_err = np.where(imposed, result.x[-1, :m.n_x] - goal, 0.0)  # the optimum's end
+    err = np.where(imposed, sim["x"][-1] - problem.x_goal, 0.0)  # the open-loop replay's end
     defects = interval_defect_vectors(result, problem.vehicle, tol.integrator_accuracy)
     drift = sim["x"][-1] - result.x[-1, :m.n_x]
     predicted = predicted_drift(result, problem.vehicle, defects)
@@ -201,8 +232,6 @@ def verify_result(result: Result, problem: Problem, tol: Tolerances = Tolerances
     # A drive that cannot regenerate counts each motor's e*i only where positive.
     drawn = net if problem.regeneration else float(sim["drawn_energy_J"][-1])
     e_sim = net if problem.regeneration else drawn
-    w = sim["x"][:, m.rotors]
-    state_violation, rotor_violation, accel_violation = _bound_violations(sim, problem)
     predicted_m = float(np.linalg.norm(predicted[pos]))
     # The open-loop end is a meaningful check where the defects cannot explain a drift
     # beyond the tolerance (short or gentle flights, e.g. scenario 1: 1.2 cm).
@@ -227,21 +256,10 @@ def verify_result(result: Result, problem: Problem, tol: Tolerances = Tolerances
         terminal_velocity_error_m_s=float(np.linalg.norm(err[vel])),
         terminal_attitude_error_rad=float(np.max(np.abs(err[att]))),
         terminal_rate_error_rad_s=float(np.max(np.abs(err[list(m.rates)]))),
-        terminal_rotor_speed_error_rad_s=float(np.max(np.abs(err[m.rotors]))),
-        knot_terminal_position_error_m=float(np.linalg.norm(knot_err[pos])),
-        knot_terminal_velocity_error_m_s=float(np.linalg.norm(knot_err[vel])),
-        knot_terminal_attitude_error_rad=float(np.max(np.abs(knot_err[att]))),
         open_loop_drift_m=float(np.linalg.norm(drift[pos])),
         predicted_open_loop_drift_m=predicted_m,
         unexplained_open_loop_drift_m=float(np.linalg.norm((drift - predicted)[pos])),
         open_loop_check="applied" if open_loop_meaningful else "not meaningful (sensitive)",
-        terminal_state_imposed=[m.state_names[i] for i in problem.terminal_indices],
-        max_rotor_speed_rad_s=float(np.max(w)),
-        min_rotor_speed_rad_s=float(np.min(w)),
-        max_abs_rotor_accel_rad_s2=float(np.max(np.abs(sim["u"]))),
-        max_state_bound_violation=state_violation,
-        max_rotor_speed_bound_violation=rotor_violation,
-        max_rotor_accel_bound_violation=accel_violation,
         max_interval_defect=_largest(defects, m),
         # each interval's defect against its tolerance (> 1: too coarse there)
         interval_defect_ratio=np.maximum(
@@ -249,9 +267,23 @@ def verify_result(result: Result, problem: Problem, tol: Tolerances = Tolerances
             np.abs(defects[:, att]).max(axis=1) / tol.defect_attitude_rad).tolist(),
         tolerances=asdict(tol),
     )
-    if problem.via:
-        report.update(_waypoint_report(result, problem, sim))
-    checks, report["warnings"] = _checks(report, tol, open_loop_meaningful)
+    dense_t = dense_times(result.t)
+    flight = Flight(result, problem, m, sim, dense_t, result.sample(dense_t)[0], e_sim)
+    checks = _dynamics_checks(report, tol)
+    refine = np.asarray(report["interval_defect_ratio"], float)
+    refined_by = ["defects"]
+    for term in [*problem.terms, problem.time]:
+        fields, term_checks = term.check(flight, tol)
+        report.update(fields)
+        checks.update(term_checks)
+        ratio = term.refine(flight, tol) if hasattr(term, "refine") else None
+        if ratio is not None:
+            refine = np.maximum(refine, ratio)
+            refined_by += list(term_checks)
+    warnings = _open_loop(report, checks, tol, open_loop_meaningful)
+    report["interval_refine_ratio"] = refine.tolist()
+    report["refined_by"] = refined_by  # the checks a finer mesh can mend
+    report["warnings"] = warnings
     report["checks"] = checks
     report["passed"] = all(checks.values())
     result.verification = report
@@ -260,69 +292,35 @@ def verify_result(result: Result, problem: Problem, tol: Tolerances = Tolerances
     return report
 
 
-
-def _bound_violations(sim: dict, problem) -> tuple:
-    """Largest excursions beyond the state bounds, the rotor speeds' [0, w_max] [rad/s] and
-    the rotor-acceleration bound [rad/s^2] on the replay's dense grid."""
-    m = problem.model
-    lo, hi = problem.state_lower_upper()
-    x = sim["x"]
-    w = x[:, m.rotors]
-    state = float(np.max(np.maximum(lo - x, 0.0) + np.maximum(x - hi, 0.0)))
-    rotor = float(np.max(np.maximum(-w, 0.0) + np.maximum(w - problem.vehicle.w_max, 0.0)))
-    accel = 0.0
-    if problem.accel_bound is not None:
-        accel = float(np.max(np.maximum(np.abs(sim["u"]) - problem.accel_bound, 0.0)))
-    return state, rotor, accel
-
-
-def _waypoint_report(result: Result, problem, sim: dict) -> dict:
-    """How close the flight passes each waypoint [m]: at its knot (the optimum) and, open
-    loop, at its passing time (the replay)."""
-    pos = list(problem.model.position)
-    knot, open_loop = [], []
-    for w in result.extra.get("waypoints", []):
-        target = np.asarray(w["position"], float)
-        knot.append(float(np.linalg.norm(result.x[w["knot"], pos] - target)))
-        at = [np.interp(w["time_s"], sim["t"], sim["x"][:, i]) for i in pos]
-        open_loop.append(float(np.linalg.norm(np.asarray(at) - target)))
-    missing = len(problem.via) - len(knot)
-    return dict(waypoint_knot_error_m=knot + [float("inf")] * missing,
-                waypoint_open_loop_error_m=open_loop)
-
-
-def _checks(report: dict, tol: Tolerances, open_loop_meaningful: bool) -> tuple[dict, list]:
-    """The checks that decide ``passed`` from the report, and the warnings."""
+def _dynamics_checks(report: dict, tol: Tolerances) -> dict:
+    """The checks of the dynamics themselves: the energy from e*i, the interval defects and
+    the open-loop drift they explain (to first order, nothing else)."""
     d = report["max_interval_defect"]
-    checks = dict(
+    return dict(
         energy=report["energy_rel_error"] <= tol.energy_rel,
-        end=(report["knot_terminal_position_error_m"] <= tol.position_m
-             and report["knot_terminal_velocity_error_m_s"] <= tol.velocity_m_s
-             and report["knot_terminal_attitude_error_rad"] <= tol.attitude_rad),
-        rotor_speed=report["terminal_rotor_speed_error_rad_s"] <= tol.rotor_speed_rad_s,
-        bounds=max(report["max_state_bound_violation"], report["max_rotor_speed_bound_violation"],
-                   report["max_rotor_accel_bound_violation"]) <= tol.bound_violation,
         defects=(d["position_m"] <= tol.defect_position_m
                  and d["attitude_rad"] <= tol.defect_attitude_rad),
-        **({} if "waypoint_knot_error_m" not in report else dict(
-            waypoints=max(report["waypoint_knot_error_m"]) <= tol.position_m)),
-        # The open-loop drift is what the defects explain to first order, nothing else.
         drift_explained=(report["unexplained_open_loop_drift_m"]
-                         <= tol.position_m + 0.25 * report["predicted_open_loop_drift_m"]),
-    )
+                         <= tol.position_m + 0.25 * report["predicted_open_loop_drift_m"]))
+
+
+def _open_loop(report: dict, checks: dict, tol: Tolerances, meaningful: bool) -> list:
+    """The open-loop end check where it is meaningful (added to ``checks``), else a warning
+    when the flight drifts beyond the tolerance (its sensitivity)."""
     warnings = []
-    if open_loop_meaningful:
+    if meaningful:
         checks["open_loop"] = (report["terminal_position_error_m"] <= tol.position_m
                                and report["terminal_velocity_error_m_s"] <= tol.velocity_m_s
                                and report["terminal_attitude_error_rad"] <= tol.attitude_rad)
     elif report["terminal_position_error_m"] > tol.position_m and all(checks.values()):
+        d = report["max_interval_defect"]
         warnings.append(
             f"open loop, the flight ends {report['terminal_position_error_m']:.3g} m from the "
             f"goal: it amplifies its {d['position_m']:.1e} m interval defects to a "
             f"predicted {report['predicted_open_loop_drift_m']:.3g} m (sensitivity, not an "
             "error of the optimum); fly "
             "it with a closed-loop tracking controller")
-    return checks, warnings
+    return warnings
 
 
 def battery_summary(result: Result, vehicle: Vehicle, battery: Battery = Battery()) -> dict:

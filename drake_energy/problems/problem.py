@@ -1,9 +1,5 @@
-"""Declarative problem objects: what to optimize, not how.
-
-Three time modes (morbidi2016): :class:`FixedTime` (eq. 10), :class:`FreeTime` (minimum
-energy with the end time in bounds) and :class:`FixedEnergy` (eq. 12, isoperimetric state
-x17(tf) = E_tot, minimize int(eta + a'Qa) dt with Q = effort_weight * I).
-"""
+"""The flight problems: boundary states, bounds, a time mode (:mod:`.modes`) and the terms
+(:mod:`.terms`) each part of the problem brings, constraints with their checks."""
 
 from __future__ import annotations
 
@@ -13,63 +9,12 @@ from typing import Union
 
 import numpy as np
 
-from .models import Model, model_of
-from .errors import InputError
-from .params import PlanarVehicle, Vehicle
-
-
-@dataclass(frozen=True)
-class FixedTime:
-    """Minimum energy with fixed end time tf [s]."""
-
-    tf: float
-
-    def __post_init__(self):
-        _check_positive("end time --tf", self.tf)
-
-
-@dataclass(frozen=True)
-class FreeTime:
-    """Minimum energy with the end time free in [tf_min, tf_max] [s]."""
-
-    tf_min: float
-    tf_max: float
-
-    def __post_init__(self):
-        _check_time_range(self.tf_min, self.tf_max)
-
-
-@dataclass(frozen=True)
-class FixedEnergy:
-    """Fixed energy E_tot [J], free end time: minimize int(eta + w a'a) dt, eq. (12)."""
-
-    energy_J: float
-    eta: float = 1.0  # weight on elapsed time [-]
-    effort_weight: float = 0.0  # Q = effort_weight * I [s^4/rad^2]
-    tf_min: float = 0.5
-    tf_max: float = 100.0
-
-    def __post_init__(self):
-        _check_positive("energy budget --energy-budget", self.energy_J)
-        if not (self.eta >= 0 and self.effort_weight >= 0 and self.eta + self.effort_weight > 0):
-            raise InputError("--eta and --effort-weight must be >= 0 and not both zero, got "
-                             f"eta={self.eta}, effort weight={self.effort_weight}")
-        _check_time_range(self.tf_min, self.tf_max)
-
-
-@dataclass(frozen=True)
-class MinimumTime:
-    """The fastest flight within the rotor and state limits: minimize tf [s] in
-    [tf_min, tf_max] (the energy is whatever it takes)."""
-
-    tf_min: float = 0.05
-    tf_max: float = 120.0
-
-    def __post_init__(self):
-        _check_time_range(self.tf_min, self.tf_max)
-
-
-TimeMode = Union[FixedTime, FreeTime, FixedEnergy, MinimumTime]
+from ..errors import InputError
+from ..models import Model, model_of
+from ..params import PlanarVehicle, Vehicle
+from . import terms as T
+from .world import World
+from .modes import FixedTime, FreeTime, TimeMode, _check_positive
 
 
 @dataclass(frozen=True)
@@ -103,9 +48,10 @@ class _FlightProblem:
         if self.via:
             d["via"] = [dict(position=list(w.position), time=w.time, stop=w.stop)
                         for w in self.via]
-        d.update({k: getattr(t, k) for k in t.__dataclass_fields__})
+        d.update(t.describe())
         if self.state_bounds:
             d["state_bounds"] = {k: list(b) for k, b in self.state_bounds.items()}
+        d["world"] = self.world.describe()
         return d
 
     def _validate_via(self, dim: int, axes: str):
@@ -120,11 +66,10 @@ class _FlightProblem:
                 _check_positive("--via-time", w.time)
         if any(b <= a for a, b in zip(times, times[1:])):
             raise InputError(f"--via-time must increase along the waypoints, got {times}")
-        if via and isinstance(self.time, MinimumTime):
+        if via and not self.time.takes_waypoints:
             raise InputError("waypoints are for fixed time, free time or an energy budget")
-        t_end = self.time.tf if isinstance(self.time, FixedTime) else getattr(
-            self.time, "tf_max", None)
-        if times and t_end is not None and times[-1] >= t_end:
+        t_end = self.time.tf_bounds[1]
+        if times and times[-1] >= t_end:
             raise InputError(f"--via-time {times[-1]:g} s is not before the end time "
                              f"({t_end:g} s)")
 
@@ -150,8 +95,24 @@ class _FlightProblem:
 
     @property
     def kind(self) -> str:
-        return {FixedTime: "fixed_time", FreeTime: "free_time", FixedEnergy: "fixed_energy",
-                MinimumTime: "minimum_time"}[type(self.time)]
+        return self.time.kind
+
+    @property
+    def terms(self) -> list:
+        """The problem's terms (:mod:`.terms`), each with its constraints and its check, in
+        the order they enter the transcription; the time mode comes last."""
+        out = [T.BoundaryStates(self), T.Bounds(self)]
+        if self.rotor_bounds_between_knots:
+            out.append(T.RotorBoundsBetweenKnots(self))
+        if not self.regeneration:
+            out.append(T.DrawnEnergy(self))
+        if self.via:
+            out.append(T.Waypoints(self))
+        return out + self.world.terms(self)
+
+    def tf_guess(self) -> float:
+        """End time [s] used to build the initial guess."""
+        return self.time.tf_guess(self)
 
     def state_lower_upper(self) -> tuple[np.ndarray, np.ndarray]:
         """Lower and upper state bounds (n_x): rotor speeds in [0, w_max] always; the
@@ -177,6 +138,11 @@ class _FlightProblem:
         object.__setattr__(self, "goal", tuple(float(c) for c in self.goal))
         object.__setattr__(self, "start", tuple(float(c) for c in self.start))
         self._validate_via(dim, axes)
+        if not isinstance(self.world, World):
+            raise InputError(f"world must be a drake_energy World, got {type(self.world)}")
+        points = {"start": self.start, "goal": self.goal}
+        points.update({f"waypoint {i + 1}": w.position for i, w in enumerate(self.via)})
+        self.world.validate(self, points)
         if self.max_rotor_accel is not None and not self.max_rotor_accel > 0:
             raise InputError(
                 f"--max-rotor-accel must be positive (rad/s^2), got {self.max_rotor_accel}")
@@ -220,6 +186,7 @@ class Problem(_FlightProblem):
     rotor_bounds_between_knots: bool = True  # rotor speeds within bounds between knots too
     regeneration: bool = True  # the drives return braking energy (False: count e*i > 0 only)
     via: tuple = ()  # Waypoints (or positions) passed in order
+    world: World = field(default_factory=World)  # floor, geofence, obstacles (default: z >= 0)
 
     terminal_weight = None  # the goal state is a hard constraint
 
@@ -246,20 +213,6 @@ class Problem(_FlightProblem):
     def x_goal(self) -> np.ndarray:
         """Final state (n_x) in SI units: hover at the goal."""
         return self.model.boundary_state(self.vehicle, self.goal, self.goal_yaw)
-
-    def tf_guess(self) -> float:
-        """End time [s] used to build the initial guess."""
-        t = self.time
-        if isinstance(t, FixedTime):
-            return t.tf
-        if isinstance(t, FixedEnergy):
-            # Hover dominates the power: the budget lasts about E_tot / P_hover seconds.
-            from .dynamics import hover_power
-            guess = t.energy_J / hover_power(self.vehicle)
-        else:
-            dist = float(np.linalg.norm(np.subtract(self.goal, self.start)))
-            guess = max(2.0, 2.0 * math.sqrt(max(dist, 1e-3)))  # gentle pace
-        return float(np.clip(guess, t.tf_min, t.tf_max))
 
 
 @dataclass(frozen=True)
@@ -288,6 +241,7 @@ class PlanarProblem(_FlightProblem):
     rotor_bounds_between_knots: bool = True  # rotor speeds within bounds between knots too
     regeneration: bool = True  # the drives return braking energy (False: count e*i > 0 only)
     via: tuple = ()  # Waypoints (or positions (x, z)) passed in order
+    world: World = field(default_factory=World)  # floor, geofence, obstacles (default: z >= 0)
 
     def _describe_extra(self) -> dict:
         return dict(terminal_weight=self.terminal_weight, terminal_hover=self.terminal_hover)
@@ -303,7 +257,7 @@ class PlanarProblem(_FlightProblem):
 
     def __post_init__(self):
         self._require_dimension(2, "give a 3D goal X Y Z, not a planar X Z one")
-        if isinstance(self.time, FixedEnergy):
+        if not isinstance(self.time, (FixedTime, FreeTime)):
             raise InputError("the planar problem (morbidi2021) has fixed or free end time, "
                              "not an energy budget")
         w = self.terminal_weight
@@ -326,18 +280,6 @@ class PlanarProblem(_FlightProblem):
         """End time [s] for the initial guess: the fixed T, else 1.2 T_min (the paper's
         free-time optima are 1.08-1.3 T_min) within the bounds."""
         t = self.time
-        if isinstance(t, FixedTime):
-            return t.tf
+        if t.fixed_tf is not None:
+            return t.fixed_tf
         return float(np.clip(1.2 * t.tf_min, t.tf_min, t.tf_max))
-
-
-def _check_positive(label, value):
-    if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-        raise InputError(f"{label} must be a positive number, got {value}")
-
-
-def _check_time_range(tf_min, tf_max):
-    _check_positive("--tf-min", tf_min)
-    _check_positive("--tf-max", tf_max)
-    if tf_min > tf_max:
-        raise InputError(f"--tf-min ({tf_min} s) is larger than --tf-max ({tf_max} s)")

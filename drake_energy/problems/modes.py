@@ -1,0 +1,172 @@
+"""Time modes: how long the flight lasts and what it minimizes (morbidi2016).
+
+Each mode says its end-time bounds, adds its objective (or budget) to a transcription and
+checks its own promise on the verified flight, like every other problem term
+(:mod:`.terms`):
+
+* :class:`FixedTime` (eq. 10): minimum energy, end time tf;
+* :class:`FreeTime`: minimum energy, end time in [tf_min, tf_max];
+* :class:`FixedEnergy` (eq. 12): the isoperimetric x17(tf) = E_tot, minimize
+  int(eta + a'Qa) dt with Q = effort_weight * I;
+* :class:`MinimumTime`: the fastest flight within the limits.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import InputError
+
+E_REF = 1000.0  # energy scale [J]: the transcription's energy state is in kJ
+
+
+class _Mode:
+    """What every time mode answers (subclasses are frozen dataclasses)."""
+
+    kind = ""  # the problem's ``kind`` in results: fixed_time, free_time, ...
+    energy_objective = True  # the objective is energy [J] (else time [s])
+    takes_waypoints = True
+
+    @property
+    def fixed_tf(self) -> float | None:
+        """The end time [s] when it is fixed, else None."""
+        return None
+
+    @property
+    def tf_bounds(self) -> tuple:
+        """(lower, upper) end time [s]."""
+        return self.tf_min, self.tf_max
+
+    def tf_guess(self, problem) -> float:
+        """End time [s] to build the initial guess with: a gentle pace, within bounds."""
+        dist = float(np.linalg.norm(np.subtract(problem.goal, problem.start)))
+        return float(np.clip(max(2.0, 2.0 * math.sqrt(max(dist, 1e-3))), *self.tf_bounds))
+
+    def describe(self) -> dict:
+        return {k: getattr(self, k) for k in self.__dataclass_fields__}
+
+    def add_to(self, tr) -> None:
+        """The objective: the energy spent, ``tr.energy_final`` [kJ]."""
+        tr.prog.AddLinearCost(tr.energy_final)
+
+    def check(self, flight, tol) -> tuple[dict, dict]:
+        """The end time [s] within the mode's bounds: (report fields, checks)."""
+        lo, hi = self.tf_bounds
+        tf = float(flight.result.tf_s)
+        ok = lo * (1 - 1e-9) - 1e-9 <= tf <= hi * (1 + 1e-9) + 1e-9
+        return dict(end_time_s=tf, end_time_bounds_s=[lo, hi]), dict(end_time=bool(ok))
+
+
+@dataclass(frozen=True)
+class FixedTime(_Mode):
+    """Minimum energy with fixed end time tf [s]."""
+
+    tf: float
+    kind = "fixed_time"
+
+    def __post_init__(self):
+        _check_positive("end time --tf", self.tf)
+
+    @property
+    def fixed_tf(self) -> float:
+        return self.tf
+
+    @property
+    def tf_bounds(self) -> tuple:
+        return self.tf, self.tf
+
+    def tf_guess(self, problem) -> float:
+        return self.tf
+
+
+@dataclass(frozen=True)
+class FreeTime(_Mode):
+    """Minimum energy with the end time free in [tf_min, tf_max] [s]."""
+
+    tf_min: float
+    tf_max: float
+    kind = "free_time"
+
+    def __post_init__(self):
+        _check_time_range(self.tf_min, self.tf_max)
+
+
+@dataclass(frozen=True)
+class FixedEnergy(_Mode):
+    """Fixed energy E_tot [J], free end time: minimize int(eta + w a'a) dt, eq. (12)."""
+
+    energy_J: float
+    eta: float = 1.0  # weight on elapsed time [-]
+    effort_weight: float = 0.0  # Q = effort_weight * I [s^4/rad^2]
+    tf_min: float = 0.5
+    tf_max: float = 100.0
+    kind = "fixed_energy"
+    energy_objective = False
+
+    def __post_init__(self):
+        _check_positive("energy budget --energy-budget", self.energy_J)
+        if not (self.eta >= 0 and self.effort_weight >= 0 and self.eta + self.effort_weight > 0):
+            raise InputError("--eta and --effort-weight must be >= 0 and not both zero, got "
+                             f"eta={self.eta}, effort weight={self.effort_weight}")
+        _check_time_range(self.tf_min, self.tf_max)
+
+    def tf_guess(self, problem) -> float:
+        # Hover dominates the power: the budget lasts about E_tot / P_hover seconds.
+        from ..dynamics import hover_power
+        return float(np.clip(self.energy_J / hover_power(problem.vehicle), *self.tf_bounds))
+
+    def add_to(self, tr) -> None:
+        """x17(tf) = E_tot, and the running cost int(eta + w a'a) dt."""
+        e_tot = self.energy_J / E_REF
+        tr.prog.AddBoundingBoxConstraint(e_tot, e_tot, tr.energy_final)
+        n_u, w_ref = tr.model.n_u, tr.w_ref
+        tr.add_running_cost(lambda v: self.eta + self.effort_weight * w_ref**2
+                            * sum(v[j] * v[j] for j in range(n_u)))
+
+    def check(self, flight, tol) -> tuple[dict, dict]:
+        """The re-simulated energy spends the budget (to the energy tolerance)."""
+        fields, checks = super().check(flight, tol)
+        spent = flight.energy_resimulated_J
+        rel = abs(spent - self.energy_J) / self.energy_J
+        fields.update(energy_budget_J=self.energy_J, energy_budget_rel_error=rel)
+        checks["energy_budget"] = bool(rel <= tol.energy_rel)
+        return fields, checks
+
+
+@dataclass(frozen=True)
+class MinimumTime(_Mode):
+    """The fastest flight within the rotor and state limits: minimize tf [s] in
+    [tf_min, tf_max] (the energy is whatever it takes)."""
+
+    tf_min: float = 0.05
+    tf_max: float = 120.0
+    kind = "minimum_time"
+    energy_objective = False
+    takes_waypoints = False
+
+    def __post_init__(self):
+        _check_time_range(self.tf_min, self.tf_max)
+
+    def add_to(self, tr) -> None:
+        """Minimize the sum of the time steps."""
+        N = tr.options.knots
+        steps = np.array([tr.mt.time_step(k)[0] for k in range(N - 1)])
+        tr.prog.AddLinearCost(np.ones(N - 1), 0.0, steps)
+
+
+TimeMode = FixedTime | FreeTime | FixedEnergy | MinimumTime
+
+
+def _check_positive(label, value):
+    if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+        raise InputError(f"{label} must be a positive number, got {value}")
+
+
+def _check_time_range(tf_min, tf_max):
+    _check_positive("--tf-min", tf_min)
+    _check_positive("--tf-max", tf_max)
+    if tf_min > tf_max:
+        raise InputError(f"--tf-min ({tf_min} s) is larger than --tf-max ({tf_max} s)")

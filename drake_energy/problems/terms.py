@@ -1,0 +1,274 @@
+"""Problem terms: each part of a problem brings its constraints (or cost) and its own check.
+
+A term implements
+
+* ``add_to(tr)``: its rows in the transcription ``tr``
+  (:class:`~drake_energy.transcription.Transcription`: ``tr.prog``, ``tr.mt``, knots, scaling);
+* ``check(flight, tol) -> (fields, checks)``: what the verified flight shows of it, measured
+  on the result's dense interpolant and its open-loop replay (``flight``:
+  :class:`~drake_energy.verify.Flight`), as report fields and named pass/fail checks;
+  optionally ``refine(flight, tol)``: a per-interval ratio (> 1: split that interval).
+
+``Result.success`` is the conjunction of every term's checks (and the dynamics' own), so a
+constraint cannot ship without the check that it holds in the flight.  The time modes
+(:mod:`.modes`) follow the same contract.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .modes import E_REF
+
+# The inner Bernstein control points of w on the two halves of an interval, as
+# g = w_k + h (p0 a_k + p1 a_k+1): see RotorBoundsBetweenKnots.
+INNER_CONTROL_POINTS = ((1 / 4, 0.0), (3 / 8, 1 / 8), (1 / 2, 1 / 4))
+
+
+class Term:
+    """A constraint or cost of a problem, with its check (see the module docstring)."""
+
+    def add_to(self, tr) -> None:
+        raise NotImplementedError
+
+    def check(self, flight, tol) -> tuple[dict, dict]:
+        raise NotImplementedError
+
+    def refine(self, flight, tol) -> np.ndarray | None:
+        """Per-interval ratio (N-1) of what this term needs to what the mesh gives (> 1:
+        split); None when the mesh does not matter to it."""
+        return None
+
+
+@dataclass(frozen=True)
+class BoundaryStates(Term):
+    """The start state, and the end: imposed (``weight`` None) or the terminal penalty
+    h = weight ||x(T) - x_T||^2 [J] (morbidi2021 eq. 3) on the problem's terminal states."""
+
+    problem: object
+
+    def add_to(self, tr) -> None:
+        p, mt, prog = self.problem, tr.mt, tr.prog
+        n = len(tr.state_names)
+        z0 = np.append(tr._scale(p.x_start[:n]), 0.0)
+        zf = tr._scale(p.x_goal[:n])
+        prog.AddBoundingBoxConstraint(z0, z0, mt.initial_state())
+        fixed = [i for i in p.terminal_indices if i < n]
+        final = mt.final_state()
+        if p.terminal_weight is None:
+            prog.AddBoundingBoxConstraint(zf[fixed], zf[fixed], final[fixed])
+        else:  # in kJ, like the energy
+            prog.AddQuadraticErrorCost(np.eye(len(fixed)) * p.terminal_weight / E_REF,
+                                       zf[fixed], final[fixed])
+
+    def check(self, flight, tol) -> tuple[dict, dict]:
+        """The optimum's last knot reaches the goal (the states imposed at tf); the replay's
+        rotor speeds end at theirs."""
+        p, m = self.problem, flight.model
+        imposed = np.isin(np.arange(m.n_x), p.terminal_indices)
+        knot_err = np.where(imposed, flight.result.x[-1, :m.n_x] - p.x_goal, 0.0)
+        sim_err = np.where(imposed, flight.sim["x"][-1] - p.x_goal, 0.0)
+        fields = dict(
+            knot_terminal_position_error_m=float(np.linalg.norm(knot_err[list(m.position)])),
+            knot_terminal_velocity_error_m_s=float(np.linalg.norm(knot_err[list(m.velocity)])),
+            knot_terminal_attitude_error_rad=float(np.max(np.abs(knot_err[list(m.attitude)]))),
+            terminal_rotor_speed_error_rad_s=float(np.max(np.abs(sim_err[m.rotors]))),
+            terminal_state_imposed=[m.state_names[i] for i in p.terminal_indices])
+        checks = dict(
+            end=(fields["knot_terminal_position_error_m"] <= tol.position_m
+                 and fields["knot_terminal_velocity_error_m_s"] <= tol.velocity_m_s
+                 and fields["knot_terminal_attitude_error_rad"] <= tol.attitude_rad),
+            rotor_speed=fields["terminal_rotor_speed_error_rad_s"] <= tol.rotor_speed_rad_s)
+        return fields, checks
+
+
+@dataclass(frozen=True)
+class Bounds(Term):
+    """State bounds (rotor speeds in [0, w_max] always) and the input bound, at every knot."""
+
+    problem: object
+
+    def add_to(self, tr) -> None:
+        n = len(tr.state_names)
+        lo, hi = self.problem.state_lower_upper()
+        lo, hi = tr._scale(lo[:n]), tr._scale(hi[:n])
+        for k in range(tr.options.knots):
+            tr.prog.AddBoundingBoxConstraint(lo, hi, tr.mt.state(k)[:n])
+            tr._constrain_inputs(k)
+
+    def check(self, flight, tol) -> tuple[dict, dict]:
+        """Largest excursions beyond the bounds, on the replay's dense grid and on the
+        result's interpolant."""
+        p, m = self.problem, flight.model
+        lo, hi = p.state_lower_upper()
+
+        def beyond(x):
+            return float(np.max(np.maximum(lo - x, 0.0) + np.maximum(x - hi, 0.0)))
+
+        x, w = flight.sim["x"], flight.sim["x"][:, m.rotors]
+        fields = dict(
+            max_rotor_speed_rad_s=float(np.max(w)), min_rotor_speed_rad_s=float(np.min(w)),
+            max_abs_rotor_accel_rad_s2=float(np.max(np.abs(flight.sim["u"]))),
+            max_state_bound_violation=beyond(x),
+            max_state_bound_violation_interpolant=beyond(flight.dense_x[:, :m.n_x]),
+            max_rotor_speed_bound_violation=float(np.max(
+                np.maximum(-w, 0.0) + np.maximum(w - p.vehicle.w_max, 0.0))),
+            max_rotor_accel_bound_violation=0.0 if p.accel_bound is None else float(np.max(
+                np.maximum(np.abs(flight.sim["u"]) - p.accel_bound, 0.0))))
+        worst = max(fields[k] for k in fields if k.endswith("violation")
+                    or k.endswith("violation_interpolant"))
+        return fields, dict(bounds=worst <= tol.bound_violation)
+
+
+@dataclass(frozen=True)
+class RotorBoundsBetweenKnots(Term):
+    """Rotor-speed bounds that hold inside the intervals ``tr.between_knots`` (interval,
+    rotor pairs chosen by the solve's passes), not only at their knots.
+
+    With a first-order-hold input the rotor speed is exactly quadratic in an interval,
+    w(c h) = w_k + h (a_k c + (a_k+1 - a_k) c^2 / 2), c in [0, 1].  Bounding only the
+    knots let the optimizer overshoot w_max between them (seen: +28 rad/s at 31 knots on
+    a free-time Phantom 2 flight).  Split at c = 1/2, each half is a quadratic whose
+    Bernstein control points are w_k, w_k + h a_k / 4, w(1/2) = w_k + h (3 a_k + a_k+1)
+    / 8 and w_k + h (2 a_k + a_k+1) / 4, w_k+1; a quadratic lies in the convex hull of
+    its control points, so bounding the three inner ones (the knots already are) bounds
+    the whole interval rigorously.  It is exact where the interval is straight or peaks
+    at c = 1/2 and conservative by at most h |a_k+1 - a_k| / 32.  (Sampling five points
+    with a margin h |a_k+1 - a_k| / 128 took ten rows, 40-47 IPOPT iterations on Q1's
+    missions and ended 0.01-0.4 J higher; these three rows take 25-30.)
+    """
+
+    problem: object
+
+    def add_to(self, tr) -> None:
+        from pydrake.planning import DirectCollocation
+        from pydrake.solvers import QuadraticConstraint
+        pairs = tr.between_knots
+        if pairs == "all":
+            pairs = [(k, j) for k in range(tr.options.knots - 1) for j in range(tr.model.n_u)]
+        if not isinstance(tr.mt, DirectCollocation) or not pairs:
+            return
+        mt, prog, rotors = tr.mt, tr.prog, tr.model.rotors
+        lo, hi = self.problem.state_lower_upper()
+        lo, hi = tr._scale(lo[:len(tr.state_names)]), tr._scale(hi[:len(tr.state_names)])
+        lo, hi = lo[rotors], hi[rotors]
+        fixed_h, coef = tr.fixed_steps, INNER_CONTROL_POINTS
+        for k, j in pairs:
+            w0, a0, a1 = mt.state(k)[rotors][j], mt.input(k)[j], mt.input(k + 1)[j]
+            if fixed_h is not None:  # h is a constant: linear constraints
+                A = np.zeros((len(coef), 3))
+                A[:, 0] = 1.0
+                A[:, 1] = [fixed_h[k] * p0 for p0, _ in coef]
+                A[:, 2] = [fixed_h[k] * p1 for _, p1 in coef]
+                prog.AddLinearConstraint(A, np.full(len(coef), lo[j]),
+                                         np.full(len(coef), hi[j]), np.array([w0, a0, a1]))
+                continue
+            # Free time: g is quadratic in (h, w0, a0, a1); QuadraticConstraint runs in C++
+            # (an expression constraint made the solve three times slower per iteration).
+            h = mt.time_step(k)[0]
+            b = np.array([0.0, 1.0, 0.0, 0.0])
+            for p0, p1 in coef:
+                Q = np.zeros((4, 4))
+                Q[0, 2] = Q[2, 0] = p0
+                Q[0, 3] = Q[3, 0] = p1
+                prog.AddConstraint(QuadraticConstraint(Q, b, lo[j], hi[j]),
+                                   np.array([h, w0, a0, a1]))
+
+    def check(self, flight, tol) -> tuple[dict, dict]:
+        """The exact largest excursion of the rotor speeds beyond their bounds inside the
+        intervals (the result's quadratic rotor speed)."""
+        over = rotor_speed_overshoot(flight.result, self.problem)
+        return (dict(max_rotor_speed_overshoot_between_knots_rad_s=over),
+                dict(rotor_speed_between_knots=over <= tol.bound_violation))
+
+
+@dataclass(frozen=True)
+class DrawnEnergy(Term):
+    """Drives that cannot regenerate: the battery pays each motor's e*i where positive.
+
+    Per-interval drawn energy D_k [kJ] = int sum_j max(0, e_j i_j) dt, one variable per
+    interval: the rotor speed is exactly quadratic and the acceleration linear inside an
+    interval (first-order hold), so each motor's power is a known polynomial there,
+    integrated by 8-point Gauss-Legendre of its smoothed positive part
+    (``dynamics.drawn_power``).  Evaluating max(0, p) only at the collocation points
+    (knots and midpoints) was exploited: bang-bang accelerations between knots hid
+    20-40 % of the drawn energy (morbidi2021 Case 1: 468 J against 612 J replayed).
+    The objective and the budget then see the total (``tr.energy_final``); the net
+    energy state stays what regeneration would net.
+    """
+
+    problem: object
+
+    def add_to(self, tr) -> None:
+        tr.energy_final = tr.add_drawn_energy()
+
+    def check(self, flight, tol) -> tuple[dict, dict]:
+        """The net energy state against the replay's net e*i (the drawn energy is the
+        verification's main energy check)."""
+        net = flight.result.extra.get("energy_net_J")
+        sim_net = float(flight.sim["energy_J"][-1])
+        rel = float("inf") if net is None else abs(sim_net - net) / max(abs(sim_net), 1e-12)
+        return dict(energy_net_rel_error=rel), dict(energy_net=rel <= tol.energy_rel)
+
+
+@dataclass(frozen=True)
+class Waypoints(Term):
+    """The waypoints: their positions at the junction knots ``tr.junctions`` (and zero
+    velocity there with ``stop``, the passing time where given)."""
+
+    problem: object
+
+    def add_to(self, tr) -> None:
+        mt, prog, m = tr.mt, tr.prog, tr.model
+        h = [mt.time_step(k)[0] for k in range(tr.options.knots - 1)]
+        for w, j in zip(self.problem.via, tr.junctions):
+            x = mt.state(j)
+            target = np.array(w.position, float)
+            prog.AddBoundingBoxConstraint(target, target, np.array([x[i] for i in m.position]))
+            if w.stop:
+                prog.AddBoundingBoxConstraint(0.0, 0.0, np.array([x[i] for i in m.velocity]))
+            if w.time is not None:
+                prog.AddLinearEqualityConstraint(np.ones((1, j)), [w.time], np.array(h[:j]))
+
+    def check(self, flight, tol) -> tuple[dict, dict]:
+        """How close the flight passes each waypoint [m]: at its knot (the optimum) and, open
+        loop, at its passing time (the replay)."""
+        pos, sim = list(flight.model.position), flight.sim
+        knot, open_loop = [], []
+        for w in flight.result.extra.get("waypoints", []):
+            target = np.asarray(w["position"], float)
+            knot.append(float(np.linalg.norm(flight.result.x[w["knot"], pos] - target)))
+            at = [np.interp(w["time_s"], sim["t"], sim["x"][:, i]) for i in pos]
+            open_loop.append(float(np.linalg.norm(np.asarray(at) - target)))
+        missing = len(self.problem.via) - len(knot)
+        knot += [float("inf")] * missing
+        return (dict(waypoint_knot_error_m=knot, waypoint_open_loop_error_m=open_loop),
+                dict(waypoints=max(knot) <= tol.position_m))
+
+
+def interval_extrema(result, problem):
+    """Largest and smallest rotor speed [rad/s] inside each interval, (N-1, n_u) each.
+
+    Exact for a first-order-hold input: in each interval w is a quadratic whose extremum is
+    where the interpolated acceleration crosses zero.
+    """
+    r = problem.model.rotors
+    w, a, h = result.x[:-1, r], result.u, np.diff(result.t)[:, None]
+    a0, a1 = a[:-1], a[1:]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        c = np.where(a0 * a1 < 0, a0 / (a0 - a1), 0.0)
+    peak = w + h * (a0 * c + (a1 - a0) * c * c / 2)
+    ends = np.stack([w, result.x[1:, r]])
+    return np.maximum(peak, ends.max(0)), np.minimum(peak, ends.min(0))
+
+
+def rotor_speed_overshoot(result, problem) -> float:
+    """Largest excursion [rad/s] of the rotor speeds beyond their bounds inside intervals."""
+    if result.input_interpolation != "first_order_hold" or not np.all(np.isfinite(result.u)):
+        return 0.0
+    lo, hi = problem.state_lower_upper()
+    r = problem.model.rotors
+    top, bottom = interval_extrema(result, problem)
+    return float(max(np.max(top - hi[r]), np.max(lo[r] - bottom), 0.0))

@@ -1,0 +1,425 @@
+"""The world the drone flies in: a floor, a geofence and obstacles, as problem terms.
+
+Coordinates are the model's positions [m] (3D: x, y, z with z up; planar: x, z).  The
+clearance [m] is the least distance kept between the vehicle's centre and every obstacle
+surface and geofence wall (default: the vehicle's radius plus 0.1 m); the floor is
+z >= floor for the centre, so a flight may take off from it and land on it.
+
+Each part is a :class:`~drake_energy.problems.terms.Term`: smooth constraints at every knot
+and collocation midpoint (the exact-Hessian backend translates them) and a check of the
+exact clearance on the result's dense interpolant and its open-loop replay.  Obstacles'
+constraints use a smoothed distance that never exceeds the true one
+(:data:`SMOOTHING_M`), so a constraint kept is a clearance kept.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import InputError
+from .terms import Term
+
+SMOOTHING_M = 0.01  # [m] of the smoothed |.| and max(., 0) in box and cylinder distances
+CLEARANCE_MARGIN_M = 0.1  # default clearance = vehicle radius + this [m]
+
+
+def _finite(label: str, values, n: int | None = None) -> tuple:
+    values = tuple(float(v) for v in values)
+    if (n is not None and len(values) != n) or not all(math.isfinite(v) for v in values):
+        raise InputError(f"{label} needs {n} finite numbers, got {values}")
+    return values
+
+
+@dataclass(frozen=True)
+class Sphere:
+    """A ball (planar model: a disc) at ``centre`` [m] with ``radius`` [m]."""
+
+    centre: tuple
+    radius: float
+    kind = "sphere"
+
+    def __post_init__(self):
+        object.__setattr__(self, "centre", _finite("--obstacle sphere centre", self.centre))
+        if not self.radius > 0:
+            raise InputError(f"--obstacle sphere radius must be > 0 m, got {self.radius}")
+
+    def distance(self, P: np.ndarray) -> np.ndarray:
+        """Signed distance [m] of points P (M, dim) to the surface (negative inside)."""
+        return np.linalg.norm(P - np.asarray(self.centre), axis=1) - self.radius
+
+    def constraint(self, p, c: float):
+        """An expression >= 0 where point ``p`` keeps clearance ``c`` (smooth)."""
+        d = [p[i] - self.centre[i] for i in range(len(p))]
+        return sum(x * x for x in d) - (self.radius + c) ** 2
+
+    def label(self) -> str:
+        return f"sphere at {_fmt(self.centre)} r {self.radius:g}"
+
+
+@dataclass(frozen=True)
+class Box:
+    """A box centred at ``centre`` [m] with full side lengths ``size`` [m], turned by
+    ``yaw`` [rad] about z (3D); the planar model's box is (x, z) with no yaw."""
+
+    centre: tuple
+    size: tuple
+    yaw: float = 0.0
+    kind = "box"
+
+    def __post_init__(self):
+        object.__setattr__(self, "centre", _finite("--obstacle box centre", self.centre))
+        object.__setattr__(self, "size", _finite("--obstacle box size", self.size,
+                                                 len(self.centre)))
+        if not all(s > 0 for s in self.size):
+            raise InputError(f"--obstacle box sides must be > 0 m, got {self.size}")
+        if len(self.centre) == 2 and self.yaw:
+            raise InputError("a planar box has no yaw")
+
+    def _local(self, P: np.ndarray) -> np.ndarray:
+        Q = np.asarray(P, float) - np.asarray(self.centre)
+        if len(self.centre) == 3 and self.yaw:
+            c, s = math.cos(self.yaw), math.sin(self.yaw)
+            Q = np.column_stack([c * Q[:, 0] + s * Q[:, 1], -s * Q[:, 0] + c * Q[:, 1],
+                                 Q[:, 2]])
+        return Q
+
+    def distance(self, P: np.ndarray) -> np.ndarray:
+        excess = np.abs(self._local(P)) - np.asarray(self.size) / 2
+        outside = np.linalg.norm(np.maximum(excess, 0.0), axis=1)
+        return np.where(np.all(excess <= 0, axis=1), excess.max(axis=1), outside)
+
+    def constraint(self, p, c: float):
+        """sum_i sp(|q_i| - s_i / 2)^2 - (c + eps)^2, with smoothed |.| and max(., 0)
+        that never exceed the true ones (so the distance kept is at least c)."""
+        q = [p[i] - self.centre[i] for i in range(len(p))]
+        if len(q) == 3 and self.yaw:
+            cs, sn = math.cos(self.yaw), math.sin(self.yaw)
+            q = [cs * q[0] + sn * q[1], -sn * q[0] + cs * q[1], q[2]]
+        parts = [_smooth_positive(_smooth_abs(qi) - s / 2) for qi, s in zip(q, self.size)]
+        return sum(x * x for x in parts) - (c + SMOOTHING_M) ** 2
+
+    def label(self) -> str:
+        yaw = f" yaw {self.yaw:g}" if self.yaw else ""
+        return f"box at {_fmt(self.centre)} size {_fmt(self.size)}{yaw}"
+
+
+@dataclass(frozen=True)
+class Cylinder:
+    """A vertical cylinder (a pole, a tree, a mast) about (x, y) [m] with ``radius`` [m] from
+    ``zmin`` to ``zmax`` [m] (3D only)."""
+
+    x: float
+    y: float
+    radius: float
+    zmin: float
+    zmax: float
+    kind = "cylinder"
+
+    def __post_init__(self):
+        _finite("--obstacle cylinder", (self.x, self.y, self.radius, self.zmin, self.zmax))
+        if not self.radius > 0 or not self.zmax > self.zmin:
+            raise InputError("--obstacle cylinder needs radius > 0 and ZMAX > ZMIN, got "
+                             f"r {self.radius}, z {self.zmin}..{self.zmax}")
+
+    @property
+    def centre(self) -> tuple:
+        return (self.x, self.y, (self.zmin + self.zmax) / 2)
+
+    def distance(self, P: np.ndarray) -> np.ndarray:
+        radial = np.hypot(P[:, 0] - self.x, P[:, 1] - self.y) - self.radius
+        axial = np.abs(P[:, 2] - self.centre[2]) - (self.zmax - self.zmin) / 2
+        outside = np.hypot(np.maximum(radial, 0.0), np.maximum(axial, 0.0))
+        return np.where((radial <= 0) & (axial <= 0), np.maximum(radial, axial), outside)
+
+    def constraint(self, p, c: float):
+        dx, dy = p[0] - self.x, p[1] - self.y
+        rho = (dx * dx + dy * dy + SMOOTHING_M**2) ** 0.5 - SMOOTHING_M
+        radial = _smooth_positive(rho - self.radius)
+        axial = _smooth_positive(_smooth_abs(p[2] - self.centre[2])
+                                 - (self.zmax - self.zmin) / 2)
+        return radial * radial + axial * axial - (c + SMOOTHING_M) ** 2
+
+    def label(self) -> str:
+        return (f"cylinder at ({self.x:g}, {self.y:g}) r {self.radius:g} z "
+                f"{self.zmin:g}..{self.zmax:g}")
+
+
+def _smooth_abs(x):
+    """sqrt(x^2 + e^2) - e <= |x| (e = SMOOTHING_M)."""
+    return (x * x + SMOOTHING_M**2) ** 0.5 - SMOOTHING_M
+
+
+def _smooth_positive(x):
+    """(x + sqrt(x^2 + e^2) - e) / 2 <= max(x, 0), > -e/2."""
+    return (x + (x * x + SMOOTHING_M**2) ** 0.5 - SMOOTHING_M) / 2
+
+
+def _fmt(v) -> str:
+    return "(" + ", ".join(f"{c:g}" for c in v) + ")"
+
+
+SHAPES = {"sphere": Sphere, "box": Box, "cylinder": Cylinder}
+
+
+@dataclass(frozen=True)
+class World:
+    """The floor z >= ``floor`` [m] (None: none), a ``geofence`` box (xmin, xmax, ymin, ymax,
+    zmin, zmax) [m] (planar: xmin, xmax, zmin, zmax; None: none), ``obstacles`` and the
+    ``clearance`` [m] kept from obstacles and geofence walls (None: the vehicle's radius +
+    0.1 m).  ``World()`` is the ground at z = 0; ``World.empty()`` is empty space (the
+    papers' flights)."""
+
+    floor: float | None = 0.0
+    geofence: tuple | None = None
+    obstacles: tuple = field(default_factory=tuple)
+    clearance: float | None = None
+
+    def __post_init__(self):
+        if self.floor is not None and not math.isfinite(self.floor):
+            raise InputError(f"--floor must be a finite height [m] or 'none', got {self.floor}")
+        if self.geofence is not None:
+            g = _finite("--geofence", self.geofence)
+            if len(g) not in (4, 6) or any(g[i] >= g[i + 1] for i in range(0, len(g), 2)):
+                raise InputError("--geofence needs XMIN XMAX YMIN YMAX ZMIN ZMAX (planar: XMIN "
+                                 f"XMAX ZMIN ZMAX) with each min < max, got {g}")
+            object.__setattr__(self, "geofence", g)
+        object.__setattr__(self, "obstacles", tuple(self.obstacles))
+        if self.clearance is not None and not (math.isfinite(self.clearance)
+                                               and self.clearance >= 0):
+            raise InputError(f"--clearance must be >= 0 m, got {self.clearance}")
+
+    @staticmethod
+    def empty() -> "World":
+        return World(floor=None)
+
+    @property
+    def is_empty(self) -> bool:
+        return self.floor is None and self.geofence is None and not self.obstacles
+
+    def describe(self) -> dict:
+        """JSON-friendly (saved with the result, read by the replay and the figures)."""
+        return dict(floor=self.floor, geofence=None if self.geofence is None
+                    else list(self.geofence), clearance_m=self.clearance,
+                    obstacles=[obstacle_dict(o) for o in self.obstacles])
+
+    @staticmethod
+    def from_dict(d: dict) -> "World":
+        return World(floor=d.get("floor"), geofence=d.get("geofence"),
+                     obstacles=tuple(obstacle_from_dict(o) for o in d.get("obstacles", [])),
+                     clearance=d.get("clearance_m"))
+
+    def terms(self, problem) -> list:
+        """The world's terms for ``problem``."""
+        c = clearance_of(problem)
+        out = []
+        if self.floor is not None:
+            out.append(Floor(problem, self.floor))
+        if self.geofence is not None:
+            out.append(Geofence(problem, self.geofence, c))
+        if self.obstacles:
+            out.append(Obstacles(problem, self.obstacles, c))
+        return out
+
+    def validate(self, problem, points: dict) -> None:
+        """Refuse in one line a world that does not fit the model, and named ``points``
+        [m] (start, goal, waypoints) below the floor, outside the geofence or inside an
+        obstacle's clearance."""
+        m = problem.model
+        dim = m.dimension
+        if self.geofence is not None and len(self.geofence) != 2 * dim:
+            raise InputError(f"--geofence needs {2 * dim} numbers for the {m.name} model")
+        for o in self.obstacles:
+            if isinstance(o, Cylinder) and dim != 3:
+                raise InputError("--obstacle cylinder is for 3D vehicles; the planar model "
+                                 "takes spheres (discs) X Z R and boxes CX CZ SX SZ")
+            if len(o.centre) != dim:
+                raise InputError(f"obstacle {o.label()} has {len(o.centre)} coordinates; the "
+                                 f"{m.name} model needs {dim}")
+        c = clearance_of(problem)
+        for name, p in points.items():
+            P = np.asarray(p, float)[None, :]
+            for term in self.terms(problem):
+                margin, label = term.margin_of(P)
+                if margin[0] < -1e-9:
+                    raise InputError(f"the {name} {_fmt(p)} is {label}"
+                                     f" (by {-margin[0]:.3g} m; clearance {c:g} m)")
+
+
+def obstacle_dict(o) -> dict:
+    d = {"kind": o.kind, **{k: (list(v) if isinstance(v, tuple) else v)
+                            for k, v in o.__dict__.items()}}
+    return d
+
+
+def obstacle_from_dict(d: dict):
+    d = dict(d)
+    kind = d.pop("kind")
+    if kind not in SHAPES:
+        raise InputError(f"unknown obstacle kind '{kind}' (known: {', '.join(SHAPES)})")
+    return SHAPES[kind](**{k: tuple(v) if isinstance(v, list) else v for k, v in d.items()})
+
+
+def vehicle_radius(vehicle) -> float:
+    """The vehicle's radius [m]: its file's, else the arm plus a propeller radius."""
+    r = getattr(vehicle, "radius", None)
+    if r:
+        return float(r)
+    arm = vehicle.airframe.ell if hasattr(vehicle, "airframe") else vehicle.d
+    prop = vehicle.propeller.r if getattr(vehicle, "propeller", None) else 0.0
+    return float(arm + prop)
+
+
+def clearance_of(problem) -> float:
+    """The clearance [m] the problem keeps from obstacles and geofence walls."""
+    c = problem.world.clearance
+    return vehicle_radius(problem.vehicle) + CLEARANCE_MARGIN_M if c is None else float(c)
+
+
+class _WorldTerm(Term):
+    """A world term: ``margins(P)`` (M, k) [m] >= 0 where points P (M, dim) are clear, with
+    a label per column; constraints from ``expressions(p)``; checks on the dense
+    interpolant (decides) and the replay (reported)."""
+
+    name = ""
+    labels: list
+
+    def margins(self, P: np.ndarray) -> np.ndarray:
+        raise NotImplementedError
+
+    def expressions(self, p) -> tuple[list, list]:
+        """Expressions of the position ``p`` and their lower bounds (upper: inf)."""
+        raise NotImplementedError
+
+    def margin_of(self, P) -> tuple[np.ndarray, str]:
+        """The least margin of each point and what it belongs to (for messages)."""
+        M = self.margins(P)
+        j = int(np.argmin(M.min(axis=0)))
+        return M.min(axis=1), self.broken[j]
+
+    def add_to(self, tr) -> None:
+        tr.add_on_path(self.name, lambda p: self.expressions(p))
+
+    def _positions(self, flight, x) -> np.ndarray:
+        return np.asarray(x)[:, list(flight.model.position)]
+
+    def check(self, flight, tol) -> tuple[dict, dict]:
+        dense = self.margins(self._positions(flight, flight.dense_x))
+        replay = self.margins(self._positions(flight, flight.sim["x"]))
+        j = int(np.argmin(dense.min(axis=0)))
+        k = int(np.argmin(dense[:, j]))
+        key = self.name
+        fields = {f"{key}_min_margin_m": float(dense.min()),
+                  f"{key}_min_margin_replay_m": float(replay.min()),
+                  f"{key}_closest": self.labels[j],
+                  f"{key}_closest_time_s": float(flight.dense_t[k])}
+        return fields, {key: bool(dense.min() >= -tol.clearance_m)}
+
+    def refine(self, flight, tol) -> np.ndarray:
+        """Per interval, the worst shortfall of the clearance on the interpolant over the
+        check's tolerance (> 1: the interval cuts a corner; split it)."""
+        n = len(flight.result.t) - 1
+        M = self.margins(self._positions(flight, flight.dense_x)).min(axis=1)
+        per = M[:-1].reshape(n, -1).min(axis=1)
+        per = np.minimum(per, M[1:].reshape(n, -1).min(axis=1))
+        return np.maximum(-per, 0.0) / tol.clearance_m
+
+
+class Floor(_WorldTerm):
+    """z >= floor for the vehicle's centre [m] (the last position coordinate is up)."""
+
+    name = "floor"
+
+    def __init__(self, problem, floor: float):
+        self.problem, self.floor = problem, float(floor)
+        self.labels = [f"the floor at z = {self.floor:g} m"]
+        self.broken = [f"below the floor at z = {self.floor:g} m"]
+
+    def margins(self, P):
+        return (P[:, -1] - self.floor)[:, None]
+
+    def expressions(self, p):
+        return [p[-1]], [self.floor]
+
+
+class Geofence(_WorldTerm):
+    """Inside the geofence box, ``clearance`` [m] from each wall."""
+
+    name = "geofence"
+
+    def __init__(self, problem, box: tuple, clearance: float):
+        self.problem, self.box, self.c = problem, tuple(box), float(clearance)
+        axes = problem.model.position_names
+        self.labels = [f"the geofence wall {a} = {box[2 * i + s]:g} m"
+                       for i, a in enumerate(axes) for s in (0, 1)]
+        self.broken = [f"outside the geofence (wall {a} = {box[2 * i + s]:g} m)"
+                       for i, a in enumerate(axes) for s in (0, 1)]
+
+    def margins(self, P):
+        cols = []
+        for i in range(P.shape[1]):
+            cols += [P[:, i] - self.box[2 * i] - self.c, self.box[2 * i + 1] - self.c - P[:, i]]
+        return np.column_stack(cols)
+
+    def expressions(self, p):
+        lo = [self.box[2 * i] + self.c for i in range(len(p))]
+        hi = [self.box[2 * i + 1] - self.c for i in range(len(p))]
+        return [p[i] for i in range(len(p))] + [-p[i] for i in range(len(p))], lo + [
+            -h for h in hi]
+
+
+class Obstacles(_WorldTerm):
+    """``clearance`` [m] from every obstacle's surface."""
+
+    name = "obstacles"
+
+    def __init__(self, problem, obstacles: tuple, clearance: float):
+        self.problem, self.obstacles, self.c = problem, tuple(obstacles), float(clearance)
+        self.labels = [o.label() for o in obstacles]
+        self.broken = [f"inside the clearance of the {o.label()}" for o in obstacles]
+
+    def margins(self, P):
+        return np.column_stack([o.distance(P) - self.c for o in self.obstacles])
+
+    def expressions(self, p):
+        return [o.constraint(p, self.c) for o in self.obstacles], [0.0] * len(self.obstacles)
+
+    def check(self, flight, tol) -> tuple[dict, dict]:
+        fields, checks = super().check(flight, tol)
+        P = self._positions(flight, flight.dense_x)
+        D = np.column_stack([o.distance(P) for o in self.obstacles])
+        j = int(np.argmin(D.min(axis=0)))
+        fields.update(min_clearance_m=float(D.min()), min_clearance_obstacle=self.labels[j],
+                      required_clearance_m=self.c,
+                      min_clearance_replay_m=float(np.column_stack(
+                          [o.distance(self._positions(flight, flight.sim["x"]))
+                           for o in self.obstacles]).min()),
+                      obstacle_sides=passing_sides(P, self.obstacles,
+                                                   self.problem.start, self.problem.goal))
+        return fields, checks
+
+
+def passing_sides(P: np.ndarray, obstacles, start, goal) -> list:
+    """Which way round each obstacle the path P (M, dim) goes, seen from the start looking
+    at the goal: 'left', 'right', 'over' or 'under' (at its closest approach)."""
+    d = np.asarray(goal, float) - np.asarray(start, float)
+    d = d / max(np.linalg.norm(d), 1e-9)
+    out = []
+    for o in obstacles:
+        k = int(np.argmin(o.distance(P)))
+        off = P[k] - np.asarray(o.centre, float)
+        off = off - d * (off @ d)  # across the line of flight
+        if len(off) == 2:  # planar (x, z)
+            out.append("over" if off[1] >= 0 else "under")
+            continue
+        up = np.array([0.0, 0.0, 1.0])
+        left = np.cross(up, d)
+        if np.linalg.norm(left) < 1e-9:
+            left = np.array([0.0, 1.0, 0.0])
+        left /= np.linalg.norm(left)
+        a, b = off @ left, off @ up
+        out.append(("left" if a > 0 else "right") if abs(a) >= abs(b) else
+                   ("over" if b > 0 else "under"))
+    return out

@@ -1,0 +1,15 @@
+"""Transcribe a :class:`~drake_energy.problems.Problem` with Drake: the scaled plant
+(:mod:`.plant`), the options (:mod:`.options`), the program (:mod:`.program`), the
+extraction of its solution (:mod:`.extract`) and starting guesses (:mod:`.guesses`)."""
+
+from ..problems.terms import INNER_CONTROL_POINTS
+from .guesses import (interpolate_result, junction_knots, routed_guess, segment_durations,
+                      waypoint_guess, waypoint_mesh)
+from .options import SolveOptions
+from .plant import E_REF, ScaledFlight, ScaledFlight_, scale_state, scaled_rhs, symbolic_plant
+from .program import Transcription
+
+__all__ = ["E_REF", "INNER_CONTROL_POINTS", "ScaledFlight", "ScaledFlight_", "SolveOptions",
+           "Transcription", "interpolate_result", "junction_knots", "routed_guess", "scale_state",
+           "scaled_rhs", "segment_durations", "symbolic_plant", "waypoint_guess",
+           "waypoint_mesh"]

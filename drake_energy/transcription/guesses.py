@@ -1,0 +1,109 @@
+"""Starting guesses: waypoint meshes and their junction knots, the flatness guess through
+waypoints, and a result resampled to warm-start another mesh."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from ..errors import InputError
+from ..problems import FixedTime, Waypoint
+from ..problems.routing import route
+from ..results import Result
+
+
+def segment_durations(problem, tf: float) -> np.ndarray:
+    """Guess durations [s] of the segments between start, waypoints and goal: the given
+    passing times, the rest of ``tf`` shared by segment length."""
+    points = np.array(problem.waypoint_positions, float)
+    lengths = np.maximum(np.linalg.norm(np.diff(points, axis=0), axis=1), 1e-3)
+    times = [0.0] + [w.time for w in problem.via] + [tf]
+    out = np.zeros(len(lengths))
+    s = 0
+    while s < len(lengths):  # runs of segments between two known times
+        e = s + 1
+        while times[e] is None:
+            e += 1
+        span = times[e] - times[s]
+        out[s:e] = span * lengths[s:e] / lengths[s:e].sum()
+        s = e
+    return out
+
+
+def waypoint_mesh(problem, knots: int, tf: float | None = None) -> tuple:
+    """(mesh, junctions) for a flight through waypoints: the intervals shared out by the
+    segments' guess durations (at least two each), even within a segment."""
+    d = segment_durations(problem, problem.tf_guess() if tf is None else tf)
+    S = len(d)
+    if knots - 1 < 2 * S:
+        raise InputError(f"--knots {knots} is too few for {S} segments (at least "
+                         f"{2 * S + 1})")
+    n = np.maximum(2, np.round((knots - 1) * d / d.sum()).astype(int))
+    while n.sum() != knots - 1:  # fix the rounding on the longest / shortest segment
+        i = int(np.argmax(n)) if n.sum() > knots - 1 else int(np.argmin(n))
+        n[i] += -1 if n.sum() > knots - 1 else 1
+    mesh = np.concatenate([np.full(k, di / d.sum() / k) for k, di in zip(n, d)])
+    return tuple(mesh), tuple(int(j) for j in np.cumsum(n)[:-1])
+
+
+def junction_knots(problem, fractions) -> tuple:
+    """The knots of a mesh (interval ``fractions`` of tf) where the waypoints are: where the
+    mesh reaches the end of each segment of :func:`waypoint_mesh` (refining the mesh splits
+    intervals and keeps these knots)."""
+    d = segment_durations(problem, problem.tf_guess())
+    breaks = np.cumsum(d)[:-1] / d.sum()
+    reached = np.cumsum(fractions)
+    knots = []
+    for b in breaks:
+        k = int(np.argmin(np.abs(reached - b)))
+        if abs(reached[k] - b) > 1e-9:
+            raise InputError("a flight with waypoints needs a mesh with a knot at each "
+                             "waypoint: use waypoint_mesh(problem, knots) (drake_energy.solve "
+                             "does)")
+        knots.append(k + 1)
+    return tuple(knots)
+
+
+def waypoint_guess(problem, tf: float, samples: int = 401):
+    """The flatness guess through the waypoints: rest to rest on each segment (a stop at
+    every waypoint), the yaw shared out by length; durations by :func:`segment_durations`."""
+    points = problem.waypoint_positions
+    d = segment_durations(problem, tf)
+    yaw = {}
+    if hasattr(problem, "goal_yaw"):
+        frac = np.concatenate([[0.0], np.cumsum(d) / d.sum()])
+        yaw = [problem.start_yaw + f * (problem.goal_yaw - problem.start_yaw) for f in frac]
+    ts, xs, us, t0 = [], [], [], 0.0
+    for s in range(len(d)):
+        kw = dict(start_yaw=yaw[s], goal_yaw=yaw[s + 1]) if yaw else {}
+        sub = replace(problem, start=points[s], goal=points[s + 1], via=(),
+                      time=FixedTime(float(d[s])), **kw)
+        m = max(20, int(samples * d[s] / d.sum()))
+        t, x, u = problem.model.flat_guess(sub, float(d[s]), m)
+        keep = slice(1, None) if s else slice(None)
+        ts.append(t[keep] + t0)
+        xs.append(x[keep])
+        us.append(u[keep])
+        t0 += d[s]
+    return np.concatenate(ts), np.concatenate(xs), np.concatenate(us)
+
+
+def interpolate_result(result: Result, samples: int = 401):
+    """Resample a result on a uniform grid from its own interpolants (cubic Hermite states
+    for collocation, the input's hold): ``t``, ``x`` (energy dropped), ``u``, SI."""
+    t = np.linspace(result.t[0], result.t[-1], samples)
+    x, u = result.sample(t)
+    return t, x[:, :len(result.state_names) - 1], u
+
+
+def routed_guess(problem, tf: float, samples: int = 401):
+    """The flatness guess around the obstacles: rest to rest through the corners of
+    :func:`~drake_energy.problems.routing.route` (the straight flatness guess when the line
+    is clear).  Returns ``t``, ``x``, ``u`` (SI) and the corners [m]."""
+    corners = route(problem)
+    if not corners:
+        return (*problem.model.flat_guess(problem, tf, samples), [])
+    via = tuple(Waypoint(tuple(float(c) for c in p)) for p in corners)
+    sub = replace(problem, time=FixedTime(tf), via=via)
+    return (*waypoint_guess(sub, tf, samples), [list(map(float, p)) for p in corners])

@@ -1,0 +1,71 @@
+"""How to transcribe and solve: :class:`SolveOptions`."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import InputError
+from ..solvers import SOLVERS, SolverSettings
+
+
+@dataclass(frozen=True)
+class SolveOptions:
+    """How to transcribe and solve.
+
+    ``solver``: "ipopt" (exact Hessian, CasADi), "drake-ipopt" (Drake's IpoptSolver,
+    limited-memory Hessian) or "snopt".  ``tol`` is IPOPT's tolerance on the scaled problem;
+    the verification, not the tolerance, decides ``success``.  ``coarse_knots``: solve first
+    on this many knots and start from that solution (0: off; measured, it no longer helps
+    with the exact Hessian).
+    """
+
+    knots: int = 101
+    method: str = "collocation"  # or "transcription" (explicit Euler, fixed time only)
+    solver: str = "ipopt"  # see SOLVERS
+    max_iterations: int = 3000
+    tol: float = 1e-8
+    constr_viol_tol: float = 1e-8
+    mu_init: float | None = None  # IPOPT's initial barrier parameter (None: its default)
+    coarse_knots: int = 0
+    plant: str = "symbolic"  # "symbolic": SymbolicVectorSystem of scaled_rhs; "leaf": ScaledFlight
+    print_level: int = 0
+    time_limit_s: float | None = None  # wall time per solve [s]
+    solver_options: tuple = ()  # extra (name, value) pairs passed to the solver
+    progress: object = field(default=None, compare=False)  # progress(stats) every iteration
+    drawn_eps: float | None = None  # smoothing of max(0, e*i) without regeneration [W]
+    # (None: dynamics.DRAWN_POWER_EPS_W; pipeline.solve lowers it in steps when needed)
+    mesh: tuple | None = None  # interval lengths as fractions of tf (knots - 1); None: even
+    max_knots: int = 401  # mesh refinement to the verification's accuracy stops here
+
+    def __post_init__(self):
+        if not isinstance(self.knots, int) or self.knots < 2:
+            raise InputError(f"--knots must be an integer >= 2, got {self.knots}")
+        if self.method not in ("collocation", "transcription"):
+            raise InputError(f"--method must be 'collocation' or 'transcription', got "
+                             f"'{self.method}'")
+        if self.solver not in SOLVERS:
+            raise InputError(f"--solver must be one of {', '.join(SOLVERS)}, got "
+                             f"'{self.solver}'")
+        if self.mesh is not None:
+            m = np.asarray(self.mesh, float)
+            if len(m) != self.knots - 1 or not np.all(m > 0) or abs(m.sum() - 1) > 1e-9:
+                raise InputError(f"the mesh must be {self.knots - 1} positive fractions of tf "
+                                 "summing to 1")
+        if not isinstance(self.max_knots, int) or self.max_knots < 2:
+            raise InputError(f"--max-knots must be an integer >= 2, got {self.max_knots}")
+
+    def fractions(self) -> np.ndarray:
+        """Each interval's length as a fraction of the flight time."""
+        if self.mesh is None:
+            return np.full(self.knots - 1, 1.0 / (self.knots - 1))
+        return np.asarray(self.mesh, float)
+
+    def settings(self) -> SolverSettings:
+        """What :func:`~drake_energy.solvers.solve_program` needs of these options."""
+        return SolverSettings(solver=self.solver, tol=self.tol,
+                              constr_viol_tol=self.constr_viol_tol,
+                              max_iterations=self.max_iterations, mu_init=self.mu_init,
+                              time_limit_s=self.time_limit_s, print_level=self.print_level,
+                              options=tuple(self.solver_options), callback=self.progress)

@@ -1,0 +1,87 @@
+"""The transcribed plant: the vehicle model with scaled coordinates and the energy state.
+
+* rotor speeds relative to the reference speed ``w_ref`` (hover), inputs ``a / w_ref`` [1/s];
+* the motors' electrical energy as an extra last state (x17 of morbidi2016) in kJ, so the
+  collocation constraints integrate it (a knot-summed running cost lets rotor-speed spikes
+  hide between knots).
+
+:class:`ScaledFlight` is the TemplateSystem LeafSystem; :func:`symbolic_plant` traces the same
+:func:`scaled_rhs` into a C++ ``SymbolicVectorSystem`` (what the transcription uses).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.symbolic import Expression, MakeVectorContinuousVariable
+from pydrake.systems.framework import LeafSystem_
+from pydrake.systems.primitives import SymbolicVectorSystem
+from pydrake.systems.scalar_conversion import TemplateSystem
+
+from .. import dynamics as dyn
+from ..models import Model, model_of
+from ..params import Vehicle
+from ..problems.modes import E_REF  # energy scale [J]: the energy state is in kJ
+
+__all__ = ["E_REF", "ScaledFlight", "ScaledFlight_", "scale_state", "scaled_rhs",
+           "symbolic_plant"]
+
+
+@TemplateSystem.define("ScaledFlight_")
+def ScaledFlight_(T):
+    class Impl(LeafSystem_[T]):
+        """Quadrotor (3D or planar) + motor energy in scaled units, for transcription.
+
+        State z = [rigid body (SI), w / w_ref, E / E_REF]; input v = a / w_ref [1/s].
+        """
+
+        def _construct(self, vehicle: Vehicle, w_ref: float, converter=None):
+            LeafSystem_[T].__init__(self, converter)
+            self.vehicle = vehicle
+            self.w_ref = float(w_ref)
+            model = model_of(vehicle)
+            self.DeclareVectorInputPort("scaled_rotor_accel", model.n_u)
+            self.DeclareContinuousState(model.n_x + 1)
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, other.vehicle, other.w_ref, converter=converter)
+
+        def DoCalcTimeDerivatives(self, context, derivatives):
+            z = context.get_continuous_state_vector().CopyToVector()
+            v = self.get_input_port(0).Eval(context)
+            derivatives.get_mutable_vector().SetFromVector(
+                scaled_rhs(z, v, self.vehicle, self.w_ref))
+
+    return Impl
+
+
+ScaledFlight = ScaledFlight_[None]
+
+
+def scaled_rhs(z, v, vehicle: Vehicle, w_ref: float):
+    """d/dt of the scaled state (n_x + 1) for scaled input (n_u); see :class:`ScaledFlight`."""
+    model = model_of(vehicle)
+    r0, nb = model.rotors.start, model.n_x - model.n_u
+    # Element-wise products: numpy's ufuncs warn on object arrays of Expressions.
+    w = [z[r0 + j] * w_ref for j in range(model.n_u)]
+    a = [v[j] * w_ref for j in range(model.n_u)]
+    f = model.rhs(list(z[:nb]) + w, a, vehicle)
+    p = dyn.total_power(w, a, vehicle.energy)
+    return np.array(list(f[:nb]) + list(v) + [p / E_REF])
+
+
+def symbolic_plant(vehicle: Vehicle, w_ref: float):
+    """:func:`scaled_rhs` traced once into a C++ ``SymbolicVectorSystem`` (same equations,
+    evaluated in C++ by the transcription)."""
+    model = model_of(vehicle)
+    z = MakeVectorContinuousVariable(model.n_x + 1, "z")
+    v = MakeVectorContinuousVariable(model.n_u, "v")
+    f = scaled_rhs(np.array([Expression(s) for s in z]), np.array([Expression(s) for s in v]),
+                   vehicle, w_ref)
+    return SymbolicVectorSystem(state=z, input=v, dynamics=f)
+
+
+def scale_state(x, w_ref, model: Model):
+    """SI state (..., n_x) -> scaled rigid-body + rotor part (..., n_x)."""
+    z = np.array(x, dtype=float, copy=True)
+    z[..., model.rotors] /= w_ref
+    return z

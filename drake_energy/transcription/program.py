@@ -1,0 +1,291 @@
+"""The trajectory program of one problem: :class:`Transcription`.
+
+Drake's ``DirectCollocation`` (Hermite-Simpson, first-order-hold input) or
+``DirectTranscription`` (explicit Euler, zero-order hold) on the scaled plant
+(:mod:`.plant`); the time mode shapes the time steps, and every term of the problem
+(:mod:`drake_energy.problems.terms`) adds its own rows; then the time mode its objective.
+Solved by default with IPOPT and an exact Hessian (:mod:`drake_energy.solvers`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+from pydrake.planning import DirectCollocation, DirectTranscription
+from pydrake.solvers import ExpressionCost
+from pydrake.symbolic import Expression, Variable
+from pydrake.trajectories import PiecewisePolynomial
+
+from .. import dynamics as dyn
+from ..errors import InputError
+from ..problems import Problem
+from ..solvers import Dynamics, Template, solve_program
+from . import extract as _extract
+from .guesses import junction_knots, waypoint_mesh
+from .options import SolveOptions
+from .plant import E_REF, ScaledFlight, scale_state, symbolic_plant
+
+
+class Transcription:
+    """A Drake trajectory program for one problem; ``prog`` is its MathematicalProgram.
+
+    The scaled plant carries the vehicle model's states plus the energy (kJ) as its last
+    state.  A formulation with other states or inputs (OCP-II in :mod:`thrust_torque`)
+    overrides the hooks: ``state_names`` / ``input_names``, ``_make_plant``, ``_scale`` /
+    ``_unscale`` (SI <-> scaled), ``_constrain_inputs`` and ``_guess_power``.
+
+    What terms use: ``prog``, ``mt`` (the DirectCollocation / DirectTranscription),
+    ``options``, ``model``, ``w_ref``, ``fixed_steps`` (the time steps [s] when they are
+    constants, else None), ``junctions`` (the waypoints' knots), ``between_knots``,
+    ``energy_final`` (the objective's energy [kJ]), ``add_running_cost``,
+    ``add_drawn_energy`` and ``add_on_path``.
+    """
+
+    def __init__(self, problem: Problem, options: SolveOptions, *, between_knots=None):
+        """``between_knots``: (interval, rotor) pairs whose rotor-speed bounds must hold inside
+        the interval, not only at its knots, or "all" (None: at the knots only)."""
+        self.problem, self.options, self.between_knots = problem, options, between_knots
+        self.drawn_eps = (dyn.DRAWN_POWER_EPS_W if options.drawn_eps is None
+                          else float(options.drawn_eps))
+        self.model = problem.model
+        self.w_ref = problem.vehicle.hover_speed
+        self.plant = self._make_plant()
+        self.context = self.plant.CreateDefaultContext()
+        N, t = options.knots, problem.time
+        if problem.via and options.mesh is None:
+            options = self.options = replace(options, mesh=waypoint_mesh(problem, N)[0])
+        self.fractions = fr = options.fractions()
+        self.junctions = junction_knots(problem, fr) if problem.via else ()
+        tf = t.fixed_tf
+        self.fixed_steps = tf * fr if tf is not None and not problem.via else None
+        if options.method == "collocation":
+            self.mt = self._collocation(N, fr)
+            self.interpolation = "first_order_hold"
+        else:
+            if tf is None or options.mesh is not None or problem.via:
+                raise InputError("--method transcription supports a fixed end time (--tf) "
+                                 "and an even mesh only; use --method collocation for free "
+                                 "time, a budget, waypoints or a refined mesh")
+            self.mt = DirectTranscription(self.plant, self.context, N,
+                                          DirectTranscription.TimeStep(tf / (N - 1)))
+            self.interpolation = "zero_order_hold"
+        self.prog = self.mt.prog()
+        self.drawn, self.templates, self._path_templates = None, [], {}
+        n = len(self.state_names)
+        self.energy_final = self.mt.final_state()[n]
+        for term in problem.terms:
+            term.add_to(self)
+        t.add_to(self)
+
+    def _collocation(self, N: int, fr: np.ndarray):
+        """DirectCollocation whose time steps the time mode and the waypoints shape: fixed
+        steps for a fixed end time (each interval its own length on an uneven mesh); free
+        steps in the mesh's proportions otherwise; with waypoints one phase per segment,
+        each with its own free duration (the intervals of a segment keep the mesh's
+        proportions), the total fixed or within bounds."""
+        lo, hi = self.problem.time.tf_bounds
+        if self.problem.via:
+            mt = DirectCollocation(self.plant, self.context, N, 1e-3 * lo * fr.min(), hi)
+            bounds = [0, *self.junctions, N - 1]
+        elif self.fixed_steps is not None:
+            h = self.fixed_steps
+            mt = DirectCollocation(self.plant, self.context, N, h.min(), h.max())
+            if self.options.mesh is not None:  # each interval its own length
+                for k in range(N - 1):
+                    mt.prog().AddBoundingBoxConstraint(h[k], h[k], mt.time_step(k)[0])
+            return mt
+        else:
+            mt = DirectCollocation(self.plant, self.context, N, lo * fr.min(), hi * fr.max())
+            if self.options.mesh is None:
+                mt.AddEqualTimeIntervalsConstraints()
+                return mt
+            bounds = [0, N - 1]
+        prog = mt.prog()
+        h = [mt.time_step(k)[0] for k in range(N - 1)]
+        for s in range(len(bounds) - 1):  # within a segment: h_k f_first = h_first f_k
+            first = bounds[s]
+            for k in range(first + 1, bounds[s + 1]):
+                prog.AddLinearEqualityConstraint(np.array([[fr[first], -fr[k]]]), [0.0],
+                                                 np.array([h[k], h[first]]))
+        if self.problem.via:
+            if lo == hi:
+                prog.AddLinearEqualityConstraint(np.ones((1, N - 1)), [lo], np.array(h))
+            else:
+                prog.AddLinearConstraint(np.ones((1, N - 1)), [lo], [hi], np.array(h))
+        return mt
+
+    # -- the formulation (hooks) ------------------------------------------------------
+    @property
+    def state_names(self) -> list:
+        """SI state names, without the energy."""
+        return list(self.model.state_names)
+
+    @property
+    def input_names(self) -> list:
+        return list(self.model.input_names)
+
+    def _make_plant(self):
+        v = self.problem.vehicle
+        return (symbolic_plant(v, self.w_ref) if self.options.plant == "symbolic"
+                else ScaledFlight(v, self.w_ref))
+
+    def _scale(self, x, u=None):
+        """SI states (..., n) [and inputs] -> scaled ones (rotor speeds / w_ref)."""
+        z = scale_state(x, self.w_ref, self.model)
+        return z if u is None else (z, np.asarray(u, float) / self.w_ref)
+
+    def _unscale(self, z, v):
+        """Scaled knot states (N, n) and inputs (N, m) -> SI."""
+        x = np.array(z, float)
+        x[:, self.model.rotors] *= self.w_ref
+        return x, np.asarray(v, float) * self.w_ref
+
+    def _state_scale(self) -> np.ndarray:
+        """d(scaled state) / d(SI state), energy excluded (n)."""
+        scale = np.ones(len(self.state_names))
+        scale[self.model.rotors] = 1.0 / self.w_ref
+        return scale
+
+    def _constrain_inputs(self, k: int):
+        """The input constraints at knot k: |a| <= the rotor-acceleration bound."""
+        amax = self.problem.accel_bound
+        if amax is not None:
+            self.prog.AddBoundingBoxConstraint(-amax / self.w_ref, amax / self.w_ref,
+                                               self.mt.input(k))
+
+    def _guess_power(self, x, u) -> np.ndarray:
+        """Electrical power [W] of SI guess samples (M, n), (M, m)."""
+        return dyn.total_power(x[:, self.model.rotors].T, u.T, self.problem.vehicle.energy)
+
+    # -- what terms and time modes build with -----------------------------------------
+    def add_running_cost(self, g):
+        """int g(v) dt as Drake's AddRunningCost writes it (trapezoid over the knots for
+        collocation, g h per step for Euler), but as ExpressionCosts: Drake would parse a
+        polynomial of degree > 2 into a PolynomialCost, which has no symbolic form for the
+        exact-Hessian backend."""
+        mt, prog, N = self.mt, self.prog, self.options.knots
+        gk = [g(mt.input(k)) for k in range(N)]
+        for i in range(N - 1):
+            if isinstance(mt, DirectCollocation):
+                term = mt.time_step(i)[0] / 2 * (gk[i] + gk[i + 1])
+            else:
+                term = gk[i] * mt.fixed_time_step()
+            cost = ExpressionCost(term if isinstance(term, Expression) else Expression(term))
+            prog.AddCost(cost, cost.vars())
+
+
+    def add_drawn_energy(self):
+        """Per-interval drawn energy D_k [kJ] = int sum_j max(0, e_j i_j) dt, one variable per
+        interval: the rotor speed is exactly quadratic and the acceleration linear inside an
+        interval (first-order hold), so each motor's power is a known polynomial there,
+        integrated by 8-point Gauss-Legendre of its smoothed positive part
+        (``dynamics.drawn_power``).  Evaluating max(0, p) only at the collocation points
+        (knots and midpoints) was exploited: bang-bang accelerations between knots hid
+        20-40 % of the drawn energy (morbidi2021 Case 1: 468 J against 612 J replayed).
+        Returns the expression of the total (kJ)."""
+        mt, prog, m = self.mt, self.prog, self.model
+        N, energy = self.options.knots, self.problem.vehicle.energy
+        nodes, weights = np.polynomial.legendre.leggauss(8)
+        nodes, weights = 0.5 * (nodes + 1.0), 0.5 * weights  # on [0, 1]
+        fixed = self.fixed_steps is not None
+        # One template, D - h sum_q weight_q drawn(w(c_q), a(c_q)) [J], in scaled variables
+        # (D [kJ], w0 / w_ref, a0 / w_ref, a1 / w_ref; h a variable or, fixed, a parameter).
+        D, h = Variable("D"), Variable("h")
+        w0 = [Variable(f"w{j}") for j in range(m.n_u)]
+        a0 = [Variable(f"a{j}") for j in range(m.n_u)]
+        a1 = a0 if self.interpolation == "zero_order_hold" else [
+            Variable(f"b{j}") for j in range(m.n_u)]  # (ZOH: the input holds a_k)
+        total = 0.0
+        for c, weight in zip(nodes, weights):
+            a = [(a0[j] + (a1[j] - a0[j]) * c) * self.w_ref for j in range(m.n_u)]
+            w = [(w0[j] + h * (a0[j] * c + (a1[j] - a0[j]) * c * c / 2)) * self.w_ref
+                 for j in range(m.n_u)]
+            total = total + weight * dyn.drawn_power(w, a, energy, self.drawn_eps)
+        slots = [D] + ([] if fixed else [h]) + w0 + a0 + (
+            [] if a1 is a0 else a1)
+        self.templates = [Template(tuple(slots), (h,) if fixed else (),
+                                   (D * E_REF - h * total,))]
+        self.drawn = prog.NewContinuousVariables(N - 1, "drawn_kJ")
+        prog.AddBoundingBoxConstraint(0.0, np.inf, self.drawn)
+        h_fixed = self.fixed_steps
+        for k in range(N - 1):
+            inputs = list(mt.input(k)) + ([] if a1 is a0 else list(mt.input(k + 1)))
+            variables = ([self.drawn[k]] + ([] if fixed else [mt.time_step(k)[0]])
+                         + list(mt.state(k)[m.rotors]) + inputs)
+            self.templates[0].add(prog, variables, [h_fixed[k]] if fixed else [], 0.0, 0.0)
+        return sum(self.drawn[k] for k in range(N - 1))
+
+
+    def add_on_path(self, key: str, expressions) -> None:
+        """lb <= g(p) (no upper bound) for the position p [m] at every knot and, with
+        collocation, at every interval's midpoint (the Hermite midpoint from the knots'
+        positions and velocities: (p_k + p_k+1) / 2 + h (v_k - v_k+1) / 8).
+        ``expressions(p)`` returns (g, lb); one template each for the knots and the
+        midpoints, so the exact-Hessian backend walks them once.  The start knot (fixed,
+        and checked by the problem) and an imposed end are left out."""
+        m, mt, prog, N = self.model, self.mt, self.prog, self.options.knots
+        dim = len(m.position)
+        P = [Variable(f"{key}_p{i}") for i in range(dim)]
+        g, lb = expressions([Expression(v) for v in P])
+        knot = Template(tuple(P), (), _expressions(g))
+        self.templates.append(knot)
+        last = N - 1 if self.problem.terminal_weight is None else N
+        for k in range(1, last):
+            x = mt.state(k)
+            knot.add(prog, [x[i] for i in m.position], [], lb, np.inf)
+        if not isinstance(mt, DirectCollocation):
+            return
+        P0, P1, V0, V1 = ([Variable(f"{key}_{s}{i}") for i in range(dim)] for s in "abuv")
+        H = Variable(f"{key}_h")
+        mid = [(P0[i] + P1[i]) / 2 + H / 8 * (V0[i] - V1[i]) for i in range(dim)]
+        g, lb = expressions(mid)
+        fixed = self.fixed_steps is not None
+        middle = Template(tuple(P0 + P1 + V0 + V1 + ([] if fixed else [H])),
+                          (H,) if fixed else (), _expressions(g))
+        self.templates.append(middle)
+        for k in range(N - 1):
+            x0, x1 = mt.state(k), mt.state(k + 1)
+            slots = ([x0[i] for i in m.position] + [x1[i] for i in m.position]
+                     + [x0[i] for i in m.velocity] + [x1[i] for i in m.velocity])
+            if not fixed:
+                slots.append(mt.time_step(k)[0])
+            middle.add(prog, slots, [self.fixed_steps[k]] if fixed else [], lb, np.inf)
+
+    # -- solving ----------------------------------------------------------------------
+    def set_initial_guess(self, t, x, u):
+        """Initial guess from SI samples ``t`` (M), states ``x`` (M, n), inputs ``u`` (M, m)."""
+        z, v = self._scale(x, u)
+        energy = dyn.cumulative_trapezoid(self._guess_power(x, u), t)
+        Z = np.column_stack([z, energy / E_REF]).T
+        V = np.asarray(v, float).T
+        x_traj = PiecewisePolynomial.FirstOrderHold(t, Z)
+        u_traj = PiecewisePolynomial.FirstOrderHold(t, V)
+        self.mt.SetInitialTrajectory(u_traj, x_traj)
+        N = self.options.knots
+        h = (t[-1] - t[0]) * self.fractions
+        if self.drawn is not None:  # the guess's drawn energy per interval [kJ]
+            drawn = dyn.cumulative_trapezoid(dyn.drawn_power(
+                x[:, self.model.rotors].T, np.asarray(u, float).T,
+                self.problem.vehicle.energy), t)
+            knots = t[0] + np.concatenate([[0.0], np.cumsum(h)])
+            self.prog.SetInitialGuess(self.drawn, np.diff(np.interp(knots, t, drawn)) / E_REF)
+        if isinstance(self.mt, DirectTranscription):
+            return
+        for k in range(N - 1):
+            self.prog.SetInitialGuess(self.mt.time_step(k)[0], h[k])
+
+
+    def solve(self):
+        """Run the solver; a :class:`~drake_energy.solvers.ProgramResult`."""
+        return solve_program(self.prog, self.options.settings(),
+                             dynamics=Dynamics.of(self.mt, self.plant, self.context),
+                             templates=self.templates)
+
+    def extract(self, result):
+        """Knot values in SI units as a (not yet verified) :class:`~drake_energy.Result`."""
+        return _extract.extract(self, result)
+
+
+def _expressions(values) -> tuple:
+    return tuple(e if isinstance(e, Expression) else Expression(e) for e in values)

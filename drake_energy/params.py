@@ -182,6 +182,7 @@ class Vehicle(_RotorLimits):
     drag: tuple = (0.0, 0.0, 0.0)  # linear drag along the body x, y, z axes [1/s]
     wind: tuple = (0.0, 0.0, 0.0)  # velocity of the air it flies in, world frame [m/s]
     reference_drag: tuple = (0.0, 0.0, 0.0)  # drag the flown vehicle meets in wind [1/s]
+    radius: float | None = None  # bounding radius about the centre [m] (None: arm + propeller)
 
     model_name = "quadrotor3d"  # class constant: drake_energy.models.quadrotor3d
     n_rotors = 4
@@ -326,6 +327,7 @@ class PlanarVehicle(_RotorLimits):
     max_rotor_accel: float | None = None  # default |rotor acceleration| bound [rad/s^2]
     state_bounds: tuple = ()  # default ((state name, lower, upper), ...) in SI units
     source: str = ""
+    radius: float | None = None  # bounding radius about the centre [m] (None: d + propeller)
 
     model_name = "planar"  # class constant: drake_energy.models.planar
     n_rotors = 2

@@ -167,14 +167,17 @@ def _energy(t: _Table) -> EnergyCoefficients:
 
 def _quadrotor3d(top: _Table, name: str, source: str, form: str) -> Vehicle:
     from .models.quadrotor3d import STATE_NAMES
-    airframe = _airframe_3d(top.table("airframe"))
+    a = top.table("airframe")
+    radius = a.number("radius", "m", default=None)
+    airframe = _airframe_3d(a)
     lim = top.table("limits")
     limits = _limits(lim)
     limits["hover_rpm_step"] = lim.number("hover_rpm_step", "rpm", strict=False, default=0.0)
     lim.done()
     air = top.table("air", optional=True)
     extra = dict(state_bounds=_state_bounds(top.table("state_bounds", optional=True),
-                                            STATE_NAMES), source=source, **limits)
+                                            STATE_NAMES), source=source, radius=radius,
+                 **limits)
     if air is not None:
         extra["drag"] = air.vector("drag", 3, "1/s", default=(0.0, 0.0, 0.0))
         extra["wind"] = air.vector("wind", 3, "m/s", default=(0.0, 0.0, 0.0))
@@ -204,7 +207,8 @@ def _planar(top: _Table, name: str, source: str, form: str) -> PlanarVehicle:
     a = top.table("airframe")
     body = dict(m=a.number("m", "kg"), I=a.number("I", "kg m^2"), d=a.number("d", "m"),
                 beta_x=a.number("beta_x", "1/s", strict=False),
-                beta_z=a.number("beta_z", "1/s", strict=False))
+                beta_z=a.number("beta_z", "1/s", strict=False),
+                radius=a.number("radius", "m", default=None))
     a.done()
     lim = top.table("limits")
     limits = _limits(lim)

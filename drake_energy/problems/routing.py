@@ -18,20 +18,24 @@ import numpy as np
 from ..errors import InputError
 
 ROUTE_MARGIN = 0.3  # extra distance [m] the route keeps beyond the clearance
-MAX_CELLS = 120_000  # grid size the route searches at most
+MAX_CELLS = 30_000  # grid size the route searches at most
 
 
-def _margin(terms, P: np.ndarray) -> np.ndarray:
-    """The least margin [m] of points P (M, dim) to every world term (>= 0: clear)."""
-    return np.min([t.margins(P).min(axis=1) for t in terms], axis=0)
+def _margin(terms, P: np.ndarray, margin: float) -> np.ndarray:
+    """The least margin [m] of points P (M, dim) to every world term, less ``margin`` for
+    obstacles (>= 0: clear; the floor and the geofence get no extra margin, so the route
+    may start and end on the floor)."""
+    return np.min([t.margins(P).min(axis=1) - (margin if t.name == "obstacles" else 0.0)
+                   for t in terms], axis=0)
 
 
 def segment_clear(terms, a, b, margin: float, step: float = 0.05) -> bool:
-    """Whether the straight segment a -> b keeps ``margin`` [m] beyond the clearance."""
+    """Whether the straight segment a -> b keeps ``margin`` [m] beyond the clearance from the
+    obstacles (and is inside the geofence, above the floor)."""
     a, b = np.asarray(a, float), np.asarray(b, float)
     n = max(2, int(np.ceil(np.linalg.norm(b - a) / step)) + 1)
     P = a[None, :] + np.linspace(0.0, 1.0, n)[:, None] * (b - a)[None, :]
-    return bool(np.all(_margin(terms, P) >= margin))
+    return bool(np.all(_margin(terms, P, margin) >= 0.0))
 
 
 def world_terms(problem) -> list:
@@ -97,7 +101,7 @@ def _grid_path(problem, terms, start, goal, margin: float):
     shape = tuple(int(np.ceil((hi[i] - lo[i]) / h)) + 1 for i in range(dim))
     axes = [lo[i] + h * np.arange(shape[i]) for i in range(dim)]
     cells = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, dim)
-    free = _margin(terms, cells) >= margin
+    free = _margin(terms, cells, margin) >= 0.0
     index = np.arange(len(cells)).reshape(shape)
     rows, cols, lengths = [], [], []
     for step in itertools.product((-1, 0, 1), repeat=dim):

@@ -233,7 +233,7 @@ class Transcription:
         last = N - 1 if self.problem.terminal_weight is None else N
         for k in range(1, last):
             x = mt.state(k)
-            knot.add(prog, [x[i] for i in m.position], [], lb, np.inf)
+            knot.add(prog, [x[i] for i in m.position], [], lb, np.full(len(lb), np.inf))
         if not isinstance(mt, DirectCollocation):
             return
         P0, P1, V0, V1 = ([Variable(f"{key}_{s}{i}") for i in range(dim)] for s in "abuv")
@@ -250,7 +250,8 @@ class Transcription:
                      + [x0[i] for i in m.velocity] + [x1[i] for i in m.velocity])
             if not fixed:
                 slots.append(mt.time_step(k)[0])
-            middle.add(prog, slots, [self.fixed_steps[k]] if fixed else [], lb, np.inf)
+            middle.add(prog, slots, [self.fixed_steps[k]] if fixed else [], lb,
+                       np.full(len(lb), np.inf))
 
     # -- solving ----------------------------------------------------------------------
     def set_initial_guess(self, t, x, u):

@@ -163,10 +163,110 @@ def plot_path(results, ax=None, *, labels=None):
     for set_label, name in zip(setters, names):
         set_label(f"{name} [m]")
     _equal_axes(ax, np.hstack(points))
+    draw_world(ax, results[0], view="3d" if len(names) == 3 else "plane")
     if len(results) == 1 and not labels:
         ax.set_title(_title(results[0]), fontsize=10)
     ax.legend(fontsize=8, loc="upper left")
     return fig
+
+
+def plot_top_view(results, ax=None, *, labels=None):
+    """3D paths seen from above (x, y) with the obstacles' footprints and the geofence;
+    start (o) and goal (*) marked."""
+    results = list(results) if isinstance(results, (list, tuple)) else [results]
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(6, 5.4), layout="constrained")
+    else:
+        fig = ax.figure
+    for i, r in enumerate(results):
+        _, x, _ = _dense(r)
+        lab = labels[i] if labels else f"{r.vehicle}: {r.energy_J:.0f} J, {r.tf_s:.2f} s"
+        ax.plot(x[:, r.state_names.index("x")], x[:, r.state_names.index("y")], label=lab)
+    r = results[0]
+    ax.plot(r.state("x")[0], r.state("y")[0], "o", color="tab:green", label="start")
+    ax.plot(r.state("x")[-1], r.state("y")[-1], "*", ms=12, color="tab:red", label="goal")
+    draw_world(ax, r, view="top")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.grid(True, alpha=0.3)
+    ax.set_title("top view", fontsize=10)
+    ax.legend(fontsize=8, loc="best")
+    return fig
+
+
+OBSTACLE = dict(color="tab:gray", alpha=0.35)
+
+
+def has_world(result) -> bool:
+    """Whether the result's problem has obstacles or a geofence to draw."""
+    w = (result.problem or {}).get("world") or {}
+    return bool(w.get("obstacles") or w.get("geofence"))
+
+
+def draw_world(ax, result, view: str = "3d") -> None:
+    """The result's obstacles (grey), geofence (dashed) and floor (brown) on ``ax``:
+    ``view`` "3d" (x, y, z axes), "top" (x, y) or "plane" (the planar model's x, z)."""
+    from matplotlib.patches import Circle, Polygon, Rectangle
+    w = (result.problem or {}).get("world") or {}
+    first = True
+    for o in w.get("obstacles", []):
+        kw = dict(OBSTACLE, label="obstacles" if first else None)
+        first = False
+        if view == "3d":
+            _surface(ax, o, kw)
+        elif o["kind"] == "sphere" and view == "top":
+            ax.add_patch(Circle(o["centre"][:2], o["radius"], **kw))
+        elif o["kind"] == "sphere":
+            ax.add_patch(Circle(o["centre"], o["radius"], **kw))
+        elif o["kind"] == "cylinder":
+            ax.add_patch(Circle((o["x"], o["y"]), o["radius"], **kw))
+        elif view == "top":
+            ax.add_patch(Polygon(_box_corners(o)[:4, :2], closed=True, **kw))
+        else:  # a planar box (x, z)
+            c, sz = o["centre"], o["size"]
+            ax.add_patch(Rectangle((c[0] - sz[0] / 2, c[1] - sz[1] / 2), sz[0], sz[1], **kw))
+    g = w.get("geofence")
+    if g is not None and view != "3d":
+        i = (0, 1) if view == "top" or len(g) == 4 else (0, 2)
+        (x0, x1), (y0, y1) = (g[2 * i[0]], g[2 * i[0] + 1]), (g[2 * i[1]], g[2 * i[1] + 1])
+        ax.plot([x0, x1, x1, x0, x0], [y0, y0, y1, y1, y0], "--", color="tab:purple",
+                lw=1, label="geofence")
+    if w.get("floor") is not None and view == "plane":
+        ax.axhline(w["floor"], color="saddlebrown", lw=1.5, label="floor")
+    if w.get("obstacles") and view != "3d":
+        ax.autoscale_view()
+
+
+def _box_corners(o) -> np.ndarray:
+    """The 8 corners (8, 3) of a 3D box: the bottom four, then the top four."""
+    c, (sx, sy, sz), yaw = np.asarray(o["centre"]), o["size"], o.get("yaw", 0.0)
+    R = np.array([[np.cos(yaw), -np.sin(yaw)], [np.sin(yaw), np.cos(yaw)]])
+    xy = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]]) * [sx / 2, sy / 2] @ R.T
+    return np.vstack([np.column_stack([xy + c[:2], np.full(4, c[2] + dz)])
+                      for dz in (-sz / 2, sz / 2)])
+
+
+def _surface(ax, o, kw) -> None:
+    """An obstacle as a translucent surface on 3D axes."""
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+    u, v = np.meshgrid(np.linspace(0, 2 * np.pi, 24), np.linspace(0, np.pi, 12))
+    if o["kind"] == "sphere":
+        c, r = o["centre"], o["radius"]
+        ax.plot_surface(c[0] + r * np.cos(u) * np.sin(v), c[1] + r * np.sin(u) * np.sin(v),
+                        c[2] + r * np.cos(v), color=kw["color"], alpha=kw["alpha"],
+                        linewidth=0)
+    elif o["kind"] == "cylinder":
+        a, z = np.meshgrid(np.linspace(0, 2 * np.pi, 24), [o["zmin"], o["zmax"]])
+        ax.plot_surface(o["x"] + o["radius"] * np.cos(a), o["y"] + o["radius"] * np.sin(a), z,
+                        color=kw["color"], alpha=kw["alpha"], linewidth=0)
+    else:
+        P = _box_corners(o)
+        faces = [[0, 1, 2, 3], [4, 5, 6, 7], [0, 1, 5, 4], [1, 2, 6, 5], [2, 3, 7, 6],
+                 [3, 0, 4, 7]]
+        ax.add_collection3d(Poly3DCollection([P[f] for f in faces], facecolor=kw["color"],
+                                             alpha=kw["alpha"], edgecolor="k",
+                                             linewidth=0.3))
 
 
 def plot_path_3d(results, ax=None, *, labels=None):

@@ -232,6 +232,7 @@ def _record(results: list, meshcat: Meshcat, *, realtime: bool, record: bool,
     for name, k, color in (("start", 0, START), ("goal", -1, GOAL)):
         meshcat.SetObject(f"/drake_energy/{name}", Sphere(0.08 * scale), color)
         meshcat.SetTransform(f"/drake_energy/{name}", RigidTransform(paths[0][:, k]))
+    draw_world(meshcat, results[0], paths)
     view = np.array([0.5, -0.8, 0.65])  # from the front right, above: the flight fills the view
     meshcat.SetCameraPose(center + (0.8 * extent + 0.5) * view / np.linalg.norm(view), center)
     simulator = Simulator(diagram)
@@ -247,6 +248,70 @@ def _record(results: list, meshcat: Meshcat, *, realtime: bool, record: bool,
         meshcat.StopRecording()
         meshcat.PublishRecording()
     return scale
+
+
+OBSTACLE = Rgba(0.55, 0.55, 0.6, 0.45)
+FLOOR, GRID = Rgba(0.55, 0.45, 0.35, 0.35), Rgba(0.3, 0.3, 0.3, 1.0)
+FENCE = Rgba(0.6, 0.2, 0.8, 1.0)
+
+
+def _world_point(p) -> np.ndarray:
+    """A world position [m] from the model's coordinates (planar (x, z) flies at y = 0)."""
+    p = np.asarray(p, float)
+    return p if len(p) == 3 else np.array([p[0], 0.0, p[1]])
+
+
+def draw_world(meshcat: Meshcat, result: Result, paths) -> None:
+    """The floor at its height with a 1 m grid under the whole flight, every obstacle
+    (semi-transparent Drake shapes) and the geofence (edges), from the result's problem."""
+    w = (result.problem or {}).get("world") or {}
+    planar = result_model(result).dimension == 2
+    pts = np.hstack(paths)
+    for o in w.get("obstacles", []):
+        c = o.get("centre") or (o["x"], o["y"], o["zmin"])
+        pts = np.hstack([pts, _world_point(c)[:, None]])
+    if w.get("floor") is not None:
+        lo, hi = np.floor(pts.min(axis=1)) - 1.0, np.ceil(pts.max(axis=1)) + 1.0
+        z = float(w["floor"])
+        meshcat.SetProperty("/Grid", "visible", False)  # MeshCat's own grid is at z = 0
+        meshcat.SetObject("/drake_energy/world/floor", Box(hi[0] - lo[0], hi[1] - lo[1], 0.01),
+                          FLOOR)
+        meshcat.SetTransform("/drake_energy/world/floor", RigidTransform(
+            [(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, z - 0.006]))
+        xs, ys = np.arange(lo[0], hi[0] + 0.5), np.arange(lo[1], hi[1] + 0.5)
+        start = np.hstack([np.vstack([xs, np.full_like(xs, lo[1]), np.full_like(xs, z)]),
+                           np.vstack([np.full_like(ys, lo[0]), ys, np.full_like(ys, z)])])
+        end = np.hstack([np.vstack([xs, np.full_like(xs, hi[1]), np.full_like(xs, z)]),
+                         np.vstack([np.full_like(ys, hi[0]), ys, np.full_like(ys, z)])])
+        meshcat.SetLineSegments("/drake_energy/world/grid", start, end, 1.0, GRID)
+    for i, o in enumerate(w.get("obstacles", [])):
+        path = f"/drake_energy/world/obstacle{i}"
+        if o["kind"] == "sphere":
+            shape, X = Sphere(o["radius"]), RigidTransform(_world_point(o["centre"]))
+        elif o["kind"] == "cylinder":
+            shape = Cylinder(o["radius"], o["zmax"] - o["zmin"])
+            X = RigidTransform([o["x"], o["y"], (o["zmin"] + o["zmax"]) / 2])
+        else:
+            size = o["size"] if len(o["size"]) == 3 else (o["size"][0], 0.3, o["size"][1])
+            shape = Box(*size)
+            X = RigidTransform(RotationMatrix.MakeZRotation(o.get("yaw", 0.0)),
+                               _world_point(o["centre"]))
+        if planar and o["kind"] == "sphere":  # a disc of the plane: a short cylinder
+            shape = Cylinder(o["radius"], 0.3)
+            X = RigidTransform(RotationMatrix.MakeXRotation(np.pi / 2),
+                               _world_point(o["centre"]))
+        meshcat.SetObject(path, shape, OBSTACLE)
+        meshcat.SetTransform(path, X)
+    g = w.get("geofence")
+    if g is not None:
+        g = g if len(g) == 6 else [g[0], g[1], -0.5, 0.5, g[2], g[3]]
+        corners = np.array([[g[a], g[2 + b], g[4 + c]] for a in (0, 1) for b in (0, 1)
+                            for c in (0, 1)]).T
+        edges = [(i, j) for i in range(8) for j in range(i + 1, 8)
+                 if bin(i ^ j).count("1") == 1]
+        meshcat.SetLineSegments("/drake_energy/world/geofence",
+                                corners[:, [i for i, _ in edges]],
+                                corners[:, [j for _, j in edges]], 2.0, FENCE)
 
 
 def _readout_table(r: Result, rate: float = 20.0) -> dict:

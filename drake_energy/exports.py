@@ -6,7 +6,9 @@ lines between knots."""
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
@@ -119,29 +121,63 @@ def mission_lines(result: Result, rate: float, home) -> list:
     return lines
 
 
+def _write_dense_csv(result: Result, path, rate: float, header: str, home) -> int:
+    cols = dense(result, rate)
+    write_table(cols, path, header)
+    return len(cols["t"])
+
+
+def _write_dense_npz(result: Result, path, rate: float, header: str, home) -> int:
+    cols = dense(result, rate)
+    with open(path, "wb") as f:  # np.savez would append .npz to a name without it
+        np.savez(f, **cols, units=np.array([_unit(n) for n in cols]),
+                 names=np.array(list(cols)), header=np.array(header))
+    return len(cols["t"])
+
+
+def _write_setpoints(result: Result, path, rate: float, header: str, home) -> int:
+    cols = setpoints(result, rate)
+    write_table(cols, path, header)
+    return len(cols["t"])
+
+
+def _write_mission(result: Result, path, rate: float, header: str, home) -> int:
+    lines = mission_lines(result, rate, home)
+    Path(path).write_text("\n".join(lines) + "\n")
+    return len(lines) - 2
+
+
+class Format(NamedTuple):
+    """An export format: its writer ``write(result, path, rate, header, home)`` returning
+    how many ``counts`` it wrote, its default ``rate`` [Hz] and what it ``holds`` (the CLI's
+    help)."""
+
+    write: Callable
+    counts: str
+    rate: float
+    holds: str
+
+
+_DENSE = "every state, input, power and energy with units"
+FORMATS = {
+    "csv": Format(_write_dense_csv, "samples", 50.0, _DENSE),
+    "npz": Format(_write_dense_npz, "samples", 50.0, _DENSE),
+    "setpoints": Format(_write_setpoints, "samples", 50.0,
+                        "t, position, velocity, acceleration, yaw (an offboard position "
+                        "controller's input)"),
+    "mission": Format(_write_mission, "waypoints", 1.0, "a QGC WPL 110 waypoint list"),
+}
+
+
 def export(result: Result, path, *, fmt: str = "csv", rate: float | None = None,
            home=None) -> int:
-    """Write ``result`` to ``path`` as csv | npz | setpoints | mission; the number of
-    samples (waypoints for a mission) written.  ``rate`` [Hz]: 50 (1 for a mission)."""
-    rate = rate if rate is not None else (1.0 if fmt == "mission" else 50.0)
+    """Write ``result`` to ``path`` in one of :data:`FORMATS` (csv | npz | setpoints |
+    mission); the number of samples (waypoints for a mission) written.  ``rate`` [Hz]: the
+    format's default (50; 1 for a mission)."""
+    if fmt not in FORMATS:
+        raise InputError(f"unknown export format '{fmt}'; formats: {', '.join(FORMATS)}")
+    f = FORMATS[fmt]
+    rate = rate if rate is not None else f.rate
     header = (f"drake_energy export: {result.vehicle}, {result.problem.get('name', '')}, "
               f"{result.tf_s:.3f} s, energy {result.energy_J:.2f} J, {rate:g} Hz")
-    if fmt == "csv":
-        cols = dense(result, rate)
-        write_table(cols, path, header)
-        return len(cols["t"])
-    if fmt == "npz":
-        cols = dense(result, rate)
-        with open(path, "wb") as f:  # np.savez would append .npz to a name without it
-            np.savez(f, **cols, units=np.array([_unit(n) for n in cols]),
-                     names=np.array(list(cols)), header=np.array(header))
-        return len(cols["t"])
-    if fmt == "setpoints":
-        cols = setpoints(result, rate)
-        write_table(cols, path, header)
-        return len(cols["t"])
-    if fmt == "mission":
-        lines = mission_lines(result, rate, home)
-        Path(path).write_text("\n".join(lines) + "\n")
-        return len(lines) - 2
-    raise InputError(f"unknown export format '{fmt}'; formats: csv, npz, setpoints, mission")
+    return f.write(result, path, rate, header, home)

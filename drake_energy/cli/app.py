@@ -1,0 +1,124 @@
+"""The command registry, the parser built from it, and ``main``: one command's run with its
+exit code (0 verified, 1 failed, 2 bad input, 130 interrupted)."""
+
+from __future__ import annotations
+
+import argparse
+import functools
+import sys
+from dataclasses import dataclass
+from types import ModuleType
+
+from ..errors import InputError
+from . import baseline, export, plot, replay, reproduce, solve, sweep, track, vehicles
+from .common import _Help
+
+INTERRUPTED = 130  # the shell's exit code for Ctrl-C
+
+
+@dataclass(frozen=True)
+class Command:
+    """A command: its name, its one-line help, and its module, which defines
+    ``add_arguments(parser)``, ``run(args) -> int`` and optionally ``DESCRIPTION``."""
+
+    name: str
+    help: str
+    module: ModuleType
+    stoppable: bool = False  # first Ctrl-C: the solve stops after its iteration, keeps it
+    files: bool = False  # writes figures to files, never a window (matplotlib's Agg)
+
+
+COMMANDS = (
+    Command("solve", "solve one trajectory problem, verify it, print a summary", solve,
+            stoppable=True),
+    Command("sweep", "sweep a vehicle parameter over missions (free end time), write a CSV",
+            sweep, files=True),
+    Command("replay", "replay a result in MeshCat (browser) or write a page", replay),
+    Command("reproduce", "solve a paper's cases, write report.md and figures", reproduce,
+            files=True),
+    Command("baseline", "closed-loop sliding-mode baseline of morbidi2016 Sect. IV-A",
+            baseline),
+    Command("plot", "plot a result JSON: state/input histories and 3D path", plot, files=True),
+    Command("vehicles", "list the vehicle presets, or show a vehicle file's figures",
+            vehicles),
+    Command("export", "write a result's flight sampled at a rate: CSV, NPZ, setpoints, mission",
+            export),
+    Command("track", "fly a result in closed loop (TVLQR) under wind and model error", track,
+            files=True),
+)
+BY_NAME = {c.name: c for c in COMMANDS}
+
+
+def version() -> str:
+    from importlib.metadata import PackageNotFoundError
+    from importlib.metadata import version as _v
+    try:
+        return _v("drake_energy")
+    except PackageNotFoundError:
+        return "unknown (not installed)"
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="drake-energy", formatter_class=_Help,
+        description="Energy-optimal quadrotor trajectories (BLDC motor model) on Drake. "
+                    "Units: m, s, rad, rad/s, rad/s^2, J, kg.")
+    p.add_argument("--version", action="version", version=f"drake-energy {version()}")
+    # every command's parser says its defaults the same way (_Help)
+    sub = p.add_subparsers(dest="command", required=True, parser_class=functools.partial(
+        argparse.ArgumentParser, formatter_class=_Help))
+    for c in COMMANDS:
+        c.module.add_arguments(sub.add_parser(
+            c.name, help=c.help, description=getattr(c.module, "DESCRIPTION", None)))
+    return p
+
+
+def _on_interrupt(signum, frame):
+    """First Ctrl-C: solves stop after their current iteration and keep their last iterate
+    (written to --out, marked unconverged); a second one aborts at once."""
+    from ..solvers import STOP, request_stop
+    if STOP.is_set():
+        raise KeyboardInterrupt
+    request_stop()
+    print("\ndrake-energy: stopping after the current iteration (Ctrl-C again to abort)",
+          file=sys.stderr, flush=True)
+
+
+def main(argv=None) -> int:
+    import signal
+    import threading
+
+    from ..solvers import STOP
+    parser = _parser()
+    args = parser.parse_args(argv)
+    command = BY_NAME.get(args.command)
+    if command is None:
+        parser.error(f"unknown command {args.command}")
+    handler = None
+    if threading.current_thread() is threading.main_thread():
+        handler = signal.signal(signal.SIGINT, _on_interrupt if command.stoppable
+                                else signal.default_int_handler)
+    if command.files:  # files, never a window
+        import matplotlib
+        matplotlib.use("Agg")
+    STOP.clear()
+    try:
+        code = command.module.run(args)
+        if STOP.is_set():
+            print("drake-energy: interrupted", file=sys.stderr)
+            return INTERRUPTED
+        return code
+    except InputError as e:
+        print(f"drake-energy: error: {e}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("\ndrake-energy: interrupted", file=sys.stderr)
+        return INTERRUPTED
+    except BrokenPipeError:  # output piped into `head` and the like
+        import os
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
+    finally:
+        STOP.clear()
+        if handler is not None:
+            signal.signal(signal.SIGINT, handler)

@@ -1,0 +1,30 @@
+"""``drake-energy plot``: a result's figures as PNG files."""
+
+from __future__ import annotations
+
+from .common import _writable, save_figure
+
+
+def add_arguments(p) -> None:
+    """The ``plot`` command's arguments."""
+    p.add_argument("result", help="result JSON written by drake-energy solve --out")
+    p.add_argument("--out", default=".", help="directory for the PNG files")
+
+
+def run(args) -> int:
+    from pathlib import Path
+
+    from ..plots import plot_convergence, plot_histories, plot_path
+    from ..results import Result
+    r = Result.load(args.result)
+    out = _writable(args.out, "--out", directory=True)
+    stem = Path(args.result).stem
+    figures = [(f"{stem}_states.png", plot_histories(r)), (f"{stem}_path.png", plot_path([r]))]
+    if r.extra.get("history_J"):  # an indirect solve: its convergence (morbidi2021 Fig. 4a)
+        figures.append((f"{stem}_convergence.png", plot_convergence(r)))
+    if isinstance(r.extra.get("planned"), dict):  # a tracked flight: planned vs flown
+        from ..plots import plot_tracking
+        figures.append((f"{stem}_tracking.png", plot_tracking(r)))
+    for name, fig in figures:
+        save_figure(fig, out / name)
+    return 0

@@ -1,0 +1,122 @@
+"""``solve``'s arguments as a problem: the 3D ``Problem`` or the ``PlanarProblem``, and the
+``SolveOptions`` (every bad combination raises ``InputError`` naming the flags)."""
+
+from __future__ import annotations
+
+import math
+
+from ..errors import InputError
+from .common import DEFAULT_GOAL, _Progress
+
+PLANAR_DEFAULT = dict(start=(0.0, 0.0), goal=(0.0, 10.0), tf=2.2)  # morbidi2021 Case 1, T_min
+
+
+def build_problem(args):
+    """Problem and SolveOptions from parsed arguments (raises InputError)."""
+    from ..models import model_of
+    from ..transcription import SolveOptions
+    from ..vehicle_files import get_vehicle
+
+    vehicle = get_vehicle(args.vehicle, mass=args.mass)
+    if args.max_rotor_speed is not None:
+        vehicle = vehicle.with_limits(w_max=args.max_rotor_speed)
+    if args.max_iter < 1:
+        raise InputError(f"--max-iter must be a positive integer, got {args.max_iter}")
+    if args.time_limit is not None and not args.time_limit > 0:
+        raise InputError(f"--time-limit must be a positive number of seconds, got "
+                         f"{args.time_limit}")
+    options = SolveOptions(knots=args.knots, method="collocation" if args.method == "indirect"
+                           else args.method, solver=args.solver,
+                           max_iterations=args.max_iter, time_limit_s=args.time_limit,
+                           print_level=5 if args.verbose else 0, progress=_Progress(),
+                           max_knots=max(args.max_knots, args.knots))
+    if model_of(vehicle).dimension == 2:
+        if args.drag is not None or args.wind is not None:
+            raise InputError("--drag and --wind are for 3D vehicles; the planar vehicle has "
+                             "its own drag (beta_x, beta_z) and still air")
+        return _planar_problem(args, vehicle), options
+    return _problem(args, vehicle.in_air(drag=args.drag, wind=args.wind)), options
+
+
+def _problem(args, vehicle):
+    """The 3D hover-to-hover problem (morbidi2016 scenario 1 without --goal)."""
+    from ..problems import Problem
+    if args.method == "indirect":
+        raise InputError("--method indirect is morbidi2021's planar method; use "
+                         "--vehicle planar-morbidi2021 (or --method collocation)")
+    if args.hard_terminal or args.terminal_hover:
+        raise InputError("--hard-terminal and --terminal-hover are for the planar vehicle; "
+                         "3D flights always end in hover, imposed exactly")
+    time_mode = _time_mode(args, default_tf=20.0)
+    goal_yaw = args.goal_yaw
+    if goal_yaw is None:
+        goal_yaw = math.pi / 4 if args.goal is None else 0.0
+    return Problem(vehicle=vehicle, goal=_point(args.goal, DEFAULT_GOAL), time=time_mode,
+                   start=_point(args.start, (0.0, 0.0, 0.0)), start_yaw=args.start_yaw or 0.0,
+                   goal_yaw=goal_yaw, **_declarations(args))
+
+
+def _planar_problem(args, vehicle):
+    """The planar problem (morbidi2021 Case 1 without --goal)."""
+    from ..problems import PlanarProblem
+    for flag, value in (("--start-yaw", args.start_yaw), ("--goal-yaw", args.goal_yaw),
+                        ("--energy-budget", args.energy_budget)):
+        if value is not None:
+            raise InputError(f"{flag} does not apply to the planar vehicle '{vehicle.name}'")
+    if args.min_time:
+        raise InputError("--min-time is for the 3D problem; the planar problem (morbidi2021) "
+                         "has fixed or free end time")
+    if args.inputs != "rotor-accel":
+        raise InputError("--inputs thrust-torque is the 3D OCP-II; the planar model has "
+                         "rotor-acceleration inputs")
+    time_mode = _time_mode(args, default_tf=PLANAR_DEFAULT["tf"])
+    return PlanarProblem(vehicle=vehicle, goal=_point(args.goal, PLANAR_DEFAULT["goal"]),
+                         time=time_mode, start=_point(args.start, PLANAR_DEFAULT["start"]),
+                         terminal_weight=None if args.hard_terminal else args.terminal_weight,
+                         terminal_hover=args.terminal_hover, **_declarations(args))
+
+
+def _time_mode(args, *, default_tf: float):
+    """--free-time, --min-time, --energy-budget or (else) a fixed --tf."""
+    from ..problems import FixedEnergy, FixedTime, FreeTime, MinimumTime
+    if args.free_time:
+        return FreeTime(args.tf_min, args.tf_max)
+    if args.min_time:
+        return MinimumTime(args.tf_min, args.tf_max)
+    if args.energy_budget is not None:
+        return FixedEnergy(args.energy_budget, eta=args.eta, effort_weight=args.effort_weight,
+                           tf_min=args.tf_min, tf_max=args.tf_max)
+    return FixedTime(default_tf if args.tf is None else args.tf)
+
+
+def _point(value, default) -> tuple:
+    return tuple(value) if value is not None else default
+
+
+def _declarations(args) -> dict:
+    """What both problems declare alike: rotor acceleration and state bounds, regeneration,
+    waypoints."""
+    return dict(max_rotor_accel=args.max_rotor_accel, state_bounds=_state_bounds(args),
+                regeneration=not args.no_regen, via=_waypoints(args))
+
+
+def _waypoints(args) -> tuple:
+    """--via, --via-time, --via-stop as Waypoints."""
+    from ..problems import Waypoint
+    times = args.via_time or [None] * len(args.via)
+    if len(times) != len(args.via):
+        raise InputError(f"--via-time needs one time per --via: {len(args.via)} waypoints, "
+                         f"{len(times)} times")
+    if args.via_stop and not args.via:
+        raise InputError("--via-stop needs --via waypoints")
+    return tuple(Waypoint(tuple(p), t, args.via_stop) for p, t in zip(args.via, times))
+
+
+def _state_bounds(args) -> dict:
+    bounds = {}
+    for name, lo, hi in args.state_bound:
+        try:
+            bounds[name] = (float(lo), float(hi))
+        except ValueError:
+            raise InputError(f"--state-bound {name} {lo} {hi}: bounds must be numbers") from None
+    return bounds

@@ -1,0 +1,112 @@
+"""The text a command prints about a result: the solve summary, the mesh study table, the
+thrust/torque (OCP-II) and sliding-mode baseline summaries."""
+
+from __future__ import annotations
+
+
+def summary(result) -> str:
+    """Human-readable lines for a result."""
+    v = result.verification
+    lines = [
+        f"vehicle        {result.vehicle}   problem {result.problem.get('kind')}   "
+        f"goal {result.problem.get('goal')} m",
+        f"energy         {result.energy_J:.2f} J  ({result.energy_J / 1e3:.4f} kJ)",
+        f"end time       {result.tf_s:.4f} s",
+        f"solver         {result.solver_name or result.solver}: "
+        f"{result.solver_status}, {result.iterations} iterations{_passes_note(result)}, "
+        f"{result.solve_time_s:.2f} s ({result.knots} knots, {result.method})",
+    ]
+    mesh = result.extra.get("mesh_history")
+    if mesh:
+        lines.append(
+            "mesh           " + " -> ".join(str(r["knots"]) for r in mesh) + " knots, worst "
+            "interval defect " + " -> ".join(f"{r['worst_defect_m']:.1e}" for r in mesh)
+            + " m" + (f" ({result.extra['refinement_stopped']})"
+                      if result.extra.get("refinement_stopped") else ""))
+    if v:
+        lines.append(
+            f"verification   {'PASSED' if v.get('passed') else 'FAILED'}: re-simulated energy "
+            f"{v.get('energy_resimulated_J', float('nan')):.2f} J (rel. error "
+            f"{v.get('energy_rel_error', float('nan')):.1e}), end "
+            f"{v.get('knot_terminal_position_error_m', float('nan')):.1e} m from the goal, "
+            f"open loop {v.get('terminal_position_error_m', float('nan')):.2e} m "
+            f"({'checked' if v.get('open_loop_check') == 'applied' else 'reported'}), rotor "
+            f"speed {v.get('min_rotor_speed_rad_s', float('nan')):.1f}.."
+            f"{v.get('max_rotor_speed_rad_s', float('nan')):.1f} rad/s")
+        for w in v.get("warnings", []):
+            lines.append(f"warning        {w}")
+        failed = [k for k, ok in v.get("checks", {}).items() if not ok]
+        if failed:
+            lines.append(f"               failed checks: {', '.join(failed)}")
+        opt = v.get("optimality")
+        if opt:
+            pg = opt.get("projected_gradient") or {}
+            text = ", ".join(f"{k} {val:.3g}" for k, val in pg.items())
+            ref = opt.get("reference_gradient_at_zero_input", {}).get("control")
+            lines.append(f"optimality     projected gradient (eq. 18) {text}"
+                         + (f" (at u = 0: {ref:.3g})" if ref else "")
+                         + (f"; collocation costates vs adjoint, max rel. diff "
+                            f"{opt['costate_max_rel_difference']:.2g}"
+                            if "costate_max_rel_difference" in opt else ""))
+    if result.objective_J is not None and result.problem.get("terminal_weight"):
+        lines.insert(2, f"objective      {result.objective_J:.4f} J (energy + terminal "
+                        f"penalty, alpha = {result.problem['terminal_weight']:g})")
+    if result.battery:
+        b = result.battery
+        lines.append(f"battery        y1 {b['y1_start_As']:.0f} -> {b['y1_end_As']:.0f} A s, "
+                     f"discharge {b['discharge_percent']:.2f} %")
+    lines.append(f"success        {result.success}")
+    return "\n".join(lines)
+
+
+def _passes_note(result) -> str:
+    notes = [f"{q['iterations']} before bounding {result.extra.get('between_knot_bounds')} "
+             "intervals between knots" for q in result.extra.get("passes", [])[:1]]
+    if result.extra.get("fixed_time_start"):
+        notes.append(f"{result.extra['fixed_time_start']['iterations']} at fixed time first")
+    c = result.extra.get("coarse")
+    if c:
+        notes.append(f"{c['iterations']} on {c['knots']} knots first")
+    return f" (+ {'; '.join(notes)})" if notes else ""
+
+
+def mesh_table(rows) -> str:
+    """The mesh study as text: knots, energy, re-simulated energy, change, verified."""
+    lines = [f"{'knots':>6s} {'energy_J':>12s} {'resimulated_J':>14s} {'change_J':>10s} verified"]
+    previous = None
+    for r in rows:
+        change = "" if previous is None else f"{r['energy_J'] - previous:10.3f}"
+        lines.append(f"{r['knots']:6d} {r['energy_J']:12.3f} {r['energy_resimulated_J']:14.3f} "
+                     f"{change:>10s} {r['success']}")
+        previous = r["energy_J"]
+    return "\n".join(lines)
+
+
+def thrust_torque_summary(r) -> str:
+    """A ganchaudhuri OCP-II (thrust/torque inputs) result, with the recovered rotors."""
+    e = r.extra
+    accel = ("" if e["rotor_accel_limit"] is None
+             else f" (limit {e['rotor_accel_limit']:g})")
+    return (f"vehicle        {r.vehicle}   problem OCP-II thrust/torque inputs   goal "
+            f"{r.problem.get('goal')} m\n"
+            f"energy         {r.energy_J:.2f} J (eq. 9, no acceleration term); full model on "
+            f"the recovered rotors {e['energy_full_model_J']:.2f} J\n"
+            f"end time       {r.tf_s:.4f} s\n"
+            f"solver         {r.solver_name}: {r.solver_status}, {r.iterations} iterations, "
+            f"{r.solve_time_s:.2f} s ({r.knots} knots)\n"
+            f"rotors (eq. 2) max speed {e['recovered_rotor_speed_max']:.1f} rad/s (limit "
+            f"{e['rotor_speed_limit']:g}), max |accel| {e['recovered_rotor_accel_max']:.0f} "
+            f"rad/s^2{accel}\n"
+            f"success        {r.success}")
+
+
+def baseline_summary(r) -> str:
+    """A closed-loop sliding-mode flight (morbidi2016 Sect. IV-A)."""
+    v = r.verification
+    return (f"vehicle        {r.vehicle}   closed-loop sliding-mode baseline   goal "
+            f"{r.problem['goal']} m\n"
+            f"energy         {r.energy_J:.2f} J  ({r.energy_J / 1e3:.4f} kJ, motors' e*i)\n"
+            f"end            {r.solver_status}; final yaw {v['final_yaw_rad']:.3f} rad; rotor "
+            f"speed {v['min_rotor_speed_rad_s']:.1f}..{v['max_rotor_speed_rad_s']:.1f} rad/s\n"
+            f"simulation     {r.solve_time_s:.2f} s\n"
+            f"success        {r.success}")

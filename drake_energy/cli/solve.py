@@ -1,0 +1,206 @@
+"""``drake-energy solve``: one trajectory problem, solved, verified and summarized."""
+
+from __future__ import annotations
+
+from ..errors import InputError
+from .common import _finish, _writable, add_tolerances, add_vehicle, tolerances
+from .problem import build_problem
+from .report import mesh_table, summary, thrust_torque_summary
+
+DESCRIPTION = ("Solve a hover-to-hover flight. With no --goal this is morbidi2016 scenario 1: "
+               "Phantom 2 from the origin to [4, 5, 6] m, yaw pi/4 rad, tf = 20 s, 101 knots. "
+               "A planar vehicle (planar-morbidi2021) takes 2D positions X Z; without --goal "
+               "it flies morbidi2021 Case 1 (A -> B, T = 2.2 s).")
+
+# what each of solvers.SOLVERS is, for --solver's help
+SOLVER_HELP = {"ipopt": "IPOPT with exact second derivatives (CasADi)",
+               "drake-ipopt": "Drake's IpoptSolver (limited-memory Hessian)",
+               "snopt": "Drake's SNOPT where the build has it"}
+
+
+def add_arguments(p) -> None:
+    """The ``solve`` command's arguments, in the order ``--help`` lists them."""
+    for add in (_add_mission, _add_time, _add_mesh, _add_flight_model, _add_method,
+                _add_studies, _add_run):
+        add(p)
+
+
+def _add_mission(p) -> None:
+    """The vehicle and the flight: start, goal, waypoints, yaw."""
+    add_vehicle(p, default="phantom2")
+    p.add_argument("--start", type=float, nargs="+", metavar="C",
+                   help="start position [m]: X Y Z (planar: X Z); default the origin")
+    p.add_argument("--goal", type=float, nargs="+", metavar="C",
+                   help="goal position [m]: X Y Z (planar: X Z) (default: scenario 1, "
+                        "[4 5 6] with yaw pi/4)")
+    p.add_argument("--via", type=float, nargs="+", action="append", default=[], metavar="C",
+                   help="a waypoint [m] the flight passes through, X Y Z (planar: X Z); "
+                        "repeat for more, in order")
+    p.add_argument("--via-time", type=float, nargs="+", metavar="S",
+                   help="the waypoints' passing times [s], one per --via (default: free)")
+    p.add_argument("--via-stop", action="store_true",
+                   help="come to rest at each waypoint (default: fly through)")
+    p.add_argument("--start-yaw", type=float, help="start yaw [rad] (default 0)")
+    p.add_argument("--goal-yaw", type=float, help="goal yaw [rad] (default 0; pi/4 without "
+                   "--goal)")
+
+
+def _add_time(p) -> None:
+    """The end time: fixed, free, minimum, or fixed energy (morbidi2016 eq. 12)."""
+    mode = p.add_mutually_exclusive_group()
+    mode.add_argument("--tf", type=float, help="fixed end time [s] (default 20)")
+    mode.add_argument("--free-time", action="store_true",
+                      help="minimum energy with free end time in [--tf-min, --tf-max]")
+    mode.add_argument("--min-time", action="store_true",
+                      help="the fastest flight within the rotor and state limits, end time in "
+                           "[--tf-min, --tf-max]")
+    mode.add_argument("--energy-budget", type=float, metavar="J",
+                      help="fixed energy E_tot [J]: minimize int(eta + w a'a) dt, free end "
+                           "time (morbidi2016 eq. 12)")
+    p.add_argument("--tf-min", type=float, default=0.5, help="lower end-time bound [s]")
+    p.add_argument("--tf-max", type=float, default=60.0, help="upper end-time bound [s]")
+    p.add_argument("--eta", type=float, default=1.0, help="weight on time with --energy-budget")
+    p.add_argument("--effort-weight", type=float, default=0.0,
+                   help="Q = w I on rotor accelerations with --energy-budget [s^4/rad^2]")
+
+
+def _add_mesh(p) -> None:
+    """The knots, the mesh refinement and the verification's accuracy."""
+    p.add_argument("--knots", type=int, default=101,
+                   help="knots of the starting mesh (N - 1 intervals); intervals too coarse "
+                        "for --defect-tol are split until the result verifies")
+    p.add_argument("--max-knots", type=int, default=401,
+                   help="the mesh refinement stops before exceeding this many knots")
+    add_tolerances(p)
+
+
+def _add_flight_model(p) -> None:
+    """Rotor and state bounds, regeneration, drag and wind."""
+    p.add_argument("--max-rotor-accel", type=float,
+                   help="bound on |rotor acceleration| [rad/s^2] (default: none)")
+    p.add_argument("--max-rotor-speed", type=float,
+                   help="bound on rotor speed [rad/s] (default: the preset's w_max)")
+    p.add_argument("--no-regen", action="store_true",
+                   help="the motor drives cannot return braking energy: count each motor's "
+                        "e*i only where positive (default: net e*i, as the papers)")
+    p.add_argument("--drag", type=float, nargs=3, metavar=("BX", "BY", "BZ"),
+                   help="3D: linear drag along the body x, y, z axes [1/s] (default none; "
+                        "morbidi2021's planar vehicle uses 0.3)")
+    p.add_argument("--wind", type=float, nargs=3, metavar=("VX", "VY", "VZ"),
+                   help="3D: constant wind, world frame [m/s] (acts through --drag)")
+    p.add_argument("--state-bound", nargs=3, action="append", default=[],
+                   metavar=("NAME", "LO", "HI"), help="bound a state, e.g. vx -10 10 (SI)")
+
+
+def _add_method(p) -> None:
+    """The inputs, the solver and the method, with the planar and indirect options."""
+    from ..solvers import SOLVERS
+    p.add_argument("--inputs", default="rotor-accel", choices=["rotor-accel", "thrust-torque"],
+                   help="rotor accelerations (16 states, OCP-I) or thrust and torques "
+                        "(12 states, ganchaudhuri OCP-II, free time only)")
+    p.add_argument("--solver", default="ipopt", choices=SOLVERS, help="; ".join(
+        f"{name}: {SOLVER_HELP[name]}" if name in SOLVER_HELP else name for name in SOLVERS))
+    p.add_argument("--method", default="collocation",
+                   choices=["collocation", "transcription", "indirect"],
+                   help="Hermite-Simpson collocation (FOH input), explicit Euler (ZOH), or "
+                        "(planar only) morbidi2021's indirect projected gradient, Algorithm 1")
+    p.add_argument("--terminal-weight", type=float, default=4e5,
+                   help="planar: alpha of the terminal penalty alpha ||x(T) - x_T||^2 [J]")
+    p.add_argument("--hard-terminal", action="store_true",
+                   help="planar: impose x(T) = x_T (position, velocity, pitch rate) as "
+                        "constraints instead of the penalty")
+    p.add_argument("--terminal-hover", action="store_true",
+                   help="planar: also end level with the rotors at hover speed (the paper "
+                        "leaves pitch and rotor speeds free, so the optimum may spin the "
+                        "rotors down and regenerate)")
+    p.add_argument("--indirect-steps", type=int, default=100,
+                   help="--method indirect: RK4 steps (control samples)")
+    p.add_argument("--step-rule", default="bb", choices=["bb", "paper"],
+                   help="--method indirect: Barzilai-Borwein trial steps with a non-monotone "
+                        "test (bb), or the paper's carried-over shrinking steps (paper)")
+
+
+def _add_studies(p) -> None:
+    """What else is computed besides the solve: each flag's help says it after "also"."""
+    for flag, also in (
+            ("--battery", "run the KiBaM battery (C = 18720 A s, gamma = 0.85, k = 4.5e-5 Hz)"),
+            ("--mesh-study", "solve on (N+1)/2 and 2N-1 knots and print how the energy "
+                             "settles")):
+        p.add_argument(flag, action="store_true", help="also " + also)
+
+
+def _add_run(p) -> None:
+    """The solver's caps and log, and the result file."""
+    p.add_argument("--max-iter", type=int, default=3000,
+                   help="cap on the solver's iterations per solve")
+    p.add_argument("--time-limit", type=float, metavar="S",
+                   help="cap on the wall time of each solve [s] (default: none)")
+    p.add_argument("--verbose", action="store_true",
+                   help="stream the solver's iteration log (IPOPT's) to stdout")
+    p.add_argument("--out", help="write the result JSON here (its folder is created; written "
+                                 "also when the solve fails or is interrupted, marked "
+                                 "success: false)")
+
+
+def run(args) -> int:
+    from ..pipeline import solve
+    from ..verify import battery_summary
+
+    problem, options = build_problem(args)
+    _writable(args.out, "--out")
+    if args.battery and args.inputs == "thrust-torque":
+        raise InputError("--battery needs rotor states; not available with --inputs "
+                         "thrust-torque")
+    if args.battery and problem.vehicle.motor is None:  # say so before solving, not after
+        raise InputError(f"--battery needs motor constants; vehicle '{problem.vehicle.name}' "
+                         "is given by energy coefficients only")
+    if args.no_regen and (args.inputs == "thrust-torque" or args.method == "indirect"):
+        raise InputError("--no-regen is for the rotor-acceleration transcription (--method "
+                         "collocation or transcription, --inputs rotor-accel)")
+    if args.inputs == "thrust-torque":
+        return _solve_thrust_torque(args, problem, options)
+    if args.method == "indirect":
+        from ..indirect import IndirectOptions, solve_indirect
+        result = solve_indirect(problem, IndirectOptions(steps=args.indirect_steps,
+                                                         step_rule=args.step_rule))
+    else:
+        result = solve(problem, options, tolerances=tolerances(args))
+    if args.battery and result.solver_converged:
+        from ..scenarios import SCENARIO1_BATTERY
+        result.battery = battery_summary(result, problem.vehicle, SCENARIO1_BATTERY)
+    print(summary(result))
+    if args.mesh_study and args.method == "indirect":
+        raise InputError("--mesh-study is for the direct methods (collocation, transcription)")
+    if args.mesh_study:
+        from ..pipeline import mesh_study
+        n = options.knots
+        rows = mesh_study(problem, knots=((n + 1) // 2, n, 2 * n - 1), options=options,
+                          known={n: result})
+        result.extra["mesh_study"] = rows
+        print(mesh_table(rows))
+    return _finish(args, result, "" if result.success else _why_failed(problem, result))
+
+
+def _why_failed(problem, result) -> str:
+    """The error line's reason: no convergence or a failed verification, and what to try."""
+    converged = result.solver_converged
+    why = ("the solver did not converge" if not converged
+           else "the verification disagrees with the solver")
+    why += f" (status {result.solver_status})"
+    if result.extra.get("refinement_stopped"):
+        why += (f"; the mesh is too coarse for the accuracy and "
+                f"{result.extra['refinement_stopped']} (raise --max-knots or loosen "
+                "--defect-tol)")
+    if result.extra.get("interrupted"):
+        why = "interrupted (Ctrl-C): the last iterate is kept, unverified"
+    elif problem.kind == "fixed_energy" and not converged:
+        why += (f"; the energy budget {problem.time.energy_J:g} J may be infeasible for "
+                "this goal (try --free-time to see the least energy it needs)")
+    return why
+
+
+def _solve_thrust_torque(args, problem, options) -> int:
+    from ..thrust_torque import solve_thrust_torque
+    r = solve_thrust_torque(problem, options)
+    print(thrust_torque_summary(r))
+    return _finish(args, r, f"the solver did not converge (status {r.solver_status})")

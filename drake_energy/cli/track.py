@@ -1,0 +1,116 @@
+"""``drake-energy track``: a result flown in closed loop (TVLQR) under wind and model error,
+once or as a seeded Monte Carlo."""
+
+from __future__ import annotations
+
+import math
+
+from ..errors import InputError
+from .common import (VEHICLE_HELP, _finish, _writable, add_disturbance, add_parallel,
+                     disturbance, save_figure, study_rows)
+
+DESCRIPTION = ("Track the planned trajectory with a time-varying LQR (Drake's "
+               "FiniteHorizonLinearQuadraticRegulator on the vehicle's LeafSystem, integral "
+               "action, 200 Hz) in a Diagram with the flown vehicle, rotor limits, motors and "
+               "energy meter; print planned vs realized energy (the motors' e*i), terminal "
+               "and tracking errors, time at a rotor limit.")
+
+
+def add_arguments(p) -> None:
+    """The ``track`` command's arguments."""
+    p.add_argument("result", help="result JSON written by solve --out")
+    p.add_argument("--vehicle", help=VEHICLE_HELP + " (default: the result's preset)")
+    add_disturbance(p)
+    p.add_argument("--max-rotor-speed", type=float,
+                   help="the flown rotors' speed limit [rad/s] (default: the plan's; plan "
+                        "with a margin below it to leave the controller room)")
+    p.add_argument("--max-rotor-accel", type=float,
+                   help="the flown rotors' acceleration limit [rad/s^2] (default: the plan's)")
+    p.add_argument("--end-tol", type=float, default=0.1, metavar="M",
+                   help="success: the flight ends within M metres of the planned end")
+    p.add_argument("--baseline", action="store_true",
+                   help="also fly morbidi2016's sliding-mode baseline to the same goal in the "
+                        "same time and disturbance, and compare (3D)")
+    _add_monte_carlo(p)
+    p.add_argument("--figure", help="--monte-carlo: histogram of energy and terminal error "
+                                    "(PNG); else planned vs flown histories (PNG)")
+    p.add_argument("--out", help="write the flown flight as a result JSON (replay and plot "
+                                 "show it against the plan)")
+
+
+def _add_monte_carlo(p) -> None:
+    """The seeded draws: how many, the spread of the drawn factors, where they run, their
+    CSV."""
+    p.add_argument("--monte-carlo", type=int, metavar="N",
+                   help="fly N seeded draws (seeds --seed ...) in parallel: gusts (--gusts) "
+                        "and/or mass and thrust errors (--mass-spread, --thrust-spread)")
+    for name in ("mass", "thrust"):  # the factors the Monte Carlo draws
+        p.add_argument(f"--{name}-spread", type=float, default=0.0, metavar="S",
+                       help=f"--monte-carlo: each draw's {name} factor is --{name}-error x "
+                            "(1 + S N(0, 1)) [-]")
+    add_parallel(p, what="draws")
+    p.add_argument("--csv", help="--monte-carlo: one row per draw to this CSV")
+
+
+def run(args) -> int:
+    from ..results import Result
+    from ..tracking import summary, track
+    r = Result.load(args.result)
+    for path, flag in ((args.out, "--out"), (args.csv, "--csv"), (args.figure, "--figure")):
+        _writable(path, flag)
+    d = disturbance(args)
+    limits = dict(w_max=args.max_rotor_speed, max_rotor_accel=args.max_rotor_accel)
+    if args.monte_carlo is not None:
+        return _monte_carlo(args, r, d, limits)
+    flown = track(r, d, vehicle=args.vehicle, end_tol=args.end_tol, **limits)
+    print(summary(flown))
+    if args.baseline:
+        print(_baseline_comparison(r, d, flown, args.vehicle))
+    if args.figure:
+        from ..plots import plot_tracking
+        save_figure(plot_tracking(flown), args.figure)
+    return _finish(args, flown, f"the tracked flight ends "
+                                f"{flown.extra['terminal_error_m']:.3f} m from the planned end")
+
+
+def _baseline_comparison(r, d, flown, vehicle) -> str:
+    """The sliding-mode baseline under the same disturbance, to the same goal, in the same
+    time: its energy and end error against the tracked optimum."""
+    from ..baseline import simulate_baseline
+    from ..tracking import planned_vehicle
+    p = r.problem
+    if p.get("model") != "quadrotor3d":
+        raise InputError("--baseline is morbidi2016's 3D controller; this result is planar")
+    b = simulate_baseline(planned_vehicle(r, vehicle), tuple(p["goal"]), tf=r.tf_s,
+                          psi_d=p.get("goal_yaw", 0.0), disturbance=d)
+    err = b.verification["terminal_position_error_m"]
+    saved = b.energy_J - flown.energy_J
+    return (f"baseline       sliding mode, same disturbance: {b.energy_J:.2f} J, ends "
+            f"{err * 100:.2f} cm from the goal\n"
+            f"saving         {saved:.2f} J ({100 * saved / b.energy_J:.2f} %) by the "
+            "optimal trajectory + tracking")
+
+
+def _monte_carlo(args, r, d, limits) -> int:
+    from ..sweep import MC_COLUMNS, monte_carlo
+    if not args.csv:
+        raise InputError("--monte-carlo writes its draws to --csv FILE")
+    rows = study_rows(lambda: monte_carlo(
+        r, d, args.monte_carlo, vehicle=args.vehicle, workers=args.workers,
+        dask_scheduler=args.dask_scheduler, mass_spread=args.mass_spread,
+        thrust_spread=args.thrust_spread, **limits), args.csv, MC_COLUMNS, "draws")
+    flown = [row for row in rows if row.get("realized_energy_J") is not None]
+    ok = sum(row["success"] for row in rows)
+    print(f"wrote {args.csv}: {len(rows)} draws, {ok} within {args.end_tol:g} m")
+    if flown:
+        e = [row["realized_energy_J"] for row in flown]
+        t = [row["terminal_error_m"] for row in flown]
+        mean = sum(e) / len(e)
+        sd = math.sqrt(sum((v - mean) ** 2 for v in e) / max(1, len(e) - 1))
+        print(f"energy         planned {flown[0]['planned_energy_J']:.2f} J, realized "
+              f"{mean:.2f} +- {sd:.2f} J (min {min(e):.2f}, max {max(e):.2f})\n"
+              f"end error      mean {100 * sum(t) / len(t):.2f} cm, max {100 * max(t):.2f} cm")
+    if args.figure:
+        from ..plots import plot_monte_carlo
+        save_figure(plot_monte_carlo(rows), args.figure)
+    return 0 if ok == len(rows) else 1

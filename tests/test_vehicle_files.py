@@ -37,7 +37,8 @@ def test_the_phantom2_file_is_table_one_of_morbidi2016():
         PropellerParams(n_B=2, m_B=0.0055, r=0.12, eps=0.004, C_T=0.0048, rho=1.225),
         Airframe(m=1.3, ell=0.175, I_x=0.081, I_y=0.081, I_z=0.142),
         w_max=1047.197, hover_rpm_step=10.0, source="morbidi2016 Table I",
-        reference_drag=(0.3, 0.3, 0.3))  # the drag a flown Phantom 2 meets in wind
+        reference_drag=(0.3, 0.3, 0.3),  # the drag a flown Phantom 2 meets in wind
+        radius=0.175 + 0.12)  # arm + propeller: the world's default clearance less 0.1 m
     assert phantom2() == table
     assert load_vehicle(preset_path("phantom2")) == table
 

@@ -50,10 +50,16 @@ def route(problem, margin: float = ROUTE_MARGIN) -> list:
     start, goal = np.asarray(problem.start, float), np.asarray(problem.goal, float)
     if not problem.world.obstacles or segment_clear(terms, start, goal, margin):
         return []
-    for m in (margin, margin / 3, 0.0):  # a narrow gap may need a smaller margin
+    best, score = None, np.inf
+    for i, m in enumerate((margin, margin / 3, 0.0)):  # a narrow gap needs a smaller margin
         path = _grid_path(problem, terms, start, goal, m)
         if path is not None:
-            return _shorten(terms, path, m)[1:-1]
+            path = _shorten(terms, path, m)
+            length = float(np.sum(np.linalg.norm(np.diff(path, axis=0), axis=1)))
+            if length * (1 + 0.1 * i) < score:  # a smaller margin must save 10 % of length
+                best, score = path, length * (1 + 0.1 * i)
+    if best is not None:
+        return best[1:-1]
     raise InputError("no collision-free route from the start to the goal keeps the "
                      f"clearance ({_clearance(problem):g} m) from the obstacles: the goal is "
                      "walled off (move an obstacle, lower --clearance or widen --geofence)")

@@ -7,9 +7,10 @@ z >= floor for the centre, so a flight may take off from it and land on it.
 
 Each part is a :class:`~drake_energy.problems.terms.Term`: smooth constraints at every knot
 and collocation midpoint (the exact-Hessian backend translates them) and a check of the
-exact clearance on the result's dense interpolant and its open-loop replay.  Obstacles'
-constraints use a smoothed distance that never exceeds the true one
-(:data:`SMOOTHING_M`), so a constraint kept is a clearance kept.
+exact clearance on the result's dense interpolant and its open-loop replay.  Boxes and
+cylinders are constrained by a smoothed largest face distance (:data:`SMOOTHING_M`) that
+never exceeds the true distance, so a constraint kept is a clearance kept (with square
+edges: conservative by up to (sqrt(3) - 1) times the clearance at a box's corner).
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ import numpy as np
 from ..errors import InputError
 from .terms import Term
 
-SMOOTHING_M = 0.01  # [m] of the smoothed |.| and max(., 0) in box and cylinder distances
+SMOOTHING_M = 0.02  # [m] of the smoothed |.| and max in box and cylinder constraints
 CLEARANCE_MARGIN_M = 0.1  # default clearance = vehicle radius + this [m]
 
 
@@ -92,14 +93,17 @@ class Box:
         return np.where(np.all(excess <= 0, axis=1), excess.max(axis=1), outside)
 
     def constraint(self, p, c: float):
-        """sum_i sp(|q_i| - s_i / 2)^2 - (c + eps)^2, with smoothed |.| and max(., 0)
-        that never exceed the true ones (so the distance kept is at least c)."""
+        """smax_i(|q_i| - s_i / 2) - c - (n - 1) eps / 2 in the box's frame: the box grown by
+        c with square edges (conservative there), smooth, with a gradient inside too (a
+        smoothed Euclidean distance has none there, and IPOPT's restoration then fails)."""
         q = [p[i] - self.centre[i] for i in range(len(p))]
         if len(q) == 3 and self.yaw:
             cs, sn = math.cos(self.yaw), math.sin(self.yaw)
             q = [cs * q[0] + sn * q[1], -sn * q[0] + cs * q[1], q[2]]
-        parts = [_smooth_positive(_smooth_abs(qi) - s / 2) for qi, s in zip(q, self.size)]
-        return sum(x * x for x in parts) - (c + SMOOTHING_M) ** 2
+        out = _smooth_abs(q[0]) - self.size[0] / 2
+        for qi, s in zip(q[1:], self.size[1:]):
+            out = _smooth_max(out, _smooth_abs(qi) - s / 2)
+        return out - c - (len(q) - 1) * SMOOTHING_M / 2
 
     def label(self) -> str:
         yaw = f" yaw {self.yaw:g}" if self.yaw else ""
@@ -135,12 +139,12 @@ class Cylinder:
         return np.where((radial <= 0) & (axial <= 0), np.maximum(radial, axial), outside)
 
     def constraint(self, p, c: float):
+        """smax(radial, axial distance) - c - eps / 2: the cylinder grown by c with square
+        rims (conservative there), smooth, with a gradient inside too."""
         dx, dy = p[0] - self.x, p[1] - self.y
         rho = (dx * dx + dy * dy + SMOOTHING_M**2) ** 0.5 - SMOOTHING_M
-        radial = _smooth_positive(rho - self.radius)
-        axial = _smooth_positive(_smooth_abs(p[2] - self.centre[2])
-                                 - (self.zmax - self.zmin) / 2)
-        return radial * radial + axial * axial - (c + SMOOTHING_M) ** 2
+        axial = _smooth_abs(p[2] - self.centre[2]) - (self.zmax - self.zmin) / 2
+        return _smooth_max(rho - self.radius, axial) - c - SMOOTHING_M / 2
 
     def label(self) -> str:
         return (f"cylinder at ({self.x:g}, {self.y:g}) r {self.radius:g} z "
@@ -152,9 +156,9 @@ def _smooth_abs(x):
     return (x * x + SMOOTHING_M**2) ** 0.5 - SMOOTHING_M
 
 
-def _smooth_positive(x):
-    """(x + sqrt(x^2 + e^2) - e) / 2 <= max(x, 0), > -e/2."""
-    return (x + (x * x + SMOOTHING_M**2) ** 0.5 - SMOOTHING_M) / 2
+def _smooth_max(a, b):
+    """(a + b + sqrt((a - b)^2 + e^2)) / 2, within e / 2 above max(a, b)."""
+    return (a + b + ((a - b) * (a - b) + SMOOTHING_M**2) ** 0.5) / 2
 
 
 def _fmt(v) -> str:

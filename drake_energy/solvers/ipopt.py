@@ -49,8 +49,15 @@ def _ipopt_options(s: SolverSettings) -> dict:
          "ipopt.max_iter": int(s.max_iterations), "ipopt.print_level": int(s.print_level),
          "ipopt.mu_strategy": s.mu_strategy, "ipopt.linear_solver": "mumps",
          "ipopt.sb": "yes", "print_time": False}
-    if not s.acceptable:
+    if not s.acceptable:  # no early stop at the acceptable level ...
         o["ipopt.acceptable_iter"] = 0
+    # ... but where IPOPT cannot progress (tiny steps near a degenerate active set: an
+    # obstacle corridor), it may end at this level, 100x its tolerance: KKT error 1e-6,
+    # constraints 1e-6 (IPOPT's defaults, 1e-2 and 1e10 for the constraints and the dual,
+    # say little).  The verification still decides the result.
+    o.update({"ipopt.acceptable_tol": 100 * s.tol,
+              "ipopt.acceptable_constr_viol_tol": 100 * s.constr_viol_tol,
+              "ipopt.acceptable_dual_inf_tol": 1e-4, "ipopt.acceptable_compl_inf_tol": 1e-4})
     if s.mu_init is not None:
         o["ipopt.mu_init"] = s.mu_init
     if s.time_limit_s is not None:
@@ -172,8 +179,6 @@ def solve(prog: MathematicalProgram, s: SolverSettings, x0: np.ndarray,
     stats = solver.stats()
     text = stats.get("return_status", "unknown")
     status = _STATUS.get(text, SolutionResult.kSolverSpecificError)
-    if text == "Solved_To_Acceptable_Level" and not s.acceptable:
-        status = SolutionResult.kSolverSpecificError
     if text == "User_Requested_Stop":
         text = "interrupted: " + text
     # IPOPT relaxes bounds by bound_relax_factor (1e-8 relative); what it returns is put

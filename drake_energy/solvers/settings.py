@@ -25,8 +25,9 @@ class SolverSettings:
 
     ``solver`` names a backend (``SOLVERS``).  ``tol`` is IPOPT's overall tolerance on the
     (scaled) KKT conditions, ``constr_viol_tol`` its absolute constraint tolerance;
-    ``acceptable`` allows IPOPT's acceptable-point stop (off by default: a solve either
-    converges to ``tol`` or says it did not).  ``time_limit_s`` caps the wall time [s];
+    ``acceptable`` allows IPOPT's acceptable-point stop (off by default: a solve converges
+    to ``tol``, or to 100 ``tol`` where IPOPT can make no more progress, or says it did
+    not).  ``time_limit_s`` caps the wall time [s];
     ``callback(stats: dict)`` is called every iteration of the exact-Hessian backend with
     ``iteration``, ``objective`` (scaled), ``constraint_violation`` and ``elapsed_s``, and
     stops the solve when it returns True.

@@ -108,11 +108,12 @@ class Transcription:
             for k in range(first + 1, bounds[s + 1]):
                 prog.AddLinearEqualityConstraint(np.array([[fr[first], -fr[k]]]), [0.0],
                                                  np.array([h[k], h[first]]))
-        if self.problem.via:
-            if lo == hi:
-                prog.AddLinearEqualityConstraint(np.ones((1, N - 1)), [lo], np.array(h))
-            else:
-                prog.AddLinearConstraint(np.ones((1, N - 1)), [lo], [hi], np.array(h))
+        # The total within the time mode's bounds (the per-interval bounds alone let an
+        # uneven mesh exceed them: seen, 60.8 s on a 60 s bound after refinement).
+        if lo == hi:
+            prog.AddLinearEqualityConstraint(np.ones((1, N - 1)), [lo], np.array(h))
+        else:
+            prog.AddLinearConstraint(np.ones((1, N - 1)), [lo], [hi], np.array(h))
         return mt
 
     # -- the formulation (hooks) ------------------------------------------------------

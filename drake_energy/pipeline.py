@@ -149,9 +149,9 @@ def _refine(problem, options, result: Result, tol) -> Result:
     tolerance, split those intervals and solve again, warm from the last solution."""
     history = [_mesh_row(result)]
     while (not result.success and result.solver_converged and not STOP.is_set()
-           and not result.verification.get("checks", {}).get("defects", True)
+           and _mesh_can_mend(result.verification)
            and result.input_interpolation == "first_order_hold"):
-        ratios = result.verification["interval_defect_ratio"]
+        ratios = result.verification["interval_refine_ratio"]
         mesh = refined_mesh(options.fractions(), ratios)
         if len(mesh) + 1 > options.max_knots:
             result.extra["refinement_stopped"] = (
@@ -171,6 +171,13 @@ def _refine(problem, options, result: Result, tol) -> Result:
     if len(history) > 1 or "refinement_stopped" in result.extra:
         result.extra["mesh_history"] = history
     return result
+
+
+def _mesh_can_mend(report: dict) -> bool:
+    """Whether a check that a finer mesh can mend failed (the interval defects, or a term's
+    check between knots, e.g. an obstacle's clearance on the interpolant)."""
+    checks = report.get("checks", {})
+    return any(not checks.get(name, True) for name in report.get("refined_by", ["defects"]))
 
 
 def _steps(before: dict) -> list:

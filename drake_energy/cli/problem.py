@@ -53,7 +53,7 @@ def _problem(args, vehicle):
         goal_yaw = math.pi / 4 if args.goal is None else 0.0
     return Problem(vehicle=vehicle, goal=_point(args.goal, DEFAULT_GOAL), time=time_mode,
                    start=_point(args.start, (0.0, 0.0, 0.0)), start_yaw=args.start_yaw or 0.0,
-                   goal_yaw=goal_yaw, **_declarations(args))
+                   goal_yaw=goal_yaw, **_declarations(args, 3))
 
 
 def _planar_problem(args, vehicle):
@@ -73,7 +73,7 @@ def _planar_problem(args, vehicle):
     return PlanarProblem(vehicle=vehicle, goal=_point(args.goal, PLANAR_DEFAULT["goal"]),
                          time=time_mode, start=_point(args.start, PLANAR_DEFAULT["start"]),
                          terminal_weight=None if args.hard_terminal else args.terminal_weight,
-                         terminal_hover=args.terminal_hover, **_declarations(args))
+                         terminal_hover=args.terminal_hover, **_declarations(args, 2))
 
 
 def _time_mode(args, *, default_tf: float):
@@ -93,11 +93,68 @@ def _point(value, default) -> tuple:
     return tuple(value) if value is not None else default
 
 
-def _declarations(args) -> dict:
+def _declarations(args, dim: int) -> dict:
     """What both problems declare alike: rotor acceleration and state bounds, regeneration,
-    waypoints."""
+    waypoints, the world."""
     return dict(max_rotor_accel=args.max_rotor_accel, state_bounds=_state_bounds(args),
-                regeneration=not args.no_regen, via=_waypoints(args))
+                regeneration=not args.no_regen, via=_waypoints(args), world=_world(args, dim))
+
+
+# --obstacle KIND and its numbers: 3D, planar
+OBSTACLE_ARGS = {"sphere": ("X Y Z R", "X Z R"), "box": ("CX CY CZ SX SY SZ [YAW]", "CX CZ SX SZ"),
+                 "cylinder": ("X Y R ZMIN ZMAX", None)}
+
+
+def _world(args, dim: int):
+    """--scene, then --floor, --geofence, --obstacle and --clearance on top of it."""
+    from dataclasses import replace
+
+    from ..problems.scene_files import load_scene
+    from ..problems.world import World
+    world = load_scene(args.scene) if args.scene else World()
+    if args.floor is not None:
+        if args.floor.strip().lower() == "none":
+            world = replace(world, floor=None)
+        else:
+            try:
+                world = replace(world, floor=float(args.floor))
+            except ValueError:
+                raise InputError(f"--floor must be a height in m or 'none', got "
+                                 f"'{args.floor}'") from None
+    if args.geofence is not None:
+        world = replace(world, geofence=tuple(args.geofence))
+    extra = tuple(_obstacle(words, dim) for words in args.obstacle)
+    if extra:
+        world = replace(world, obstacles=world.obstacles + extra)
+    if args.clearance is not None:
+        world = replace(world, clearance=args.clearance)
+    return world
+
+
+def _obstacle(words: list, dim: int):
+    """One --obstacle KIND NUMBERS... as a shape (InputError naming what it needs)."""
+    from ..problems.world import Box, Cylinder, Sphere
+    kind, numbers = words[0].lower(), words[1:]
+    if kind not in OBSTACLE_ARGS:
+        raise InputError(f"--obstacle {words[0]}: the kinds are " + ", ".join(OBSTACLE_ARGS))
+    usage = OBSTACLE_ARGS[kind][0 if dim == 3 else 1]
+    if usage is None:
+        raise InputError(f"--obstacle {kind} is for 3D vehicles; the planar model takes "
+                         "sphere X Z R and box CX CZ SX SZ")
+    try:
+        v = [float(w) for w in numbers]
+    except ValueError:
+        raise InputError(f"--obstacle {' '.join(words)}: {kind} takes numbers {usage}") from None
+    counts = {len(usage.replace("[", "").replace("]", "").split()),
+              len(usage.split()) - usage.count("[")}
+    if len(v) not in counts:
+        raise InputError(f"--obstacle {kind} takes {usage} [m], got {len(v)} numbers")
+    if kind == "sphere":
+        return Sphere(tuple(v[:dim]), v[dim])
+    if kind == "box":
+        return Box(tuple(v[:dim]), tuple(v[dim:2 * dim]), v[2 * dim] if len(v) > 2 * dim
+                   else 0.0)
+    return Cylinder(*v)
 
 
 def _waypoints(args) -> tuple:

@@ -33,6 +33,7 @@ def summary(result) -> str:
             f"({'checked' if v.get('open_loop_check') == 'applied' else 'reported'}), rotor "
             f"speed {v.get('min_rotor_speed_rad_s', float('nan')):.1f}.."
             f"{v.get('max_rotor_speed_rad_s', float('nan')):.1f} rad/s")
+        lines += _world_lines(result)
         for w in v.get("warnings", []):
             lines.append(f"warning        {w}")
         failed = [k for k, ok in v.get("checks", {}).items() if not ok]
@@ -110,3 +111,28 @@ def baseline_summary(r) -> str:
             f"speed {v['min_rotor_speed_rad_s']:.1f}..{v['max_rotor_speed_rad_s']:.1f} rad/s\n"
             f"simulation     {r.solve_time_s:.2f} s\n"
             f"success        {r.success}")
+
+
+def _world_lines(result) -> list:
+    """The world and how the flight keeps clear of it (interpolant, and the replay)."""
+    w, v = result.problem.get("world") or {}, result.verification
+    parts = []
+    if w.get("floor") is not None:
+        lowest = w["floor"] + v.get("floor_min_margin_m", 0.0)
+        parts.append(f"floor z >= {w['floor']:g} m (lowest {lowest:.3f} m)")
+    if w.get("geofence") is not None:
+        parts.append(f"geofence, {v.get('geofence_min_margin_m', float('nan')):.3f} m inside the "
+                     "clearance")
+    lines = [f"world          {'; '.join(parts)}"] if parts else []
+    obstacles = w.get("obstacles") or []
+    if obstacles and "min_clearance_m" in v:
+        lines.append(
+            f"clearance      {len(obstacles)} obstacle{'s' if len(obstacles) > 1 else ''}: "
+            f"least {v['min_clearance_m']:.3f} m (required {v['required_clearance_m']:.3f} m) "
+            f"from the {v['min_clearance_obstacle']}; open loop {v['min_clearance_replay_m']:.3f}"
+            " m")
+        sides = ", ".join(f"{side} {i + 1}" for i, side in enumerate(v.get("obstacle_sides", [])))
+        route = result.extra.get("guess_route_m")
+        lines.append(f"               passes the obstacles: {sides}"
+                     + (f" (guess routed through {len(route)} corners)" if route else ""))
+    return lines

@@ -20,8 +20,8 @@ SOLVER_HELP = {"ipopt": "IPOPT with exact second derivatives (CasADi)",
 
 def add_arguments(p) -> None:
     """The ``solve`` command's arguments, in the order ``--help`` lists them."""
-    for add in (_add_mission, _add_time, _add_mesh, _add_flight_model, _add_method,
-                _add_studies, _add_run):
+    for add in (_add_mission, _add_time, _add_mesh, _add_flight_model, _add_world,
+                _add_method, _add_studies, _add_run):
         add(p)
 
 
@@ -90,6 +90,27 @@ def _add_flight_model(p) -> None:
                    help="3D: constant wind, world frame [m/s] (acts through --drag)")
     p.add_argument("--state-bound", nargs=3, action="append", default=[],
                    metavar=("NAME", "LO", "HI"), help="bound a state, e.g. vx -10 10 (SI)")
+
+
+def _add_world(p) -> None:
+    """The world: floor, geofence, obstacles, clearance, scene files."""
+    p.add_argument("--scene", metavar="FILE",
+                   help="the world from a file: a TOML scene (see drake_energy/scenes/*.toml; "
+                        "shipped: poles, courtyard) or an SDFormat/URDF file whose collision "
+                        "geometry is the obstacles; the flags below add to it")
+    p.add_argument("--floor", metavar="Z",
+                   help="the ground: z >= Z [m] for the vehicle's centre, or 'none' (default "
+                        "0, or the scene's)")
+    p.add_argument("--geofence", type=float, nargs="+", metavar="B",
+                   help="stay inside XMIN XMAX YMIN YMAX ZMIN ZMAX [m] (planar: XMIN XMAX "
+                        "ZMIN ZMAX), --clearance from each wall")
+    p.add_argument("--obstacle", nargs="+", action="append", default=[], metavar="A",
+                   help="an obstacle [m, rad], repeatable: sphere X Y Z R | box CX CY CZ SX SY "
+                        "SZ [YAW] (centre, full sides, yaw about z) | cylinder X Y R ZMIN ZMAX "
+                        "(vertical); planar: sphere X Z R | box CX CZ SX SZ")
+    p.add_argument("--clearance", type=float, metavar="M",
+                   help="least distance [m] from the vehicle's centre to any obstacle and "
+                        "geofence wall (default: the vehicle's radius + 0.1 m)")
 
 
 def _add_method(p) -> None:

@@ -248,8 +248,9 @@ class World:
             for term in self.terms(problem):
                 margin, label = term.margin_of(P)
                 if margin[0] < -1e-9:
+                    kept = "" if isinstance(term, Floor) else f"; clearance {c:g} m"
                     raise InputError(f"the {name} {_fmt(p)} is {label}"
-                                     f" (by {-margin[0]:.3g} m; clearance {c:g} m)")
+                                     f" (by {-margin[0]:.3g} m{kept})")
 
 
 def obstacle_dict(o) -> dict:

@@ -219,15 +219,16 @@ class Transcription:
 
 
     def add_on_path(self, key: str, expressions) -> None:
-        """lb <= g(p) (no upper bound) for the position p [m] at every knot and, with
-        collocation, at every interval's midpoint (the Hermite midpoint from the knots'
-        positions and velocities: (p_k + p_k+1) / 2 + h (v_k - v_k+1) / 8).
-        ``expressions(p)`` returns (g, lb); one template each for the knots and the
-        midpoints, so the exact-Hessian backend walks them once.  The start knot (fixed,
-        and checked by the problem) and an imposed end are left out."""
+        """lb <= g(p) (no upper bound) for the position p [m] at every knot, as one
+        template (the exact-Hessian backend walks it once); ``expressions(p)`` returns
+        (g, lb).  The start knot (fixed, and checked by the problem) and an imposed end are
+        left out.  Between knots the verification checks the interpolant and the mesh
+        refinement splits an interval that cuts a corner.  (Also constraining the
+        collocation midpoints made the active set nearly degenerate, a position constraint
+        being of order four in the inputs: scenario 1 round a sphere took 3000 IPOPT
+        iterations at 101 knots instead of 20, and more as the mesh grew.)"""
         m, mt, prog, N = self.model, self.mt, self.prog, self.options.knots
-        dim = len(m.position)
-        P = [Variable(f"{key}_p{i}") for i in range(dim)]
+        P = [Variable(f"{key}_p{i}") for i in range(len(m.position))]
         g, lb = expressions([Expression(v) for v in P])
         knot = Template(tuple(P), (), _expressions(g))
         self.templates.append(knot)
@@ -235,24 +236,6 @@ class Transcription:
         for k in range(1, last):
             x = mt.state(k)
             knot.add(prog, [x[i] for i in m.position], [], lb, np.full(len(lb), np.inf))
-        if not isinstance(mt, DirectCollocation):
-            return
-        P0, P1, V0, V1 = ([Variable(f"{key}_{s}{i}") for i in range(dim)] for s in "abuv")
-        H = Variable(f"{key}_h")
-        mid = [(P0[i] + P1[i]) / 2 + H / 8 * (V0[i] - V1[i]) for i in range(dim)]
-        g, lb = expressions(mid)
-        fixed = self.fixed_steps is not None
-        middle = Template(tuple(P0 + P1 + V0 + V1 + ([] if fixed else [H])),
-                          (H,) if fixed else (), _expressions(g))
-        self.templates.append(middle)
-        for k in range(N - 1):
-            x0, x1 = mt.state(k), mt.state(k + 1)
-            slots = ([x0[i] for i in m.position] + [x1[i] for i in m.position]
-                     + [x0[i] for i in m.velocity] + [x1[i] for i in m.velocity])
-            if not fixed:
-                slots.append(mt.time_step(k)[0])
-            middle.add(prog, slots, [self.fixed_steps[k]] if fixed else [], lb,
-                       np.full(len(lb), np.inf))
 
     # -- solving ----------------------------------------------------------------------
     def set_initial_guess(self, t, x, u):

@@ -77,10 +77,10 @@ def _from_toml(data: dict, file: str) -> World:
     for key in data:
         if key not in top:
             raise InputError(f"{file}: unknown key '{key}' (known: {', '.join(sorted(top))})")
-    floor = data.get("floor", 0.0)
+    floor = data.get("floor", 0.0)  # the ground at z = 0 unless the file says otherwise
     if floor == "none":
         floor = None
-    elif floor is not None:
+    elif "floor" in data:
         floor = _number(data, "floor", file, "", "m")
     clearance = None if "clearance" not in data else _number(data, "clearance", file, "", "m")
     geofence = None if "geofence" not in data else _vector(data, "geofence", 6, file, "", "m")

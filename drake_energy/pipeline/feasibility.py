@@ -1,0 +1,88 @@
+"""Impossible flights refused before the solve, with the number the user needs: an end time
+shorter than the fastest flight, an energy budget below the least energy."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from ..errors import InputError
+from ..problems import FreeTime, MinimumTime, Problem
+from ..results import Result
+from ..transcription import SolveOptions
+
+
+def minimum_energy(problem: Problem, options: SolveOptions | None = None) -> Result:
+    """The least-energy flight of ``problem``'s mission with its end time free in the budget
+    problem's [tf_min, tf_max] (not verified)."""
+    t = problem.time
+    from .solve import solve
+    free = replace(problem, time=FreeTime(t.tf_min, t.tf_max))
+    return solve(free, options, verify=False)
+
+
+def minimum_time(problem: Problem, options: SolveOptions | None = None) -> Result:
+    """The fastest flight of ``problem``'s mission within its rotor and state limits (not
+    verified)."""
+    tf_max = problem.tf_guess() * 10 + 10.0
+    from .solve import solve
+    fastest = replace(problem, time=MinimumTime(0.05, tf_max))
+    return solve(fastest, options, verify=False)
+
+
+def _diagnosis(options: SolveOptions) -> SolveOptions:
+    """Options for a quick feasibility diagnosis (at most 500 iterations)."""
+    return replace(options or SolveOptions(), max_iterations=min(
+        (options or SolveOptions()).max_iterations, 500))
+
+
+def _within_limits(problem, tf: float) -> bool:
+    """Whether the flatness guess at ``tf`` (a trajectory of the model) keeps every state
+    bound, the rotor speeds inside (0, w_max) and the accelerations inside their bound:
+    then the end time is certainly feasible."""
+    t, x, u = problem.model.flat_guess(problem, tf)
+    lo, hi = problem.state_lower_upper()
+    w = x[:, problem.model.rotors]
+    inside = (np.all(x >= lo - 1e-9) and np.all(x <= hi + 1e-9) and np.all(w > 0.0)
+              and np.all(w < problem.vehicle.w_max * (1 - 1e-9)))  # the guess clips w
+    if problem.accel_bound is not None:
+        inside = inside and np.all(np.abs(u) <= problem.accel_bound)
+    return bool(inside)
+
+
+def _check_end_time(problem: Problem, options: SolveOptions):
+    """Refuse a fixed end time shorter than the fastest flight the limits allow, before the
+    solve, naming that time (checked only where the flatness guess breaks a limit)."""
+    tf = problem.time.tf
+    if _within_limits(problem, tf):
+        return
+    # A rigorous bound first: rest to rest over a distance d with |acceleration| <= A, the
+    # rotors' full thrust over the mass plus gravity, takes at least 2 sqrt(d / A).
+    v = problem.vehicle
+    d = float(np.linalg.norm(np.subtract(problem.goal, problem.start)))
+    A = v.n_rotors * v.kappa_b * v.w_max**2 / v.m + v.g
+    bound = 2.0 * np.sqrt(d / A)
+    if tf < bound:
+        raise InputError(
+            f"this flight needs more than {bound:.2f} s: {d:.3g} m from rest to rest at the "
+            f"{A:.3g} m/s^2 the rotors' full thrust can give; --tf is {tf:g} s")
+    fastest = minimum_time(problem, _diagnosis(options))
+    if fastest.solver_converged and fastest.tf_s > tf * (1 + 1e-6):
+        a = problem.accel_bound
+        raise InputError(
+            f"this flight needs at least {fastest.tf_s:.2f} s within the rotor limits "
+            f"(w_max {problem.vehicle.w_max:g} rad/s"
+            + (f", |rotor acceleration| <= {a:g} rad/s^2" if a is not None else "")
+            + f") and the state bounds; --tf is {tf:g} s")
+
+
+def _check_budget(problem: Problem, options: SolveOptions):
+    """Refuse an energy budget below the flight's least energy, before the budget solve
+    (an infeasible budget otherwise runs IPOPT to its iteration limit)."""
+    least = minimum_energy(problem, options)
+    budget = problem.time.energy_J
+    if least.solver_converged and budget < least.energy_J * (1 - 1e-6):
+        raise InputError(
+            f"this flight needs at least {least.energy_J:.0f} J (its least energy, with "
+            f"tf = {least.tf_s:.2f} s); the energy budget is {budget:g} J")

@@ -1,0 +1,54 @@
+"""The methods a problem can be solved by, looked up by name: ``solve(problem,
+method="indirect")`` works from a notebook as ``--method`` does from the command line."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from typing import Callable
+
+from ..errors import InputError
+
+
+@dataclass(frozen=True)
+class Method:
+    """A way to solve a problem: ``run(problem, options, tolerances) -> Result``."""
+
+    name: str
+    title: str
+    run: Callable
+
+
+def _direct(name):
+    def run(problem, options, tolerances):
+        from .solve import solve
+        return solve(problem, replace(options, method=name), tolerances=tolerances)
+    return run
+
+
+def _indirect(problem, options, tolerances):
+    from ..indirect import solve_indirect
+    return solve_indirect(problem)
+
+
+def _thrust_torque(problem, options, tolerances):
+    from ..thrust_torque import solve_thrust_torque
+    return solve_thrust_torque(problem, options)
+
+
+METHODS = {m.name: m for m in (
+    Method("collocation", "Hermite-Simpson collocation, first-order-hold input (Drake's "
+           "DirectCollocation)", _direct("collocation")),
+    Method("transcription", "explicit Euler, zero-order-hold input (Drake's "
+           "DirectTranscription; fixed time)", _direct("transcription")),
+    Method("indirect", "morbidi2021's indirect projected gradient, Algorithm 1 (planar)",
+           _indirect),
+    Method("thrust-torque", "ganchaudhuri OCP-II: thrust and torques as inputs (free time)",
+           _thrust_torque),
+)}
+
+
+def method(name: str) -> Method:
+    """The method called ``name`` (InputError naming the known ones)."""
+    if name not in METHODS:
+        raise InputError(f"unknown method '{name}'; known: {', '.join(METHODS)}")
+    return METHODS[name]

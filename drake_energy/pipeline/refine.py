@@ -1,0 +1,91 @@
+"""Mesh refinement to the verification's accuracy, and mesh studies."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from ..problems import Problem
+from ..results import Result
+from ..solvers import STOP
+from .rotor_bounds import _solve_with_rotor_bounds
+from .steps import verify_with_certificate
+
+
+def _mesh_row(result: Result) -> dict:
+    v = result.verification
+    d = v.get("max_interval_defect", {})
+    return dict(knots=result.knots, worst_defect_m=d.get("position_m"),
+                worst_defect_rad=d.get("attitude_rad"),
+                terminal_error_m=v.get("knot_terminal_position_error_m"),
+                open_loop_error_m=v.get("terminal_position_error_m"),
+                energy_J=result.energy_J, tf_s=result.tf_s, passed=bool(v.get("passed")),
+                iterations=result.iterations, solve_time_s=result.solve_time_s)
+
+
+def refined_mesh(fractions: np.ndarray, ratios) -> np.ndarray:
+    """Split each interval whose defect ratio (defect / tolerance) exceeds 1 into
+    ceil(ratio^(1/4)) pieces, at most 4 (the collocation's local error falls as h^4 or
+    faster)."""
+    pieces = np.where(np.asarray(ratios) > 1.0,
+                      np.minimum(np.ceil(np.asarray(ratios) ** 0.25), 4), 1).astype(int)
+    pieces = np.maximum(pieces, np.where(np.asarray(ratios) > 1.0, 2, 1))
+    return np.concatenate([np.full(p, f / p) for f, p in zip(fractions, pieces)])
+
+
+def _refine(problem, options, result: Result, tol) -> Result:
+    """Mesh refinement driven by the verification: while the intervals' defects exceed the
+    tolerance, split those intervals and solve again, warm from the last solution."""
+    history = [_mesh_row(result)]
+    while (not result.success and result.solver_converged and not STOP.is_set()
+           and _mesh_can_mend(result.verification)
+           and result.input_interpolation == "first_order_hold"):
+        ratios = result.verification["interval_refine_ratio"]
+        mesh = refined_mesh(options.fractions(), ratios)
+        if len(mesh) + 1 > options.max_knots:
+            result.extra["refinement_stopped"] = (
+                f"the next mesh ({len(mesh) + 1} knots) exceeds --max-knots "
+                f"{options.max_knots}")
+            break
+        options = replace(options, knots=len(mesh) + 1, mesh=tuple(mesh))
+        previous = result
+        result = _solve_with_rotor_bounds(problem, options, previous, {})
+        result.solve_time_s += previous.solve_time_s
+        if STOP.is_set():
+            result.extra["interrupted"] = True
+            result.success = False
+            break
+        verify_with_certificate(result, problem, tol)
+        history.append(_mesh_row(result))
+    if len(history) > 1 or "refinement_stopped" in result.extra:
+        result.extra["mesh_history"] = history
+    return result
+
+
+def _mesh_can_mend(report: dict) -> bool:
+    """Whether a check that a finer mesh can mend failed (the interval defects, or a term's
+    check between knots, e.g. an obstacle's clearance on the interpolant)."""
+    checks = report.get("checks", {})
+    return any(not checks.get(name, True) for name in report.get("refined_by", ["defects"]))
+
+
+def mesh_study(problem: Problem, knots=(26, 51, 101), options=None,
+               known: dict | None = None) -> list[dict]:
+    """Solve on each mesh; energy (optimizer and re-simulated) as the mesh is refined.
+
+    ``known`` maps a knot count to a verified Result already at hand (not solved again).
+    """
+    from ..transcription import SolveOptions
+    from .solve import solve
+    options = options or SolveOptions()
+    known = known or {}
+    rows = []
+    for n in knots:
+        # each mesh as it is: no refinement
+        r = known.get(int(n)) or solve(problem, replace(options, knots=int(n), max_knots=int(n)))
+        rows.append(dict(knots=int(n), energy_J=r.energy_J, tf_s=r.tf_s,
+                         energy_resimulated_J=r.verification.get("energy_resimulated_J"),
+                         success=r.success, iterations=r.iterations,
+                         solve_time_s=r.solve_time_s))
+    return rows

@@ -1,0 +1,120 @@
+"""``solve()``: refuse the impossible, find a starting guess, solve with the rotor bounds
+between knots, verify, refine the mesh (and, without regeneration, smooth and sharpen)."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+from ..problems import FixedTime, Problem
+from ..results import Result
+from ..solvers import STOP
+from ..transcription import SolveOptions, waypoint_mesh
+from ..verify import Tolerances
+from .feasibility import _check_budget, _check_end_time
+from .refine import _refine
+from .rotor_bounds import _solve_with_rotor_bounds
+from .steps import _solve_once, _steps, _summary, verify_with_certificate
+
+
+def solve(problem: Problem, options: SolveOptions | None = None, *, guess: Result | None = None,
+          verify: bool = True, tolerances: Tolerances | None = None,
+          method: str | None = None) -> Result:
+    """Transcribe, solve and (by default) verify ``problem``; never raises on solver failure
+    (an impossible energy budget is bad input: InputError, before any budget solve).
+
+    Steps: refuse a budget below the flight's least energy (or an end time below the
+    fastest flight's); find a starting guess (the flatness guess, a coarse mesh if asked,
+    the fixed-T optimum for a free-T problem with a terminal penalty); solve, holding the
+    rotor-speed bounds between the knots when the problem declares them; verify to
+    ``tolerances`` and, while intervals are too coarse for them, split those and solve
+    again from the last solution (up to ``options.max_knots``).  ``result.success`` is true
+    only if the solver converged and the verification agrees.
+
+    ``method`` (:data:`~drake_energy.pipeline.methods.METHODS`: "collocation",
+    "transcription", "indirect", "thrust-torque") picks another way to solve; None: the
+    options' (collocation by default).
+    """
+    options = options or SolveOptions()
+    if method is not None and method != options.method:
+        from .methods import method as lookup
+        return lookup(method).run(problem, options, tolerances)
+    if problem.via and options.mesh is None:
+        options = replace(options, mesh=waypoint_mesh(problem, options.knots)[0])
+    if problem.kind == "fixed_energy":
+        _check_budget(problem, options)
+    if problem.time.fixed_tf is not None and isinstance(problem, Problem):
+        _check_end_time(problem, options)
+    before: dict = {}
+    if guess is None:
+        guess = _starting_guess(problem, options, before)
+    first = options
+    if not problem.regeneration:  # a failing 0.5 W solve falls back on the eps steps below
+        first = replace(options, max_iterations=min(options.max_iterations, NO_REGEN_FIRST))
+    result = _solve_with_rotor_bounds(problem, first, guess, before)
+    result.solve_time_s += sum(step["solve_time_s"] for step in _steps(before))
+    result.extra.update(before)
+    if STOP.is_set():  # Ctrl-C: the last iterate, unverified
+        result.extra["interrupted"] = True
+        result.success = False
+        return result
+    if verify:
+        tol = tolerances or Tolerances()
+        verify_with_certificate(result, problem, tol)
+        if not problem.regeneration and not result.success and not STOP.is_set():
+            result, options = _drawn_power_continuation(problem, options, guess, result, tol)
+        result = _refine(problem, options, result, tol)
+    return result
+
+
+DRAWN_EPS_STEPS = (20.0, 5.0, 2.0, 1.0, 0.5)  # [W], see _drawn_power_continuation
+NO_REGEN_FIRST = 300  # iterations allowed to the first 0.5 W solve and to each eps step
+
+
+def _drawn_power_continuation(problem, options, guess, failed: Result, tol):
+    """Without regeneration, when the solve at the smoothing eps = 0.5 W fails: solve with a
+    smooth max(0, e*i) (eps = 20 W) and lower eps in steps, each solve warm from the last,
+    down to 0.5 W, and keep the smallest eps whose result the verification (the exact
+    max(0, e*i)) accepts.  Near-zero motor powers make
+    the 0.5 W kink too sharp to reach from the flatness guess (morbidi2021 Case 3, T = 2.5
+    s: 3000 iterations; with the steps 28 + 24 + 15 + 20 iterations, verified at 1 W).
+    Returns the result and the options it was solved with (the failed ones if no step
+    helps)."""
+    steps, start, best = [], guess, None
+    for eps in DRAWN_EPS_STEPS:
+        step_options = replace(options, drawn_eps=eps,
+                               max_iterations=min(options.max_iterations, NO_REGEN_FIRST))
+        r = _solve_with_rotor_bounds(problem, step_options, start, {})
+        steps.append(dict(_summary(r), drawn_power_eps_W=eps, converged=r.solver_converged))
+        if not r.solver_converged or STOP.is_set():
+            break
+        verify_with_certificate(r, problem, tol)
+        start = r
+        if r.success:  # keep the smallest eps that verifies
+            best = (r, step_options)
+    spent = failed.solve_time_s + sum(s["solve_time_s"] for s in steps)
+    r, used = best or (failed, options)
+    r.solve_time_s = spent
+    r.extra["drawn_power_continuation"] = steps
+    return r, used
+
+
+def _starting_guess(problem, options, before: dict) -> Result | None:
+    """A solution to start from, or None for the flatness guess; what was solved for it is
+    recorded in ``before``."""
+    if 2 < options.coarse_knots < options.knots:
+        coarse = _solve_once(problem, replace(options, knots=options.coarse_knots), None, ())
+        before["coarse"] = _summary(coarse)
+        if coarse.solver_converged:
+            return coarse
+    if problem.kind == "free_time" and problem.terminal_weight:
+        # Continuation for a soft end (terminal penalty): the fixed-end-time optimum at the
+        # guess time starts the free-time solve.  With the penalty the objective is very
+        # stiff in T, and from the flatness guess alone IPOPT found poor local minima
+        # (morbidi2021 Case 3: 1273.9 J at 4.42 s instead of 267.4 J at 1.95 s).  Hard ends
+        # (3D hover) do not need it: there it only cost time (Q1 M3 18 s instead of 1.5 s).
+        start = _solve_once(replace(problem, time=FixedTime(problem.tf_guess())), options,
+                            None, ())
+        before["fixed_time_start"] = _summary(start)
+        if start.solver_converged:
+            return start
+    return None

@@ -1,0 +1,61 @@
+"""The steps every solve is made of: one transcription solved from a guess, and the
+verification with morbidi2021's optimality certificate."""
+
+from __future__ import annotations
+
+import time
+
+from ..indirect import certifiable, certificate
+from ..problems.terms import rotor_speed_overshoot
+from ..results import Result
+from ..transcription import Transcription, interpolate_result, routed_guess, waypoint_guess
+from ..verify import Tolerances, verify_result
+
+
+def _solve_once(problem, options, guess, between_knots) -> Result:
+    """One transcription and solve, from ``guess`` (a Result) or the flatness guess."""
+    start = time.perf_counter()
+    tr = Transcription(problem, options, between_knots=sorted(between_knots))
+    corners = None
+    if guess is not None:
+        tr.set_initial_guess(*interpolate_result(guess))
+    elif problem.via:
+        tr.set_initial_guess(*waypoint_guess(problem, problem.tf_guess()))
+    else:  # round the obstacles (straight where the line is clear)
+        *samples, corners = routed_guess(problem, problem.tf_guess())
+        tr.set_initial_guess(*samples)
+    build_time = time.perf_counter() - start
+    result = tr.extract(tr.solve())
+    if corners:
+        result.extra["guess_route_m"] = corners
+    result.extra["build_and_guess_time_s"] = build_time
+    result.extra["between_knot_bounds"] = len(between_knots)
+    result.extra["rotor_speed_overshoot_between_knots_rad_s"] = rotor_speed_overshoot(
+        result, problem)
+    return result
+
+
+def _steps(before: dict) -> list:
+    return [step for key, step in before.items() if key != "passes"] + before.get("passes", [])
+
+
+def _summary(result: Result) -> dict:
+    return dict(knots=result.knots, tf_s=result.tf_s, iterations=result.iterations,
+                energy_J=result.energy_J, solve_time_s=result.solve_time_s)
+
+
+def verify_with_certificate(result: Result, problem, tol: Tolerances | None = None) -> dict:
+    """:func:`~drake_energy.verify.verify_result`, plus the first-order optimality
+    certificate of morbidi2021's planar problems with a terminal penalty."""
+    report = verify_result(result, problem, tol or Tolerances())
+    if certifiable(problem):
+        report["optimality"] = _optimality(result, problem)
+    return report
+
+
+def _optimality(result: Result, problem) -> dict:
+    """First-order optimality of a planar result (morbidi2021 eq. 18): the projected gradient
+    from the RK4 adjoint, and for a direct result the collocation costates against it."""
+    if result.input_interpolation == "first_order_hold":
+        return certificate(result, problem)
+    return dict(projected_gradient=result.extra.get("projected_gradient"))

@@ -191,9 +191,15 @@ def _checked_arrays(d: dict, source: str):
                source)
     u = _array(d, "u", (n, len(input_names)), "one row per knot, one column per input name",
                source)
+    for key, a in (("x", x), ("u", u)):
+        if not np.all(np.isfinite(a)):
+            raise InputError(f"{source}: field '{key}' holds NaN or infinite values (a failed "
+                             "solve's iterate?): nothing to replay, export or fly")
     for key in ("energy_J", "tf_s"):
-        if not isinstance(d[key], (int, float)) or isinstance(d[key], bool):
-            raise InputError(f"{source}: field '{key}' must be a number, got {d[key]!r}")
+        if (not isinstance(d[key], (int, float)) or isinstance(d[key], bool)
+                or not math.isfinite(d[key])):
+            raise InputError(f"{source}: field '{key}' must be a finite number, got "
+                             f"{d[key]!r}")
     return t, x, u, state_names, input_names
 
 

@@ -22,7 +22,7 @@ def _run(*args):
     (["--tf", "-3"], "end time --tf must be a positive number"),
     (["--tf", "0"], "end time --tf must be a positive number"),
     (["--free-time", "--tf-min", "9", "--tf-max", "3"], "--tf-min (9.0 s) is larger"),
-    (["--knots", "1"], "--knots must be an integer >= 2"),
+    (["--knots", "1"], "--knots must be an integer from 2 to 2001"),
     (["--energy-budget", "-5"], "energy budget --energy-budget must be a positive"),
     (["--mass", "0"], "mass must be a positive"),
     (["--goal", "1", "2", "30", "--state-bound", "z", "0", "10"],
@@ -60,8 +60,9 @@ def test_infeasible_budget_is_refused_with_the_least_energy(tmp_path):
     out = tmp_path / "f.json"
     # Hovering alone needs ~1.3 kW; 500 J cannot carry the vehicle 5 m in any time >= 0.5 s.
     # The least energy of the flight (free end time) is computed first and named.
+    # (--max-rotor-accel: without it and without an effort weight no fastest flight exists)
     proc = _run("solve", "--goal", "0", "0", "5", "--energy-budget", "500", "--knots", "21",
-                "--out", str(out))
+                "--max-rotor-accel", "1000", "--out", str(out))
     assert proc.returncode == 2
     needed = re.search(r"needs at least (\d+) J .*the energy budget is 500 J", proc.stderr)
     assert needed and 2000 < int(needed.group(1)) < 5000, proc.stderr
@@ -178,7 +179,9 @@ def test_out_into_a_missing_folder_is_created_and_an_impossible_one_refused_firs
     (dict(state_names=["x", "vx"]), "field 'x' must be a (11, 2) array"),
     (dict(t=[0.0]), "field 't' must be at least two increasing finite times"),
     (dict(u=[[1.0]]), "field 'u' must be a (11, 4) array"),
-    (dict(energy_J="lots"), "field 'energy_J' must be a number"),
+    (dict(energy_J="lots"), "field 'energy_J' must be a finite number"),
+    (dict(tf_s=float("inf")), "field 'tf_s' must be a finite number"),
+    (dict(x=[[float("nan")] * 17] * 11), "field 'x' holds NaN or infinite values"),
 ])
 def test_corrupt_result_files_are_named_by_field(tmp_path, capsys, change, message):
     good = tmp_path / "r.json"

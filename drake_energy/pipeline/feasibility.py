@@ -25,7 +25,8 @@ def minimum_energy(problem: Problem, options: SolveOptions | None = None) -> Res
 def minimum_time(problem: Problem, options: SolveOptions | None = None) -> Result:
     """The fastest flight of ``problem``'s mission within its rotor and state limits (not
     verified)."""
-    tf_max = problem.tf_guess() * 10 + 10.0
+    from ..problems.modes import MAX_FLIGHT_S
+    tf_max = min(problem.tf_guess() * 10 + 10.0, MAX_FLIGHT_S)
     from .solve import solve
     fastest = replace(problem, time=MinimumTime(0.05, tf_max))
     return solve(fastest, options, verify=False)
@@ -51,22 +52,35 @@ def _within_limits(problem, tf: float) -> bool:
     return bool(inside)
 
 
+def rest_to_rest_bound(problem) -> tuple[float, float, float]:
+    """A rigorous least flight time [s]: rest to rest over the straight distance d [m]
+    with |acceleration| <= A [m/s^2], the rotors' full thrust over the mass plus gravity,
+    takes at least 2 sqrt(d / A).  Returns (bound, d, A)."""
+    v = problem.vehicle
+    d = float(np.linalg.norm(np.subtract(problem.goal, problem.start)))
+    A = v.n_rotors * v.kappa_b * v.w_max**2 / v.m + v.g
+    return 2.0 * np.sqrt(d / A), d, A
+
+
+def check_time_bounds(problem) -> None:
+    """Refuse, at once, an end time (fixed, or the free time's upper bound) shorter than
+    :func:`rest_to_rest_bound`."""
+    bound, d, A = rest_to_rest_bound(problem)
+    tf = problem.time.tf_bounds[1]
+    if tf < bound:
+        flag = "--tf" if problem.time.fixed_tf is not None else "--tf-max"
+        raise InputError(
+            f"this flight needs more than {bound:.2f} s: {d:.3g} m from rest to rest at the "
+            f"{A:.3g} m/s^2 the rotors' full thrust can give; {flag} is {tf:g} s")
+
+
 def _check_end_time(problem: Problem, options: SolveOptions):
     """Refuse a fixed end time shorter than the fastest flight the limits allow, before the
     solve, naming that time (checked only where the flatness guess breaks a limit)."""
     tf = problem.time.tf
     if _within_limits(problem, tf):
         return
-    # A rigorous bound first: rest to rest over a distance d with |acceleration| <= A, the
-    # rotors' full thrust over the mass plus gravity, takes at least 2 sqrt(d / A).
-    v = problem.vehicle
-    d = float(np.linalg.norm(np.subtract(problem.goal, problem.start)))
-    A = v.n_rotors * v.kappa_b * v.w_max**2 / v.m + v.g
-    bound = 2.0 * np.sqrt(d / A)
-    if tf < bound:
-        raise InputError(
-            f"this flight needs more than {bound:.2f} s: {d:.3g} m from rest to rest at the "
-            f"{A:.3g} m/s^2 the rotors' full thrust can give; --tf is {tf:g} s")
+    check_time_bounds(problem)
     fastest = minimum_time(problem, _diagnosis(options))
     if fastest.solver_converged and fastest.tf_s > tf * (1 + 1e-6):
         a = problem.accel_bound
@@ -77,11 +91,27 @@ def _check_end_time(problem: Problem, options: SolveOptions):
             + f") and the state bounds; --tf is {tf:g} s")
 
 
+def most_power_W(problem) -> float:
+    """An upper bound [W] of the electrical power: every rotor at the worst of w in [0,
+    w_max] and |a| <= the acceleration bound (the power polynomial on a fine grid)."""
+    from .. import dynamics as dyn
+    v, a_max = problem.vehicle, problem.accel_bound
+    w, a = np.meshgrid(np.linspace(0.0, v.w_max, 201), np.linspace(-a_max, a_max, 201))
+    per_rotor = dyn.total_power(w.ravel()[None, :], a.ravel()[None, :], v.energy)
+    return float(v.n_rotors * np.max(per_rotor))
+
+
 def _check_budget(problem: Problem, options: SolveOptions):
     """Refuse an energy budget below the flight's least energy, before the budget solve
     (an infeasible budget otherwise runs IPOPT to its iteration limit)."""
+    budget, t = problem.time.energy_J, problem.time
+    most = most_power_W(problem) * t.tf_max if problem.accel_bound is not None else np.inf
+    if budget > most:
+        raise InputError(
+            f"the energy budget {budget:g} J cannot be spent within --tf-max {t.tf_max:g} s: "
+            f"at most {most:.0f} J (every rotor at its most power, "
+            f"{most / t.tf_max:.0f} W); lower the budget or raise --tf-max")
     least = minimum_energy(problem, options)
-    budget = problem.time.energy_J
     if least.solver_converged and budget < least.energy_J * (1 - 1e-6):
         raise InputError(
             f"this flight needs at least {least.energy_J:.0f} J (its least energy, with "

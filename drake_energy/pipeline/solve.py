@@ -10,7 +10,7 @@ from ..results import Result
 from ..solvers import STOP
 from ..transcription import SolveOptions, waypoint_mesh
 from ..verify import Tolerances
-from .feasibility import _check_budget, _check_end_time
+from .feasibility import _check_budget, _check_end_time, check_time_bounds
 from .refine import _refine
 from .rotor_bounds import _solve_with_rotor_bounds
 from .steps import _solve_once, _steps, _summary, verify_with_certificate
@@ -40,6 +40,7 @@ def solve(problem: Problem, options: SolveOptions | None = None, *, guess: Resul
         return lookup(method).run(problem, options, tolerances)
     if problem.via and options.mesh is None:
         options = replace(options, mesh=waypoint_mesh(problem, options.knots)[0])
+    check_time_bounds(problem)
     if problem.kind == "fixed_energy":
         _check_budget(problem, options)
     if problem.time.fixed_tf is not None and isinstance(problem, Problem):

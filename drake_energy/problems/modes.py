@@ -68,7 +68,7 @@ class FixedTime(_Mode):
     kind = "fixed_time"
 
     def __post_init__(self):
-        _check_positive("end time --tf", self.tf)
+        _check_time("end time --tf", self.tf)
 
     @property
     def fixed_tf(self) -> float:
@@ -160,13 +160,23 @@ class MinimumTime(_Mode):
 TimeMode = FixedTime | FreeTime | FixedEnergy | MinimumTime
 
 
+MAX_FLIGHT_S = 3600.0  # no battery of these vehicles lasts an hour of hover [s]
+
+
 def _check_positive(label, value):
     if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
         raise InputError(f"{label} must be a positive number, got {value}")
 
 
+def _check_time(label, value):
+    _check_positive(label, value)
+    if value > MAX_FLIGHT_S:
+        raise InputError(f"{label} {value:g} s is longer than an hour ({MAX_FLIGHT_S:g} s): no "
+                         "battery of these vehicles lasts that long at hover")
+
+
 def _check_time_range(tf_min, tf_max):
     _check_positive("--tf-min", tf_min)
-    _check_positive("--tf-max", tf_max)
+    _check_time("--tf-max", tf_max)
     if tf_min > tf_max:
         raise InputError(f"--tf-min ({tf_min} s) is larger than --tf-max ({tf_max} s)")

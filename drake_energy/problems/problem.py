@@ -130,7 +130,22 @@ class _FlightProblem:
         return lo, hi
 
     def _validate(self, dim: int, axes: str):
-        """Positions, accel bound, state bounds and the boundary states against them."""
+        """The vehicle can hover; positions, accel bound, state bounds and the boundary
+        states against them; the world and the points in it; an energy budget has its
+        rotor-acceleration bound."""
+        v = self.vehicle
+        thrust_weight = v.n_rotors * v.kappa_b * v.w_max**2 / (v.m * v.g)
+        if not thrust_weight > 1.0:
+            raise InputError(f"vehicle '{v.name}' cannot hover: thrust/weight "
+                             f"{thrust_weight:.2f} at its w_max {v.w_max:g} rad/s with mass "
+                             f"{v.m:g} kg (needs > 1)")
+        if (self.kind == "fixed_energy" and self.time.effort_weight == 0
+                and self.accel_bound is None):
+            raise InputError(
+                "an energy budget with --effort-weight 0 needs --max-rotor-accel (e.g. 1000 "
+                "rad/s^2, ganchaudhuri's for the Phantom 2's motor): without it rotor-"
+                "acceleration chattering burns any budget arbitrarily fast, so no fastest "
+                "flight exists (morbidi2016 scenario 3 as printed)")
         for label, p in (("goal", self.goal), ("start", self.start)):
             if len(p) != dim or not all(math.isfinite(float(c)) for c in p):
                 raise InputError(f"--{label} needs {dim} finite coordinates {axes} in m for "

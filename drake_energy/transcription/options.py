@@ -10,6 +10,9 @@ from ..errors import InputError
 from ..solvers import SOLVERS, SolverSettings
 
 
+MAX_KNOTS = 2001  # the largest starting mesh (the refinement stops at --max-knots)
+
+
 @dataclass(frozen=True)
 class SolveOptions:
     """How to transcribe and solve.
@@ -40,8 +43,10 @@ class SolveOptions:
     max_knots: int = 401  # mesh refinement to the verification's accuracy stops here
 
     def __post_init__(self):
-        if not isinstance(self.knots, int) or self.knots < 2:
-            raise InputError(f"--knots must be an integer >= 2, got {self.knots}")
+        if not isinstance(self.knots, int) or not 2 <= self.knots <= MAX_KNOTS:
+            raise InputError(f"--knots must be an integer from 2 to {MAX_KNOTS}, got "
+                             f"{self.knots} (accuracy comes from --defect-tol: the mesh is "
+                             "refined where it needs to be)")
         if self.method not in ("collocation", "transcription"):
             raise InputError(f"--method must be 'collocation' or 'transcription', got "
                              f"'{self.method}'")

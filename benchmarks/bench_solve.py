@@ -99,7 +99,7 @@ def reproduce_all():
 
 def track_flights():
     from drake_energy.params import Disturbance
-    from drake_energy.tracking import _GAINS, track
+    from drake_energy.flight.tracking import _GAINS, track
     r = solve(scenarios.scenario1(), SolveOptions(knots=101))
     _GAINS.clear()
     for name, d in (("track s1 nominal (+ LQR)", Disturbance()),

@@ -228,7 +228,7 @@ class TrackJob:
 def run_track_job(job: TrackJob) -> dict:
     """Fly one draw; always a row (``status`` says what went wrong)."""
     from .results import Result
-    from .tracking import track
+    from .flight.tracking import track
     d = job.disturbance
     row = dict(seed=d.seed, wind_x=d.wind[0], wind_y=d.wind[1], wind_z=d.wind[2],
                gust_sigma=d.gust_sigma, mass_factor=d.mass_factor,

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from drake_energy import scenarios
-from drake_energy.baseline import (BaselineGains, SlidingModeController, attitude_targets,
-                                   simulate_baseline)
+from drake_energy.flight.baseline import (BaselineGains, SlidingModeController,
+                                          attitude_targets, simulate_baseline)
 from drake_energy.vehicle_files import phantom2
 
 

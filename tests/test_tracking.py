@@ -12,7 +12,7 @@ from drake_energy import Result, SolveOptions, dynamics, scenarios, solve
 from drake_energy.cli import main
 from drake_energy.errors import InputError
 from drake_energy.params import Disturbance
-from drake_energy.tracking import planned_vehicle, summary, track
+from drake_energy.flight.tracking import planned_vehicle, summary, track
 
 
 @pytest.fixture
@@ -158,3 +158,73 @@ def test_bad_tracking_input_is_one_line(s1, tmp_path, args, message, capsys, mon
     assert main(["track", str(path), *args]) == 2
     err = capsys.readouterr().err
     assert message in err and len(err.strip().splitlines()) == 1, err
+
+
+@pytest.mark.fast
+def test_flown_clearance_of_a_synthetic_path_names_the_broken_term():
+    """The world check of the flown path, on a straight climb past a sphere: each term's
+    least margin, the least distance to an obstacle's surface, and a one-line breach."""
+    from drake_energy.flight.clearance import flown_clearance, world_lines
+    from drake_energy.models import get_model
+    from drake_energy.vehicle_files import phantom2
+    model = get_model("quadrotor3d")
+    t = np.linspace(0.0, 10.0, 101)
+    x = np.zeros((len(t), model.n_x))
+    x[:, 0], x[:, 4] = 0.4 * t, 0.5 * t - 0.002  # starts 2 mm below the floor
+    world = dict(floor=0.0, geofence=[-1.0, 5.0, -2.0, 2.0, -1.0, 6.0], clearance_m=0.3,
+                 obstacles=[dict(kind="sphere", centre=[2.0, 1.0, 2.5], radius=0.5)])
+    problem = dict(world=world, start=[0.0, 0.0, 0.0], goal=[4.0, 0.0, 5.0])
+    f = flown_clearance(problem, phantom2(), model, t, x)
+    assert f["flown_floor_min_margin_m"] == pytest.approx(-0.002)
+    assert f["flown_floor_closest_time_s"] == 0.0
+    assert f["flown_geofence_min_margin_m"] == pytest.approx(1.0 - 0.002 - 0.3)  # z >= -1
+    assert f["flown_geofence_closest"] == "the geofence wall z = -1 m"
+    # the path passes (2, 0, 2.5) at t = 5 s: 1 m from the centre, 0.5 m from the surface
+    assert f["flown_min_clearance_m"] == pytest.approx(0.5, abs=1e-5)
+    assert f["flown_obstacles_min_margin_m"] == pytest.approx(0.5 - 0.3, abs=1e-5)
+    assert f["flown_min_clearance_obstacle"] == "sphere at (2, 1, 2.5) r 0.5"
+    assert f["flown_world_kept"] is False
+    assert f["flown_world_breach"] == ("the flown path is below the floor at z = 0 m by 0.002 m"
+                                       " at t = 0.00 s")
+    lines = world_lines(f, world)
+    assert lines[0] == ("world          flown: floor z >= 0 m (lowest -0.002 m); geofence, "
+                        "0.698 m inside the clearance")
+    assert lines[1].startswith("clearance      flown, 1 obstacle: least 0.500 m (required "
+                               "0.300 m) from the sphere")
+    # within the 1 mm tolerance the world is kept; an empty world reports nothing
+    x[:, 4] += 0.0015
+    assert flown_clearance(problem, phantom2(), model, t, x)["flown_world_kept"] is True
+    assert flown_clearance(dict(world=dict(floor=None)), phantom2(), model, t, x) == {}
+
+
+def test_track_reports_the_flown_clearance_and_fails_on_an_obstacle_in_its_path(tmp_path,
+                                                                                 capsys):
+    """A plan round a sphere, flown: the least clearance is the plan's (exit 0); the same
+    plan with a sphere put on its path in its stored world fails in one line (exit 1)."""
+    import json
+    plan = tmp_path / "round.json"
+    assert main(["solve", "--goal", "4", "5", "6", "--tf", "20", "--knots", "41",
+                 "--obstacle", "sphere", "2", "2.5", "3", "1.5", "--out", str(plan)]) == 0
+    capsys.readouterr()
+    out = tmp_path / "flown.json"
+    assert main(["track", str(plan), "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    e = Result.load(out).extra
+    assert e["flown_min_clearance_m"] > e["flown_required_clearance_m"] - 1e-3
+    assert e["flown_min_clearance_obstacle"] == "sphere at (2, 2.5, 3) r 1.5"
+    assert e["flown_floor_min_margin_m"] > -1e-3 and e["flown_world_kept"] is True
+    assert (f"clearance      flown, 1 obstacle: least {e['flown_min_clearance_m']:.3f} m "
+            "(required") in text
+    assert "world          flown: floor z >= 0 m" in text
+    d = json.loads(plan.read_text())
+    k = int(np.argmin(np.abs(np.array(d["t"]) - 14.0)))
+    on_path = [round(float(d["x"][k][i]), 3) for i in (0, 2, 4)]
+    d["problem"]["world"]["obstacles"].append(dict(kind="sphere", centre=on_path, radius=0.3))
+    bad = tmp_path / "blocked.json"
+    bad.write_text(json.dumps(d))
+    assert main(["track", str(bad)]) == 1
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1, err
+    assert ("drake-energy: error: the tracked flight breaks the world: the flown path is "
+            "inside the clearance of the sphere at") in err
+    assert "r 0.3 by 0.69" in err and "at t = 14.00 s (clearance 0.395 m)" in err

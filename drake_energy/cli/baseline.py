@@ -9,7 +9,7 @@ from .report import baseline_summary
 
 DESCRIPTION = ("Fly the sliding-mode position / PD attitude controller from hover at the "
                "origin to the goal and integrate the motors' e*i energy (compare with "
-               "`drake-energy solve`). Gains and readings: drake_energy/baseline.py.")
+               "`drake-energy solve`). Gains and readings: drake_energy/flight/baseline.py.")
 
 
 def add_arguments(p) -> None:
@@ -30,7 +30,7 @@ def add_arguments(p) -> None:
 def run(args) -> int:
     from dataclasses import replace
 
-    from ..baseline import BaselineGains, simulate_baseline
+    from ..flight.baseline import BaselineGains, simulate_baseline
     from ..vehicle_files import get_vehicle
     vehicle = get_vehicle(args.vehicle, mass=args.mass)
     _writable(args.out, "--out")

@@ -13,7 +13,9 @@ DESCRIPTION = ("Track the planned trajectory with a time-varying LQR (Drake's "
                "FiniteHorizonLinearQuadraticRegulator on the vehicle's LeafSystem, integral "
                "action, 200 Hz) in a Diagram with the flown vehicle, rotor limits, motors and "
                "energy meter; print planned vs realized energy (the motors' e*i), terminal "
-               "and tracking errors, time at a rotor limit.")
+               "and tracking errors, time at a rotor limit, and the flown path's clearance of "
+               "the plan's world (a path that breaks the floor, geofence or an obstacle's "
+               "clearance by more than 1 mm fails).")
 
 
 def add_arguments(p) -> None:
@@ -54,7 +56,7 @@ def _add_monte_carlo(p) -> None:
 
 def run(args) -> int:
     from ..results import Result
-    from ..tracking import summary, track
+    from ..flight.tracking import summary, track
     r = Result.load(args.result)
     for path, flag in ((args.out, "--out"), (args.csv, "--csv"), (args.figure, "--figure")):
         _writable(path, flag)
@@ -69,15 +71,23 @@ def run(args) -> int:
     if args.figure:
         from ..plots import plot_tracking
         save_figure(plot_tracking(flown), args.figure)
-    return _finish(args, flown, f"the tracked flight ends "
-                                f"{flown.extra['terminal_error_m']:.3f} m from the planned end")
+    return _finish(args, flown, _failure(flown))
+
+
+def _failure(flown) -> str:
+    """Why a tracked flight failed, in one line: the world term its path breaks (which, by
+    how much, when), else how far from the planned end it ends."""
+    e = flown.extra
+    if e.get("flown_world_breach"):
+        return f"the tracked flight breaks the world: {e['flown_world_breach']}"
+    return f"the tracked flight ends {e['terminal_error_m']:.3f} m from the planned end"
 
 
 def _baseline_comparison(r, d, flown, vehicle) -> str:
     """The sliding-mode baseline under the same disturbance, to the same goal, in the same
     time: its energy and end error against the tracked optimum."""
-    from ..baseline import simulate_baseline
-    from ..tracking import planned_vehicle
+    from ..flight.baseline import simulate_baseline
+    from ..flight.tracking import planned_vehicle
     p = r.problem
     if p.get("model") != "quadrotor3d":
         raise InputError("--baseline is morbidi2016's 3D controller; this result is planar")

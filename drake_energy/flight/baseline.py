@@ -40,15 +40,14 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
-from pydrake.systems.framework import DiagramBuilder, LeafSystem
+from pydrake.systems.framework import LeafSystem
 
-from . import dynamics as dyn
-from .models import get_model, model_of
-from .errors import InputError
-from .params import Disturbance, Vehicle
-from .results import Result
-from .systems import build_disturbed_flight_diagram, build_flight_diagram, disturbance_wind
+from .. import dynamics as dyn
+from ..errors import InputError
+from ..models import get_model, model_of
+from ..params import Disturbance, Vehicle
+from ..results import Result
+from .harness import fly
 
 
 MODEL = get_model("quadrotor3d")  # the controller flies the 16-state quadrotor
@@ -210,45 +209,17 @@ def simulate_baseline(vehicle: Vehicle, goal=(4.0, 5.0, 6.0), *, tf: float = 20.
     if len(goal) != 3 or not all(math.isfinite(c) for c in goal):
         raise InputError(f"--goal needs three finite coordinates X Y Z in m, got {goal}")
     start = time.perf_counter()
-    builder = DiagramBuilder()
-    if disturbance is None:
-        flight, parts = build_flight_diagram(vehicle)
-        accel_input = "rotor_accel"
-    else:
-        flight, parts = build_disturbed_flight_diagram(
-            disturbance.flown(vehicle), wind=disturbance_wind(disturbance, tf))
-        accel_input = "rotor_accel_command"
-    builder.AddNamedSystem("flight", flight)
-    ctrl = builder.AddNamedSystem("sliding_mode_controller",
-                                  SlidingModeController(vehicle, goal, psi_d, gains))
-    builder.Connect(flight.GetOutputPort("state"), ctrl.get_input_port(0))
-    builder.Connect(ctrl.GetOutputPort("rotor_accel"), flight.GetInputPort(accel_input))
-    diagram = builder.Build()
-    simulator = Simulator(diagram)
-    ResetIntegratorFromFlags(simulator, "runge_kutta3", ctrl.period)
-    simulator.get_mutable_integrator().set_target_accuracy(accuracy)
-    context = simulator.get_mutable_context()
+    ctrl = SlidingModeController(vehicle, goal, psi_d, gains)
     x0 = np.zeros(16)
     x0[12:16] = vehicle.hover_speed
-    if disturbance is not None:
-        x0[[0, 2, 4]] += np.asarray(disturbance.initial_offset, float)
-    parts["quad"].GetMyMutableContextFromRoot(context).SetContinuousState(x0)
-    simulator.Initialize()
-    ts = np.linspace(0.0, tf, samples)
-    xs, es, us = [], [], []
-    ctrl_context = ctrl.GetMyContextFromRoot(context)
-    for t in ts:
-        simulator.AdvanceTo(t)
-        xs.append(flight.GetOutputPort("state").Eval(
-            flight.GetMyContextFromRoot(context)).copy())
-        es.append(flight.GetOutputPort("energy").Eval(flight.GetMyContextFromRoot(context))[0])
-        us.append(ctrl.GetOutputPort("rotor_accel").Eval(ctrl_context).copy())
-    x, energy = np.array(xs), np.array(es)
+    log = fly(ctrl, vehicle if disturbance is None else disturbance.flown(vehicle), x0, tf,
+              samples, disturbance=disturbance, accuracy=accuracy, command="rotor_accel")
+    ts, x, energy, us = log.t, log.x, log.energy, log.command
     err = float(np.linalg.norm(x[-1, [0, 2, 4]] - np.array(goal)))
     seconds = time.perf_counter() - start
     return Result(
         t=ts, state_names=list(MODEL.state_names) + ["energy_J"],
-        x=np.column_stack([x, energy]), input_names=list(MODEL.input_names), u=np.array(us),
+        x=np.column_stack([x, energy]), input_names=list(MODEL.input_names), u=us,
         input_interpolation="first_order_hold", energy_J=float(energy[-1]), tf_s=float(tf),
         success=err < 0.1, solver="sliding-mode baseline (closed loop)",
         solver_status=f"simulated {tf:g} s, final position error {err:.3g} m",

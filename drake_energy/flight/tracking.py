@@ -17,18 +17,19 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
 from pydrake.systems.controllers import (FiniteHorizonLinearQuadraticRegulator,
                                          FiniteHorizonLinearQuadraticRegulatorOptions)
-from pydrake.systems.framework import DiagramBuilder, LeafSystem
+from pydrake.systems.framework import LeafSystem
 from pydrake.trajectories import PiecewisePolynomial
 
-from .errors import InputError
-from .models import model_of
-from .params import Disturbance
-from .results import Result
-from .systems import build_disturbed_flight_diagram, disturbance_wind, rigid_body_system
-from .vehicle_files import get_vehicle
+from ..errors import InputError
+from ..models import model_of
+from ..params import Disturbance
+from ..results import Result
+from ..systems import rigid_body_system
+from ..vehicle_files import get_vehicle
+from .clearance import flown_clearance, world_lines
+from .harness import fly
 
 
 @dataclass(frozen=True)
@@ -193,8 +194,10 @@ def track(result: Result, disturbance: Disturbance = Disturbance(), *, vehicle=N
     :class:`Result` (``method`` "closed loop tracking", ``energy_J`` the motors' e*i of the
     flight) whose ``extra`` holds the report: planned and realized energy [J], terminal
     error [m], largest tracking error [m], time at a rotor limit [s], the disturbance, and
-    the planned result (for replay and plots).  ``success``: the flight ends within
-    ``end_tol`` [m] of the planned end.  ``w_max`` [rad/s] and ``max_rotor_accel``
+    the planned result (for replay and plots), and the flown path's clearance of the plan's
+    world (:func:`~drake_energy.flight.clearance.flown_clearance`).  ``success``: the
+    flight ends within ``end_tol`` [m] of the planned end and breaks no world term by more
+    than 1 mm (floor, geofence, obstacles' clearance).  ``w_max`` [rad/s] and ``max_rotor_accel``
     [rad/s^2] are the flown rotors' limits (default: the plan's); a plan made with a margin
     below them leaves the controller room to correct (an optimum that rides the limits
     cannot be tracked: any correction needs more than the rotors give)."""
@@ -207,42 +210,19 @@ def track(result: Result, disturbance: Disturbance = Disturbance(), *, vehicle=N
     flown = disturbance.flown(planned).with_limits(w_max=w_max,
                                                    max_rotor_accel=max_rotor_accel)
     tf = float(result.t[-1])
-    gusts = disturbance_wind(disturbance, tf)
     controller = Tvlqr(tvlqr_gains(result, planned, weights), model, weights.integral)
-    builder = DiagramBuilder()
-    flight, parts = build_disturbed_flight_diagram(flown, wind=gusts,
-                                                   accel=flown.max_rotor_accel)
-    builder.AddNamedSystem("flight", flight)
-    builder.AddNamedSystem("tvlqr", controller)
-    builder.Connect(flight.GetOutputPort("state"), controller.get_input_port(0))
-    builder.Connect(controller.GetOutputPort("rotor_accel_command"),
-                    flight.GetInputPort("rotor_accel_command"))
-    diagram = builder.Build()
-    simulator = Simulator(diagram)
-    ResetIntegratorFromFlags(simulator, "runge_kutta3", controller.period)
-    simulator.get_mutable_integrator().set_target_accuracy(accuracy)
-    context = simulator.get_mutable_context()
-    x0 = result.x[0, :model.n_x].copy()
-    x0[list(model.position)] += np.asarray(disturbance.initial_offset, float)[:model.dimension]
-    parts["quad"].GetMyMutableContextFromRoot(context).SetContinuousState(x0)
-    simulator.Initialize()
-    ts = np.linspace(result.t[0], tf, max(2, int(round(tf * rate_hz)) + 1))
-    fctx = flight.GetMyContextFromRoot(context)
-    cctx = controller.GetMyContextFromRoot(context)
-    xs, es, us, cmds = [], [], [], []
-    for t in ts:
-        simulator.AdvanceTo(t)
-        xs.append(flight.GetOutputPort("state").Eval(fctx).copy())
-        es.append(flight.GetOutputPort("energy").Eval(fctx)[0])
-        us.append(flight.GetOutputPort("rotor_accel").Eval(fctx).copy())
-        cmds.append(controller.GetOutputPort("rotor_accel_command").Eval(cctx).copy())
-    x, energy, u = np.array(xs), np.array(es), np.array(us)
-    return _report(result, X, model, flown, disturbance, ts, x, energy, u, np.array(cmds),
+    log = fly(controller, flown, result.x[0, :model.n_x], tf,
+              max(2, int(round(tf * rate_hz)) + 1), disturbance=disturbance,
+              accel=flown.max_rotor_accel, accuracy=accuracy)
+    return _report(result, X, (model, planned, flown), disturbance, log,
                    time.perf_counter() - start, end_tol)
 
 
-def _report(result, X, model, flown, disturbance, ts, x, energy, u, cmds, seconds, end_tol):
-    """The flown flight as a Result with the tracking report; ``X`` the planned states."""
+def _report(result, X, vehicles, disturbance, log, seconds, end_tol):
+    """The flown flight as a Result with the tracking report; ``X`` the planned states,
+    ``vehicles`` (model, planned, flown), ``log`` the harness's time series."""
+    model, planned, flown = vehicles
+    ts, x, energy, u, cmds = log.t, log.x, log.energy, log.applied, log.command
     pos = list(model.position)
     plan_pos = X.vector_values(ts)[pos].T
     tracking = np.linalg.norm(x[:, pos] - plan_pos, axis=1)
@@ -263,12 +243,15 @@ def _report(result, X, model, flown, disturbance, ts, x, energy, u, cmds, second
         plan_at_rotor_limit_fraction=at_limit,
         disturbance=dataclasses.asdict(disturbance), flown_mass_kg=float(flown.m),
         tracking_error_m=tracking.tolist(), planned=result.to_dict())
+    report.update(flown_clearance(result.problem, planned, model, ts, x))
+    breach = report.get("flown_world_breach")
     return Result(
         t=ts, state_names=list(model.state_names) + ["energy_J"],
         x=np.column_stack([x, energy]), input_names=list(model.input_names), u=u,
         input_interpolation="first_order_hold", energy_J=realized, tf_s=float(ts[-1]),
-        success=terminal <= end_tol, solver="tvlqr (closed loop)",
-        solver_status=f"tracked {ts[-1]:g} s, end {terminal:.3g} m from the planned end",
+        success=terminal <= end_tol and not breach, solver="tvlqr (closed loop)",
+        solver_status=f"tracked {ts[-1]:g} s, end {terminal:.3g} m from the planned end"
+        + (f"; {breach}" if breach else ""),
         iterations=None, solve_time_s=seconds, vehicle=result.vehicle,
         method="closed loop tracking", problem=dict(result.problem),
         verification=dict(terminal_position_error_m=terminal,
@@ -299,6 +282,7 @@ def summary(r: Result) -> str:
         f"tracking error {e['max_tracking_error_m'] * 100:.2f} cm",
         f"rotor limits   active {e['time_at_rotor_limit_s']:.2f} s; top rotor speed "
         f"{e['max_rotor_speed_rad_s']:.1f} rad/s",
+        *world_lines(e, r.problem.get("world")),
         f"simulation     {r.solve_time_s:.2f} s",
         *([f"hint           the plan rides the rotor-speed limit at "
            f"{100 * e['plan_at_rotor_limit_fraction']:.0f} % of its knots, leaving the "

@@ -1,0 +1,78 @@
+"""The flown path against the problem's world (floor, geofence, obstacles).
+
+A closed loop does not fly the plan exactly (wind, model error, a start offset), so the
+world the plan keeps at its knots is checked again on the flown path: for each world term
+(:mod:`drake_energy.problems.world`) its least margin [m] (>= 0: kept; the obstacles' and
+geofence's margins include the problem's clearance), where and when; the least distance of
+the vehicle's centre to any obstacle surface [m]; and whether any term is broken by more
+than :data:`WORLD_TOL_M` (the verification's clearance tolerance): such a flight failed.
+"""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import numpy as np
+
+from ..problems.world import Obstacles, World
+
+WORLD_TOL_M = 1e-3  # a flown path may break a world term by this much [m]
+
+
+def flown_clearance(problem: dict, vehicle, model, t, x, tol: float = WORLD_TOL_M) -> dict:
+    """Report fields of the flown path ``x`` (N, n_x) at times ``t`` (N,) in the world of
+    ``problem`` (a result's problem dict; no world or an empty one: {}).  Per term
+    ``flown_<term>_min_margin_m``, ``flown_<term>_closest`` (label) and
+    ``flown_<term>_closest_time_s``; with obstacles ``flown_min_clearance_m`` (distance to
+    the nearest surface), ``flown_min_clearance_obstacle`` and
+    ``flown_required_clearance_m``; ``flown_world_kept`` and ``flown_world_breach`` (one
+    line, or None).  ``vehicle``: the planned one (its radius sets the default
+    clearance)."""
+    if not problem.get("world"):
+        return {}
+    world = World.from_dict(problem["world"])
+    if world.is_empty:
+        return {}
+    host = SimpleNamespace(world=world, vehicle=vehicle, model=model,
+                           start=problem.get("start"), goal=problem.get("goal"))
+    t, P = np.asarray(t, float), np.asarray(x, float)[:, list(model.position)]
+    fields, breaches = {}, []
+    for term in world.terms(host):
+        M = term.margins(P)
+        k, j = np.unravel_index(int(np.argmin(M)), M.shape)
+        least = float(M[k, j])
+        fields.update({f"flown_{term.name}_min_margin_m": least,
+                       f"flown_{term.name}_closest": term.labels[j],
+                       f"flown_{term.name}_closest_time_s": float(t[k])})
+        if isinstance(term, Obstacles):
+            D = np.column_stack([o.distance(P) for o in term.obstacles])
+            fields.update(flown_min_clearance_m=float(D.min()),
+                          flown_min_clearance_obstacle=term.labels[int(np.argmin(D.min(axis=0)))],
+                          flown_required_clearance_m=term.c)
+        if least < -tol:
+            kept = f" (clearance {term.c:g} m)" if hasattr(term, "c") else ""
+            breaches.append(f"{term.broken[j]} by {-least:.3g} m at t = {t[k]:.2f} s{kept}")
+    fields.update(flown_world_kept=not breaches,
+                  flown_world_breach="the flown path is " + "; ".join(breaches)
+                  if breaches else None)
+    return fields
+
+
+def world_lines(report: dict, world: dict | None) -> list:
+    """The summary's lines of the flown path in the world (none for an empty world)."""
+    world = world or {}
+    parts = []
+    if "flown_floor_min_margin_m" in report:
+        lowest = world["floor"] + report["flown_floor_min_margin_m"]
+        parts.append(f"floor z >= {world['floor']:g} m (lowest {lowest:.3f} m)")
+    if "flown_geofence_min_margin_m" in report:
+        parts.append(f"geofence, {report['flown_geofence_min_margin_m']:.3f} m inside the "
+                     "clearance")
+    lines = [f"world          flown: {'; '.join(parts)}"] if parts else []
+    if "flown_min_clearance_m" in report:
+        n = len(world.get("obstacles") or [])
+        lines.append(f"clearance      flown, {n} obstacle{'s' if n > 1 else ''}: least "
+                     f"{report['flown_min_clearance_m']:.3f} m (required "
+                     f"{report['flown_required_clearance_m']:.3f} m) from the "
+                     f"{report['flown_min_clearance_obstacle']}")
+    return lines

@@ -1,0 +1,102 @@
+"""The closed-loop simulation harness that the tracking and the baseline share.
+
+:func:`fly` composes a controller (a LeafSystem with input ``state`` and a rotor-acceleration
+output, sampled every ``controller.period`` s) with the flown vehicle in a Drake Diagram:
+
+* with a :class:`~drake_energy.params.Disturbance`: ``systems.build_disturbed_flight_diagram``
+  (the flown vehicle with a wind input, its gusts, the rotor limits, the motors and the
+  energy meter), the start shifted by the disturbance's initial offset;
+* without one: ``systems.build_flight_diagram`` (the nominal vehicle, motors and meter; the
+  command is applied as it is).
+
+The state, the energy, the applied and the commanded rotor accelerations are logged by
+Drake's ``LogVectorOutput`` at ``samples`` equally spaced times on [0, tf] (periodic publish
+events, which also end the integrator's steps there) and returned as a :class:`FlightLog`.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
+from pydrake.systems.framework import DiagramBuilder, LeafSystem
+from pydrake.systems.primitives import LogVectorOutput
+
+from ..models import model_of
+from ..params import Disturbance
+from ..systems import build_disturbed_flight_diagram, build_flight_diagram, disturbance_wind
+
+
+@dataclass(frozen=True)
+class FlightLog:
+    """The logged time series of a closed-loop flight: times ``t`` (N,) [s], states ``x``
+    (N, n_x), the meter's ``energy`` (N,) [J], the ``applied`` rotor accelerations (after
+    the rotor limits) and the controller's ``command`` (N, n_u) [rad/s^2], and the wall
+    time of the simulation ``seconds``."""
+
+    t: np.ndarray
+    x: np.ndarray
+    energy: np.ndarray
+    applied: np.ndarray
+    command: np.ndarray
+    seconds: float
+
+
+def fly(controller: LeafSystem, vehicle, x0, tf: float, samples: int, *,
+        disturbance: Disturbance | None = None, accel: float | None = None,
+        accuracy: float = 1e-6, command: str = "rotor_accel_command") -> FlightLog:
+    """Fly ``vehicle`` (the flown one: a disturbance's errors already applied) from the
+    state ``x0`` for ``tf`` s under ``controller`` (its output port ``command``) and log
+    ``samples`` times on [0, tf].  ``disturbance``: its wind and gusts, its initial offset
+    and the rotor limits (``accel``: the acceleration bound [rad/s^2]); None: the nominal
+    Diagram, no limits.  Runge-Kutta 3, error-controlled (``accuracy``), its largest step
+    the controller's period."""
+    start = time.perf_counter()
+    model = model_of(vehicle)
+    builder = DiagramBuilder()
+    if disturbance is None:
+        flight, parts = build_flight_diagram(vehicle)
+        accel_input = "rotor_accel"
+    else:
+        flight, parts = build_disturbed_flight_diagram(
+            vehicle, wind=disturbance_wind(disturbance, tf), accel=accel)
+        accel_input = "rotor_accel_command"
+    builder.AddNamedSystem("flight", flight)
+    builder.AddNamedSystem("controller", controller)
+    builder.Connect(flight.GetOutputPort("state"), controller.get_input_port(0))
+    builder.Connect(controller.GetOutputPort(command), flight.GetInputPort(accel_input))
+    period = tf / (samples - 1)
+    ports = dict(x=flight.GetOutputPort("state"), energy=flight.GetOutputPort("energy"),
+                 command=controller.GetOutputPort(command))
+    if flight.HasOutputPort("rotor_accel"):
+        ports["applied"] = flight.GetOutputPort("rotor_accel")
+    loggers = {k: LogVectorOutput(port, builder, period) for k, port in ports.items()}
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    ResetIntegratorFromFlags(simulator, "runge_kutta3", controller.period)
+    simulator.get_mutable_integrator().set_target_accuracy(accuracy)
+    context = simulator.get_mutable_context()
+    x0 = np.array(x0, float)
+    if disturbance is not None:
+        x0[list(model.position)] += np.asarray(disturbance.initial_offset,
+                                               float)[:model.dimension]
+    parts["quad"].GetMyMutableContextFromRoot(context).SetContinuousState(x0)
+    simulator.Initialize()
+    # The controllers sample at t = 0 in the first step, after the initial publish: log
+    # t = 0 again once that sample is taken (the command flown from t = 0, not the held
+    # initial value).
+    simulator.AdvanceTo(0.0)
+    for logger in loggers.values():
+        logger.FindMutableLog(context).Clear()
+    diagram.ForcedPublish(context)
+    simulator.AdvanceTo(tf)
+    logs = {k: logger.FindLog(context) for k, logger in loggers.items()}
+    if abs(logs["x"].sample_times()[-1] - tf) > 1e-9 * max(1.0, tf):
+        diagram.ForcedPublish(context)  # the last periodic sample fell just past tf
+    data = {k: log.data().T.copy() for k, log in logs.items()}
+    data.setdefault("applied", data["command"])
+    return FlightLog(t=logs["x"].sample_times().copy(), x=data["x"],
+                     energy=data["energy"][:, 0], applied=data["applied"],
+                     command=data["command"], seconds=time.perf_counter() - start)

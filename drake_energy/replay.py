@@ -43,10 +43,12 @@ class QuadrotorGeometry(LeafSystem):
     def __init__(self, scene_graph: SceneGraph, rotor_arms=(0.0, np.pi / 2, np.pi,
                                                             3 * np.pi / 2),
                  arm: float = 0.175, prop_radius: float = 0.12, name: str = "quadrotor",
-                 scale: float = 1.0, alpha: float = 1.0):
+                 scale: float = 1.0, alpha: float = 1.0, color: Rgba = BODY):
         """``scale``: the drone is drawn this many times its size [-] (see
         :func:`drone_scale`), so that it stays readable on a long flight; ``alpha`` its
-        opacity (a planned flight shown as a ghost beside the flown one)."""
+        opacity (a planned flight shown as a ghost beside the flown one); ``color`` its
+        body's (each flight of a replay its own, the colour of its path).  Its frames are
+        named after ``name``, so several drones in one MeshCat scene stay apart."""
         super().__init__()
         self.alpha = float(alpha)
         self.source_id = scene_graph.RegisterSource(f"drake_energy_{name}")
@@ -55,9 +57,9 @@ class QuadrotorGeometry(LeafSystem):
         self.arm = arm
         self.rotor_arms = tuple(rotor_arms)
         self.body_frame = scene_graph.RegisterFrame(self.source_id,
-                                                    GeometryFrame("quadrotor_body"))
+                                                    GeometryFrame(f"{name}_body"))
         k = scale
-        self._add(scene_graph, self.body_frame, "body", Box(0.12 * k, 0.12 * k, 0.05 * k), BODY)
+        self._add(scene_graph, self.body_frame, "body", Box(0.12 * k, 0.12 * k, 0.05 * k), color)
         for j, angle in enumerate(self.rotor_arms):
             X = RigidTransform(RotationMatrix.MakeZRotation(angle)) @ RigidTransform(
                 [arm / 2, 0, 0])
@@ -66,7 +68,7 @@ class QuadrotorGeometry(LeafSystem):
         self.prop_frames = []
         for j in range(len(self.rotor_arms)):
             frame = scene_graph.RegisterFrame(self.source_id, self.body_frame,
-                                              GeometryFrame(f"propeller{j + 1}"))
+                                              GeometryFrame(f"{name}_propeller{j + 1}"))
             color = MOTOR1 if j == 0 else OTHER
             self._add(scene_graph, frame, f"prop{j + 1}",
                       Box(2 * prop_radius, 0.025 * k, 0.006 * k), color)
@@ -218,7 +220,8 @@ def _record(results: list, meshcat: Meshcat, *, realtime: bool, record: bool,
         model = result_model(r)
         geometry = builder.AddSystem(QuadrotorGeometry(
             scene_graph, model.rotor_arms, name=f"quadrotor{i}", scale=scale,
-            alpha=0.3 if r.extra.get("ghost") else 1.0))
+            alpha=0.3 if r.extra.get("ghost") else 1.0,
+            color=PATH_COLORS[i % len(PATH_COLORS)] if len(results) > 1 else BODY))
         source = builder.AddSystem(TrajectorySource(pose_trajectory(r, spin_scale)))
         builder.Connect(source.get_output_port(0), geometry.get_input_port(0))
         builder.Connect(geometry.get_output_port(0),
@@ -434,6 +437,8 @@ def hud_html(results, scale: float) -> str:
     legend.append(swatch.format(_css(MOTOR1), "motor 1") + " &nbsp; "
                   + swatch.format(_css(START), "start") + " &nbsp; "
                   + swatch.format(_css(GOAL), "goal")
+                  + (" &nbsp; " + swatch.format(_css(OBSTACLE), "obstacles")
+                     if ((p or {}).get("world") or {}).get("obstacles") else "")
                   + (f" &nbsp; drone drawn {scale:.1f}x" if scale > 1.0 else ""))
     data = json.dumps([_readout_table(r) for r in results])
     return (HUD_TEMPLATE.replace("__TITLE__", html.escape(title))

@@ -190,3 +190,19 @@ def test_writing_a_page_announces_no_server(page, tmp_path):
                           capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0
     assert "listening" not in proc.stdout + proc.stderr and "http" not in proc.stdout
+
+
+def test_each_flight_of_a_replay_has_its_own_drone(page):
+    # Two flights used to register the same frames (quadrotor_body, propeller1..4): the
+    # second drone overwrote the first.  Each now has its own frames and body colour.
+    from pydrake.geometry import Meshcat
+
+    from drake_energy.replay import PATH_COLORS, replay
+    d, _ = page
+    r = Result.load(d / "r.json")
+    meshcat = Meshcat()
+    replay([r, r], meshcat=meshcat, realtime=False, record=False)
+    for i in (0, 1):
+        assert meshcat.HasPath(f"/drake/visualizer/quadrotor{i}_body")
+        assert meshcat.HasPath(f"/drake/visualizer/quadrotor{i}_propeller4")
+    assert PATH_COLORS[0] != PATH_COLORS[1]

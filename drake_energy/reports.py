@@ -164,7 +164,7 @@ def _ganchaudhuri_sweeps(out: Path) -> list[str]:
 
 def _baseline_rows(results) -> list[str]:
     """The closed-loop sliding-mode baseline against the scenario-1 optimum (Sect. IV-A)."""
-    from .baseline import simulate_baseline
+    from .flight.baseline import simulate_baseline
     from .vehicle_files import phantom2
     optimum = next((r for c, r in results if c.name == "scenario 1 [4,5,6]"), None)
     b = simulate_baseline(phantom2())
@@ -176,7 +176,7 @@ def _baseline_rows(results) -> list[str]:
             f"{extra} |",
             f"| end | | {b.solver_status} |", "",
             "Our roll/pitch gains differ from the printed ones (those diverge in this model); "
-            "see `drake_energy/baseline.py` for every reading."]
+            "see `drake_energy/flight/baseline.py` for every reading."]
 
 
 def reproduce(paper: str, out, *, quick: bool = False, progress: bool = True) -> Path:

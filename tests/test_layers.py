@@ -15,7 +15,7 @@ LAYERS = [
     {"models", "vehicle_files"},  # one module per vehicle model; vehicle files
     {"systems", "problems", "results", "solvers"},  # Drake systems, declarations, solvers
     {"transcription", "verify", "scenarios", "missions"},  # programs, checks, cases
-    {"indirect", "thrust_torque", "baseline", "flight"},  # other methods; flying it
+    {"indirect", "thrust_torque", "flight"},  # other methods; flying it (flight/)
     {"pipeline"},  # solve orchestration
     {"sweep", "plots", "replay", "reports", "exports"},  # studies and presentation
     {"cli", "__init__"},  # the top

@@ -175,24 +175,28 @@ def test_flown_clearance_of_a_synthetic_path_names_the_broken_term():
                  obstacles=[dict(kind="sphere", centre=[2.0, 1.0, 2.5], radius=0.5)])
     problem = dict(world=world, start=[0.0, 0.0, 0.0], goal=[4.0, 0.0, 5.0])
     f = flown_clearance(problem, phantom2(), model, t, x)
-    assert f["flown_floor_min_margin_m"] == pytest.approx(-0.002)
-    assert f["flown_floor_closest_time_s"] == 0.0
+    # 2 mm below the floor at take-off: on the ground, which the simulation does not model
+    assert f["flown_floor_sink_on_ground_m"] == pytest.approx(0.002)
+    assert f["flown_floor_min_margin_m"] > 0.05 and f["flown_world_kept"] is True
     assert f["flown_geofence_min_margin_m"] == pytest.approx(1.0 - 0.002 - 0.3)  # z >= -1
     assert f["flown_geofence_closest"] == "the geofence wall z = -1 m"
     # the path passes (2, 0, 2.5) at t = 5 s: 1 m from the centre, 0.5 m from the surface
     assert f["flown_min_clearance_m"] == pytest.approx(0.5, abs=1e-5)
     assert f["flown_obstacles_min_margin_m"] == pytest.approx(0.5 - 0.3, abs=1e-5)
     assert f["flown_min_clearance_obstacle"] == "sphere at (2, 1, 2.5) r 0.5"
-    assert f["flown_world_kept"] is False
-    assert f["flown_world_breach"] == ("the flown path is below the floor at z = 0 m by 0.002 m"
-                                       " at t = 0.00 s")
     lines = world_lines(f, world)
-    assert lines[0] == ("world          flown: floor z >= 0 m (lowest -0.002 m); geofence, "
-                        "0.698 m inside the clearance")
+    assert lines[0].startswith("world          flown: floor z >= 0 m (lowest 0.0")
+    assert "sank 0.002 m on the ground" in lines[0] and "geofence, 0.698 m inside" in lines[0]
     assert lines[1].startswith("clearance      flown, 1 obstacle: least 0.500 m (required "
                                "0.300 m) from the sphere")
+    # airborne, a dip through the floor is a breach, named in one line
+    x[40:45, 4] = -0.01
+    f = flown_clearance(problem, phantom2(), model, t, x)
+    assert f["flown_world_kept"] is False
+    assert f["flown_world_breach"] == ("the flown path is below the floor at z = 0 m by 0.01 m"
+                                       " at t = 4.00 s")
     # within the 1 mm tolerance the world is kept; an empty world reports nothing
-    x[:, 4] += 0.0015
+    x[40:45, 4] = -0.0009
     assert flown_clearance(problem, phantom2(), model, t, x)["flown_world_kept"] is True
     assert flown_clearance(dict(world=dict(floor=None)), phantom2(), model, t, x) == {}
 

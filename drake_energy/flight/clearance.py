@@ -17,11 +17,26 @@ import numpy as np
 from ..problems.world import Obstacles, World
 
 WORLD_TOL_M = 1e-3  # a flown path may break a world term by this much [m]
+AIRBORNE_M = 0.05  # above the floor by this much [m], the vehicle has left the ground
+
+
+def _airborne(P: np.ndarray, floor: float) -> np.ndarray:
+    """Samples between the first and the last time the path is AIRBORNE_M above the floor.
+    Before and after, a real vehicle rests on the ground; the simulation has no ground
+    contact, so a vehicle heavier than planned sinks through it at take-off (scenario 1
+    with +10 % mass: 4.9 cm), which is not a flight through the floor."""
+    up = np.nonzero(P[:, -1] > floor + AIRBORNE_M)[0]
+    mask = np.zeros(len(P), bool)
+    if len(up):
+        mask[up[0]:up[-1] + 1] = True
+    return mask
 
 
 def flown_clearance(problem: dict, vehicle, model, t, x, tol: float = WORLD_TOL_M) -> dict:
     """Report fields of the flown path ``x`` (N, n_x) at times ``t`` (N,) in the world of
-    ``problem`` (a result's problem dict; no world or an empty one: {}).  Per term
+    ``problem`` (a result's problem dict; no world or an empty one: {}).  The floor counts
+    while airborne (:func:`_airborne`); the sink on the ground at take-off and landing is
+    reported as ``flown_floor_sink_on_ground_m``.  Per term
     ``flown_<term>_min_margin_m``, ``flown_<term>_closest`` (label) and
     ``flown_<term>_closest_time_s``; with obstacles ``flown_min_clearance_m`` (distance to
     the nearest surface), ``flown_min_clearance_obstacle`` and
@@ -39,6 +54,11 @@ def flown_clearance(problem: dict, vehicle, model, t, x, tol: float = WORLD_TOL_
     fields, breaches = {}, []
     for term in world.terms(host):
         M = term.margins(P)
+        if term.name == "floor":
+            ground = ~_airborne(P, world.floor)
+            if ground.any():
+                fields["flown_floor_sink_on_ground_m"] = float(max(0.0, -M[ground].min()))
+            M = np.where(ground[:, None], np.inf, M) if (~ground).any() else M
         k, j = np.unravel_index(int(np.argmin(M)), M.shape)
         least = float(M[k, j])
         fields.update({f"flown_{term.name}_min_margin_m": least,
@@ -64,7 +84,10 @@ def world_lines(report: dict, world: dict | None) -> list:
     parts = []
     if "flown_floor_min_margin_m" in report:
         lowest = world["floor"] + report["flown_floor_min_margin_m"]
-        parts.append(f"floor z >= {world['floor']:g} m (lowest {lowest:.3f} m)")
+        sink = report.get("flown_floor_sink_on_ground_m", 0.0)
+        parts.append(f"floor z >= {world['floor']:g} m (lowest {lowest:.3f} m airborne"
+                     + (f"; sank {sink:.3f} m on the ground, which the simulation does not "
+                        "model" if sink > WORLD_TOL_M else "") + ")")
     if "flown_geofence_min_margin_m" in report:
         parts.append(f"geofence, {report['flown_geofence_min_margin_m']:.3f} m inside the "
                      "clearance")

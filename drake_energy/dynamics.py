@@ -15,6 +15,7 @@ from pydrake import math as drake_math
 
 from .params import Battery, EnergyCoefficients, MotorParams, Vehicle
 
+
 def sin(v):
     """sin for float, AutoDiffXd and Expression alike."""
     return drake_math.sin(v)
@@ -110,6 +111,34 @@ def allocation_inverse(vehicle: Vehicle) -> np.ndarray:
     return np.linalg.inv(forward)
 
 
+def rotor_allocation(arms, spins, vehicle) -> np.ndarray:
+    """The 4 x n matrix from n squared rotor speeds [rad^2/s^2] to (T, tau_phi, tau_theta,
+    tau_psi) [N, N m] of rotors at the ends of arms of length ``ell`` at body-frame angles
+    ``arms`` [rad] turning ``spins`` (+1 counter-clockwise): T = kb sum q, tau_phi =
+    l kb sum sin(arm) q, tau_theta = -l kb sum cos(arm) q, tau_psi = kt sum spin q.  For the
+    quadrotor's arms (0, pi/2, pi, 3 pi/2) and spins (+1, -1, +1, -1) it is the matrix of
+    :func:`thrust_torques` (the inverse of :func:`allocation_inverse`)."""
+    kb, kt, ell = vehicle.kappa_b, vehicle.kappa_tau, vehicle.airframe.ell
+    arms = np.asarray(arms, float)
+    sin_, cos_ = np.sin(arms), np.cos(arms)
+    sin_[np.abs(sin_) < 1e-12], cos_[np.abs(cos_) < 1e-12] = 0.0, 0.0  # exact zeros on axes
+    return np.vstack([np.full(len(arms), kb), ell * kb * sin_, -ell * kb * cos_,
+                      kt * np.asarray(spins, float)])
+
+
+def wrench(squares, allocation: np.ndarray):
+    """(T, tau_phi, tau_theta, tau_psi) = ``allocation`` @ squared rotor speeds, for any
+    rotor count and scalar type (the zero entries of the matrix are skipped)."""
+    return tuple(sum((c * q for c, q in zip(row, squares) if c != 0.0), 0.0)
+                 for row in allocation)
+
+
+def gyroscopic_speed(ws, spins):
+    """Net rotor speed sum spin_j w_j [rad/s] of the rotors' gyroscopic term (w1 - w2 + w3 -
+    w4 for the quadrotor)."""
+    return sum((s * w for s, w in zip(spins, ws)), 0.0)
+
+
 def rotor_power(w, a, c: EnergyCoefficients):
     """Electrical power of one motor [W], eq. (7): e*i expanded in w [rad/s], a [rad/s^2]."""
     return (c.c1 + w * (c.c2 + w * (c.c3 + w * (c.c4 + w * c.c5)))
@@ -117,7 +146,7 @@ def rotor_power(w, a, c: EnergyCoefficients):
 
 
 def total_power(ws, accels, c: EnergyCoefficients):
-    """Sum of the motors' electrical power [W] (four, or two for the planar model)."""
+    """Sum of the motors' electrical power [W], one term per rotor (``vehicle.n_rotors``)."""
     total = 0.0
     for w, a in zip(ws, accels):
         total = total + rotor_power(w, a, c)

@@ -16,21 +16,33 @@ from .errors import InputError
 from .results import Result
 
 EARTH_RADIUS_M = 6378137.0  # WGS84 equatorial radius [m]; local flat-earth offsets
-UNITS = {"x": "m", "y": "m", "z": "m", "vx": "m/s", "vy": "m/s", "vz": "m/s",
-         "phi": "rad", "theta": "rad", "psi": "rad", "phi_dot": "rad/s",
-         "theta_dot": "rad/s", "psi_dot": "rad/s", "energy_J": "J", "power_W": "W",
-         "T": "N", "tau_phi": "N m", "tau_theta": "N m", "tau_psi": "N m",
-         "ax": "m/s^2", "ay": "m/s^2", "az": "m/s^2", "yaw": "rad", "t": "s"}
+# Every state and input takes its unit from the result's model (``Model.state_units``,
+# ``Model.input_units``); these are the columns an export adds itself.
+DENSE_UNITS = {"t": "s", "energy_J": "J", "power_W": "W"}
+SETPOINT_UNITS = {"t": "s", "x": "m", "y": "m", "z": "m", "vx": "m/s", "vy": "m/s",
+                  "vz": "m/s", "ax": "m/s^2", "ay": "m/s^2", "az": "m/s^2", "yaw": "rad"}
 
 
-def _unit(name: str) -> str:
-    if name in UNITS:
-        return UNITS[name]
-    if name.startswith("w"):
-        return "rad/s"
-    if name.startswith("a"):
-        return "rad/s^2"
-    return "-"
+def units(result: Result) -> dict:
+    """Name -> SI unit of every column of a dense export of ``result``: its model's states
+    and inputs (an OCP-II result's thrust and torques from that formulation), time, energy
+    and power."""
+    from .models import find_model
+    table = {}
+    model = find_model(result)
+    if model is not None:
+        table.update(model.units)
+    if result.problem.get("inputs") == "thrust-torque":
+        from .thrust_torque import INPUT_NAMES, INPUT_UNITS
+        table.update(zip(INPUT_NAMES, INPUT_UNITS))
+    table.update(DENSE_UNITS)
+    return table
+
+
+def _units(result: Result, names) -> list:
+    """The unit of each name ("-" where neither the model nor the export knows one)."""
+    table = units(result)
+    return [table.get(n, "-") for n in names]
 
 
 def sample_times(result: Result, rate: float) -> np.ndarray:
@@ -81,12 +93,12 @@ def setpoints(result: Result, rate: float) -> dict:
     return {k: out[k] for k in order}
 
 
-def write_table(columns: dict, path, header: str) -> None:
-    """CSV: the column names, then two ``#`` lines (the units of each column and
+def write_table(columns: dict, path, header: str, units: list) -> None:
+    """CSV: the column names, then two ``#`` lines (the ``units`` of each column and
     ``header``), then the rows.  Reads with ``numpy.genfromtxt(path, delimiter=",",
     names=True)`` and ``pandas.read_csv(path, comment="#")``."""
     names = list(columns)
-    units = ", ".join(f"{n} [{_unit(n)}]" for n in names)
+    units = ", ".join(f"{n} [{u}]" for n, u in zip(names, units))
     data = np.column_stack([columns[n] for n in names])
     np.savetxt(path, data, delimiter=",", comments="", fmt="%.10g",
                header=",".join(names) + f"\n# units: {units}\n# {header}")
@@ -123,21 +135,21 @@ def mission_lines(result: Result, rate: float, home) -> list:
 
 def _write_dense_csv(result: Result, path, rate: float, header: str, home) -> int:
     cols = dense(result, rate)
-    write_table(cols, path, header)
+    write_table(cols, path, header, _units(result, cols))
     return len(cols["t"])
 
 
 def _write_dense_npz(result: Result, path, rate: float, header: str, home) -> int:
     cols = dense(result, rate)
     with open(path, "wb") as f:  # np.savez would append .npz to a name without it
-        np.savez(f, **cols, units=np.array([_unit(n) for n in cols]),
+        np.savez(f, **cols, units=np.array(_units(result, cols)),
                  names=np.array(list(cols)), header=np.array(header))
     return len(cols["t"])
 
 
 def _write_setpoints(result: Result, path, rate: float, header: str, home) -> int:
     cols = setpoints(result, rate)
-    write_table(cols, path, header)
+    write_table(cols, path, header, [SETPOINT_UNITS[n] for n in cols])
     return len(cols["t"])
 
 

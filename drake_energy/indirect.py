@@ -24,7 +24,7 @@ import numpy as np
 from pydrake.symbolic import Jacobian, Variable
 
 from . import dynamics as dyn
-from .models import get_model
+from .models import get_model, require
 from .errors import InputError
 from .problems import FixedTime, PlanarProblem
 from .results import Result
@@ -265,9 +265,7 @@ class Indirect:
 
 
 def _check_problem(problem):
-    if not isinstance(problem, PlanarProblem):
-        raise InputError("--method indirect is the planar method of morbidi2021; use a "
-                         "planar vehicle (planar-morbidi2021)")
+    require(problem.vehicle, "indirect", "--method indirect")
     if problem.terminal_weight is None:
         raise InputError("--method indirect needs the terminal penalty (it has no equality "
                          "constraints); drop --hard-terminal")
@@ -466,8 +464,8 @@ def _finalize(result: Result, problem, verify: bool) -> Result:
 
 def certifiable(problem) -> bool:
     """Whether :func:`certificate` applies: morbidi2021's planar problem with a terminal
-    penalty (the form Algorithm 1 solves)."""
-    return isinstance(problem, PlanarProblem) and problem.terminal_weight is not None
+    penalty (the form Algorithm 1 solves), of a model that supports it."""
+    return "indirect" in problem.model.supports and problem.terminal_weight is not None
 
 
 def _alpha_continuation(problem, o: IndirectOptions, verify: bool) -> Result:

@@ -185,7 +185,7 @@ class Vehicle(_RotorLimits):
     radius: float | None = None  # bounding radius about the centre [m] (None: arm + propeller)
 
     model_name = "quadrotor3d"  # class constant: drake_energy.models.quadrotor3d
-    n_rotors = 4
+    n_rotors = 4  # class constant: rotors of the model (a subclass of another model changes it)
 
     @property
     def m(self) -> float:
@@ -193,8 +193,8 @@ class Vehicle(_RotorLimits):
 
     @property
     def hover_speed_exact(self) -> float:
-        """Rotor speed [rad/s] at which 4 kappa_b w^2 = m g."""
-        return math.sqrt(self.m * self.g / (4.0 * self.kappa_b))
+        """Rotor speed [rad/s] at which n_rotors kappa_b w^2 = m g."""
+        return math.sqrt(self.m * self.g / (self.n_rotors * self.kappa_b))
 
     @property
     def hover_speed(self) -> float:
@@ -330,12 +330,12 @@ class PlanarVehicle(_RotorLimits):
     radius: float | None = None  # bounding radius about the centre [m] (None: d + propeller)
 
     model_name = "planar"  # class constant: drake_energy.models.planar
-    n_rotors = 2
+    n_rotors = 2  # class constant: the two rotor pairs of eq. (21)
 
     @property
     def hover_speed_exact(self) -> float:
-        """Rotor speed [rad/s] at which 2 c_f w^2 = M g."""
-        return math.sqrt(self.m * self.g / (2.0 * self.kappa_b))
+        """Rotor speed [rad/s] at which n_rotors c_f w^2 = M g."""
+        return math.sqrt(self.m * self.g / (self.n_rotors * self.kappa_b))
 
     @property
     def hover_speed(self) -> float:

@@ -33,7 +33,7 @@ def rigid_body_system(model: Model):
     """The TemplateSystem of a vehicle model: rotor speeds are states, accelerations inputs.
 
     Ports: input ``rotor_accel`` (n_u); outputs ``state`` (n_x, the model's names) and
-    ``rotor_speed`` (n_u) [rad/s].  The vehicle travels through ``_construct_copy``.  One
+    ``rotor_speed`` (n_rotors) [rad/s].  The vehicle travels through ``_construct_copy``.  One
     template per model, made on first use.
     """
     if model.name in _TEMPLATES:
@@ -44,7 +44,7 @@ def rigid_body_system(model: Model):
         class Impl(LeafSystem_[T]):
             __doc__ = (f"{model.doc}; input rotor accelerations [rad/s^2] ({model.n_u}); "
                        f"outputs state ({model.n_x}: {' '.join(model.state_names)}) and "
-                       f"rotor_speed ({model.n_u}) [rad/s].")
+                       f"rotor_speed ({model.n_rotors}) [rad/s].")
 
             def _construct(self, vehicle, converter=None):
                 LeafSystem_[T].__init__(self, converter)
@@ -52,7 +52,8 @@ def rigid_body_system(model: Model):
                 self.DeclareVectorInputPort("rotor_accel", model.n_u)
                 state_index = self.DeclareContinuousState(model.n_x)
                 self.DeclareStateOutputPort("state", state_index)
-                self.DeclareVectorOutputPort("rotor_speed", model.n_u, self._calc_rotor_speed,
+                self.DeclareVectorOutputPort("rotor_speed", model.n_rotors,
+                                             self._calc_rotor_speed,
                                              prerequisites_of_calc={self.xc_ticket()})
 
             def _construct_copy(self, other, converter=None):
@@ -86,7 +87,7 @@ def _positive(p):
 @TemplateSystem.define("BldcMotors_")
 def BldcMotors_(T):
     class Impl(LeafSystem_[T]):
-        """The vehicle's n identical BLDC motors (n = 4, or 2 planar), eqs. (1)-(3) of
+        """The vehicle's n = n_rotors identical BLDC motors, eqs. (1)-(3) of
         morbidi2016, (23)-(25) of morbidi2021 (direct feedthrough).
 
         Inputs ``rotor_speed`` [rad/s] and ``rotor_accel`` [rad/s^2] (n each); outputs
@@ -321,7 +322,8 @@ class FlownQuadrotor(LeafSystem_[float]):
         self.DeclareVectorInputPort("wind", 3)
         index = self.DeclareContinuousState(self.model.n_x)
         self.DeclareStateOutputPort("state", index)
-        self.DeclareVectorOutputPort("rotor_speed", self.model.n_u, self._calc_rotor_speed,
+        self.DeclareVectorOutputPort("rotor_speed", self.model.n_rotors,
+                                     self._calc_rotor_speed,
                                      prerequisites_of_calc={self.xc_ticket()})
         self._air = {}
 

@@ -20,12 +20,14 @@ from pydrake.trajectories import PiecewisePolynomial
 
 from . import dynamics as dyn
 from .errors import InputError
+from .models import require
 from .params import Vehicle, theorem1_bounds
 from .problems import FreeTime, Problem
 from .results import Result
 from .transcription import E_REF, SolveOptions, Transcription
 
 INPUT_NAMES = ("T", "tau_phi", "tau_theta", "tau_psi")
+INPUT_UNITS = ("N", "N m", "N m", "N m")
 _EPS = 100.0  # [rad^2/s^2]: w = sqrt(q + eps) keeps the cost smooth where a rotor stops (below)
 
 
@@ -119,6 +121,7 @@ def recover_rotors(t, V, vehicle: Vehicle, samples: int = 2001) -> dict:
 
 def solve_thrust_torque(problem: Problem, options: SolveOptions | None = None) -> Result:
     """Solve OCP-II (free end time, thrust/torque inputs) and report the recovered rotors."""
+    require(problem.vehicle, "thrust-torque", "--inputs thrust-torque")
     options = options or SolveOptions(knots=61)
     if not isinstance(problem.time, FreeTime):
         raise InputError("--inputs thrust-torque solves the open-final-time problem; "

@@ -13,7 +13,7 @@ PLANAR_DEFAULT = dict(start=(0.0, 0.0), goal=(0.0, 10.0), tf=2.2)  # morbidi2021
 
 def build_problem(args):
     """Problem and SolveOptions from parsed arguments (raises InputError)."""
-    from ..models import model_of
+    from ..models import model_of, require
     from ..transcription import SolveOptions
     from ..vehicle_files import get_vehicle
 
@@ -30,6 +30,10 @@ def build_problem(args):
                            max_iterations=args.max_iter, time_limit_s=args.time_limit,
                            print_level=5 if args.verbose else 0, progress=_Progress(),
                            max_knots=max(args.max_knots, args.knots))
+    if args.method == "indirect":  # formulations that fit only some models: models.require
+        require(vehicle, "indirect", "--method indirect")
+    if args.inputs == "thrust-torque":
+        require(vehicle, "thrust-torque", "--inputs thrust-torque")
     if model_of(vehicle).dimension == 2:
         if args.drag is not None or args.wind is not None:
             raise InputError("--drag and --wind are for 3D vehicles; the planar vehicle has "
@@ -41,9 +45,6 @@ def build_problem(args):
 def _problem(args, vehicle):
     """The 3D hover-to-hover problem (morbidi2016 scenario 1 without --goal)."""
     from ..problems import Problem
-    if args.method == "indirect":
-        raise InputError("--method indirect is morbidi2021's planar method; use "
-                         "--vehicle planar-morbidi2021 (or --method collocation)")
     if args.hard_terminal or args.terminal_hover:
         raise InputError("--hard-terminal and --terminal-hover are for the planar vehicle; "
                          "3D flights always end in hover, imposed exactly")
@@ -66,9 +67,6 @@ def _planar_problem(args, vehicle):
     if args.min_time:
         raise InputError("--min-time is for the 3D problem; the planar problem (morbidi2021) "
                          "has fixed or free end time")
-    if args.inputs != "rotor-accel":
-        raise InputError("--inputs thrust-torque is the 3D OCP-II; the planar model has "
-                         "rotor-acceleration inputs")
     time_mode = _time_mode(args, default_tf=PLANAR_DEFAULT["tf"])
     return PlanarProblem(vehicle=vehicle, goal=_point(args.goal, PLANAR_DEFAULT["goal"]),
                          time=time_mode, start=_point(args.start, PLANAR_DEFAULT["start"]),

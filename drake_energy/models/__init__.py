@@ -1,7 +1,8 @@
 """Vehicle models, one module each: state layout, dynamics, boundary states, flatness guess,
 replay pose and figure layout (:class:`~drake_energy.models.base.Model`).
 
-A vehicle names its model (``vehicle.model_name``); :func:`model_of` finds it.  Every module
+A vehicle names its model (``vehicle.model_name``); :func:`model_of` finds it, and
+:func:`require` refuses a formulation its model does not declare in ``supports``.  Every module
 of this package that defines a ``MODEL`` registers it, so a new model is one module here
 plus its vehicle preset (see DESIGN.md, "A new model").
 """
@@ -11,10 +12,12 @@ from __future__ import annotations
 import importlib
 import pkgutil
 
-from .base import Model, get_model, model_of, register, registered
+from .base import (FORMULATIONS, Model, find_model, get_model, model_of, register,
+                   registered, require)
 
 for _info in pkgutil.iter_modules(__path__):
     if _info.name != "base":
         register(importlib.import_module(f"{__name__}.{_info.name}").MODEL)
 
-__all__ = ["Model", "get_model", "model_of", "register", "registered"]
+__all__ = ["FORMULATIONS", "Model", "find_model", "get_model", "model_of", "register",
+           "registered", "require"]

@@ -21,7 +21,11 @@ class Model:
     replayed body.  ``rotor_arms`` are the body-frame angles [rad] of the rotor arms and
     ``rotor_spins`` the propellers' turning directions (+1 counter-clockwise), for the
     replay.  ``histories`` are the panels of its state-history figure (title, state names);
-    ``path`` the position names of its path figure.
+    ``path`` the position names of its path figure.  ``state_units`` and ``input_units`` are
+    the SI unit of each state and input ("m", "m/s", "rad", "rad/s", "rad/s^2", "N", "N m"),
+    in the order of the names (the exports' unit line).  ``supports`` names the formulations
+    of :data:`FORMULATIONS` that fit only some models and that this one flies (checked by
+    :func:`require`).
     """
 
     name: str
@@ -39,8 +43,25 @@ class Model:
     rotor_spins: tuple
     histories: tuple
     path: tuple
+    state_units: tuple  # SI unit of each state, e.g. "m", "m/s", "rad", "rad/s"
+    input_units: tuple  # SI unit of each input, e.g. "rad/s^2"
+    supports: frozenset = frozenset()  # names in FORMULATIONS this model flies
     doc: str = ""
     input_label: str = "rotor acceleration [rad/s^2]"
+
+    def __post_init__(self):
+        for names, units, what in ((self.state_names, self.state_units, "state"),
+                                   (self.input_names, self.input_units, "input")):
+            if len(units) != len(names):
+                raise ValueError(f"model '{self.name}': {len(names)} {what} names but "
+                                 f"{len(units)} {what} units")
+        unknown = set(self.supports) - set(FORMULATIONS)
+        if unknown:
+            raise ValueError(f"model '{self.name}' supports unknown formulations "
+                             f"{sorted(unknown)}; known: {', '.join(FORMULATIONS)}")
+        if len(self.rotor_arms) != self.n_rotors or len(self.rotor_spins) != self.n_rotors:
+            raise ValueError(f"model '{self.name}': {self.n_rotors} rotor speeds but "
+                             f"{len(self.rotor_arms)} arms and {len(self.rotor_spins)} spins")
 
     @property
     def n_x(self) -> int:
@@ -49,6 +70,17 @@ class Model:
     @property
     def n_u(self) -> int:
         return len(self.input_names)
+
+    @property
+    def n_rotors(self) -> int:
+        """Number of rotors: the rotor-speed states of the slice ``rotors``."""
+        return len(range(self.n_x)[self.rotors])
+
+    @property
+    def units(self) -> dict:
+        """Name -> SI unit of every state and input."""
+        return dict(zip(self.state_names + self.input_names,
+                        self.state_units + self.input_units))
 
     @property
     def dimension(self) -> int:
@@ -69,6 +101,16 @@ class Model:
         x[self.rotors] = vehicle.hover_speed
         return x
 
+
+# The formulations that fit only some models: flag-free description and what to use instead.
+FORMULATIONS = {
+    "thrust-torque": ("ganchaudhuri's 3D OCP-II (thrust and torques as inputs)",
+                      "use a 3D quadrotor such as q1 (or --inputs rotor-accel)"),
+    "baseline": ("morbidi2016's 3D quadrotor controller",
+                 "use a quadrotor such as phantom2"),
+    "indirect": ("morbidi2021's planar method (Algorithm 1)",
+                 "use --vehicle planar-morbidi2021 (or --method collocation)"),
+}
 
 _MODELS: dict[str, Model] = {}
 
@@ -95,6 +137,34 @@ def get_model(name: str) -> Model:
 def model_of(vehicle) -> Model:
     """The model of a vehicle (its ``model_name``)."""
     return get_model(vehicle.model_name)
+
+
+def require(vehicle, formulation: str, flag: str | None = None) -> Model:
+    """The vehicle's model, if it flies ``formulation`` (a name in :data:`FORMULATIONS`);
+    else InputError, one line naming the flag (or the formulation), the vehicle and its
+    model.  The one place that checks which formulation fits which model."""
+    model = model_of(vehicle)
+    if formulation not in FORMULATIONS:
+        raise ValueError(f"unknown formulation '{formulation}'; known: "
+                         + ", ".join(FORMULATIONS))
+    if formulation not in model.supports:
+        what, instead = FORMULATIONS[formulation]
+        fits = ", ".join(sorted(n for n, m in _MODELS.items() if formulation in m.supports))
+        raise InputError(f"{flag or formulation} is {what}; vehicle '{vehicle.name}' flies "
+                         f"the {model.name} model (models that fly it: {fits or 'none'}); "
+                         + instead)
+    return model
+
+
+def find_model(result) -> Model | None:
+    """The model a result was computed with: its problem's ``model``, else the one with the
+    most states whose state names begin the result's; None if no known model fits."""
+    name = result.problem.get("model") if isinstance(result.problem, dict) else None
+    if name in _MODELS:
+        return _MODELS[name]
+    fits = [m for m in _MODELS.values()
+            if list(result.state_names[:m.n_x]) == list(m.state_names)]
+    return max(fits, key=lambda m: m.n_x) if fits else None
 
 
 def smoothstep7(s):

@@ -10,6 +10,8 @@ from .base import Model, derivative, smoothstep7
 
 STATE_NAMES = ("x", "vx", "z", "vz", "theta", "theta_dot", "w_r", "w_l")
 INPUT_NAMES = ("a_r", "a_l")
+STATE_UNITS = ("m", "m/s", "m", "m/s", "rad", "rad/s", "rad/s", "rad/s")
+INPUT_UNITS = ("rad/s^2", "rad/s^2")
 
 
 def rhs(x, a, vehicle):
@@ -84,5 +86,6 @@ MODEL = Model(
     histories=(("position [m]", ("x", "z")), ("velocity [m/s]", ("vx", "vz")),
                ("pitch [rad]", ("theta",)), ("pitch rate [rad/s]", ("theta_dot",)),
                ("rotor speed [rad/s]", ("w_r", "w_l"))),
-    path=("x", "z"),
+    path=("x", "z"), state_units=STATE_UNITS, input_units=INPUT_UNITS,
+    supports=frozenset({"indirect"}),  # morbidi2021 Algorithm 1
     doc="8-state planar quadrotor of morbidi2021 eqs. (21)-(22)")

@@ -11,6 +11,8 @@ from .base import Model, derivative, smoothstep7
 STATE_NAMES = ("x vx y vy z vz phi phi_dot theta theta_dot psi psi_dot "
                "w1 w2 w3 w4").split()
 INPUT_NAMES = ("a1", "a2", "a3", "a4")
+STATE_UNITS = ("m", "m/s") * 3 + ("rad", "rad/s") * 3 + ("rad/s",) * 4
+INPUT_UNITS = ("rad/s^2",) * 4
 
 
 def rhs(x, a, vehicle):
@@ -30,12 +32,12 @@ def rhs(x, a, vehicle):
     return np.array(body + [a[0], a[1], a[2], a[3]])
 
 
-def flat_guess(problem, tf: float, samples: int = 401):
-    """A dynamically consistent guess from differential flatness (position and yaw).
+def flat_body(problem, tf: float, samples: int = 401):
+    """The rigid body of a flatness guess (position and yaw), for any rotor layout.
 
-    Position and yaw follow a septic rest-to-rest profile; thrust, attitude, torques and
-    rotor speeds follow from eq. (4) (gyroscopic rotor terms neglected), rotor
-    accelerations by differentiation.  Returns ``t`` (M), ``x`` (M, 16), ``u`` (M, 4), SI.
+    Position and yaw follow a septic rest-to-rest profile; thrust, attitude and torques
+    follow from eq. (4) (gyroscopic rotor terms neglected).  Returns ``t`` (M), the 12
+    rigid-body states ``z`` (M, 12) and ``wrench`` (4, M): thrust [N] and torques [N m].
     """
     v = problem.vehicle
     af = v.airframe
@@ -58,13 +60,24 @@ def flat_guess(problem, tf: float, samples: int = 401):
     u2 = (af.I_x * ddphi - (af.I_y - af.I_z) * dth * dpsi) / af.ell
     u3 = (af.I_y * ddth - (af.I_z - af.I_x) * dphi * dpsi) / af.ell
     u4 = af.I_z * ddpsi - (af.I_x - af.I_y) * dphi * dth
-    torques = np.vstack([thrust, af.ell * u2, af.ell * u3, u4])
-    squares = (dyn.allocation_inverse(v) @ torques).T
+    wrench = np.vstack([thrust, af.ell * u2, af.ell * u3, u4])
+    z = np.column_stack([pos[:, 0], vel[:, 0], pos[:, 1], vel[:, 1], pos[:, 2], vel[:, 2],
+                         phi, dphi, theta, dth, yaw, dpsi])
+    return t, z, wrench
+
+
+def flat_guess(problem, tf: float, samples: int = 401):
+    """A dynamically consistent guess from differential flatness (position and yaw).
+
+    The rigid body of :func:`flat_body`; rotor speeds from its thrust and torques by eq.
+    (2), rotor accelerations by differentiation.  Returns ``t`` (M), ``x`` (M, 16), ``u``
+    (M, 4), SI.
+    """
+    v = problem.vehicle
+    t, z, wrench = flat_body(problem, tf, samples)
+    squares = (dyn.allocation_inverse(v) @ wrench).T
     w = np.sqrt(np.clip(squares, 0.0, v.w_max**2))
-    a = derivative(w, t)
-    x = np.column_stack([pos[:, 0], vel[:, 0], pos[:, 1], vel[:, 1], pos[:, 2], vel[:, 2],
-                         phi, dphi, theta, dth, yaw, dpsi, w])
-    return t, x, a
+    return t, np.column_stack([z, w]), derivative(w, t)
 
 
 def world_pose(col: dict) -> dict:
@@ -84,5 +97,6 @@ MODEL = Model(
                ("attitude [rad]", ("phi", "theta", "psi")),
                ("attitude rate [rad/s]", ("phi_dot", "theta_dot", "psi_dot")),
                ("rotor speed [rad/s]", ("w1", "w2", "w3", "w4"))),
-    path=("x", "y", "z"),
+    path=("x", "y", "z"), state_units=STATE_UNITS, input_units=INPUT_UNITS,
+    supports=frozenset({"thrust-torque", "baseline"}),  # OCP-II, the sliding-mode baseline
     doc="16-state quadrotor of morbidi2016 eq. (9)")

@@ -207,6 +207,17 @@ def test_indirect_free_time_finds_the_direct_free_optimum():
     path = i.extra["end_time_path"]
     assert abs(path[-1]["dJ_dT"]) < 0.02 * abs(path[0]["dJ_dT"])  # reduced gradient ~ 0
     assert i.energy_J < TABLE[1].free[1]
+    assert i.verification["checks"]["end_time_stationary"]
+
+
+def test_a_free_end_time_stopped_at_its_bound_is_no_success():
+    """The secant on T stopped by its time budget at T_min (Case 2, where energy still falls
+    by ~1 kJ/s): the end-time condition fails, so the result cannot say success."""
+    from drake_energy.indirect import IndirectOptions
+    r = solve_indirect(scenarios.planar_case(2, "free"), IndirectOptions(max_seconds=2.0))
+    v = r.verification
+    assert r.tf_s == pytest.approx(2.2) and v["end_time_dJ_dT_J_s"] < -100
+    assert not v["checks"]["end_time_stationary"] and not r.success
 
 
 @pytest.mark.fast

@@ -93,6 +93,30 @@ class FreeTime(_Mode):
     def __post_init__(self):
         _check_time_range(self.tf_min, self.tf_max)
 
+    def check(self, flight, tol) -> tuple[dict, dict]:
+        """Within the bounds and, where the method reports dJ*/dT [J/s] (the indirect
+        method's secant on T; a direct solve's end time is a decision variable of a
+        converged KKT point), stationary in T: |dJ*/dT| <= END_TIME_SENSITIVITY J / T in
+        the interior, or the bound active with the sign that holds it there."""
+        fields, checks = super().check(flight, tol)
+        g = flight.result.extra.get("dJ_dT")
+        if g is None:
+            return fields, checks
+        T, J = flight.result.tf_s, flight.result.objective_J or flight.result.energy_J
+        slack = END_TIME_SENSITIVITY * abs(J) / T
+        at_lo, at_hi = T <= self.tf_min * (1 + 1e-6), T >= self.tf_max * (1 - 1e-6)
+        ok = (g >= -slack if at_lo else True) and (g <= slack if at_hi else True) and (
+            at_lo or at_hi or abs(g) <= slack)
+        fields.update(end_time_dJ_dT_J_s=float(g), end_time_dJ_dT_allowed_J_s=slack)
+        checks["end_time_stationary"] = bool(ok)
+        return fields, checks
+
+
+# |dJ*/dT| T / J allowed at a free end time: a 1 % longer flight may change J by 0.1 %
+# (morbidi2021 Table II, indirect: Cases 1, 3, 4 at 0.011, 0.027, 0.084; Case 2 stopped by
+# its time budget at 2.38 s: 1.33)
+END_TIME_SENSITIVITY = 0.1
+
 
 @dataclass(frozen=True)
 class FixedEnergy(_Mode):

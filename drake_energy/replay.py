@@ -106,18 +106,13 @@ def _columns(result: Result, model, t) -> dict:
 
 
 def result_model(result: Result):
-    """The model a result was computed with (its problem's ``model``, else found from its
-    state names)."""
-    from .models import get_model, registered
-    name = result.problem.get("model") if isinstance(result.problem, dict) else None
-    if name in registered():
-        return get_model(name)
-    for candidate in registered():
-        model = get_model(candidate)
-        if list(result.state_names[:model.n_x]) == list(model.state_names):
-            return model
-    raise InputError("replay needs a result of a known model (states "
-                     + " ".join(result.state_names) + ")")
+    """The model a result was computed with (:func:`drake_energy.models.find_model`)."""
+    from .models import find_model
+    model = find_model(result)
+    if model is None:
+        raise InputError("replay needs a result of a known model (states "
+                         + " ".join(result.state_names) + ")")
+    return model
 
 
 def pose_trajectory(result: Result, spin_scale: float = 0.02,

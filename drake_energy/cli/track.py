@@ -88,10 +88,11 @@ def _baseline_comparison(r, d, flown, vehicle) -> str:
     time: its energy and end error against the tracked optimum."""
     from ..flight.baseline import simulate_baseline
     from ..flight.tracking import planned_vehicle
+    from ..models import require
     p = r.problem
-    if p.get("model") != "quadrotor3d":
-        raise InputError("--baseline is morbidi2016's 3D controller; this result is planar")
-    b = simulate_baseline(planned_vehicle(r, vehicle), tuple(p["goal"]), tf=r.tf_s,
+    planned = planned_vehicle(r, vehicle)
+    require(planned, "baseline", "--baseline")
+    b = simulate_baseline(planned, tuple(p["goal"]), tf=r.tf_s,
                           psi_d=p.get("goal_yaw", 0.0), disturbance=d)
     err = b.verification["terminal_position_error_m"]
     saved = b.energy_J - flown.energy_J

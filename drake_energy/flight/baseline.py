@@ -44,7 +44,7 @@ from pydrake.systems.framework import LeafSystem
 
 from .. import dynamics as dyn
 from ..errors import InputError
-from ..models import get_model, model_of
+from ..models import get_model, require
 from ..params import Disturbance, Vehicle
 from ..results import Result
 from .harness import fly
@@ -200,9 +200,7 @@ def simulate_baseline(vehicle: Vehicle, goal=(4.0, 5.0, 6.0), *, tf: float = 20.
     model error as ``drake-energy track`` (the controller keeps the nominal vehicle's
     parameters; the flown vehicle has the errors).
     """
-    if model_of(vehicle) is not MODEL:
-        raise InputError("the sliding-mode baseline is morbidi2016's 3D quadrotor controller; "
-                         "use a quadrotor such as phantom2")
+    require(vehicle, "baseline", "the sliding-mode baseline")
     if not (isinstance(tf, (int, float)) and math.isfinite(tf) and tf > 0):
         raise InputError(f"--tf must be a positive number of seconds, got {tf}")
     goal = tuple(float(c) for c in goal)

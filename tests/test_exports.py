@@ -1,5 +1,6 @@
 """Trajectories out: the result's interpolants are the transcription's own (Drake's
-ReconstructStateTrajectory), and the CSV / NPZ / setpoint / QGC mission exports sample them."""
+ReconstructStateTrajectory), and the CSV / NPZ / setpoint (ENU, NED) / QGC WPL mission / QGC
+.plan exports sample them."""
 
 import math
 
@@ -64,7 +65,7 @@ def test_csv_samples_at_the_knots_are_the_knot_values(s1, tmp_path, capsys):
     lines = out.read_text().splitlines()
     assert lines[0].startswith("t,x,vx,y,")
     assert "x [m]" in lines[1] and "w1 [rad/s]" in lines[1] and "power_W [W]" in lines[1]
-    assert lines[2].startswith("# drake_energy export: phantom2")
+    assert lines[2].startswith("# drake_energy export: phantom2, morbidi2016 scenario 1")
     data = np.genfromtxt(out, delimiter=",", names=True, comments="#")
     assert data.dtype.names[0] == "t"
     np.testing.assert_allclose(data["t"], r.t, atol=1e-9)
@@ -95,35 +96,209 @@ def test_npz_and_setpoints(s1, tmp_path):
     assert np.max(np.abs(dv[2:-2] - s["az"][2:-2])) < 2e-3
 
 
-@pytest.mark.fast
-def test_mission_file_loads_in_pymavlink(s1, tmp_path):
+def _enu(lat, lon, alt, home):
+    """East, north, up [m] of a latitude, longitude [deg], altitude [m] from ``home``."""
+    north = math.radians(lat - home[0]) * 6378137.0
+    east = math.radians(lon - home[1]) * 6378137.0 * math.cos(math.radians(home[0]))
+    return np.array([east, north, alt])
+
+
+def _metres(wp, home):
+    """East, north, up [m] of a mission item from ``home`` (lat, lon, alt)."""
+    return _enu(wp.x, wp.y, wp.z, home)
+
+
+def _compass_gap(a, b):
+    """|a - b| on the compass [deg]."""
+    return abs((a - b + 180.0) % 360.0 - 180.0)
+
+
+@pytest.fixture(scope="module")
+def north(tmp_path_factory):
+    """A flight from rest facing east (yaw 0) to [0, 5, 2] facing north (psi = pi/2), inside
+    a geofence, solved by the CLI (~2 s): ``(path, result)``."""
+    path = tmp_path_factory.mktemp("north") / "north.json"
+    assert main(["solve", "--goal", "0", "5", "2", "--goal-yaw", "1.5707963", "--tf", "8",
+                 "--knots", "31", "--geofence", "-2", "2", "-1", "6", "-1", "4",
+                 "--out", str(path)]) == 0
+    return path, Result.load(path)
+
+
+HOME = (48.8584, 2.2945, 35.0)
+
+
+def _mission(path, tmp_path, *args):
     from pymavlink import mavwp  # a test extra
-    r, path = s1
-    out = tmp_path / "s1.waypoints"
-    home = (48.8584, 2.2945, 35.0)
-    assert main(["export", str(path), "--format", "mission", "--rate", "1", "--home",
-                 *map(str, home), "--out", str(out)]) == 0
+    out = tmp_path / "m.waypoints"
+    assert main(["export", str(path), "--format", "mission", "--home", *map(str, HOME),
+                 *args, "--out", str(out)]) == 0
     loader = mavwp.MAVWPLoader()
-    assert loader.load(str(out)) == 22  # home + 21 waypoints at 1 Hz over 20 s
-    first, last = loader.wp(0), loader.wp(21)
-    assert (first.x, first.y, first.z) == pytest.approx(home)
-    assert last.command == 16 and last.frame == 3  # NAV_WAYPOINT, relative altitude
-    # back to metres: the goal [4, 5, 6] m east / north / up of home
-    north = math.radians(last.x - home[0]) * 6378137.0
-    east = math.radians(last.y - home[1]) * 6378137.0 * math.cos(math.radians(home[0]))
-    assert (east, north, last.z) == pytest.approx((4.0, 5.0, 6.0), abs=0.01)
-    assert last.param4 == pytest.approx(45.0, abs=1e-3)  # yaw [deg]
+    n = loader.load(str(out))
+    return [loader.wp(i) for i in range(n)]
+
+
+@pytest.mark.fast
+def test_mission_file_loads_in_pymavlink(s1, tmp_path, capsys):
+    r, path = s1
+    items = _mission(path, tmp_path)
+    assert f"{len(items)} mission items" in capsys.readouterr().out
+    home, takeoff = items[0], items[1]
+    assert (home.x, home.y, home.z) == pytest.approx(HOME)
+    assert home.command == 16 and home.frame == 0  # absolute altitude
+    # home, take-off, then waypoints and speed changes
+    assert takeoff.command == 22 and takeoff.frame == 3
+    assert set(w.command for w in items[2:]) == {16, 178}
+    waypoints = [w for w in items[2:] if w.command == 16]
+    speeds = [w for w in items[2:] if w.command == 178]
+    assert items[2].command == 178  # the first leg's speed is set before it is flown
+    assert takeoff.z == pytest.approx(waypoints[0].z)  # to the first waypoint's altitude
+    assert np.allclose(_metres(takeoff, HOME)[:2], 0.0, atol=1e-3)  # above the start
+    assert all(w.frame == 3 and w.param2 == 0.5 for w in waypoints)  # relative alt, 0.5 m
+    for s in speeds:
+        assert s.frame == 2 and s.param1 == 1 and 0 < s.param2 < 2.0  # ground speed [m/s]
+    # speeds are carried where they change: the slow first leg, then the cruise
+    assert len(speeds) >= 2 and max(s.param2 for s in speeds) > 0.4
+    # thinned: consecutive waypoints at least the acceptance radius apart, not every 20 ms
+    p = np.array([_metres(w, HOME) for w in waypoints])
+    gaps = np.linalg.norm(np.diff(p, axis=0), axis=1)
+    assert np.linalg.norm(p[0]) >= 0.5 - 1e-3 and np.all(gaps >= 0.5 - 1e-3)
+    assert 10 < len(waypoints) < 30  # a path of ~9 m
+    # the last waypoint is the goal [4, 5, 6] m east / north / up of home
+    np.testing.assert_allclose(p[-1], (4.0, 5.0, 6.0), atol=0.01)
+    # compass headings: the start faces east (yaw 0), the goal yaw pi/4 is north-east
+    assert takeoff.param4 == pytest.approx(90.0, abs=1e-3)
+    assert waypoints[-1].param4 == pytest.approx(45.0, abs=1e-3)
+
+
+@pytest.mark.fast
+def test_mission_headings_are_compass_headings(north, tmp_path):
+    path, r = north
+    items = _mission(path, tmp_path, "--acceptance-radius", "1")
+    waypoints = [w for w in items if w.command == 16][1:]
+    assert _compass_gap(items[1].param4, 90.0) < 1e-3  # at the start it faces east
+    assert _compass_gap(waypoints[-1].param4, 0.0) < 1e-3  # at the goal, north: heading 0
+    p = np.array([_metres(w, HOME) for w in waypoints])
+    assert np.all(np.linalg.norm(np.diff(p, axis=0), axis=1) >= 1.0 - 1e-3)
+    np.testing.assert_allclose(p[-1], (0.0, 5.0, 2.0), atol=0.01)
+    # the yaw turns from east to north (psi 0 -> pi/2): the headings go from 90 to 0
+    assert all(_compass_gap(w.param4, 45.0) <= 46.0 for w in waypoints)
+
+
+@pytest.mark.fast
+def test_plan_file_has_qgcs_fields_the_missions_items_and_the_geofence(north, tmp_path):
+    import json
+    path, r = north
+    out = tmp_path / "n.plan"
+    assert main(["export", str(path), "--format", "plan", "--home", *map(str, HOME),
+                 "--out", str(out)]) == 0
+    plan = json.loads(out.read_text())
+    assert (plan["fileType"], plan["version"], plan["groundStation"]) == (
+        "Plan", 1, "QGroundControl")
+    m = plan["mission"]
+    assert m["version"] == 2 and m["vehicleType"] == 2 and "firmwareType" in m
+    assert m["plannedHomePosition"] == pytest.approx(list(HOME))
+    assert 0 < m["hoverSpeed"] == m["cruiseSpeed"] < 5
+    for i, it in enumerate(m["items"], start=1):
+        assert it["type"] == "SimpleItem" and it["doJumpId"] == i and it["autoContinue"]
+        assert len(it["params"]) == 7
+        if it["frame"] == 3:
+            assert it["Altitude"] == it["params"][6] and it["AltitudeMode"] == 1
+            assert "AMSLAltAboveTerrain" in it
+    # the WPL mission's items after home, the same waypoints
+    wpl = _mission(path, tmp_path)
+    assert [it["command"] for it in m["items"]] == [w.command for w in wpl[1:]]
+    for it, w in zip(m["items"], wpl[1:]):
+        assert it["frame"] == w.frame
+        np.testing.assert_allclose(it["params"], [w.param1, w.param2, w.param3, w.param4,
+                                                  w.x, w.y, w.z], rtol=0, atol=1e-8)
+    # the geofence x in [-2, 2], y in [-1, 6] m as an inclusion polygon
+    fence = plan["geoFence"]
+    assert fence["version"] == 2 and fence["circles"] == []
+    (poly,) = fence["polygons"]
+    assert poly["inclusion"] is True
+    corners = {tuple(np.round(_enu(lat, lon, 0.0, HOME)[:2], 3))
+               for lat, lon in poly["polygon"]}
+    assert corners == {(-2.0, -1.0), (2.0, -1.0), (2.0, 6.0), (-2.0, 6.0)}
+    assert plan["rallyPoints"] == {"version": 2, "points": []}
+
+
+@pytest.mark.fast
+def test_plan_without_a_geofence_has_no_polygon(s1, tmp_path):
+    import json
+    r, path = s1
+    out = tmp_path / "s1.plan"
+    assert main(["export", str(path), "--format", "plan", "--out", str(out)]) == 0
+    assert json.loads(out.read_text())["geoFence"]["polygons"] == []
+
+
+@pytest.mark.fast
+def test_ned_setpoints_are_the_enu_ones_turned(s1, tmp_path):
+    r, path = s1
+    files = {}
+    for frame in ("enu", "ned"):
+        files[frame] = tmp_path / f"{frame}.csv"
+        assert main(["export", str(path), "--format", "setpoints", "--frame", frame,
+                     "--rate", "10", "--out", str(files[frame])]) == 0
+    header = files["ned"].read_text().splitlines()[2]
+    assert "frame NED (x north, y east, z down; yaw from north, clockwise)" in header
+    assert "frame ENU" in files["enu"].read_text().splitlines()[2]
+    enu, ned = (np.genfromtxt(files[f], delimiter=",", names=True, comments="#")
+                for f in ("enu", "ned"))
+    for p in ("", "v", "a"):
+        np.testing.assert_array_equal(ned[p + "x"], enu[p + "y"])
+        np.testing.assert_array_equal(ned[p + "y"], enu[p + "x"])
+        np.testing.assert_array_equal(ned[p + "z"], -enu[p + "z"])
+    np.testing.assert_allclose(ned["yaw"], math.pi / 2 - enu["yaw"], atol=1e-9)
+    assert ned["yaw"][-1] == pytest.approx(math.pi / 4)  # north-east either way
+    assert ned["z"][-1] == pytest.approx(-6.0, abs=1e-6)
+
+
+@pytest.mark.fast
+def test_every_table_says_its_frame_and_an_unnamed_flight_its_start_and_goal(north,
+                                                                            tmp_path):
+    path, r = north
+    assert not r.problem.get("name")
+    for fmt in ("csv", "setpoints"):
+        out = tmp_path / f"n.{fmt}"
+        assert main(["export", str(path), "--format", fmt, "--out", str(out)]) == 0
+        header = out.read_text().splitlines()[2]
+        assert header.startswith("# drake_energy export: phantom2, (0, 0, 0) -> (0, 5, 2) m, ")
+        assert ", ," not in header
+        assert header.endswith("frame ENU (x east, y north, z up; yaw from east, "
+                               "counter-clockwise)")
+    npz = tmp_path / "n.npz"
+    assert main(["export", str(path), "--format", "npz", "--out", str(npz)]) == 0
+    assert "frame ENU" in str(np.load(npz)["header"])
+
+
+@pytest.mark.fast
+def test_a_long_mission_is_warned_about_in_one_line(s1, tmp_path, capsys):
+    r, path = s1
+    out = tmp_path / "long.waypoints"
+    assert main(["export", str(path), "--format", "mission", "--acceptance-radius", "0.02",
+                 "--out", str(out)]) == 0
+    captured = capsys.readouterr()
+    n = len(out.read_text().splitlines()) - 1  # items: the lines after "QGC WPL 110"
+    assert n > 300 and f"{n} mission items" in captured.out
+    assert captured.err.count("\n") == 1
+    assert f"the mission holds {n} items, more than 300" in captured.err
+    # at the default radius: no warning
+    assert main(["export", str(path), "--format", "mission", "--out", str(out)]) == 0
+    assert capsys.readouterr().err == ""
 
 
 @pytest.mark.fast
 @pytest.mark.parametrize("args, message", [
     (["--rate", "0"], "--rate must be a positive number of Hz"),
     (["--format", "mission", "--home", "95", "0", "0"], "--home needs a latitude"),
+    (["--format", "plan", "--acceptance-radius", "0"], "--acceptance-radius must be a"),
+    (["--format", "csv", "--frame", "ned"], "--frame ned is for --format setpoints only"),
 ])
 def test_bad_export_options_are_one_line(s1, tmp_path, args, message, capsys):
     r, path = s1
     assert main(["export", str(path), *args, "--out", str(tmp_path / "o")]) == 2
-    assert message in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1
 
 
 def test_a_thrust_torque_result_plots_replays_exports_and_is_refused_by_track(tmp_path,

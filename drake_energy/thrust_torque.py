@@ -142,10 +142,16 @@ def solve_thrust_torque(problem: Problem, options: SolveOptions | None = None) -
         recovered_rotor_accel_max=float(np.abs(rec["a"]).max()), rotor_accel_limit=accel_bound,
         energy_full_model_J=rec["energy_full_model_J"],
         wall_time_s=time.perf_counter() - start)
+    checks = dict(rotor_speed=bool(rec["w"].max() <= v.w_max + 1.0))
+    if accel_bound is not None:
+        checks["rotor_accel"] = bool(np.abs(rec["a"]).max() <= accel_bound + 1.0)
     result.verification = dict(
         note="OCP-II has no rotor states; the recovered rotor speeds and accelerations are "
              "checked against the rotor limits instead of a re-simulation",
-        rotor_speed_within_limit=bool(rec["w"].max() <= v.w_max + 1.0),
-        rotor_accel_within_limit=(None if accel_bound is None
-                                  else bool(np.abs(rec["a"]).max() <= accel_bound + 1.0)))
+        rotor_speed_within_limit=checks["rotor_speed"],
+        rotor_accel_within_limit=checks.get("rotor_accel"), checks=checks,
+        passed=all(checks.values()))
+    # An optimum whose rotors leave their limits cannot be flown: no success (the paper's
+    # point against this formulation).
+    result.success = bool(result.solver_converged and all(checks.values()))
     return result

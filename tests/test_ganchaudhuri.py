@@ -69,9 +69,12 @@ def test_ocp2_thrust_torque_leaves_the_rotor_limits(tmp_path):
 
     from drake_energy.cli import main
     out = tmp_path / "m4_ocp2.json"
+    # The optimum cannot be flown (its rotors leave their limits): no success, exit 1.
     assert main(["solve", "--vehicle", "q1", "--goal", "40", "30", "20", "--free-time",
-                 "--inputs", "thrust-torque", "--knots", "31", "--out", str(out)]) == 0
+                 "--inputs", "thrust-torque", "--knots", "31", "--out", str(out)]) == 1
     d = json.loads(out.read_text())
+    assert d["solver_converged"] and not d["success"]
+    assert d["verification"]["checks"] == dict(rotor_speed=False, rotor_accel=False)
     energy, tf = scenarios.GANCHAUDHURI_TABLE3["M4"][1]["q1"]
     # Cheaper and faster than OCP-I (paper: 9346.9 J in 6.5 s vs 9896.8 J in 6.9 s) because
     # the recovered rotors leave their limits (Fig. 5).

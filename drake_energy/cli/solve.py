@@ -224,4 +224,13 @@ def _solve_thrust_torque(args, problem, options) -> int:
     from ..thrust_torque import solve_thrust_torque
     r = solve_thrust_torque(problem, options)
     print(thrust_torque_summary(r))
-    return _finish(args, r, f"the solver did not converge (status {r.solver_status})")
+    why = f"the solver did not converge (status {r.solver_status})"
+    if r.solver_converged:
+        e, a = r.extra, r.extra["rotor_accel_limit"]
+        why = (f"the OCP-II optimum cannot be flown: its recovered rotors reach "
+               f"{e['recovered_rotor_speed_max']:.0f} rad/s (limit {e['rotor_speed_limit']:g})"
+               + (f" and {e['recovered_rotor_accel_max']:.0f} rad/s^2 (limit {a:g})"
+                  if a is not None else "")
+               + " (ganchaudhuri's point against thrust/torque inputs; --inputs rotor-accel "
+                 "keeps the rotors inside)")
+    return _finish(args, r, why)

@@ -26,3 +26,41 @@ def test_absurd_solves_are_refused_in_one_line(args, message, capsys):
     err = capsys.readouterr().err
     assert message in err and "Traceback" not in err, err
     assert len(err.strip().splitlines()) == 1
+
+
+def test_wind_without_drag_uses_the_reference_drag_and_says_so(tmp_path, capsys):
+    # Before, --wind alone planned in still air (the wind acts through the drag).
+    import json
+    out = tmp_path / "w.json"
+    code = main(["solve", "--goal", "2", "0", "1", "--tf", "4", "--knots", "11", "--wind", "3",
+                 "0", "0", "--out", str(out)])
+    err = capsys.readouterr().err
+    assert "uses the vehicle's reference drag 0.3 0.3 0.3 1/s" in err
+    assert code == 0, err
+    problem = json.loads(out.read_text())["problem"]
+    assert problem["drag"] == [0.3, 0.3, 0.3] and problem["wind"] == [3.0, 0.0, 0.0]
+    assert main(["solve", "--vehicle", "q1", "--goal", "2", "0", "1", "--tf", "4", "--wind",
+                 "3", "0", "0"]) == 2
+    assert "--wind acts through drag: give --drag" in capsys.readouterr().err
+
+
+def test_an_unwritable_out_is_refused_before_the_solve_and_a_failed_write_kept(
+        tmp_path, capsys, monkeypatch):
+    # /sys passes os.access for root; the path is now tried for real before any solve.
+    assert main(["solve", "--out", "/sys/drake_energy_x.json"]) == 2
+    assert "cannot write --out /sys/drake_energy_x.json" in capsys.readouterr().err
+    # a write that fails after the solve (disk full) keeps the result in a temporary file
+    from drake_energy.results import Result
+    save, calls = Result.save, []
+
+    def flaky(self, path):
+        calls.append(path)
+        if len(calls) == 1:
+            raise OSError(28, "No space left on device")
+        save(self, path)
+    monkeypatch.setattr(Result, "save", flaky)
+    assert main(["solve", "--goal", "1", "1", "1", "--tf", "4", "--knots", "11", "--out",
+                 str(tmp_path / "r.json")]) == 0
+    err = capsys.readouterr().err
+    assert "No space left on device" in err and "the result is saved in" in err
+    assert Result.load(calls[1]).success

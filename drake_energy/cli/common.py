@@ -84,6 +84,12 @@ def _writable(path, flag: str, *, directory: bool = False):
             not directory and p.is_dir()):
         raise InputError(f"cannot write {flag} {path}: not a writable "
                          f"{'folder' if directory else 'file'}")
+    if not directory and not p.exists():  # access() says yes to root on /sys and /proc:
+        try:  # create it, for real, and take it back
+            p.touch()
+            p.unlink()
+        except OSError as e:
+            raise InputError(f"cannot write {flag} {path}: {e.strerror or e}") from None
     return p
 
 
@@ -92,8 +98,17 @@ def _finish(args, result, why: str) -> int:
     if not result.success:
         print(f"drake-energy: error: {why}", file=sys.stderr)
     if args.out:
-        result.save(args.out)
-        print(f"wrote {args.out}" + ("" if result.success else " (marked success: false)"))
+        path = args.out
+        try:
+            result.save(path)
+        except OSError as e:  # checked before the solve, so the disk filled or it vanished
+            import tempfile
+            path = tempfile.NamedTemporaryFile(prefix="drake_energy_", suffix=".json",
+                                               delete=False).name
+            result.save(path)
+            print(f"drake-energy: error: cannot write --out {args.out} ({e.strerror or e}); "
+                  f"the result is saved in {path}", file=sys.stderr)
+        print(f"wrote {path}" + ("" if result.success else " (marked success: false)"))
     return 0 if result.success else 1
 
 

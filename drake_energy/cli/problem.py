@@ -39,7 +39,22 @@ def build_problem(args):
             raise InputError("--drag and --wind are for 3D vehicles; the planar vehicle has "
                              "its own drag (beta_x, beta_z) and still air")
         return _planar_problem(args, vehicle), options
-    return _problem(args, vehicle.in_air(drag=args.drag, wind=args.wind)), options
+    return _problem(args, vehicle.in_air(drag=_drag(args, vehicle), wind=args.wind)), options
+
+
+def _drag(args, vehicle):
+    """--drag; with --wind alone, the vehicle's reference drag (the drag track and baseline
+    fly in wind), said on stderr: without drag the wind would not act on the plan."""
+    if args.drag is not None or args.wind is None or not any(args.wind):
+        return args.drag
+    ref = tuple(vehicle.reference_drag)
+    if not any(ref):
+        raise InputError(f"--wind acts through drag: give --drag BX BY BZ [1/s] (vehicle "
+                         f"'{vehicle.name}' has no reference drag in its file)")
+    import sys
+    print("note: --wind without --drag: the plan uses the vehicle's reference drag "
+          + " ".join(f"{c:g}" for c in ref) + " 1/s", file=sys.stderr)
+    return ref
 
 
 def _problem(args, vehicle):

@@ -25,7 +25,8 @@ def test_zero_drag_and_still_air_reproduce_the_model_exactly():
     p = scenarios.scenario1()
     still = solve(p, SolveOptions(knots=21), verify=False)
     zero = solve(Problem(p.vehicle.in_air(drag=(0, 0, 0), wind=(0, 0, 0)), p.goal, p.time,
-                         goal_yaw=p.goal_yaw), SolveOptions(knots=21), verify=False)
+                         goal_yaw=p.goal_yaw, world=p.world), SolveOptions(knots=21),
+                 verify=False)  # (the same world: the paper's empty space)
     assert zero.energy_J == still.energy_J
 
 

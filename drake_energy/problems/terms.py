@@ -186,15 +186,8 @@ class RotorBoundsBetweenKnots(Term):
 
 @dataclass(frozen=True)
 class DrawnEnergy(Term):
-    """Drives that cannot regenerate: the battery pays each motor's e*i where positive.
-
-    Per-interval drawn energy D_k [kJ] = int sum_j max(0, e_j i_j) dt, one variable per
-    interval: the rotor speed is exactly quadratic and the acceleration linear inside an
-    interval (first-order hold), so each motor's power is a known polynomial there,
-    integrated by 8-point Gauss-Legendre of its smoothed positive part
-    (``dynamics.drawn_power``).  Evaluating max(0, p) only at the collocation points
-    (knots and midpoints) was exploited: bang-bang accelerations between knots hid
-    20-40 % of the drawn energy (morbidi2021 Case 1: 468 J against 612 J replayed).
+    """Drives that cannot regenerate: the battery pays each motor's e*i where positive,
+    integrated exactly per interval (``Transcription.add_drawn_energy`` says how and why).
     The objective and the budget then see the total (``tr.energy_final``); the net
     energy state stays what regeneration would net.
     """

@@ -563,10 +563,10 @@ def _result(problem, o, u, T, y, lam, J, info, seconds) -> Result:
                 options=dict(o.__dict__))
     info["rotor_bound_penalty_J"] = float(y[-1, 9])
     info["terminal_penalty_J"] = J - float(y[-1, 8]) - float(y[-1, 9])
-    return Result(
-        t=tau * T, state_names=list(m.state_names) + ["energy_J"], x=y[:, :9].copy(),
-        input_names=list(m.input_names), u=u_knots, input_interpolation="zero_order_hold",
-        energy_J=float(y[-1, 8]), tf_s=float(T), success=converged,
+    return Result.of_trajectory(
+        t=tau * T, state_names=m.state_names, x=y[:, :8], energy=y[:, 8],
+        input_names=m.input_names, u=u_knots, interpolation="zero_order_hold",
+        tf_s=float(T), success=converged,
         solver="indirect (Algorithm 1)",
         solver_status=f"{info['stop']} after {info['iterations']} iterations",
         iterations=info["iterations"], solve_time_s=seconds, vehicle=problem.vehicle.name,

@@ -53,6 +53,22 @@ class Result:
     xdot: np.ndarray | None = None  # d/dt of x at the knots (SI units per second)
     schema_version: int = SCHEMA_VERSION
 
+    @classmethod
+    def of_trajectory(cls, *, t, state_names, x, energy, input_names, u, interpolation: str,
+                      **fields) -> "Result":
+        """The one constructor of computed results (solves, the indirect method, closed-loop
+        flights): times ``t`` [s], states ``x`` (N, n) named ``state_names``, the energy
+        spent so far ``energy`` (N) [J] appended as the column ``energy_J``, inputs ``u``
+        (N, m) held by ``interpolation``; ``energy_J`` and ``tf_s`` are the last sample's
+        unless given; ``fields`` are the other fields (success, solver, status, ...)."""
+        t, energy = np.asarray(t, float), np.asarray(energy, float)
+        fields.setdefault("energy_J", float(energy[-1]))
+        fields.setdefault("tf_s", float(t[-1]))
+        return cls(t=t, state_names=list(state_names) + ["energy_J"],
+                   x=np.column_stack([np.asarray(x, float), energy]),
+                   input_names=list(input_names), u=np.asarray(u, float),
+                   input_interpolation=interpolation, **fields)
+
     def state(self, name: str) -> np.ndarray:
         """Knot values of one state by name."""
         return self.x[:, self.state_names.index(name)]

@@ -215,10 +215,9 @@ def simulate_baseline(vehicle: Vehicle, goal=(4.0, 5.0, 6.0), *, tf: float = 20.
     ts, x, energy, us = log.t, log.x, log.energy, log.command
     err = float(np.linalg.norm(x[-1, [0, 2, 4]] - np.array(goal)))
     seconds = time.perf_counter() - start
-    return Result(
-        t=ts, state_names=list(MODEL.state_names) + ["energy_J"],
-        x=np.column_stack([x, energy]), input_names=list(MODEL.input_names), u=us,
-        input_interpolation="first_order_hold", energy_J=float(energy[-1]), tf_s=float(tf),
+    return Result.of_trajectory(
+        t=ts, state_names=MODEL.state_names, x=x, energy=energy,
+        input_names=MODEL.input_names, u=us, interpolation="first_order_hold", tf_s=float(tf),
         success=err < 0.1, solver="sliding-mode baseline (closed loop)",
         solver_status=f"simulated {tf:g} s, final position error {err:.3g} m",
         iterations=None, solve_time_s=seconds, vehicle=vehicle.name, method="closed loop",

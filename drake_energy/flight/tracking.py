@@ -245,10 +245,10 @@ def _report(result, X, vehicles, disturbance, log, seconds, end_tol):
         tracking_error_m=tracking.tolist(), planned=result.to_dict())
     report.update(flown_clearance(result.problem, planned, model, ts, x))
     breach = report.get("flown_world_breach")
-    return Result(
-        t=ts, state_names=list(model.state_names) + ["energy_J"],
-        x=np.column_stack([x, energy]), input_names=list(model.input_names), u=u,
-        input_interpolation="first_order_hold", energy_J=realized, tf_s=float(ts[-1]),
+    return Result.of_trajectory(
+        t=ts, state_names=model.state_names, x=x, energy=energy,
+        input_names=model.input_names, u=u, interpolation="first_order_hold",
+        energy_J=realized,
         success=terminal <= end_tol and not breach, solver="tvlqr (closed loop)",
         solver_status=f"tracked {ts[-1]:g} s, end {terminal:.3g} m from the planned end"
         + (f"; {breach}" if breach else ""),

@@ -38,11 +38,9 @@ def extract(tr, result) -> Result:
     energy_objective = tr.problem.time.energy_objective
     objective = cost * E_REF if energy_objective else None
     costate = collocation_costate(tr, result, np.diff(t)) if result.is_success() else None
-    return Result(
-        t=np.asarray(t, float), state_names=tr.state_names + ["energy_J"],
-        x=np.column_stack([x, energy]), input_names=tr.input_names, u=u,
-        input_interpolation=tr.interpolation, energy_J=float(energy[-1]),
-        tf_s=float(t[-1]), success=bool(result.is_success()), solver=result.solver,
+    return Result.of_trajectory(
+        t=t, state_names=tr.state_names, x=x, energy=energy, input_names=tr.input_names, u=u,
+        interpolation=tr.interpolation, success=bool(result.is_success()), solver=result.solver,
         solver_status=result.status, iterations=result.iterations,
         solve_time_s=result.seconds, vehicle=tr.problem.vehicle.name, knots=N,
         method=tr.options.method, solver_name=SOLVER_NAMES[result.solver],

@@ -1,5 +1,20 @@
-"""The package's one exception type for problems a user can cause."""
+"""The package's one exception type for problems a user can cause, and reading the files
+users give (results, vehicles, scenes) with errors that name the file."""
+
+from pathlib import Path
 
 
 class InputError(ValueError):
     """Bad input: the message names the input and what is wrong with it (CLI exit 2)."""
+
+
+def read_document(path, what: str, parse, errors: tuple, language: str):
+    """``parse`` of the text of the ``what`` file ``path`` ("result", "vehicle"), or an
+    InputError saying that it does not exist or is not valid ``language``."""
+    p = Path(path)
+    if not p.is_file():
+        raise InputError(f"{what} file {p} does not exist")
+    try:
+        return parse(p.read_text())
+    except (UnicodeDecodeError, *errors) as e:
+        raise InputError(f"{what} file {p} is not valid {language}: {e}") from None

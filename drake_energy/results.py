@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import InputError
+from .errors import InputError, read_document
 
 SCHEMA_VERSION = 1
 
@@ -162,12 +162,7 @@ class Result:
     @staticmethod
     def load(path) -> "Result":
         p = Path(path)
-        if not p.exists():
-            raise InputError(f"result file {p} does not exist")
-        try:
-            d = json.loads(p.read_text())
-        except (json.JSONDecodeError, UnicodeDecodeError) as e:
-            raise InputError(f"result file {p} is not valid JSON: {e}") from None
+        d = read_document(p, "result", json.loads, (json.JSONDecodeError,), "JSON")
         if not isinstance(d, dict):
             raise InputError(f"result file {p} holds a JSON {type(d).__name__}, not an object")
         return Result.from_dict(d, source=str(p))

@@ -16,7 +16,7 @@ import tomllib
 from importlib import resources
 from pathlib import Path
 
-from .errors import InputError
+from .errors import InputError, read_document
 from .params import (Airframe, EnergyCoefficients, MotorParams, PlanarVehicle,
                      PropellerParams, Vehicle, load_inertia, vehicle_from_physical)
 
@@ -236,14 +236,8 @@ READERS = {"quadrotor3d": _quadrotor3d, "planar": _planar}
 def load_vehicle(path) -> Vehicle | PlanarVehicle:
     """Read a vehicle TOML file (see ``vehicles/phantom2.toml`` for the format)."""
     p = Path(path)
-    file = str(p)
-    if not p.is_file():
-        raise InputError(f"vehicle file {p} does not exist")
-    try:
-        doc = tomllib.loads(p.read_text())
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
-        raise InputError(f"{file}: not a valid TOML file: {e}") from None
-    return vehicle_from_dict(doc, file=file, default_name=p.stem)
+    doc = read_document(p, "vehicle", tomllib.loads, (tomllib.TOMLDecodeError,), "TOML")
+    return vehicle_from_dict(doc, file=str(p), default_name=p.stem)
 
 
 def vehicle_from_dict(doc: dict, *, file: str = "<vehicle>", default_name: str = "custom"):

@@ -88,7 +88,7 @@ def test_the_phantom2_file_from_disk_reproduces_scenario1_and_a_heavier_copy_cos
     ([(r"^model = \"quadrotor3d\"", "model = \"hexacopter\"")],
      r"model 'hexacopter' is not known; known: planar, quadrotor3d"),
     ([(r"^form = \"physical\"", "form = \"guess\"")], r"form 'guess' must be one of"),
-    ([(r"^\[limits\]", "[limits")], r"not a valid TOML file"),
+    ([(r"^\[limits\]", "[limits")], r"is not valid TOML"),
 ])
 def test_a_broken_vehicle_file_is_one_line_naming_the_file_and_the_key(
         tmp_path, edit, message, capsys):

@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError
+from ..errors import InputError, read_document
 from .world import Box, Cylinder, Sphere, World
 
 SCENES = Path(__file__).resolve().parents[1] / "scenes"  # the shipped examples
@@ -41,10 +41,7 @@ def load_scene(name: str) -> World:
     path = scene_path(name)
     if path.suffix.lower() in (".sdf", ".urdf", ".xml"):
         return _from_drake(path)
-    try:
-        data = tomllib.loads(path.read_text())
-    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as e:
-        raise InputError(f"{path}: not a readable TOML scene file ({e})") from None
+    data = read_document(path, "scene", tomllib.loads, (tomllib.TOMLDecodeError,), "TOML")
     return _from_toml(data, str(path))
 
 

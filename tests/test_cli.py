@@ -146,6 +146,7 @@ def test_ctrl_c_stops_the_solve_keeps_the_last_iterate_and_exits_130(tmp_path):
     assert time.perf_counter() - sent < 10.0
     assert proc.returncode == 130, err
     assert "Traceback" not in err and "interrupted" in err
+    assert err.count("interrupted") == 1, err  # said once, with what was kept
     d = json.loads(out.read_text())
     assert d["success"] is False and d["interrupted"] is True
     assert "interrupted" in d["solver_status"]
@@ -278,3 +279,24 @@ def test_help_documents_every_flag_once_with_its_default_and_lists_the_presets(c
         main(["--version"])
     assert e.value.code == 0
     assert re.match(r"drake-energy \d+\.\d+", capsys.readouterr().out)
+
+
+@pytest.mark.fast
+def test_summary_says_what_a_solver_did_not_report_and_judges_costates():
+    from types import SimpleNamespace
+
+    from drake_energy.cli.report import _costate_line, _iterations
+    assert _iterations(SimpleNamespace(iterations=None)) == (
+        "iterations not reported by the solver")  # SNOPT printed "None iterations"
+    line = _costate_line(dict(x=0.2, z=0.01, w_r=0.03), dict(x=1e-9, z=5.0, w_r=2.0))
+    assert line.startswith("costates       collocation vs adjoint, within 5 %: 2 of 2")
+    assert "x ~0" in line and "z 1.0 %" in line
+    assert "(beyond)" in _costate_line(dict(z=0.3), dict(z=1.0))
+
+
+def test_an_energy_budget_is_said_spent_exactly_with_the_fastest_flight(capsys):
+    assert main(["solve", "--goal", "0", "0", "3", "--energy-budget", "6000", "--eta", "1",
+                 "--max-rotor-accel", "1000", "--knots", "21"]) == 0
+    out = capsys.readouterr().out
+    assert "budget         6000 J spent exactly" in out
+    assert "the fastest flight (--min-time) takes" in out

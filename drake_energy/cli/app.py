@@ -11,9 +11,9 @@ from types import ModuleType
 
 from ..errors import InputError
 from . import baseline, export, plot, replay, reproduce, solve, sweep, track, vehicles
-from .common import _Help
+from .common import INTERRUPTED, _Help
 
-INTERRUPTED = 130  # the shell's exit code for Ctrl-C
+
 
 
 @dataclass(frozen=True)
@@ -105,7 +105,8 @@ def main(argv=None) -> int:
     try:
         code = command.module.run(args)
         if STOP.is_set():
-            print("drake-energy: interrupted", file=sys.stderr)
+            if code != INTERRUPTED:  # (a command that said so itself returns 130)
+                print("drake-energy: interrupted", file=sys.stderr)
             return INTERRUPTED
         return code
     except InputError as e:

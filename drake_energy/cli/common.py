@@ -12,6 +12,7 @@ from ..errors import InputError
 from ..vehicle_files import PRESETS
 
 DEFAULT_GOAL = (4.0, 5.0, 6.0)  # morbidi2016 scenario 1
+INTERRUPTED = 130  # the shell's exit code for Ctrl-C
 
 VEHICLE_HELP = (f"vehicle: a preset ({', '.join(PRESETS)}) or the path of a vehicle .toml "
                 "file; `drake-energy vehicles` lists them")
@@ -94,9 +95,11 @@ def _writable(path, flag: str, *, directory: bool = False):
 
 
 def _finish(args, result, why: str) -> int:
-    """Report a failure with its status, write ``--out`` (marked), return the exit code."""
+    """Report a failure with its status, write ``--out`` (marked), return the exit code
+    (130 for a result stopped by Ctrl-C: its reason is said here, once)."""
+    interrupted = bool(result.extra.get("interrupted"))
     if not result.success:
-        print(f"drake-energy: error: {why}", file=sys.stderr)
+        print(f"drake-energy: {'' if interrupted else 'error: '}{why}", file=sys.stderr)
     if args.out:
         path = args.out
         try:
@@ -109,7 +112,7 @@ def _finish(args, result, why: str) -> int:
             print(f"drake-energy: error: cannot write --out {args.out} ({e.strerror or e}); "
                   f"the result is saved in {path}", file=sys.stderr)
         print(f"wrote {path}" + ("" if result.success else " (marked success: false)"))
-    return 0 if result.success else 1
+    return INTERRUPTED if interrupted else 0 if result.success else 1
 
 
 def save_figure(fig, path, *, dpi: int = 110) -> None:

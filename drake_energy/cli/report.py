@@ -13,7 +13,7 @@ def summary(result) -> str:
         f"energy         {result.energy_J:.2f} J  ({result.energy_J / 1e3:.4f} kJ)",
         f"end time       {result.tf_s:.4f} s",
         f"solver         {result.solver_name or result.solver}: "
-        f"{result.solver_status}, {result.iterations} iterations{_passes_note(result)}, "
+        f"{result.solver_status}, {_iterations(result)}{_passes_note(result)}, "
         f"{result.solve_time_s:.2f} s ({result.knots} knots, {result.method})",
     ]
     mesh = result.extra.get("mesh_history")
@@ -45,10 +45,10 @@ def summary(result) -> str:
             text = ", ".join(f"{k} {val:.3g}" for k, val in pg.items())
             ref = opt.get("reference_gradient_at_zero_input", {}).get("control")
             lines.append(f"optimality     projected gradient (eq. 18) {text}"
-                         + (f" (at u = 0: {ref:.3g})" if ref else "")
-                         + (f"; collocation costates vs adjoint, max rel. diff "
-                            f"{opt['costate_max_rel_difference']:.2g}"
-                            if "costate_max_rel_difference" in opt else ""))
+                         + (f" (at u = 0: {ref:.3g})" if ref else ""))
+            if "costate_rel_difference" in opt:
+                lines.append(_costate_line(opt["costate_rel_difference"],
+                                           opt.get("costate_scale", {})))
     if result.objective_J is not None and result.problem.get("terminal_weight"):
         lines.insert(2, f"objective      {result.objective_J:.4f} J (energy + terminal "
                         f"penalty, alpha = {result.problem['terminal_weight']:g})")
@@ -118,7 +118,7 @@ def _world_lines(result) -> list:
     w, v = result.problem.get("world") or {}, result.verification
     parts = []
     if w.get("floor") is not None:
-        lowest = w["floor"] + v.get("floor_min_margin_m", 0.0)
+        lowest = round(w["floor"] + v.get("floor_min_margin_m", 0.0), 3) + 0.0  # no "-0.000"
         parts.append(f"floor z >= {w['floor']:g} m (lowest {lowest:.3f} m)")
     if w.get("geofence") is not None:
         parts.append(f"geofence, {v.get('geofence_min_margin_m', float('nan')):.3f} m inside the "
@@ -136,3 +136,30 @@ def _world_lines(result) -> list:
         lines.append(f"               passes the obstacles: {sides}"
                      + (f" (guess routed through {len(route)} corners)" if route else ""))
     return lines
+
+
+def _iterations(result) -> str:
+    """"N iterations", or what the solver did not say (SNOPT reports none)."""
+    if result.iterations is None:
+        return "iterations not reported by the solver"
+    return f"{result.iterations} iterations"
+
+
+COSTATE_TOL = 0.05  # collocation costates vs the RK4 adjoint, relative (2 % at 401 knots)
+
+
+def _costate_line(rel: dict, scale: dict) -> str:
+    """The collocation costates against the adjoint, per state, with a stated tolerance
+    (a diagnosis of the multipliers, not a verification check: they converge with the
+    mesh); a state whose adjoint is ~0 next to the largest (1e-3 of it) is said so."""
+    tiny = 1e-3 * max(scale.values(), default=0.0)
+    parts, within, compared = [], 0, 0
+    for name, r in rel.items():
+        if scale.get(name, 1.0) < tiny:
+            parts.append(f"{name} ~0")
+            continue
+        compared += 1
+        within += r <= COSTATE_TOL
+        parts.append(f"{name} {100 * r:.1f} %{'' if r <= COSTATE_TOL else ' (beyond)'}")
+    return (f"costates       collocation vs adjoint, within {100 * COSTATE_TOL:g} %: "
+            f"{within} of {compared} ({', '.join(parts)})")

@@ -190,6 +190,8 @@ def run(args) -> int:
         from ..scenarios import SCENARIO1_BATTERY
         result.battery = battery_summary(result, problem.vehicle, SCENARIO1_BATTERY)
     print(summary(result))
+    if problem.kind == "fixed_energy" and result.solver_converged:
+        print(_budget_line(problem, options, result))
     if args.mesh_study and args.method == "indirect":
         raise InputError("--mesh-study is for the direct methods (collocation, transcription)")
     if args.mesh_study:
@@ -200,6 +202,20 @@ def run(args) -> int:
         result.extra["mesh_study"] = rows
         print(mesh_table(rows))
     return _finish(args, result, "" if result.success else _why_failed(problem, result))
+
+
+def _budget_line(problem, options, result) -> str:
+    """An energy budget is spent exactly (morbidi2016 eq. 12, x17(tf) = E_tot); say so, and
+    name the fastest flight (--min-time), which may need less."""
+    from ..pipeline import minimum_time
+    spent = result.verification.get("energy_resimulated_J", result.energy_J)
+    line = (f"budget         {problem.time.energy_J:g} J spent exactly, as morbidi2016 eq. (12) "
+            f"asks (re-simulated {spent:.1f} J)")
+    fastest = minimum_time(problem, options)
+    if fastest.solver_converged and fastest.energy_J < problem.time.energy_J:
+        line += (f"; the fastest flight (--min-time) takes {fastest.tf_s:.2f} s on "
+                 f"{fastest.energy_J:.0f} J")
+    return line
 
 
 def _why_failed(problem, result) -> str:

@@ -411,6 +411,7 @@ class Disturbance:
         if self.windy and not any(drag):
             raise InputError(f"wind acts through drag, and vehicle '{vehicle.name}' has none "
                              "(no [air] reference_drag in its file): give --drag BX BY BZ")
+        check_wind(vehicle, airframe.m, drag, self.wind, self.gust_sigma, self.thrust_factor)
         return dataclasses.replace(vehicle, airframe=airframe, drag=tuple(drag),
                                    wind=tuple(float(c) for c in self.wind),
                                    **self._rotors(vehicle))
@@ -428,3 +429,20 @@ class Disturbance:
             raise InputError(f"vehicle '{vehicle.name}' is given by energy coefficients, "
                              "without a motor resistance to change")
         return dict(kappa_b=kb, kappa_tau=kt, motor=motor, energy=energy)
+
+
+def check_wind(vehicle, m: float, drag, wind, gust_sigma: float = 0.0,
+               thrust_factor: float = 1.0) -> None:
+    """Refuse a wind [m/s] no flight can hold against: its drag (the largest coefficient
+    [1/s] times the wind and three gust sigmas) [m/s^2] beyond what full thrust gives across
+    gravity, sqrt(A^2 - g^2) with A = n kappa_b w_max^2 / m (``m`` [kg] as flown)."""
+    speed = math.sqrt(sum(c * c for c in wind)) + 3.0 * gust_sigma
+    push = max(drag) * speed
+    A = vehicle.n_rotors * vehicle.kappa_b * thrust_factor * vehicle.w_max**2 / m
+    room = math.sqrt(max(A * A - vehicle.g**2, 0.0))
+    if push > room:
+        gusts = " (with 3 gust sigmas)" if gust_sigma else ""
+        raise InputError(
+            f"a wind of {speed:.3g} m/s{gusts} pushes the vehicle with up to {push:.3g} m/s^2 "
+            f"through its drag {max(drag):g} 1/s; full thrust holds against at most "
+            f"{room:.3g} m/s^2 while hovering: no flight can hold its path")

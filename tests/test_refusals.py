@@ -64,3 +64,25 @@ def test_an_unwritable_out_is_refused_before_the_solve_and_a_failed_write_kept(
     err = capsys.readouterr().err
     assert "No space left on device" in err and "the result is saved in" in err
     assert Result.load(calls[1]).success
+
+
+def test_a_wind_no_flight_can_hold_against_is_refused(tmp_path, capsys):
+    assert main(["solve", "--wind", "1e6", "0", "0", "--drag", "0.3", "0.3", "0.3"]) == 2
+    assert "full thrust holds against at most 8.42 m/s^2" in capsys.readouterr().err
+    plan = tmp_path / "p.json"
+    assert main(["solve", "--goal", "1", "1", "1", "--tf", "4", "--knots", "11", "--out",
+                 str(plan)]) == 0
+    capsys.readouterr()
+    for args in (["--wind", "1e6", "0", "0"], ["--gusts", "100"]):
+        assert main(["track", str(plan), *args]) == 2
+        err = capsys.readouterr().err
+        assert "no flight can hold its path" in err and len(err.strip().splitlines()) == 1
+
+
+def test_a_goal_out_of_reach_in_its_time_is_said_so(capsys):
+    # The terminal-penalty optimum ends 5.24 m short: not "the verification disagrees".
+    assert main(["solve", "--vehicle", "planar-morbidi2021", "--start", "1.603", "9.27",
+                 "--goal", "2.354", "0.641", "--tf", "1.148", "--knots", "41"]) == 1
+    err = capsys.readouterr().err
+    assert "the goal is out of reach in T = 1.148 s: the best flight (terminal penalty) ends"\
+        in err and "m short of it" in err and "--free-time" in err, err

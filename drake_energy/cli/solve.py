@@ -228,12 +228,35 @@ def _why_failed(problem, result) -> str:
         why += (f"; the mesh is too coarse for the accuracy and "
                 f"{result.extra['refinement_stopped']} (raise --max-knots or loosen "
                 "--defect-tol)")
+    checks = result.verification.get("checks", {})
     if result.extra.get("interrupted"):
         why = "interrupted (Ctrl-C): the last iterate is kept, unverified"
+    elif converged and problem.terminal_weight and checks.get("end") is False:
+        why = _out_of_reach(problem, result)
+    elif converged and checks.get("end_time_stationary") is False:
+        v = result.verification
+        why = (f"the end time {result.tf_s:.3f} s is not optimal: dJ*/dT = "
+               f"{v['end_time_dJ_dT_J_s']:.3g} J/s (allowed {v['end_time_dJ_dT_allowed_J_s']:.3g});"
+               f" the indirect method's secant on T stopped early ({result.solver_status}); "
+               "the direct method (--method collocation) solves T with the flight")
     elif problem.kind == "fixed_energy" and not converged:
         why += (f"; the energy budget {problem.time.energy_J:g} J may be infeasible for "
                 "this goal (try --free-time to see the least energy it needs)")
     return why
+
+
+def _out_of_reach(problem, result) -> str:
+    """A terminal-penalty flight that ends short of its goal: the goal is out of reach in
+    its time; by how much, and the least time a rest-to-rest flight could need."""
+    from ..pipeline.feasibility import rest_to_rest_bound
+    short = result.verification["knot_terminal_position_error_m"]
+    bound, _, _ = rest_to_rest_bound(problem)
+    t = problem.time
+    when = f"T = {t.fixed_tf:g} s" if t.fixed_tf is not None else f"T <= {t.tf_max:g} s"
+    return (f"the goal is out of reach in {when}: the best flight (terminal penalty) ends "
+            f"{short:.2f} m short of it; at full thrust it needs more than {bound:.2f} s, "
+            "and within the rotor limits longer: give a longer --tf, or --free-time to let "
+            "the flight find it")
 
 
 def _solve_thrust_torque(args, problem, options) -> int:

@@ -11,7 +11,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..models import Model, model_of
-from ..params import PlanarVehicle, Vehicle
+from ..params import PlanarVehicle, Vehicle, check_wind
 from . import terms as T
 from .world import World
 from .modes import FixedTime, FreeTime, TimeMode, _check_positive
@@ -139,6 +139,8 @@ class _FlightProblem:
             raise InputError(f"vehicle '{v.name}' cannot hover: thrust/weight "
                              f"{thrust_weight:.2f} at its w_max {v.w_max:g} rad/s with mass "
                              f"{v.m:g} kg (needs > 1)")
+        if any(getattr(v, "wind", ())):
+            check_wind(v, v.m, v.drag, v.wind)
         if (self.kind == "fixed_energy" and self.time.effort_weight == 0
                 and self.accel_bound is None):
             raise InputError(

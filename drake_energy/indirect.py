@@ -27,6 +27,7 @@ from . import dynamics as dyn
 from .models import get_model, require
 from .errors import InputError
 from .problems import FixedTime, PlanarProblem
+from .progress import stage
 from .results import Result
 from .solvers import STOP
 from .verify import verify_result
@@ -515,7 +516,8 @@ def _free_time_reduced(problem, o: IndirectOptions, verify: bool) -> Result:
     def fixed(T):
         return replace(problem, time=FixedTime(T))
 
-    r = solve_indirect(fixed(t.tf_min), o, verify=False)
+    with stage(f"indirect method, free T: Algorithm 1 at T = {t.tf_min:.3f} s"):
+        r = solve_indirect(fixed(t.tf_min), o, verify=False)
     history, path = list(r.extra["history_J"]), []
     T_prev, g_prev = None, None
     T, best = t.tf_min, r
@@ -536,7 +538,9 @@ def _free_time_reduced(problem, o: IndirectOptions, verify: bool) -> Result:
         if abs(T_new - T) < 1e-4 * T or time.perf_counter() - start > o.max_seconds:
             break
         T_prev, g_prev, T = T, g, T_new
-        r = solve_indirect(fixed(T), o, u0=r.u[:-1], verify=False)
+        with stage(f"indirect method, free T: Algorithm 1 at T = {T:.3f} s "
+                   f"(end time {len(path) + 1})"):
+            r = solve_indirect(fixed(T), o, u0=r.u[:-1], verify=False)
         history += r.extra["history_J"]
     seconds = time.perf_counter() - start
     best.extra.update(history_J=history, end_time_path=path,

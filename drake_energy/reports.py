@@ -9,6 +9,7 @@ from pathlib import Path
 
 from . import scenarios
 from .errors import InputError
+from .progress import stage
 
 
 @dataclass
@@ -83,9 +84,11 @@ def reproduce_morbidi2021(out: Path, *, quick: bool, progress: bool) -> Path:
             else [(n, m) for n in table for m in ("t_min", "free", "compare")])
     bar = Progress(len(runs) + 1) if progress else None
     rows, by_key = [], {}
-    pairs = parallel_map(_table2_pair, runs, on_result=(
-        (lambda pair: bar.update(dict(goal=pair[0].problem.get("name", ""), param="case",
-                                      value=0))) if bar else None))
+    with stage(f"reproduce morbidi2021: {len(runs)} Table II cases, direct and indirect, "
+               "on the worker processes"):
+        pairs = parallel_map(_table2_pair, runs, on_result=(
+            (lambda pair: bar.update(dict(goal=pair[0].problem.get("name", ""), param="case",
+                                          value=0))) if bar else None))
     for (number, mode), (d, i) in zip(runs, pairs):
         by_key[(number, mode)] = (d, i)
         c = table[number]
@@ -213,7 +216,8 @@ def _solve_cases(cases, progress: bool) -> list:
             sys.stderr.flush()
         start = time.perf_counter()
         try:
-            r = solve(case.problem, SolveOptions(knots=case.knots, solver=case.solver))
+            with stage(f"reproduce: {case.name}"):
+                r = solve(case.problem, SolveOptions(knots=case.knots, solver=case.solver))
         except InputError as e:  # e.g. SNOPT missing from this Drake build
             rows.append((case, None, str(e), time.perf_counter() - start))
             continue

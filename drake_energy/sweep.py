@@ -106,6 +106,8 @@ class Progress:
         if self.done == self.total:
             self.stream.write("\n")
         self.stream.flush()
+        from .progress import said
+        said()
 
 
 def parallel_map(function, items: list, *, workers: int | None = None,
@@ -296,3 +298,5 @@ class _DrawProgress(Progress):
         if self.done == self.total:
             self.stream.write("\n")
         self.stream.flush()
+        from .progress import said
+        said()

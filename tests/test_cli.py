@@ -139,7 +139,7 @@ def test_ctrl_c_stops_the_solve_keeps_the_last_iterate_and_exits_130(tmp_path):
                              "--knots", "241", "--out", str(out)],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     first = proc.stderr.readline()  # the first progress line: the solve is under way
-    assert "solving: iteration" in first, first
+    assert "solving: iteration" in first or "> solving (ipopt" in first, first
     sent = time.perf_counter()
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)

@@ -10,7 +10,7 @@ pytestmark = pytest.mark.fast
 
 PACKAGE = Path(__file__).resolve().parents[1] / "drake_energy"
 LAYERS = [
-    {"errors", "params"},  # plain data, no Drake
+    {"errors", "params", "progress"},  # plain data, no Drake
     {"dynamics"},  # the shared equations
     {"models", "vehicle_files"},  # one module per vehicle model; vehicle files
     {"systems", "problems", "results", "solvers"},  # Drake systems, declarations, solvers

@@ -86,3 +86,21 @@ def test_a_goal_out_of_reach_in_its_time_is_said_so(capsys):
     err = capsys.readouterr().err
     assert "the goal is out of reach in T = 1.148 s: the best flight (terminal penalty) ends"\
         in err and "m short of it" in err and "--free-time" in err, err
+
+
+def test_the_heartbeat_names_the_running_stage_when_nothing_else_was_said(capfd):
+    import time
+
+    from drake_energy import progress
+    progress.enable(every=0.3)
+    try:
+        with progress.stage("outer"), progress.stage("verifying"):
+            time.sleep(1.0)
+        err = capfd.readouterr().err
+        assert "  outer > verifying: " in err  # every 0.3 s of silence, with the context
+        progress.said()
+        with progress.stage("quiet"):
+            time.sleep(0.1)  # said just now: nothing to fill
+        assert "quiet" not in capfd.readouterr().err
+    finally:
+        progress.enable(every=2.0)

@@ -74,10 +74,12 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _on_interrupt(signum, frame):
-    """First Ctrl-C: solves stop after their current iteration and keep their last iterate
-    (written to --out, marked unconverged); a second one aborts at once."""
-    from ..solvers import STOP, request_stop
-    if STOP.is_set():
+    """Ctrl-C while IPOPT iterates: the solve stops after its current iteration and keeps
+    its last iterate (written to --out, marked unconverged); anywhere else (building the
+    program, a pre-solve's bookkeeping, the verification's replay), or a second Ctrl-C:
+    stop at once."""
+    from ..solvers.ipopt import SOLVING, STOP, request_stop
+    if STOP.is_set() or not SOLVING.is_set():
         raise KeyboardInterrupt
     request_stop()
     print("\ndrake-energy: stopping after the current iteration (Ctrl-C again to abort)",
@@ -102,8 +104,11 @@ def main(argv=None) -> int:
         import matplotlib
         matplotlib.use("Agg")
     STOP.clear()
+    from ..progress import enable, stage
+    enable()  # the running stage on stderr whenever nothing was said for 2 s
     try:
-        code = command.module.run(args)
+        with stage(f"drake-energy {command.name}"):
+            code = command.module.run(args)
         if STOP.is_set():
             if code != INTERRUPTED:  # (a command that said so itself returns 130)
                 print("drake-energy: interrupted", file=sys.stderr)

@@ -62,6 +62,8 @@ class _Progress:
                   f"{stats['objective']:.6g}, constraint violation "
                   f"{stats['constraint_violation']:.1e}, {elapsed:.1f} s",
                   file=sys.stderr, flush=True)
+            from ..progress import said
+            said()
         return False
 
 

@@ -24,6 +24,7 @@ from pydrake.trajectories import PiecewisePolynomial
 
 from ..errors import InputError
 from ..models import model_of
+from ..progress import stage
 from ..params import Disturbance
 from ..results import Result
 from ..systems import rigid_body_system
@@ -210,10 +211,12 @@ def track(result: Result, disturbance: Disturbance = Disturbance(), *, vehicle=N
     flown = disturbance.flown(planned).with_limits(w_max=w_max,
                                                    max_rotor_accel=max_rotor_accel)
     tf = float(result.t[-1])
-    controller = Tvlqr(tvlqr_gains(result, planned, weights), model, weights.integral)
-    log = fly(controller, flown, result.x[0, :model.n_x], tf,
-              max(2, int(round(tf * rate_hz)) + 1), disturbance=disturbance,
-              accel=flown.max_rotor_accel, accuracy=accuracy)
+    with stage("the LQR gains along the plan (Riccati, backwards in time)"):
+        controller = Tvlqr(tvlqr_gains(result, planned, weights), model, weights.integral)
+    with stage(f"the closed-loop flight ({tf:.1f} s simulated)"):
+        log = fly(controller, flown, result.x[0, :model.n_x], tf,
+                  max(2, int(round(tf * rate_hz)) + 1), disturbance=disturbance,
+                  accel=flown.max_rotor_accel, accuracy=accuracy)
     return _report(result, X, (model, planned, flown), disturbance, log,
                    time.perf_counter() - start, end_tol)
 

@@ -8,6 +8,7 @@ from dataclasses import replace
 import numpy as np
 
 from ..errors import InputError
+from ..progress import stage
 from ..problems import FreeTime, MinimumTime, Problem
 from ..results import Result
 from ..transcription import SolveOptions
@@ -19,7 +20,8 @@ def minimum_energy(problem: Problem, options: SolveOptions | None = None) -> Res
     t = problem.time
     from .solve import solve
     free = replace(problem, time=FreeTime(t.tf_min, t.tf_max))
-    return solve(free, options, verify=False)
+    with stage("the least energy (free end time), to check the budget"):
+        return solve(free, options, verify=False)
 
 
 def minimum_time(problem: Problem, options: SolveOptions | None = None) -> Result:
@@ -29,7 +31,8 @@ def minimum_time(problem: Problem, options: SolveOptions | None = None) -> Resul
     tf_max = min(problem.tf_guess() * 10 + 10.0, MAX_FLIGHT_S)
     from .solve import solve
     fastest = replace(problem, time=MinimumTime(0.05, tf_max))
-    return solve(fastest, options, verify=False)
+    with stage("the fastest flight within the rotor limits"):
+        return solve(fastest, options, verify=False)
 
 
 def _diagnosis(options: SolveOptions) -> SolveOptions:

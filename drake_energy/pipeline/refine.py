@@ -7,6 +7,7 @@ from dataclasses import replace
 import numpy as np
 
 from ..problems import Problem
+from ..progress import stage
 from ..results import Result
 from ..solvers import STOP
 from .rotor_bounds import _solve_with_rotor_bounds
@@ -50,7 +51,8 @@ def _refine(problem, options, result: Result, tol) -> Result:
             break
         options = replace(options, knots=len(mesh) + 1, mesh=tuple(mesh))
         previous = result
-        result = _solve_with_rotor_bounds(problem, options, previous, {})
+        with stage(f"refining the mesh where it is too coarse: {options.knots} knots"):
+            result = _solve_with_rotor_bounds(problem, options, previous, {})
         result.solve_time_s += previous.solve_time_s
         if STOP.is_set():
             result.extra["interrupted"] = True

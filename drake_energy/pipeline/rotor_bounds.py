@@ -7,6 +7,7 @@ import numpy as np
 
 from ..problems import Problem
 from ..problems.terms import interval_extrema
+from ..progress import stage
 from ..results import Result
 from ..solvers import STOP
 from .steps import _solve_once, _summary
@@ -36,7 +37,8 @@ def _solve_with_rotor_bounds(problem, options, guess, before: dict) -> Result:
         passes.append(dict(_summary(result), between_knot_bounds=result.extra[
             "between_knot_bounds"], overshoot_rad_s=result.extra[
             "rotor_speed_overshoot_between_knots_rad_s"]))
-        result = _solve_once(problem, options, guess, pairs)
+        with stage(f"rotor speeds bounded between knots too, pass {len(passes)}"):
+            result = _solve_once(problem, options, guess, pairs)
     if passes:
         before["passes"] = passes
     return result

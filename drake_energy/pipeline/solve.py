@@ -6,6 +6,7 @@ from __future__ import annotations
 from dataclasses import replace
 
 from ..problems import FixedTime, Problem
+from ..progress import stage
 from ..results import Result
 from ..solvers import STOP
 from ..transcription import SolveOptions, waypoint_mesh
@@ -84,7 +85,8 @@ def _drawn_power_continuation(problem, options, guess, failed: Result, tol):
     for eps in DRAWN_EPS_STEPS:
         step_options = replace(options, drawn_eps=eps,
                                max_iterations=min(options.max_iterations, NO_REGEN_FIRST))
-        r = _solve_with_rotor_bounds(problem, step_options, start, {})
+        with stage(f"no regeneration: max(0, e*i) smoothed by {eps:g} W"):
+            r = _solve_with_rotor_bounds(problem, step_options, start, {})
         steps.append(dict(_summary(r), drawn_power_eps_W=eps, converged=r.solver_converged))
         if not r.solver_converged or STOP.is_set():
             break

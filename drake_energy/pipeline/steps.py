@@ -7,6 +7,7 @@ import time
 
 from ..indirect import certifiable, certificate
 from ..problems.terms import rotor_speed_overshoot
+from ..progress import stage
 from ..results import Result
 from ..transcription import Transcription, interpolate_result, routed_guess, waypoint_guess
 from ..verify import Tolerances, verify_result
@@ -15,17 +16,19 @@ from ..verify import Tolerances, verify_result
 def _solve_once(problem, options, guess, between_knots) -> Result:
     """One transcription and solve, from ``guess`` (a Result) or the flatness guess."""
     start = time.perf_counter()
-    tr = Transcription(problem, options, between_knots=sorted(between_knots))
-    corners = None
-    if guess is not None:
-        tr.set_initial_guess(*interpolate_result(guess))
-    elif problem.via:
-        tr.set_initial_guess(*waypoint_guess(problem, problem.tf_guess()))
-    else:  # round the obstacles (straight where the line is clear)
-        *samples, corners = routed_guess(problem, problem.tf_guess())
-        tr.set_initial_guess(*samples)
+    with stage(f"building the program ({options.knots} knots) and its starting guess"):
+        tr = Transcription(problem, options, between_knots=sorted(between_knots))
+        corners = None
+        if guess is not None:
+            tr.set_initial_guess(*interpolate_result(guess))
+        elif problem.via:
+            tr.set_initial_guess(*waypoint_guess(problem, problem.tf_guess()))
+        else:  # round the obstacles (straight where the line is clear)
+            *samples, corners = routed_guess(problem, problem.tf_guess())
+            tr.set_initial_guess(*samples)
     build_time = time.perf_counter() - start
-    result = tr.extract(tr.solve())
+    with stage(f"solving ({options.solver}, {options.knots} knots)"):
+        result = tr.extract(tr.solve())
     if corners:
         result.extra["guess_route_m"] = corners
     result.extra["build_and_guess_time_s"] = build_time
@@ -47,9 +50,11 @@ def _summary(result: Result) -> dict:
 def verify_with_certificate(result: Result, problem, tol: Tolerances | None = None) -> dict:
     """:func:`~drake_energy.verify.verify_result`, plus the first-order optimality
     certificate of morbidi2021's planar problems with a terminal penalty."""
-    report = verify_result(result, problem, tol or Tolerances())
+    with stage(f"verifying ({result.knots} knots): replay, interval defects, checks"):
+        report = verify_result(result, problem, tol or Tolerances())
     if certifiable(problem):
-        report["optimality"] = _optimality(result, problem)
+        with stage("optimality certificate: the RK4 adjoint"):
+            report["optimality"] = _optimality(result, problem)
     return report
 
 

@@ -6,9 +6,12 @@ IPOPT (MUMPS), one built solver per program structure (cached); ``STOP`` /
 from __future__ import annotations
 
 import math
+import os
+import sys
 import threading
 import time
 from collections import OrderedDict
+from contextlib import contextmanager
 
 import numpy as np
 from pydrake.solvers import MathematicalProgram, SolutionResult, Solve
@@ -31,6 +34,25 @@ _STATUS = {
 }
 
 STOP = threading.Event()  # set (e.g. by Ctrl-C in the CLI): running solves stop soon
+SOLVING = threading.Event()  # set while IPOPT iterates (a Ctrl-C then stops it gracefully)
+
+
+@contextmanager
+def _stdout_to_stderr(on: bool):
+    """IPOPT's log (C++ writes to file descriptor 1) to stderr, so --verbose does not mix it
+    into the summary on stdout."""
+    if not on:
+        yield
+        return
+    sys.stdout.flush()
+    saved = os.dup(1)
+    os.dup2(2, 1)
+    try:
+        yield
+    finally:
+        sys.stdout.flush()
+        os.dup2(saved, 1)
+        os.close(saved)
 
 
 def request_stop() -> None:
@@ -173,8 +195,13 @@ def solve(prog: MathematicalProgram, s: SolverSettings, x0: np.ndarray,
     p = tr.parameters()
     build_seconds = time.perf_counter() - start
     t0 = time.perf_counter()
-    sol = solver(x0=np.clip(x0, tr.lbx, tr.ubx), p=p, lbx=tr.lbx, ubx=tr.ubx, lbg=lbg,
-                 ubg=ubg)
+    SOLVING.set()
+    try:
+        with _stdout_to_stderr(s.print_level > 0):
+            sol = solver(x0=np.clip(x0, tr.lbx, tr.ubx), p=p, lbx=tr.lbx, ubx=tr.ubx,
+                         lbg=lbg, ubg=ubg)
+    finally:
+        SOLVING.clear()
     seconds = time.perf_counter() - t0
     stats = solver.stats()
     text = stats.get("return_status", "unknown")

@@ -1,0 +1,57 @@
+"""Progress on stderr for long commands: the stage running now, said at least every 2 s.
+
+Library code names its stages (``with progress.stage("verification: replaying the
+flight"):``); nothing is printed unless a command turned the heartbeat on
+(:func:`enable`, the CLI does), so notebooks and tests stay quiet.  Other progress lines
+(the solver's iterations) call :func:`said`, so the heartbeat only fills the silences.
+"""
+
+from __future__ import annotations
+
+import sys
+import threading
+import time
+from contextlib import contextmanager
+
+_STACK: list = []  # (name, start) of the stages running, innermost last
+_STATE = {"enabled": False, "last": 0.0, "every": 2.0}
+_LOCK = threading.Lock()
+
+
+def enable(every: float = 2.0) -> None:
+    """Say the running stage on stderr whenever nothing was said for ``every`` [s]."""
+    with _LOCK:
+        _STATE.update(every=every, last=time.perf_counter())
+        if _STATE["enabled"]:
+            return
+        _STATE["enabled"] = True
+    threading.Thread(target=_beat, name="drake_energy progress", daemon=True).start()
+
+
+def said() -> None:
+    """A progress line was just printed (the heartbeat waits ``every`` seconds again)."""
+    _STATE["last"] = time.perf_counter()
+
+
+@contextmanager
+def stage(name: str):
+    """The stage ``name`` runs inside this block."""
+    _STACK.append((name, time.perf_counter()))
+    try:
+        yield
+    finally:
+        _STACK.pop()
+
+
+def _beat() -> None:
+    while True:
+        time.sleep(0.2)
+        now = time.perf_counter()
+        if not _STACK or now - _STATE["last"] < _STATE["every"]:
+            continue
+        stack = list(_STACK)
+        if not stack:
+            continue
+        names = " > ".join(name for name, _ in stack)  # the outer stages give the context
+        print(f"  {names}: {now - stack[-1][1]:.1f} s", file=sys.stderr, flush=True)
+        said()

@@ -144,6 +144,11 @@ class Result:
         known = {f for f in Result.__dataclass_fields__ if f != "extra"}
         extra = {k: v for k, v in d.items() if k not in known}
         t, x, u, state_names, input_names = _checked_arrays(d, source)
+        problem = d.get("problem") or {}
+        named = problem.get("vehicle") if isinstance(problem, dict) else None
+        if named and d.get("vehicle") and named != d["vehicle"]:
+            raise InputError(f"{source}: the result names two vehicles, '{d['vehicle']}' "
+                             f"(field 'vehicle') and '{named}' (its problem's): which flew?")
         xdot = None
         if d.get("xdot") is not None:
             xdot = _array(d, "xdot", x.shape, "the state derivatives at the knots", source)

@@ -183,6 +183,8 @@ def test_out_into_a_missing_folder_is_created_and_an_impossible_one_refused_firs
     (dict(energy_J="lots"), "field 'energy_J' must be a finite number"),
     (dict(tf_s=float("inf")), "field 'tf_s' must be a finite number"),
     (dict(x=[[float("nan")] * 17] * 11), "field 'x' holds NaN or infinite values"),
+    (dict(vehicle="q1"), "the result names two vehicles, 'q1' (field 'vehicle') and "
+                         "'phantom2'"),
 ])
 def test_corrupt_result_files_are_named_by_field(tmp_path, capsys, change, message):
     good = tmp_path / "r.json"

@@ -1,13 +1,33 @@
-"""drake_energy: energy-optimal quadrotor trajectories on Drake, verified and replayable."""
+"""drake_energy: energy-optimal quadrotor trajectories on Drake, verified and replayable.
+
+The names below load their modules when first used, so ``import drake_energy`` and
+``drake-energy --help`` do not pay for Drake's systems, the solver and the verification.
+"""
+
+from importlib import import_module
 
 from .errors import InputError
-from .params import Battery, PlanarVehicle, Vehicle
-from .vehicle_files import get_vehicle, load_vehicle, phantom2, planar_morbidi2021
-from .problems import FixedEnergy, FixedTime, FreeTime, PlanarProblem, Problem
-from .results import Result
-from .pipeline import solve
-from .transcription import SolveOptions
 
-__all__ = ["Battery", "FixedEnergy", "FixedTime", "FreeTime", "InputError", "PlanarProblem",
-           "PlanarVehicle", "Problem", "Result", "SolveOptions", "Vehicle", "get_vehicle",
-           "load_vehicle", "phantom2", "planar_morbidi2021", "solve"]
+_LAZY = {  # name -> the module that defines it
+    "Battery": ".params", "PlanarVehicle": ".params", "Vehicle": ".params",
+    "get_vehicle": ".vehicle_files", "load_vehicle": ".vehicle_files",
+    "phantom2": ".vehicle_files", "planar_morbidi2021": ".vehicle_files",
+    "FixedEnergy": ".problems", "FixedTime": ".problems", "FreeTime": ".problems",
+    "MinimumTime": ".problems", "PlanarProblem": ".problems", "Problem": ".problems",
+    "World": ".problems", "Result": ".results", "solve": ".pipeline",
+    "SolveOptions": ".transcription",
+}
+
+__all__ = ["InputError", *_LAZY]
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        value = getattr(import_module(_LAZY[name], __name__), name)
+        globals()[name] = value  # once
+        return value
+    raise AttributeError(f"module 'drake_energy' has no attribute '{name}'")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_LAZY))

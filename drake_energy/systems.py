@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import re
+import sys
 
 import numpy as np
 from pydrake.common.containers import namedview
@@ -20,6 +21,10 @@ from pydrake.trajectories import PiecewisePolynomial
 from . import dynamics as dyn
 from .models import Model, get_model, model_of
 from .params import Battery, Vehicle
+
+# The templates' scope, given: pydrake otherwise finds it with inspect.stack(), which
+# read every frame's source and cost 0.75 s at import.
+_SCOPE = sys.modules[__name__]
 
 QuadState = namedview("QuadState", get_model("quadrotor3d").state_names)
 RotorAccel = namedview("RotorAccel", get_model("quadrotor3d").input_names)
@@ -39,7 +44,8 @@ def rigid_body_system(model: Model):
     if model.name in _TEMPLATES:
         return _TEMPLATES[model.name]
 
-    @TemplateSystem.define("RigidBody_" + re.sub(r"\W", "_", model.name) + "_")
+    @TemplateSystem.define("RigidBody_" + re.sub(r"\W", "_", model.name) + "_",
+                           scope=_SCOPE)
     def template(T):
         class Impl(LeafSystem_[T]):
             __doc__ = (f"{model.doc}; input rotor accelerations [rad/s^2] ({model.n_u}); "
@@ -84,7 +90,7 @@ def _positive(p):
     return drake_math.max(p, 0.0 * p)
 
 
-@TemplateSystem.define("BldcMotors_")
+@TemplateSystem.define("BldcMotors_", scope=_SCOPE)
 def BldcMotors_(T):
     class Impl(LeafSystem_[T]):
         """The vehicle's n = n_rotors identical BLDC motors, eqs. (1)-(3) of
@@ -141,7 +147,7 @@ def BldcMotors_(T):
     return Impl
 
 
-@TemplateSystem.define("RotorPower_")
+@TemplateSystem.define("RotorPower_", scope=_SCOPE)
 def RotorPower_(T):
     class Impl(LeafSystem_[T]):
         """Electrical power of the motors from the c1..c9 polynomial, eq. (7) (direct
@@ -175,7 +181,7 @@ def RotorPower_(T):
     return Impl
 
 
-@TemplateSystem.define("EnergyMeter_")
+@TemplateSystem.define("EnergyMeter_", scope=_SCOPE)
 def EnergyMeter_(T):
     class Impl(LeafSystem_[T]):
         """Integrates input ``power`` [W] into state and output ``energy`` [J]."""
@@ -195,7 +201,7 @@ def EnergyMeter_(T):
     return Impl
 
 
-@TemplateSystem.define("KiBaMBattery_")
+@TemplateSystem.define("KiBaMBattery_", scope=_SCOPE)
 def KiBaMBattery_(T):
     class Impl(LeafSystem_[T]):
         """Two-well kinetic battery, morbidi2016 eq. (11).

@@ -11,6 +11,8 @@
 
 from __future__ import annotations
 
+import sys
+
 import numpy as np
 from pydrake.symbolic import Expression, MakeVectorContinuousVariable
 from pydrake.systems.framework import LeafSystem_
@@ -22,11 +24,15 @@ from ..models import Model, model_of
 from ..params import Vehicle
 from ..problems.modes import E_REF  # energy scale [J]: the energy state is in kJ
 
+# The templates' scope, given: pydrake otherwise finds it with inspect.stack(), which
+# read every frame's source and cost 0.75 s at import.
+_SCOPE = sys.modules[__name__]
+
 __all__ = ["E_REF", "ScaledFlight", "ScaledFlight_", "scale_state", "scaled_rhs",
            "symbolic_plant"]
 
 
-@TemplateSystem.define("ScaledFlight_")
+@TemplateSystem.define("ScaledFlight_", scope=_SCOPE)
 def ScaledFlight_(T):
     class Impl(LeafSystem_[T]):
         """Quadrotor (3D or planar) + motor energy in scaled units, for transcription.

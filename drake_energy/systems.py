@@ -420,3 +420,40 @@ def disturbance_wind(disturbance, tf: float):
         return None
     return gust_trajectory(disturbance.gust_sigma, tf, seed=disturbance.seed,
                            bandwidth_hz=disturbance.gust_bandwidth_hz, mean=disturbance.wind)
+
+
+def flight_power(x, a, vehicle, *, drawn: bool = False):
+    """The motors' electrical power [W] at state ``x`` and rotor accelerations ``a``: net
+    sum e_j i_j (eqs. 1-3), or with ``drawn`` sum max(0, e_j i_j); the c1..c9 polynomial for
+    a vehicle without motor constants.  Scalar-generic (float, Expression): the same
+    functions the ``BldcMotors`` / ``RotorPower`` LeafSystems call."""
+    m = model_of(vehicle)
+    w = [x[m.rotors][j] for j in range(m.n_u)]
+    if vehicle.motor is not None:
+        i = [dyn.motor_current(w[j], a[j], vehicle) for j in range(m.n_u)]
+        p = [dyn.motor_voltage(w[j], i[j], vehicle.motor) * i[j] for j in range(m.n_u)]
+    else:
+        p = [dyn.rotor_power(w[j], a[j], vehicle.energy) for j in range(m.n_u)]
+    out = 0.0
+    for pj in p:
+        out = out + (_positive(pj) if drawn else pj)
+    return out
+
+
+def symbolic_flight(vehicle: Vehicle, *, drawn: bool = False):
+    """The flight of ``build_flight_diagram`` (the vehicle's model, its motors, the energy
+    meters; no battery) as one C++ ``SymbolicVectorSystem`` traced from the same
+    equations: state [x (n_x), net energy [J], (drawn energy [J])], input the rotor
+    accelerations [rad/s^2].  The verification replays it: the Python LeafSystems cost a
+    callback per derivative (1 s for scenario 1's replay); tests check it against them."""
+    from pydrake.symbolic import Expression, MakeVectorContinuousVariable
+    from pydrake.systems.primitives import SymbolicVectorSystem
+    m = model_of(vehicle)
+    z = MakeVectorContinuousVariable(m.n_x + 1 + int(drawn), "z")
+    a = MakeVectorContinuousVariable(m.n_u, "a")
+    x, u = [Expression(v) for v in z[:m.n_x]], [Expression(v) for v in a]
+    f = list(m.rhs(x, u, vehicle)) + [flight_power(x, u, vehicle)]
+    if drawn:
+        f.append(flight_power(x, u, vehicle, drawn=True))
+    return SymbolicVectorSystem(state=z, input=a, dynamics=f,
+                                output=z)

@@ -12,6 +12,8 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
 from .dynamics import cumulative_trapezoid
@@ -19,7 +21,7 @@ from .models import model_of
 from .params import Battery, Vehicle
 from .problems import Problem
 from .results import Result
-from .systems import build_flight_diagram
+from .systems import build_flight_diagram, flight_power, symbolic_flight
 
 
 @dataclass(frozen=True)
@@ -46,29 +48,64 @@ def input_trajectory(result: Result) -> PiecewisePolynomial:
     return PiecewisePolynomial.FirstOrderHold(result.t, u)
 
 
-def _replay_simulator(result: Result, vehicle: Vehicle, battery, accuracy: float,
-                      drawn: bool = False):
-    """The flight Diagram driven by the result's input, in an error-controlled RK5 simulator."""
-    traj = input_trajectory(result)
-    diagram, parts = build_flight_diagram(vehicle, input_trajectory=traj, battery=battery,
-                                          drawn=drawn)
-    simulator = Simulator(diagram)
+def _integrator(simulator, result: Result, accuracy: float) -> None:
     ResetIntegratorFromFlags(simulator, "runge_kutta5", max(result.tf_s / 200.0, 1e-3))
     simulator.get_mutable_integrator().set_target_accuracy(accuracy)
-    return traj, diagram, parts, simulator
+
+
+def _symbolic_replay(result: Result, vehicle: Vehicle, accuracy: float, drawn: bool):
+    """The result's input driving :func:`~drake_energy.systems.symbolic_flight` (the flight
+    in C++) in an error-controlled RK5 simulator: (traj, flight, simulator)."""
+    traj = input_trajectory(result)
+    builder = DiagramBuilder()
+    flight = builder.AddNamedSystem("flight", symbolic_flight(vehicle, drawn=drawn))
+    source = builder.AddNamedSystem("rotor_accel_source", TrajectorySource(traj))
+    builder.Connect(source.get_output_port(0), flight.get_input_port(0))
+    simulator = Simulator(builder.Build())
+    _integrator(simulator, result, accuracy)
+    return traj, flight, simulator
 
 
 def simulate(result: Result, vehicle: Vehicle, *, battery: Battery | None = None,
-             samples: int = 2001, accuracy: float = 1e-10, drawn: bool = False) -> dict:
+             samples: int = 2001, accuracy: float = 1e-10, drawn: bool = False,
+             plant: str = "symbolic") -> dict:
     """Replay ``result``'s input from its initial state; dense samples of the flight.
 
+    ``plant``: "symbolic" (:func:`~drake_energy.systems.symbolic_flight`, C++) or "leaf"
+    (the LeafSystem Diagram of ``build_flight_diagram``; always with a battery).
     Returns arrays ``t`` (M), ``x`` (M, n_x), ``energy_J`` (M, net e*i), ``power_W`` (M),
     with ``drawn`` ``drawn_energy_J`` (M, each motor's e*i where positive) and, with a
     battery, ``charge_As`` (M, 2).
     """
+    if battery is not None or plant == "leaf":
+        return _simulate_diagram(result, vehicle, battery, samples, accuracy, drawn)
     n = model_of(vehicle).n_x
-    traj, diagram, parts, simulator = _replay_simulator(result, vehicle, battery, accuracy,
-                                                        drawn)
+    traj, flight, simulator = _symbolic_replay(result, vehicle, accuracy, drawn)
+    context = flight.GetMyMutableContextFromRoot(simulator.get_mutable_context())
+    context.SetContinuousState(np.concatenate([np.asarray(result.x[0, :n], float),
+                                               np.zeros(1 + int(drawn))]))
+    simulator.Initialize()
+    ts = np.linspace(result.t[0], result.t[-1], samples)
+    Z = []
+    for t in ts:
+        simulator.AdvanceTo(t)
+        Z.append(context.get_continuous_state_vector().CopyToVector())
+    Z, U = np.array(Z), traj.vector_values(ts)
+    out = dict(t=ts, x=Z[:, :n], energy_J=Z[:, n], u=U.T,
+               power_W=np.asarray(flight_power(Z[:, :n].T, U, vehicle), float))
+    if drawn:
+        out["drawn_energy_J"] = Z[:, n + 1]
+    return out
+
+
+def _simulate_diagram(result, vehicle, battery, samples, accuracy, drawn) -> dict:
+    """:func:`simulate` on the LeafSystem Diagram (motors, meters, KiBaM battery)."""
+    n = model_of(vehicle).n_x
+    traj = input_trajectory(result)
+    diagram, parts = build_flight_diagram(vehicle, input_trajectory=traj, battery=battery,
+                                          drawn=drawn)
+    simulator = Simulator(diagram)
+    _integrator(simulator, result, accuracy)
     context = simulator.get_mutable_context()
     quad_context = parts["quad"].GetMyMutableContextFromRoot(context)
     quad_context.SetContinuousState(np.asarray(result.x[0, :n], float))
@@ -106,17 +143,17 @@ def interval_defect_vectors(result: Result, vehicle: Vehicle,
     """Dynamics residual of each interval (N-1, n_x): the state reached by replaying the
     interval from its own knot, minus the next knot (SI units)."""
     m = model_of(vehicle)
-    _, _, parts, simulator = _replay_simulator(result, vehicle, None, accuracy)
-    context = simulator.get_mutable_context()
-    quad_context = parts["quad"].GetMyMutableContextFromRoot(context)
+    _, flight, simulator = _symbolic_replay(result, vehicle, accuracy, False)
+    root = simulator.get_mutable_context()
+    context = flight.GetMyMutableContextFromRoot(root)
     out = np.zeros((len(result.t) - 1, m.n_x))
     for k in range(len(result.t) - 1):
-        context.SetTime(result.t[k])
-        quad_context.SetContinuousState(np.asarray(result.x[k, :m.n_x], float))
+        root.SetTime(result.t[k])
+        context.SetContinuousState(np.append(np.asarray(result.x[k, :m.n_x], float), 0.0))
         simulator.Initialize()
         simulator.AdvanceTo(result.t[k + 1])
-        out[k] = quad_context.get_continuous_state_vector().CopyToVector() - result.x[k + 1,
-                                                                                      :m.n_x]
+        out[k] = context.get_continuous_state_vector().CopyToVector()[:m.n_x] - result.x[
+            k + 1, :m.n_x]
     return out
 
 

@@ -5,6 +5,8 @@ from pydrake.systems.analysis import Simulator
 
 from drake_energy import Battery, phantom2
 from drake_energy import dynamics as dyn
+from drake_energy.models import model_of
+from drake_energy.vehicle_files import get_vehicle
 from drake_energy.systems import (BldcMotors, KiBaMBattery, QuadState, Quadrotor3D,
                                   build_flight_diagram)
 from drake_energy.transcription import ScaledFlight, scaled_rhs, symbolic_plant
@@ -111,3 +113,33 @@ def test_hovering_diagram_meters_hover_power():
                                                                           rel=1e-9)
     state = QuadState(diagram.GetOutputPort("state").Eval(ctx))
     assert abs(state.z) < 1e-9 and abs(state.vz) < 1e-9
+
+
+@pytest.mark.parametrize("vehicle_name, drawn", [("phantom2", False), ("phantom2", True),
+                                                 ("q1", False),
+                                                 ("planar-morbidi2021", True)])
+def test_the_symbolic_flight_replays_as_the_leaf_system_diagram(vehicle_name, drawn):
+    """The verification replays the flight as one C++ SymbolicVectorSystem traced from the
+    models' equations (1.1 s -> 0.17 s for scenario 1); it is the LeafSystem Diagram
+    (model, BLDC motors or the c1..c9 polynomial, energy meters) to rounding."""
+    from drake_energy import Result
+    from drake_energy.verify import simulate
+    vehicle = get_vehicle(vehicle_name)
+    m = model_of(vehicle)
+    rng = np.random.default_rng(1)
+    t = np.linspace(0.0, 2.0, 21)
+    x0 = m.boundary_state(vehicle, (0.0,) * m.dimension)
+    u = rng.normal(0.0, 3000.0, (len(t), m.n_u))  # hard braking too: e*i < 0 at times
+    r = Result.of_trajectory(t=t, state_names=m.state_names, x=np.tile(x0, (len(t), 1)),
+                             energy=np.zeros(len(t)), input_names=m.input_names, u=u,
+                             interpolation="first_order_hold", success=True, solver="test",
+                             solver_status="", iterations=0, solve_time_s=0.0)
+    a = simulate(r, vehicle, samples=101, drawn=drawn, plant="symbolic")
+    b = simulate(r, vehicle, samples=101, drawn=drawn, plant="leaf")
+    np.testing.assert_allclose(a["x"], b["x"], rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(a["energy_J"], b["energy_J"], rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(a["power_W"], b["power_W"], rtol=1e-9, atol=1e-9)
+    if drawn:
+        np.testing.assert_allclose(a["drawn_energy_J"], b["drawn_energy_J"], rtol=1e-7,
+                                   atol=1e-7)
+        assert a["drawn_energy_J"][-1] > a["energy_J"][-1] + 1.0  # the braking is not netted

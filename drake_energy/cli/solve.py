@@ -12,6 +12,8 @@ DESCRIPTION = ("Solve a hover-to-hover flight. With no --goal this is morbidi201
                "A planar vehicle (planar-morbidi2021) takes 2D positions X Z; without --goal "
                "it flies morbidi2021 Case 1 (A -> B, T = 2.2 s).")
 
+INPUT_METHODS = ("thrust-torque",)  # methods chosen by --inputs, not --method
+
 # what each of solvers.SOLVERS is, for --solver's help
 SOLVER_HELP = {"ipopt": "IPOPT with exact second derivatives (CasADi)",
                "drake-ipopt": "Drake's IpoptSolver (limited-memory Hessian)",
@@ -121,10 +123,10 @@ def _add_method(p) -> None:
                         "(12 states, ganchaudhuri OCP-II, free time only)")
     p.add_argument("--solver", default="ipopt", choices=SOLVERS, help="; ".join(
         f"{name}: {SOLVER_HELP[name]}" if name in SOLVER_HELP else name for name in SOLVERS))
-    p.add_argument("--method", default="collocation",
-                   choices=["collocation", "transcription", "indirect"],
-                   help="Hermite-Simpson collocation (FOH input), explicit Euler (ZOH), or "
-                        "(planar only) morbidi2021's indirect projected gradient, Algorithm 1")
+    from ..pipeline.methods import METHODS
+    methods = [m for m in METHODS.values() if m.name not in INPUT_METHODS]
+    p.add_argument("--method", default="collocation", choices=[m.name for m in methods],
+                   help="; ".join(f"{m.name}: {m.title}" for m in methods))
     p.add_argument("--terminal-weight", type=float, default=4e5,
                    help="planar: alpha of the terminal penalty alpha ||x(T) - x_T||^2 [J]")
     p.add_argument("--hard-terminal", action="store_true",

@@ -3,19 +3,27 @@ bounds between knots (:mod:`.rotor_bounds`), mesh refinement and studies (:mod:`
 feasibility checks (:mod:`.feasibility`) and the methods by name (:mod:`.methods`).
 
 The layers below (models and parameters, problems, transcription and solvers, verification)
-know nothing of this folder; it is what ``drake_energy.solve`` is.
+know nothing of this folder; it is what ``drake_energy.solve`` is.  Its names load their
+modules when first used (the CLI's help reads :data:`.methods.METHODS` without the solver).
 """
 
-from ..problems.terms import rotor_speed_overshoot
-from ..transcription import SolveOptions
-from .feasibility import minimum_energy, minimum_time
-from .methods import METHODS, Method, method
-from .refine import mesh_study, refined_mesh
-from .rotor_bounds import BETWEEN_KNOTS_MARGIN, intervals_near_rotor_bounds
-from .solve import solve
-from .steps import verify_with_certificate
+from importlib import import_module
 
-__all__ = ["BETWEEN_KNOTS_MARGIN", "METHODS", "Method", "SolveOptions",
-           "intervals_near_rotor_bounds", "mesh_study", "method", "minimum_energy",
-           "minimum_time", "refined_mesh", "rotor_speed_overshoot", "solve",
-           "verify_with_certificate"]
+_LAZY = {
+    "rotor_speed_overshoot": "..problems.terms", "SolveOptions": "..transcription",
+    "minimum_energy": ".feasibility", "minimum_time": ".feasibility",
+    "METHODS": ".methods", "Method": ".methods", "method": ".methods",
+    "mesh_study": ".refine", "refined_mesh": ".refine",
+    "BETWEEN_KNOTS_MARGIN": ".rotor_bounds", "intervals_near_rotor_bounds": ".rotor_bounds",
+    "solve": ".solve", "verify_with_certificate": ".steps",
+}
+
+__all__ = sorted(_LAZY)
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        value = getattr(import_module(_LAZY[name], __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'drake_energy.pipeline' has no attribute '{name}'")

@@ -179,20 +179,50 @@ def _item(command: int, frame: int, p1=0.0, p2=0.0, p3=0.0, p4=0.0, lat=0.0, lon
                        + (round(float(lat), 8), round(float(lon), 8), round(float(alt), 3)))
 
 
-def keep_waypoints(points: np.ndarray, radius: float) -> list:
+def keep_waypoints(points: np.ndarray, radius: float, clear=None) -> list:
     """Indices of the rows of ``points`` (N, 3) [m] a mission flies to, the first row (the
     take-off point) not among them: each row that is at least ``radius`` [m] from the last
     kept one (the first row to begin with), then the last row; kept rows closer than
     ``radius`` to the last row are dropped for it, so consecutive kept rows are all at
-    least ``radius`` apart."""
-    kept = [0]
+    least ``radius`` apart.  ``clear(a, b)``: whether the straight leg a -> b keeps the
+    world's clearance; a row whose skipping would make the leg cut a corner of an obstacle
+    is kept too, however near."""
+    kept, corners = [0], set()
     for k in range(1, len(points)):
         if np.linalg.norm(points[k] - points[kept[-1]]) >= radius:
             kept.append(k)
+        elif (clear is not None and k + 1 < len(points)
+              and not clear(points[kept[-1]], points[k + 1])):
+            kept.append(k)
+            corners.add(k)
     last = len(points) - 1
-    while len(kept) > 1 and np.linalg.norm(points[last] - points[kept[-1]]) < radius:
+    while (len(kept) > 1 and kept[-1] not in corners
+           and np.linalg.norm(points[last] - points[kept[-1]]) < radius):
         kept.pop()
     return kept[1:] + [last]
+
+
+def _world_clear(result: Result):
+    """``clear(a, b)`` for the result's world: the straight leg keeps the clearance the plan
+    kept (its required clearance, less 2 mm), stays inside the geofence and above the floor;
+    None for empty space."""
+    world = (result.problem or {}).get("world")
+    if not world:
+        return None
+    from types import SimpleNamespace
+
+    from .models import find_model
+    from .problems.routing import segment_clear
+    from .problems.world import World
+    w = World.from_dict(world)
+    if w.is_empty:
+        return None
+    c = result.verification.get("required_clearance_m", w.clearance or 0.0)
+    host = SimpleNamespace(world=World(w.floor, w.geofence, w.obstacles, c),
+                           model=find_model(result))
+    terms = host.world.terms(host)
+    axes = [0, 1, 2] if host.model.dimension == 3 else [0, 2]  # planar: (x, z) of (x, 0, z)
+    return lambda a, b: segment_clear(terms, a[axes], b[axes], -0.002)
 
 
 def mission_items(result: Result, rate: float, home=None,
@@ -222,7 +252,7 @@ def mission_items(result: Result, rate: float, home=None,
     t = sp["t"]
     p = np.column_stack([sp["x"], sp["y"], sp["z"]])
     s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))])
-    kept = keep_waypoints(p, r)
+    kept = keep_waypoints(p, r, _world_clear(result))
 
     def at(k):
         return local_to_global(p[k, 0], p[k, 1], home) + (p[k, 2],)

@@ -398,9 +398,9 @@ class Disturbance:
             if self.windy or self.drag is not None:
                 raise InputError("the planar model has its own drag and no wind input; wind, "
                                  "gusts and --drag are for the 3D quadrotor")
-            return dataclasses.replace(vehicle, m=vehicle.m * self.mass_factor,
-                                       I=vehicle.I * self.inertia_factor,
-                                       **self._rotors(vehicle))
+            return self._hovers(dataclasses.replace(vehicle, m=vehicle.m * self.mass_factor,
+                                                    I=vehicle.I * self.inertia_factor,
+                                                    **self._rotors(vehicle)))
         a = vehicle.airframe
         f = self.inertia_factor
         airframe = dataclasses.replace(a, m=a.m * self.mass_factor, I_x=a.I_x * f,
@@ -412,9 +412,17 @@ class Disturbance:
             raise InputError(f"wind acts through drag, and vehicle '{vehicle.name}' has none "
                              "(no [air] reference_drag in its file): give --drag BX BY BZ")
         check_wind(vehicle, airframe.m, drag, self.wind, self.gust_sigma, self.thrust_factor)
-        return dataclasses.replace(vehicle, airframe=airframe, drag=tuple(drag),
-                                   wind=tuple(float(c) for c in self.wind),
-                                   **self._rotors(vehicle))
+        return self._hovers(dataclasses.replace(vehicle, airframe=airframe, drag=tuple(drag),
+                                                wind=tuple(float(c) for c in self.wind),
+                                                **self._rotors(vehicle)))
+
+    def _hovers(self, flown):
+        """The flown vehicle, refused when it cannot hover (thrust/weight at w_max <= 1)."""
+        tw = flown.n_rotors * flown.kappa_b * flown.w_max**2 / (flown.m * flown.g)
+        if not tw > 1.0:
+            raise InputError(f"the flown vehicle cannot hover: thrust/weight {tw:.2f} at w_max "
+                             f"(mass x{self.mass_factor:g}, thrust x{self.thrust_factor:g})")
+        return flown
 
     def _rotors(self, vehicle) -> dict:
         """The flown propellers' factors and motor, and the energy coefficients that follow

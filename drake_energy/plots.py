@@ -234,6 +234,13 @@ def draw_world(ax, result, view: str = "3d") -> None:
                 lw=1, label="geofence")
     if w.get("floor") is not None and view == "plane":
         ax.axhline(w["floor"], color="saddlebrown", lw=1.5, label="floor")
+    if w.get("floor") is not None and view == "3d":  # the ground under the flight
+        (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+        X, Y = np.meshgrid([x0, x1], [y0, y1])
+        ax.plot_surface(X, Y, np.full_like(X, w["floor"]), color="saddlebrown", alpha=0.15,
+                        linewidth=0)
+        lo, hi = ax.get_zlim()
+        ax.set_zlim(max(lo, w["floor"] - 0.05 * (hi - lo)), hi + max(0.0, w["floor"] - lo))
     if w.get("obstacles") and view != "3d":
         ax.autoscale_view()
 

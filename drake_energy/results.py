@@ -145,6 +145,8 @@ class Result:
         extra = {k: v for k, v in d.items() if k not in known}
         t, x, u, state_names, input_names = _checked_arrays(d, source)
         problem = d.get("problem") or {}
+        if isinstance(problem, dict) and problem.get("world") is not None:
+            _check_world(problem["world"], source)
         named = problem.get("vehicle") if isinstance(problem, dict) else None
         if named and d.get("vehicle") and named != d["vehicle"]:
             raise InputError(f"{source}: the result names two vehicles, '{d['vehicle']}' "
@@ -171,6 +173,18 @@ class Result:
         if not isinstance(d, dict):
             raise InputError(f"result file {p} holds a JSON {type(d).__name__}, not an object")
         return Result.from_dict(d, source=str(p))
+
+
+def _check_world(world, source: str) -> None:
+    """The world a result was planned in is read back as a World (its shapes checked)."""
+    from .problems.world import World
+    try:
+        if not isinstance(world, dict):
+            raise InputError(f"must be a table, got {type(world).__name__}")
+        World.from_dict(world)
+    except (InputError, TypeError, ValueError, KeyError) as e:
+        raise InputError(f"{source}: field 'problem.world' is not a valid world: "
+                         f"{e}") from None
 
 
 def _names(d: dict, key: str, source: str) -> list:

@@ -104,3 +104,12 @@ def test_the_heartbeat_names_the_running_stage_when_nothing_else_was_said(capfd)
         assert "quiet" not in capfd.readouterr().err
     finally:
         progress.enable(every=2.0)
+
+
+def test_a_flown_vehicle_that_cannot_hover_is_refused_before_the_flight(tmp_path, capsys):
+    plan = tmp_path / "p.json"
+    assert main(["solve", "--goal", "1", "1", "1", "--tf", "4", "--knots", "11", "--out",
+                 str(plan)]) == 0
+    capsys.readouterr()
+    assert main(["track", str(plan), "--mass-error", "100"]) == 2
+    assert "the flown vehicle cannot hover: thrust/weight 0.01" in capsys.readouterr().err

@@ -186,7 +186,8 @@ def test_flown_clearance_of_a_synthetic_path_names_the_broken_term():
     assert f["flown_min_clearance_obstacle"] == "sphere at (2, 1, 2.5) r 0.5"
     lines = world_lines(f, world)
     assert lines[0].startswith("world          flown: floor z >= 0 m (lowest 0.0")
-    assert "sank 0.002 m on the ground" in lines[0] and "geofence, 0.698 m inside" in lines[0]
+    assert "sank 0.002 m on the ground" in lines[0]
+    assert "geofence walls kept at the clearance with 0.698 m to spare" in lines[0]
     assert lines[1].startswith("clearance      flown, 1 obstacle: least 0.500 m (required "
                                "0.300 m) from the sphere")
     # airborne, a dip through the floor is a breach, named in one line

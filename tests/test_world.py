@@ -60,7 +60,7 @@ def test_bad_worlds_and_points_are_refused_in_one_line():
                       world=World(obstacles=(Cylinder(1, 1, 0.2, 0, 3),)))
     with pytest.raises(InputError, match="radius must be > 0"):
         Sphere((0, 0, 0), -1)
-    with pytest.raises(InputError, match="--geofence"):
+    with pytest.raises(InputError, match="the geofence needs"):
         World(geofence=(1, 0, 0, 1, 0, 1))
 
 
@@ -222,3 +222,70 @@ def test_cli_world_flags_refuse_bad_input_in_one_line():
                              capture_output=True, text=True, timeout=120)
         assert run.returncode == 2 and message in run.stderr, (args, run.stderr)
         assert len(run.stderr.strip().splitlines()) == 1
+
+
+def test_a_pole_rooted_in_the_floor_is_passed_beside_it_not_under_it(tmp_path):
+    pole = Cylinder(2.0, 0.0, 0.15, 0.0, 6.0)
+    p = Problem(get_vehicle("phantom2"), (4.0, 0.5, 1.0), FixedTime(6.0),
+                world=World(obstacles=(pole,)))
+    r = solve(p, SolveOptions(knots=41))
+    assert r.success, r.verification["checks"]
+    assert r.verification["obstacle_sides"] == ["left"]  # y > 0 of the pole, seen to the goal
+    # a plot of a 3D flight among obstacles includes the view from above
+    from drake_energy.cli import main
+    out = tmp_path / "pole.json"
+    r.save(out)
+    assert main(["plot", str(out), "--out", str(tmp_path)]) == 0
+    assert (tmp_path / "pole_top.png").stat().st_size > 10_000
+
+
+@pytest.mark.fast
+def test_a_result_with_a_broken_world_is_refused_on_load(tmp_path):
+    from drake_energy import Result
+    t = np.linspace(0, 1, 3)
+    good = Result.of_trajectory(t=t, state_names=["x"], x=np.zeros((3, 1)), energy=t,
+                                input_names=["a"], u=np.zeros((3, 1)),
+                                interpolation="first_order_hold", success=True, solver="",
+                                solver_status="", iterations=0, solve_time_s=0.0,
+                                problem=dict(world=World(obstacles=(SPHERE,)).describe()))
+    base = good.to_dict()
+    for world, message in (
+            (dict(base["problem"]["world"], obstacles=[dict(kind="cone")]),
+             "unknown obstacle kind 'cone'"),
+            (dict(base["problem"]["world"], obstacles=[dict(kind="sphere", centre=[0, 0, 0],
+                                                            radius=-1)]), "a sphere's radius must be > 0"),
+            (dict(base["problem"]["world"], floor="abc"), "floor must be a height"),
+            (dict(base["problem"]["world"], geofence=[1, 2]), "the geofence needs")):
+        path = tmp_path / "r.json"
+        path.write_text(json.dumps(dict(base, problem=dict(world=world))))
+        with pytest.raises(InputError, match=r"field 'problem.world' is not a valid world: "
+                                             + message):
+            Result.load(path)
+
+
+@pytest.mark.fast
+def test_a_scene_file_error_about_a_shape_names_the_file(tmp_path):
+    bad = tmp_path / "poles.toml"
+    bad.write_text("[[cylinder]]\nx = 1.0\ny = 0.0\nradius = 0.15\nzmin = 0.0\nzmax = -6.0\n")
+    with pytest.raises(InputError, match=r"poles.toml: \[\[cylinder\]\] 1: .*zmax > zmin"):
+        load_scene(str(bad))
+    with pytest.raises(InputError, match="yaw must be a finite angle"):
+        Box((0, 0, 0), (1, 1, 1), float("nan"))
+
+
+def test_a_thinned_mission_never_cuts_through_a_wall(tmp_path):
+    """The courtyard flight, exported with waypoints far apart: every straight leg still
+    keeps the clearance (waypoints are kept at the corners the legs would cut)."""
+    from drake_energy.exports import _world_clear, keep_waypoints, setpoints
+    p = Problem(get_vehicle("phantom2"), (14.0, 0.0, 1.0), FreeTime(0.5, 60.0),
+                max_rotor_accel=1000.0, world=load_scene("courtyard"))
+    r = solve(p, SolveOptions(knots=41))
+    assert r.success, r.verification["checks"]
+    clear = _world_clear(r)
+    sp = setpoints(r, 50.0)
+    P = np.column_stack([sp["x"], sp["y"], sp["z"]])
+    assert not clear(P[0], P[-1])  # the straight line goes through the west wall
+    for radius in (0.5, 6.0, 100.0):
+        kept = keep_waypoints(P, radius, clear)
+        legs = zip([0] + kept[:-1], kept)
+        assert all(clear(P[a], P[b]) for a, b in legs), radius

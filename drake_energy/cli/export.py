@@ -57,7 +57,10 @@ def run(args) -> int:
     n = export(r, out, fmt=args.format, rate=args.rate, home=args.home, frame=args.frame,
                acceptance_radius=args.acceptance_radius)
     frame = f", {args.frame.upper()}" if args.format == "setpoints" else ""
-    print(f"wrote {out}: {n} {f.counts} ({args.format}{frame}, {r.tf_s:.2f} s of flight)")
+    home = ("; no --home: placed at latitude 0, longitude 0, altitude 0 m (give --home LAT "
+            "LON ALT of the take-off point)" if f.mission and args.home is None else "")
+    print(f"wrote {out}: {n} {f.counts} ({args.format}{frame}, {r.tf_s:.2f} s of flight"
+          f"{home})")
     warning = mission_warning(n) if f.mission else None
     if warning:
         print(warning, file=sys.stderr)

@@ -14,12 +14,15 @@ def add_arguments(p) -> None:
 def run(args) -> int:
     from pathlib import Path
 
-    from ..plots import plot_convergence, plot_histories, plot_path
+    from ..plots import (has_world, plot_convergence, plot_histories, plot_path,
+                         plot_top_view)
     from ..results import Result
     r = Result.load(args.result)
     out = _writable(args.out, "--out", directory=True)
     stem = Path(args.result).stem
     figures = [(f"{stem}_states.png", plot_histories(r)), (f"{stem}_path.png", plot_path([r]))]
+    if has_world(r) and "y" in r.state_names:  # a 3D flight among obstacles: from above
+        figures.append((f"{stem}_top.png", plot_top_view([r])))
     if r.extra.get("history_J"):  # an indirect solve: its convergence (morbidi2021 Fig. 4a)
         figures.append((f"{stem}_convergence.png", plot_convergence(r)))
     if isinstance(r.extra.get("planned"), dict):  # a tracked flight: planned vs flown

@@ -134,13 +134,18 @@ def _world(args, dim: int):
             except ValueError:
                 raise InputError(f"--floor must be a height in m or 'none', got "
                                  f"'{args.floor}'") from None
-    if args.geofence is not None:
-        world = replace(world, geofence=tuple(args.geofence))
+    for flag, change in (("--geofence", args.geofence is not None
+                          and dict(geofence=tuple(args.geofence))),
+                         ("--clearance", args.clearance is not None
+                          and dict(clearance=args.clearance))):
+        if change:
+            try:
+                world = replace(world, **change)
+            except InputError as e:  # the library names the field; here, the flag
+                raise InputError(f"{flag}: {e}") from None
     extra = tuple(_obstacle(words, dim) for words in args.obstacle)
     if extra:
         world = replace(world, obstacles=world.obstacles + extra)
-    if args.clearance is not None:
-        world = replace(world, clearance=args.clearance)
     return world
 
 
@@ -162,12 +167,15 @@ def _obstacle(words: list, dim: int):
               len(usage.split()) - usage.count("[")}
     if len(v) not in counts:
         raise InputError(f"--obstacle {kind} takes {usage} [m], got {len(v)} numbers")
-    if kind == "sphere":
-        return Sphere(tuple(v[:dim]), v[dim])
-    if kind == "box":
-        return Box(tuple(v[:dim]), tuple(v[dim:2 * dim]), v[2 * dim] if len(v) > 2 * dim
-                   else 0.0)
-    return Cylinder(*v)
+    try:
+        if kind == "sphere":
+            return Sphere(tuple(v[:dim]), v[dim])
+        if kind == "box":
+            return Box(tuple(v[:dim]), tuple(v[dim:2 * dim]), v[2 * dim] if len(v) > 2 * dim
+                       else 0.0)
+        return Cylinder(*v)
+    except InputError as e:  # the library names the field; here, the flag
+        raise InputError(f"--obstacle {' '.join(words)}: {e}") from None
 
 
 def _waypoints(args) -> tuple:

@@ -121,8 +121,8 @@ def _world_lines(result) -> list:
         lowest = round(w["floor"] + v.get("floor_min_margin_m", 0.0), 3) + 0.0  # no "-0.000"
         parts.append(f"floor z >= {w['floor']:g} m (lowest {lowest:.3f} m)")
     if w.get("geofence") is not None:
-        parts.append(f"geofence, {v.get('geofence_min_margin_m', float('nan')):.3f} m inside the "
-                     "clearance")
+        spare = round(v.get("geofence_min_margin_m", float("nan")), 3) + 0.0
+        parts.append(f"geofence walls kept at the clearance with {spare:.3f} m to spare")
     lines = [f"world          {'; '.join(parts)}"] if parts else []
     obstacles = w.get("obstacles") or []
     if obstacles and "min_clearance_m" in v:
@@ -134,7 +134,8 @@ def _world_lines(result) -> list:
         sides = ", ".join(f"{side} {i + 1}" for i, side in enumerate(v.get("obstacle_sides", [])))
         route = result.extra.get("guess_route_m")
         lines.append(f"               passes the obstacles: {sides}"
-                     + (f" (guess routed through {len(route)} corners)" if route else ""))
+                     + (f" (guess routed through {len(route)} corner"
+                        f"{'s' if len(route) > 1 else ''})" if route else ""))
     return lines
 
 

@@ -89,8 +89,8 @@ def world_lines(report: dict, world: dict | None) -> list:
                      + (f"; sank {sink:.3f} m on the ground, which the simulation does not "
                         "model" if sink > WORLD_TOL_M else "") + ")")
     if "flown_geofence_min_margin_m" in report:
-        parts.append(f"geofence, {report['flown_geofence_min_margin_m']:.3f} m inside the "
-                     "clearance")
+        spare = round(report["flown_geofence_min_margin_m"], 3) + 0.0
+        parts.append(f"geofence walls kept at the clearance with {spare:.3f} m to spare")
     lines = [f"world          flown: {'; '.join(parts)}"] if parts else []
     if "flown_min_clearance_m" in report:
         n = len(world.get("obstacles") or [])

@@ -89,21 +89,28 @@ def _from_toml(data: dict, file: str) -> World:
                 if key not in keys:
                     raise InputError(f"{file}: {where}unknown key '{key}' (known: "
                                      f"{', '.join(keys)})")
-            if kind == "sphere":
-                obstacles.append(Sphere(_vector(t, "centre", 3, file, where, "m"),
-                                        _number(t, "radius", file, where, "m", low=0)))
-            elif kind == "box":
-                obstacles.append(Box(_vector(t, "centre", 3, file, where, "m"),
-                                     _vector(t, "size", 3, file, where, "m"),
-                                     _number(t, "yaw", file, where, "rad") if "yaw" in t
-                                     else 0.0))
-            else:
-                obstacles.append(Cylinder(*(_number(t, k, file, where, "m") for k in keys)))
+            try:
+                obstacles.append(_obstacle(kind, t, keys, file, where))
+            except InputError as e:
+                if str(e).startswith(file):
+                    raise
+                raise InputError(f"{file}: {where}{e}") from None
     try:
         return World(floor=floor, geofence=geofence, obstacles=tuple(obstacles),
                      clearance=clearance)
     except InputError as e:
         raise InputError(f"{file}: {e}") from None
+
+
+def _obstacle(kind: str, t: dict, keys: tuple, file: str, where: str):
+    if kind == "sphere":
+        return Sphere(_vector(t, "centre", 3, file, where, "m"),
+                      _number(t, "radius", file, where, "m", low=0))
+    if kind == "box":
+        return Box(_vector(t, "centre", 3, file, where, "m"),
+                   _vector(t, "size", 3, file, where, "m"),
+                   _number(t, "yaw", file, where, "rad") if "yaw" in t else 0.0)
+    return Cylinder(*(_number(t, k, file, where, "m") for k in keys))
 
 
 def _from_drake(path: Path) -> World:

@@ -43,13 +43,20 @@ class Sphere:
     kind = "sphere"
 
     def __post_init__(self):
-        object.__setattr__(self, "centre", _finite("--obstacle sphere centre", self.centre))
+        object.__setattr__(self, "centre", _finite("a sphere's centre", self.centre))
         if not self.radius > 0:
-            raise InputError(f"--obstacle sphere radius must be > 0 m, got {self.radius}")
+            raise InputError(f"a sphere's radius must be > 0 m, got {self.radius}")
 
     def distance(self, P: np.ndarray) -> np.ndarray:
         """Signed distance [m] of points P (M, dim) to the surface (negative inside)."""
         return np.linalg.norm(P - np.asarray(self.centre), axis=1) - self.radius
+
+    def nearest(self, P: np.ndarray) -> np.ndarray:
+        """The points of the surface nearest to points P (M, dim) outside it [m]."""
+        c = np.asarray(self.centre, float)
+        v = P - c
+        n = np.maximum(np.linalg.norm(v, axis=1, keepdims=True), 1e-12)
+        return c + self.radius * v / n
 
     def constraint(self, p, c: float):
         """An expression >= 0 where point ``p`` keeps clearance ``c`` (smooth)."""
@@ -71,11 +78,13 @@ class Box:
     kind = "box"
 
     def __post_init__(self):
-        object.__setattr__(self, "centre", _finite("--obstacle box centre", self.centre))
-        object.__setattr__(self, "size", _finite("--obstacle box size", self.size,
+        object.__setattr__(self, "centre", _finite("a box's centre", self.centre))
+        object.__setattr__(self, "size", _finite("a box's size", self.size,
                                                  len(self.centre)))
         if not all(s > 0 for s in self.size):
-            raise InputError(f"--obstacle box sides must be > 0 m, got {self.size}")
+            raise InputError(f"a box's sides must be > 0 m, got {self.size}")
+        if not math.isfinite(self.yaw):
+            raise InputError(f"a box's yaw must be a finite angle [rad], got {self.yaw}")
         if len(self.centre) == 2 and self.yaw:
             raise InputError("a planar box has no yaw")
 
@@ -86,6 +95,16 @@ class Box:
             Q = np.column_stack([c * Q[:, 0] + s * Q[:, 1], -s * Q[:, 0] + c * Q[:, 1],
                                  Q[:, 2]])
         return Q
+
+    def nearest(self, P: np.ndarray) -> np.ndarray:
+        """The points of the box nearest to points P (M, dim) outside it [m]."""
+        half = np.asarray(self.size) / 2
+        q = np.clip(self._local(P), -half, half)
+        if len(self.centre) == 3 and self.yaw:
+            c, s = math.cos(self.yaw), math.sin(self.yaw)
+            q = np.column_stack([c * q[:, 0] - s * q[:, 1], s * q[:, 0] + c * q[:, 1],
+                                 q[:, 2]])
+        return q + np.asarray(self.centre)
 
     def distance(self, P: np.ndarray) -> np.ndarray:
         excess = np.abs(self._local(P)) - np.asarray(self.size) / 2
@@ -123,14 +142,21 @@ class Cylinder:
     kind = "cylinder"
 
     def __post_init__(self):
-        _finite("--obstacle cylinder", (self.x, self.y, self.radius, self.zmin, self.zmax))
+        _finite("a cylinder", (self.x, self.y, self.radius, self.zmin, self.zmax))
         if not self.radius > 0 or not self.zmax > self.zmin:
-            raise InputError("--obstacle cylinder needs radius > 0 and ZMAX > ZMIN, got "
+            raise InputError("a cylinder needs radius > 0 and zmax > zmin, got "
                              f"r {self.radius}, z {self.zmin}..{self.zmax}")
 
     @property
     def centre(self) -> tuple:
         return (self.x, self.y, (self.zmin + self.zmax) / 2)
+
+    def nearest(self, P: np.ndarray) -> np.ndarray:
+        """The points of the cylinder nearest to points P (M, 3) outside it [m]."""
+        v = P[:, :2] - [self.x, self.y]
+        rho = np.maximum(np.linalg.norm(v, axis=1, keepdims=True), 1e-12)
+        xy = np.where(rho > self.radius, [self.x, self.y] + self.radius * v / rho, P[:, :2])
+        return np.column_stack([xy, np.clip(P[:, 2], self.zmin, self.zmax)])
 
     def distance(self, P: np.ndarray) -> np.ndarray:
         radial = np.hypot(P[:, 0] - self.x, P[:, 1] - self.y) - self.radius
@@ -183,17 +209,17 @@ class World:
 
     def __post_init__(self):
         if self.floor is not None and not math.isfinite(self.floor):
-            raise InputError(f"--floor must be a finite height [m] or 'none', got {self.floor}")
+            raise InputError(f"the floor must be a finite height [m] or 'none', got {self.floor}")
         if self.geofence is not None:
-            g = _finite("--geofence", self.geofence)
+            g = _finite("the geofence", self.geofence)
             if len(g) not in (4, 6) or any(g[i] >= g[i + 1] for i in range(0, len(g), 2)):
-                raise InputError("--geofence needs XMIN XMAX YMIN YMAX ZMIN ZMAX (planar: XMIN "
-                                 f"XMAX ZMIN ZMAX) with each min < max, got {g}")
+                raise InputError("the geofence needs xmin xmax ymin ymax zmin zmax (planar: xmin "
+                                 f"xmax zmin zmax) with each min < max, got {g}")
             object.__setattr__(self, "geofence", g)
         object.__setattr__(self, "obstacles", tuple(self.obstacles))
         if self.clearance is not None and not (math.isfinite(self.clearance)
                                                and self.clearance >= 0):
-            raise InputError(f"--clearance must be >= 0 m, got {self.clearance}")
+            raise InputError(f"the clearance must be >= 0 m, got {self.clearance}")
 
     @staticmethod
     def empty() -> "World":
@@ -211,7 +237,11 @@ class World:
 
     @staticmethod
     def from_dict(d: dict) -> "World":
-        return World(floor=d.get("floor"), geofence=d.get("geofence"),
+        floor = d.get("floor")
+        if floor is not None and (isinstance(floor, bool)
+                                  or not isinstance(floor, (int, float))):
+            raise InputError(f"floor must be a height [m] or null, got {floor!r}")
+        return World(floor=floor, geofence=d.get("geofence"),
                      obstacles=tuple(obstacle_from_dict(o) for o in d.get("obstacles", [])),
                      clearance=d.get("clearance_m"))
 
@@ -234,11 +264,11 @@ class World:
         m = problem.model
         dim = m.dimension
         if self.geofence is not None and len(self.geofence) != 2 * dim:
-            raise InputError(f"--geofence needs {2 * dim} numbers for the {m.name} model")
+            raise InputError(f"the geofence needs {2 * dim} numbers for the {m.name} model")
         for o in self.obstacles:
             if isinstance(o, Cylinder) and dim != 3:
-                raise InputError("--obstacle cylinder is for 3D vehicles; the planar model "
-                                 "takes spheres (discs) X Z R and boxes CX CZ SX SZ")
+                raise InputError("a cylinder is for 3D vehicles; the planar model "
+                                 "takes spheres (discs) x z r and boxes cx cz sx sz")
             if len(o.centre) != dim:
                 raise InputError(f"obstacle {o.label()} has {len(o.centre)} coordinates; the "
                                  f"{m.name} model needs {dim}")
@@ -261,10 +291,14 @@ def obstacle_dict(o) -> dict:
 
 def obstacle_from_dict(d: dict):
     d = dict(d)
-    kind = d.pop("kind")
+    kind = d.pop("kind", None)
     if kind not in SHAPES:
         raise InputError(f"unknown obstacle kind '{kind}' (known: {', '.join(SHAPES)})")
-    return SHAPES[kind](**{k: tuple(v) if isinstance(v, list) else v for k, v in d.items()})
+    try:
+        return SHAPES[kind](**{k: tuple(v) if isinstance(v, list) else v
+                               for k, v in d.items()})
+    except TypeError as e:
+        raise InputError(f"{kind}: {e}") from None
 
 
 def vehicle_radius(vehicle) -> float:
@@ -408,23 +442,30 @@ class Obstacles(_WorldTerm):
 
 def passing_sides(P: np.ndarray, obstacles, start, goal) -> list:
     """Which way round each obstacle the path P (M, dim) goes, seen from the start looking
-    at the goal: 'left', 'right', 'over' or 'under' (at its closest approach)."""
+    at the goal: 'left', 'right', 'over' or 'under', by the direction from the obstacle's
+    nearest surface point to the path where they are closest (a pole rooted in the floor is
+    passed left or right); 'ahead' or 'behind' when that direction is mostly along the flight
+    (an obstacle the flight does not reach, or leaves behind)."""
     d = np.asarray(goal, float) - np.asarray(start, float)
     d = d / max(np.linalg.norm(d), 1e-9)
     out = []
     for o in obstacles:
         k = int(np.argmin(o.distance(P)))
-        off = P[k] - np.asarray(o.centre, float)
-        off = off - d * (off @ d)  # across the line of flight
-        if len(off) == 2:  # planar (x, z)
-            out.append("over" if off[1] >= 0 else "under")
+        sep = P[k] - o.nearest(P[k:k + 1])[0]  # from the obstacle to the path
+        along = sep @ d
+        across = sep - d * along
+        if np.linalg.norm(across) < 0.5 * np.linalg.norm(sep):
+            out.append("behind" if along > 0 else "ahead")
+            continue
+        if len(across) == 2:  # planar (x, z)
+            out.append("over" if across[1] >= 0 else "under")
             continue
         up = np.array([0.0, 0.0, 1.0])
         left = np.cross(up, d)
         if np.linalg.norm(left) < 1e-9:
             left = np.array([0.0, 1.0, 0.0])
         left /= np.linalg.norm(left)
-        a, b = off @ left, off @ up
+        a, b = across @ left, across @ up
         out.append(("left" if a > 0 else "right") if abs(a) >= abs(b) else
                    ("over" if b > 0 else "under"))
     return out

@@ -253,7 +253,8 @@ def test_a_result_with_a_broken_world_is_refused_on_load(tmp_path):
             (dict(base["problem"]["world"], obstacles=[dict(kind="cone")]),
              "unknown obstacle kind 'cone'"),
             (dict(base["problem"]["world"], obstacles=[dict(kind="sphere", centre=[0, 0, 0],
-                                                            radius=-1)]), "a sphere's radius must be > 0"),
+                                                            radius=-1)]),
+             "a sphere's radius must be > 0"),
             (dict(base["problem"]["world"], floor="abc"), "floor must be a height"),
             (dict(base["problem"]["world"], geofence=[1, 2]), "the geofence needs")):
         path = tmp_path / "r.json"

@@ -1,7 +1,12 @@
 """Rotor-speed bounds between knots: solve, and while the optimum overshoots a bound inside
-an interval, bound the intervals near it there too and solve again."""
+an interval, bound the intervals near it there too and solve again.
+
+A fixed-time 3D flight that rides the rotor-speed limit is solved with IPOPT's objective
+scaled by :data:`LIMIT_OBJECTIVE_SCALE` (see :func:`rides_rotor_limit`)."""
 
 from __future__ import annotations
+
+from dataclasses import replace
 
 import numpy as np
 
@@ -14,19 +19,80 @@ from .steps import _solve_once, _summary
 
 BETWEEN_KNOTS_MARGIN = 0.02  # of w_max: intervals this close to a rotor bound get bounded
 
+# Issue 19 item 7.  The objective is the energy in kJ, almost all of it the hover's: on a
+# fixed-time Phantom 2 flight the optimizer can change it by ~0.03 kJ in all, and the reduced
+# Hessian's eigenvalues were 1e-5..3e-3 (the softest direction the yaw profile).  Riding
+# the rotor-speed limit makes the Lagrangian nonconvex near it (thrust grows as w^2), so IPOPT
+# corrects the inertia every iteration with delta_w 1e-2..1e2, far above that curvature, and
+# crawls (steps 1e-6, dual infeasibility stuck at 7e-5): 3000 iterations, 228 s, no
+# convergence.  With the objective scaled by 100 the same flight converged in 12 iterations
+# (8660.729 J); mu_strategy monotone (403 iterations, acceptable), mu_min, mu_oracle,
+# perturb_always_cd, first_hessian_perturbation and no floor did not fix it.  Only these
+# flights get the scaling: it moved planar flights at their minimum time (morbidi2021 case 2
+# to a worse local optimum) and changes the last digits of flights that converge anyway.
+# Their between-knot passes also leave out the redundant middle Bernstein row
+# (RotorBoundsBetweenKnots.control_points: 416 -> 32 iterations on a flight at 1.1x its
+# minimum time).
+LIMIT_OBJECTIVE_SCALE = 100.0
+LIMIT_GUESS_FRACTION = 0.95  # a guess whose rotor speeds reach this fraction of w_max rides it
+
+
+def rides_rotor_limit(problem, guess) -> bool:
+    """Whether ``problem`` is a fixed-time 3D flight whose starting guess (``guess``, a
+    Result, or the flatness guess the solve starts from, clipped at w_max) brings a rotor
+    within :data:`LIMIT_GUESS_FRACTION` of its upper speed bound."""
+    if problem.kind != "fixed_time" or problem.model.name != "quadrotor3d":
+        return False
+    r = problem.model.rotors
+    if guess is not None:
+        w = np.asarray(guess.x)[:, r]
+    else:
+        from ..transcription.guesses import routed_guess, waypoint_guess
+        tf = problem.tf_guess()
+        samples = waypoint_guess(problem, tf) if problem.via else routed_guess(problem, tf)
+        w = np.asarray(samples[1])[:, r]
+    hi = problem.state_lower_upper()[1][r]
+    return bool(np.all(np.isfinite(hi)) and np.any(w >= LIMIT_GUESS_FRACTION * hi))
+
+
+def _scaled(options):
+    """``options`` with IPOPT's objective scaled by :data:`LIMIT_OBJECTIVE_SCALE` (unless the
+    caller set a scaling of their own)."""
+    names = {k.split(".")[-1] for k, _ in options.solver_options}
+    if "obj_scaling_factor" in names or options.solver != "ipopt":
+        return options
+    return replace(options, solver_options=tuple(options.solver_options)
+                   + (("obj_scaling_factor", LIMIT_OBJECTIVE_SCALE),))
+
 
 def _solve_with_rotor_bounds(problem, options, guess, before: dict) -> Result:
     """Solve; while the optimum overshoots a rotor-speed bound between knots (and the problem
     says its bounds hold there), bound the intervals near a bound inside too
     (:class:`~drake_energy.problems.terms.RotorBoundsBetweenKnots`) and solve again from the same
     guess, at most three more times (warm starts from the overshooting optimum took more
-    iterations)."""
+    iterations).  A fixed-time 3D flight riding the rotor limit (:func:`rides_rotor_limit`)
+    is solved with the objective scaled (:data:`LIMIT_OBJECTIVE_SCALE`); another fixed-time
+    3D flight whose solve does not converge is solved once more so."""
+    scaled = rides_rotor_limit(problem, guess)
+    if scaled:
+        options = _scaled(options)
     pairs: set = set()
     if problem.kind == "minimum_time" and problem.rotor_bounds_between_knots:
         # The fastest flight rides the rotor bounds everywhere; bounded at the knots only,
         # it spins the rotors past w_max between them (0.25 s for scenario 1's flight).
         pairs = {(k, j) for k in range(options.knots - 1) for j in range(problem.model.n_u)}
     result = _solve_once(problem, options, guess, pairs)
+    alternative = _scaled(options)
+    if (not scaled and alternative is not options and not result.solver_converged
+            and not STOP.is_set() and problem.kind == "fixed_time"
+            and problem.model.name == "quadrotor3d"
+            and "WallTime" not in result.solver_status):  # a safety net: the guess missed it
+        retry = _solve_once(problem, alternative, guess, pairs)
+        if retry.solver_converged:
+            before["unscaled"] = _summary(result)
+            result, options, scaled = retry, alternative, True
+    if scaled:
+        result.extra["objective_scale"] = LIMIT_OBJECTIVE_SCALE
     margin = BETWEEN_KNOTS_MARGIN * problem.vehicle.w_max
     passes = []
     while (not STOP.is_set() and problem.rotor_bounds_between_knots
@@ -39,6 +105,8 @@ def _solve_with_rotor_bounds(problem, options, guess, before: dict) -> Result:
             "rotor_speed_overshoot_between_knots_rad_s"]))
         with stage(f"rotor speeds bounded between knots too, pass {len(passes)}"):
             result = _solve_once(problem, options, guess, pairs)
+        if scaled:
+            result.extra["objective_scale"] = LIMIT_OBJECTIVE_SCALE
     if passes:
         before["passes"] = passes
     return result

@@ -138,9 +138,25 @@ class RotorBoundsBetweenKnots(Term):
     at c = 1/2 and conservative by at most h |a_k+1 - a_k| / 32.  (Sampling five points
     with a margin h |a_k+1 - a_k| / 128 took ten rows, 40-47 IPOPT iterations on Q1's
     missions and ended 0.01-0.4 J higher; these three rows take 25-30.)
+
+    The middle point is the mean of the other two (w(1/2) = (P1 + P3) / 2), so it adds no
+    bound; where a rotor rides w_max all three rows and the knot bounds are active at once,
+    linearly dependent.  A solve with its objective scaled (``obj_scaling_factor``, which
+    :mod:`~drake_energy.pipeline.rotor_bounds` sets for fixed-time flights at the rotor
+    limit) leaves it out (:attr:`RIDING_POINTS`): measured on a Phantom 2 flight at 1.1x
+    its minimum time, 101 knots, 32 iterations instead of 416 for the same optimum.  The
+    other solves keep the three rows their iteration counts were measured with (without the
+    middle row everywhere scenario 3 took 171 + 94 iterations instead of 95 + 94).
     """
 
     problem: object
+    RIDING_POINTS = (INNER_CONTROL_POINTS[0], INNER_CONTROL_POINTS[2])  # P1, P3
+
+    @classmethod
+    def control_points(cls, options) -> tuple:
+        """The (p0, p1) rows for a solve with ``options`` (see the class docstring)."""
+        names = {k.split(".")[-1] for k, _ in options.solver_options}
+        return cls.RIDING_POINTS if "obj_scaling_factor" in names else INNER_CONTROL_POINTS
 
     def add_to(self, tr) -> None:
         from pydrake.planning import DirectCollocation
@@ -154,7 +170,7 @@ class RotorBoundsBetweenKnots(Term):
         lo, hi = self.problem.state_lower_upper()
         lo, hi = tr._scale(lo[:len(tr.state_names)]), tr._scale(hi[:len(tr.state_names)])
         lo, hi = lo[rotors], hi[rotors]
-        fixed_h, coef = tr.fixed_steps, INNER_CONTROL_POINTS
+        fixed_h, coef = tr.fixed_steps, self.control_points(tr.options)
         for k, j in pairs:
             w0, a0, a1 = mt.state(k)[rotors][j], mt.input(k)[j], mt.input(k + 1)[j]
             if fixed_h is not None:  # h is a constant: linear constraints

@@ -1,7 +1,8 @@
 """Reliability study: seeded random missions inside each vehicle's envelope, solved as a user
 would (``drake_energy.solve`` with its defaults), then checked again independently.
 
-    python benchmarks/reliability.py --per-group 5 --seed 0     # 45 missions, 2 workers
+    python benchmarks/reliability.py --per-group 5 --seed 0     # 50 missions, 2 workers
+    python benchmarks/reliability.py --groups limits --per-group 9   # the rotor-limit group
 
 Prints, per group: missions, verified, honest failures (solver or verification says no,
 with the reason), refused (bad input, with the reason), false successes (marked success but
@@ -73,15 +74,24 @@ def run(mission) -> dict:
     row = dict(group=mission.group, seed=mission.seed, expected_refusal=mission.infeasible,
                note=mission.note)
     try:
-        r = solve(mission.problem, SolveOptions(knots=61))
+        problem = mission.make()  # a "limits" flight: its minimum-time solve, not timed
+        if mission.build is not None:
+            start = time.perf_counter()
+            if problem.time.fixed_tf is not None and not mission.infeasible:
+                row["note"] += f", tf {problem.time.fixed_tf:.3f} s"
+        # "limits" at the command line's 101 knots: there its flights took 3000 iterations
+        r = solve(problem, SolveOptions(knots=101 if mission.group == "limits" else 61))
     except InputError as e:
         row.update(outcome="refused", reason=str(e), seconds=time.perf_counter() - start)
         return row
     row["seconds"] = time.perf_counter() - start
     if r.success:
-        wrong = independent_check(r, mission.problem)
+        wrong = independent_check(r, problem)
         row.update(outcome="false success" if wrong else "verified", reason="; ".join(wrong),
-                   energy_J=r.energy_J, tf_s=r.tf_s, knots=r.knots)
+                   energy_J=r.energy_J, tf_s=r.tf_s, knots=r.knots,
+                   iterations=(r.iterations or 0) + sum(
+                       step.get("iterations") or 0 for step in
+                       [*r.extra.get("passes", []), r.extra.get("unscaled", {})]))
     else:
         failed = [k for k, ok in r.verification.get("checks", {}).items() if not ok]
         row.update(outcome="failed", reason=f"{r.solver_status}"
@@ -94,8 +104,9 @@ def main():
     ap.add_argument("--per-group", type=int, default=5)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--groups", nargs="+", choices=GROUPS, default=list(GROUPS))
     args = ap.parse_args()
-    todo = missions(args.per_group, args.seed)
+    todo = [m for m in missions(args.per_group, args.seed) if m.group in args.groups]
     start = time.perf_counter()
     rows = parallel_map(run, todo, workers=args.workers)
     wall = time.perf_counter() - start
@@ -105,7 +116,7 @@ def main():
     print(f"{'group':22s} {'n':>3s} {'verified':>8s} {'failed':>6s} {'refused':>7s} "
           f"{'false':>5s} {'median_s':>8s} {'max_s':>6s}")
     totals = defaultdict(int)
-    for g in GROUPS:
+    for g in args.groups:
         rs = by[g]
         counts = {o: sum(r["outcome"] == o for r in rs)
                   for o in ("verified", "failed", "refused", "false success")}
@@ -118,6 +129,12 @@ def main():
     print(f"{'all':22s} {len(rows):3d} {totals['verified']:8d} {totals['failed']:6d} "
           f"{totals['refused']:7d} {totals['false success']:5d}   wall {wall:.0f} s on "
           f"{args.workers} workers")
+    limits = [r for r in rows if r["group"] == "limits" and r["outcome"] == "verified"]
+    if limits:
+        print("\nlimits, verified (seed: kind, IPOPT iterations incl. passes, seconds, J):")
+        for r in limits:
+            print(f"  {r['seed']}: {r['note']}: {r['iterations']} iterations, "
+                  f"{r['seconds']:.1f} s, {r['energy_J']:.2f} J")
     print("\nnot verified (group, seed: outcome, reason):")
     for r in rows:
         if r["outcome"] != "verified":

@@ -8,7 +8,7 @@ not the c1..c9 polynomial the optimizer used.
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 
 import numpy as np
 from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
@@ -216,6 +216,44 @@ def predicted_drift(result: Result, vehicle: Vehicle, defects: np.ndarray) -> np
     return e
 
 
+NAN = float("nan")
+
+
+@dataclass
+class Report:
+    """The verification's report, typed: what every verified result says (SI units), the
+    named checks that decided ``passed`` and the warnings; ``fields`` holds the rest (the
+    dynamics' details, each term's and the time mode's fields).  ``Result.verification``
+    stores :meth:`to_dict`, the same flat JSON keys as the fields' names."""
+
+    passed: bool = False
+    checks: dict = field(default_factory=dict)
+    warnings: list = field(default_factory=list)
+    energy_optimizer_J: float = NAN  # what the optimizer's energy state says [J]
+    energy_resimulated_J: float = NAN  # the replay's e*i (drawn, without regeneration) [J]
+    energy_rel_error: float = NAN  # |resimulated - optimizer| / resimulated [-]
+    knot_terminal_position_error_m: float = NAN  # the optimum's last knot from the goal [m]
+    terminal_position_error_m: float = NAN  # the open-loop replay's end from the goal [m]
+    open_loop_check: str = ""  # "applied", or "not meaningful (sensitive)"
+    min_rotor_speed_rad_s: float = NAN  # on the replay's grid [rad/s]
+    max_rotor_speed_rad_s: float = NAN
+    reason: str = ""  # why nothing could be checked (non-finite values), else ""
+    fields: dict = field(default_factory=dict)
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "Report":
+        """The typed report of a stored one (missing fields: their defaults)."""
+        names = {f for f in cls.__dataclass_fields__ if f != "fields"}
+        return cls(**{k: v for k, v in d.items() if k in names},
+                   fields={k: v for k, v in d.items() if k not in names})
+
+    def to_dict(self) -> dict:
+        out = dict(self.fields)
+        out.update({f: getattr(self, f) for f in self.__dataclass_fields__
+                    if f != "fields" and (f != "reason" or self.reason)})
+        return out
+
+
 @dataclass
 class Flight:
     """What the checks of a problem's terms look at (SI units): the ``result``, its
@@ -250,7 +288,7 @@ def verify_result(result: Result, problem: Problem, tol: Tolerances = Tolerances
     explain) and every check of the problem's terms and time mode
     (:mod:`drake_energy.problems.terms`); ``passed`` is all of them."""
     if not np.all(np.isfinite(result.x)) or not np.all(np.isfinite(result.u)):
-        report = dict(passed=False, reason="the solver returned non-finite values")
+        report = Report(reason="the solver returned non-finite values").to_dict()
         result.verification = report
         result.success = False
         return report
@@ -320,9 +358,8 @@ def verify_result(result: Result, problem: Problem, tol: Tolerances = Tolerances
     warnings = _open_loop(report, checks, tol, open_loop_meaningful)
     report["interval_refine_ratio"] = refine.tolist()
     report["refined_by"] = refined_by  # the checks a finer mesh can mend
-    report["warnings"] = warnings
-    report["checks"] = checks
-    report["passed"] = all(checks.values())
+    report = Report.from_dict(dict(report, warnings=warnings, checks=checks,
+                                   passed=all(checks.values()))).to_dict()
     result.verification = report
     converged = result.success if result.solver_converged is None else result.solver_converged
     result.success = converged and report["passed"]

@@ -52,3 +52,16 @@ def test_load_errors_name_the_file(tmp_path):
     partial.write_text(json.dumps({"t": [0, 1]}))
     with pytest.raises(InputError, match="missing keys: state_names"):
         Result.load(partial)
+
+
+@pytest.mark.fast
+def test_the_verification_report_is_typed_and_keeps_its_json_keys(scenario1_result):
+    from drake_energy.verify import Report
+    stored = scenario1_result.verification
+    rep = Report.from_dict(stored)
+    assert rep.passed is True and rep.checks["energy"] and rep.open_loop_check == "applied"
+    assert rep.energy_resimulated_J == pytest.approx(scenario1_result.energy_J, rel=2e-3)
+    assert "max_interval_defect" in rep.fields and "max_interval_defect" not in vars(Report)
+    assert rep.to_dict() == stored  # the same flat keys, round trip
+    nan = Report(reason="the solver returned non-finite values").to_dict()
+    assert nan["passed"] is False and nan["reason"].startswith("the solver")

@@ -24,19 +24,20 @@ def summary(result) -> str:
             + " m" + (f" ({result.extra['refinement_stopped']})"
                       if result.extra.get("refinement_stopped") else ""))
     if v:
+        from ..verify import Report
+        rep = Report.from_dict(v)
         lines.append(
-            f"verification   {'PASSED' if v.get('passed') else 'FAILED'}: re-simulated energy "
-            f"{v.get('energy_resimulated_J', float('nan')):.2f} J (rel. error "
-            f"{v.get('energy_rel_error', float('nan')):.1e}), end "
-            f"{v.get('knot_terminal_position_error_m', float('nan')):.1e} m from the goal, "
-            f"open loop {v.get('terminal_position_error_m', float('nan')):.2e} m "
-            f"({'checked' if v.get('open_loop_check') == 'applied' else 'reported'}), rotor "
-            f"speed {v.get('min_rotor_speed_rad_s', float('nan')):.1f}.."
-            f"{v.get('max_rotor_speed_rad_s', float('nan')):.1f} rad/s")
+            f"verification   {'PASSED' if rep.passed else 'FAILED'}: re-simulated energy "
+            f"{rep.energy_resimulated_J:.2f} J (rel. error {rep.energy_rel_error:.1e}), end "
+            f"{rep.knot_terminal_position_error_m:.1e} m from the goal, open loop "
+            f"{rep.terminal_position_error_m:.2e} m "
+            f"({'checked' if rep.open_loop_check == 'applied' else 'reported'}), rotor "
+            f"speed {rep.min_rotor_speed_rad_s:.1f}..{rep.max_rotor_speed_rad_s:.1f} rad/s"
+            + (f" ({rep.reason})" if rep.reason else ""))
         lines += _world_lines(result)
-        for w in v.get("warnings", []):
+        for w in rep.warnings:
             lines.append(f"warning        {w}")
-        failed = [k for k, ok in v.get("checks", {}).items() if not ok]
+        failed = [k for k, ok in rep.checks.items() if not ok]
         if failed:
             lines.append(f"               failed checks: {', '.join(failed)}")
         opt = v.get("optimality")

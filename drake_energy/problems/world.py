@@ -357,13 +357,16 @@ class _WorldTerm(Term):
         return fields, {key: bool(dense.min() >= -tol.clearance_m)}
 
     def refine(self, flight, tol) -> np.ndarray:
-        """Per interval, the worst shortfall of the clearance on the interpolant over the
-        check's tolerance (> 1: the interval cuts a corner; split it)."""
+        """Per interval, how much finer it must be (> 1: it cuts a corner; split it): the
+        worst shortfall of the clearance on the interpolant over the check's tolerance,
+        squared.  A cut corner's depth falls as h^2, and the refinement splits an interval
+        into ratio^(1/4) pieces (the defects fall as h^4), so a 5 mm cut is split in 3 at
+        once instead of in 2 each of several rounds (20 spheres: 101 -> 110 knots in 4)."""
         n = len(flight.result.t) - 1
         M = self.margins(self._positions(flight, flight.dense_x)).min(axis=1)
         per = M[:-1].reshape(n, -1).min(axis=1)
         per = np.minimum(per, M[1:].reshape(n, -1).min(axis=1))
-        return np.maximum(-per, 0.0) / tol.clearance_m
+        return (np.maximum(-per, 0.0) / tol.clearance_m) ** 2
 
 
 class Floor(_WorldTerm):

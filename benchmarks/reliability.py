@@ -74,7 +74,8 @@ def run(mission) -> dict:
     row = dict(group=mission.group, seed=mission.seed, expected_refusal=mission.infeasible,
                note=mission.note)
     try:
-        problem = mission.make()  # a "limits" flight: its minimum-time solve, not timed
+        from drake_energy.pipeline import minimum_time
+        problem = mission.make(minimum_time)  # a "limits" flight: its fastest, not timed
         if mission.build is not None:
             start = time.perf_counter()
             if problem.time.fixed_tf is not None and not mission.infeasible:

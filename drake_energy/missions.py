@@ -48,10 +48,11 @@ class Mission:
     note: str = ""
     build: tuple | None = None  # problem None: (kind, seed) of a "limits" mission, built late
 
-    def make(self):
+    def make(self, fastest=None):
         """The problem (a "limits" mission's is built here, in the worker: its end time comes
         from a minimum-time solve, and an absurd one raises InputError)."""
-        return self.problem if self.build is None else limits_problem(*self.build)
+        return (self.problem if self.build is None
+                else limits_problem(*self.build, fastest=fastest))
 
 
 def _goal3(rng, lo=(-8.0, -8.0, -4.0), hi=(8.0, 8.0, 8.0), min_dist=1.0):
@@ -112,16 +113,19 @@ def mission(group: str, seed: int) -> Mission:
     raise ValueError(f"unknown mission group '{group}'")
 
 
-def limits_problem(kind: str, seed: int):
+def limits_problem(kind: str, seed: int, *, fastest=None):
     """The problem of "limits" mission ``seed`` (see :data:`LIMIT_KINDS`): the default world
-    (a floor at z = 0), no rotor-acceleration bound, as ``drake-energy solve`` flies it."""
+    (a floor at z = 0), no rotor-acceleration bound, as ``drake-energy solve`` flies it.
+    ``fastest(problem)``: the fastest flight of a problem
+    (``drake_energy.pipeline.minimum_time``; passed in, this layer knows no solver)."""
     rng = np.random.default_rng([GROUPS.index("limits"), seed])
     if kind == "absurd input":
         a = ABSURD[(seed // 3) % len(ABSURD)][1]
         v = get_vehicle("phantom2", mass=a.get("mass"))
         time = FixedTime(a["tf"]) if a["tf"] else FreeTime(0.5, a.get("tf_max", 60.0))
         return Problem(v, a["goal"], time)
-    from .pipeline import minimum_time
+    if fastest is None:
+        raise ValueError("a 'limits' flight needs fastest= (pipeline.minimum_time)")
     if kind == "near minimum time":
         v = get_vehicle("phantom2")
         goal = _goal3(rng, lo=(-10.0, -10.0, 0.5), hi=(10.0, 10.0, 10.0), min_dist=3.0)
@@ -132,9 +136,9 @@ def limits_problem(kind: str, seed: int):
         goal = (r * math.cos(a), r * math.sin(a), float(rng.uniform(8.0, 15.0)))
     yaw = float(rng.uniform(-math.pi / 2, math.pi / 2))
     problem = Problem(v, goal, FixedTime(10.0), goal_yaw=yaw)
-    fastest = minimum_time(problem)
+    quickest = fastest(problem)
     factor = float(rng.uniform(1.05, 1.2))
-    return Problem(v, goal, FixedTime(factor * fastest.tf_s), goal_yaw=yaw)
+    return Problem(v, goal, FixedTime(factor * quickest.tf_s), goal_yaw=yaw)
 
 
 def missions(per_group: int, seed: int = 0) -> list[Mission]:

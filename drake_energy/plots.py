@@ -239,8 +239,9 @@ def draw_world(ax, result, view: str = "3d") -> None:
         X, Y = np.meshgrid([x0, x1], [y0, y1])
         ax.plot_surface(X, Y, np.full_like(X, w["floor"]), color="saddlebrown", alpha=0.15,
                         linewidth=0)
-        lo, hi = ax.get_zlim()
-        ax.set_zlim(max(lo, w["floor"] - 0.05 * (hi - lo)), hi + max(0.0, w["floor"] - lo))
+        lo, hi = ax.get_zlim()  # the same span (equal axes), lifted to the floor
+        base = max(lo, w["floor"] - 0.05 * (hi - lo))
+        ax.set_zlim(base, base + (hi - lo))
     if w.get("obstacles") and view != "3d":
         ax.autoscale_view()
 

@@ -16,4 +16,6 @@ def test_missions_are_seeded_and_cover_every_group():
 
 def test_only_the_impossible_groups_expect_a_refusal():
     for m in missions(3, seed=1):
-        assert m.infeasible == (m.group in ("budget infeasible", "end time too short"))
+        absurd = m.group == "limits" and m.build[0] == "absurd input"
+        assert m.infeasible == (m.group in ("budget infeasible", "end time too short")
+                                or absurd)

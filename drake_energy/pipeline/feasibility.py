@@ -24,15 +24,20 @@ def minimum_energy(problem: Problem, options: SolveOptions | None = None) -> Res
         return solve(free, options, verify=False)
 
 
-def minimum_time(problem: Problem, options: SolveOptions | None = None) -> Result:
+def minimum_time(problem: Problem, options: SolveOptions | None = None, *,
+                 guess: Result | None = None) -> Result:
     """The fastest flight of ``problem``'s mission within its rotor and state limits (not
-    verified)."""
+    verified), from ``guess`` (a Result) or the flatness guess."""
     from ..problems.modes import MAX_FLIGHT_S
     tf_max = min(problem.tf_guess() * 10 + 10.0, MAX_FLIGHT_S)
     from .solve import solve
     fastest = replace(problem, time=MinimumTime(0.05, tf_max))
     with stage("the fastest flight within the rotor limits"):
-        return solve(fastest, options, verify=False)
+        return solve(fastest, options, guess=guess, verify=False)
+
+
+COARSE_KNOTS = 31  # the mesh of the first, quick look at the fastest flight
+COARSE_MARGIN = 0.02  # a coarse mesh's fastest flight is ~0.5 % slow: trust it 2 % off
 
 
 def _diagnosis(options: SolveOptions) -> SolveOptions:
@@ -84,7 +89,17 @@ def _check_end_time(problem: Problem, options: SolveOptions):
     if _within_limits(problem, tf):
         return
     check_time_bounds(problem)
-    fastest = minimum_time(problem, _diagnosis(options))
+    # First on a coarse mesh (below a second): clearly faster than tf, the flight is
+    # feasible; the fine mesh's fastest flight from the flatness guess could take 500
+    # iterations (25 s) near the limits.  Otherwise the fine one, warm from the coarse, gives
+    # the number to refuse with.
+    coarse = minimum_time(problem, replace(_diagnosis(options), knots=min(options.knots,
+                                                                          COARSE_KNOTS),
+                                           mesh=None))
+    if coarse.solver_converged and coarse.tf_s * (1 + COARSE_MARGIN) < tf:
+        return
+    fastest = minimum_time(problem, _diagnosis(options),
+                           guess=coarse if coarse.solver_converged else None)
     if fastest.solver_converged and fastest.tf_s > tf * (1 + 1e-6):
         a = problem.accel_bound
         raise InputError(

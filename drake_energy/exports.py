@@ -209,19 +209,16 @@ def _world_clear(result: Result):
     world = (result.problem or {}).get("world")
     if not world:
         return None
-    from types import SimpleNamespace
-
     from .models import find_model
     from .problems.routing import segment_clear
     from .problems.world import World
     w = World.from_dict(world)
     if w.is_empty:
         return None
-    c = result.verification.get("required_clearance_m", w.clearance or 0.0)
-    host = SimpleNamespace(world=World(w.floor, w.geofence, w.obstacles, c),
-                           model=find_model(result))
-    terms = host.world.terms(host)
-    axes = [0, 1, 2] if host.model.dimension == 3 else [0, 2]  # planar: (x, z) of (x, 0, z)
+    model = find_model(result)
+    terms = w.terms_for(model, result.verification.get("required_clearance_m",
+                                                        w.clearance or 0.0))
+    axes = [0, 1, 2] if model.dimension == 3 else [0, 2]  # planar: (x, z) of (x, 0, z)
     return lambda a, b: segment_clear(terms, a[axes], b[axes], -0.002)
 
 

@@ -10,8 +10,6 @@ than :data:`WORLD_TOL_M` (the verification's clearance tolerance): such a flight
 
 from __future__ import annotations
 
-from types import SimpleNamespace
-
 import numpy as np
 
 from ..problems.world import Obstacles, World
@@ -48,11 +46,9 @@ def flown_clearance(problem: dict, vehicle, model, t, x, tol: float = WORLD_TOL_
     world = World.from_dict(problem["world"])
     if world.is_empty:
         return {}
-    host = SimpleNamespace(world=world, vehicle=vehicle, model=model,
-                           start=problem.get("start"), goal=problem.get("goal"))
     t, P = np.asarray(t, float), np.asarray(x, float)[:, list(model.position)]
     fields, breaches = {}, []
-    for term in world.terms(host):
+    for term in world.terms_for(model, world.clearance_for(vehicle)):
         M = term.margins(P)
         if term.name == "floor":
             ground = ~_airborne(P, world.floor)

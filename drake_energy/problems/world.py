@@ -247,15 +247,26 @@ class World:
 
     def terms(self, problem) -> list:
         """The world's terms for ``problem``."""
-        c = clearance_of(problem)
+        return self.terms_for(problem.model, clearance_of(problem))
+
+    def terms_for(self, model, clearance: float) -> list:
+        """The world's terms in ``model``'s positions, keeping ``clearance`` [m] (a stored
+        world, read back from a result, has no problem around it)."""
         out = []
         if self.floor is not None:
-            out.append(Floor(problem, self.floor))
+            out.append(Floor(model, self.floor))
         if self.geofence is not None:
-            out.append(Geofence(problem, self.geofence, c))
+            out.append(Geofence(model, self.geofence, clearance))
         if self.obstacles:
-            out.append(Obstacles(problem, self.obstacles, c))
+            out.append(Obstacles(model, self.obstacles, clearance))
         return out
+
+    def clearance_for(self, vehicle) -> float:
+        """The clearance [m] kept from obstacles and geofence walls: the world's, else the
+        vehicle's radius + 0.1 m."""
+        if self.clearance is not None:
+            return float(self.clearance)
+        return vehicle_radius(vehicle) + CLEARANCE_MARGIN_M
 
     def validate(self, problem, points: dict) -> None:
         """Refuse in one line a world that does not fit the model, and named ``points``
@@ -313,8 +324,7 @@ def vehicle_radius(vehicle) -> float:
 
 def clearance_of(problem) -> float:
     """The clearance [m] the problem keeps from obstacles and geofence walls."""
-    c = problem.world.clearance
-    return vehicle_radius(problem.vehicle) + CLEARANCE_MARGIN_M if c is None else float(c)
+    return problem.world.clearance_for(problem.vehicle)
 
 
 class _WorldTerm(Term):
@@ -374,8 +384,8 @@ class Floor(_WorldTerm):
 
     name = "floor"
 
-    def __init__(self, problem, floor: float):
-        self.problem, self.floor = problem, float(floor)
+    def __init__(self, model, floor: float):
+        self.floor = float(floor)
         self.labels = [f"the floor at z = {self.floor:g} m"]
         self.broken = [f"below the floor at z = {self.floor:g} m"]
 
@@ -391,9 +401,9 @@ class Geofence(_WorldTerm):
 
     name = "geofence"
 
-    def __init__(self, problem, box: tuple, clearance: float):
-        self.problem, self.box, self.c = problem, tuple(box), float(clearance)
-        axes = problem.model.position_names
+    def __init__(self, model, box: tuple, clearance: float):
+        self.box, self.c = tuple(box), float(clearance)
+        axes = model.position_names
         self.labels = [f"the geofence wall {a} = {box[2 * i + s]:g} m"
                        for i, a in enumerate(axes) for s in (0, 1)]
         self.broken = [f"outside the geofence (wall {a} = {box[2 * i + s]:g} m)"
@@ -417,8 +427,8 @@ class Obstacles(_WorldTerm):
 
     name = "obstacles"
 
-    def __init__(self, problem, obstacles: tuple, clearance: float):
-        self.problem, self.obstacles, self.c = problem, tuple(obstacles), float(clearance)
+    def __init__(self, model, obstacles: tuple, clearance: float):
+        self.obstacles, self.c = tuple(obstacles), float(clearance)
         self.labels = [o.label() for o in obstacles]
         self.broken = [f"inside the clearance of the {o.label()}" for o in obstacles]
 
@@ -429,17 +439,16 @@ class Obstacles(_WorldTerm):
         return [o.constraint(p, self.c) for o in self.obstacles], [0.0] * len(self.obstacles)
 
     def check(self, flight, tol) -> tuple[dict, dict]:
+        """Also the least distance to a surface [m] (a margin is the distance less the one
+        clearance, so the nearest obstacle is the one of the least margin) and the sides."""
         fields, checks = super().check(flight, tol)
-        P = self._positions(flight, flight.dense_x)
-        D = np.column_stack([o.distance(P) for o in self.obstacles])
-        j = int(np.argmin(D.min(axis=0)))
-        fields.update(min_clearance_m=float(D.min()), min_clearance_obstacle=self.labels[j],
+        fields.update(min_clearance_m=fields["obstacles_min_margin_m"] + self.c,
+                      min_clearance_obstacle=fields["obstacles_closest"],
                       required_clearance_m=self.c,
-                      min_clearance_replay_m=float(np.column_stack(
-                          [o.distance(self._positions(flight, flight.sim["x"]))
-                           for o in self.obstacles]).min()),
-                      obstacle_sides=passing_sides(P, self.obstacles,
-                                                   self.problem.start, self.problem.goal))
+                      min_clearance_replay_m=fields["obstacles_min_margin_replay_m"] + self.c,
+                      obstacle_sides=passing_sides(self._positions(flight, flight.dense_x),
+                                                   self.obstacles, flight.problem.start,
+                                                   flight.problem.goal))
         return fields, checks
 
 

@@ -18,3 +18,9 @@ def scenario1_file(scenario1_result, tmp_path_factory):
     path = tmp_path_factory.mktemp("scenario1") / "s1.json"
     scenario1_result.save(path)
     return Result.load(path), path
+
+
+def message_lines(err: str) -> list:
+    """stderr without the progress lines (indented: the solver's iterations and the
+    heartbeat that names the running stage after 2 s of silence): what a user is told."""
+    return [line for line in err.splitlines() if line.strip() and not line.startswith("  ")]

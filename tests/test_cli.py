@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from drake_energy.cli import main
+from conftest import message_lines
 
 
 def _run(*args):
@@ -36,7 +37,7 @@ def test_bad_input_is_one_line_and_exit_2(args, message, capsys):
     assert main(["solve", *args]) == 2
     err = capsys.readouterr().err
     assert message in err
-    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+    assert len(message_lines(err)) == 1 and "Traceback" not in err
 
 
 def test_solve_writes_the_schema(tmp_path):

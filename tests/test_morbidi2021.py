@@ -15,6 +15,7 @@ from drake_energy.models import planar
 from drake_energy.vehicle_files import planar_morbidi2021
 from drake_energy.systems import PlanarQuadrotor, PlanarQuadrotor_
 from drake_energy.pipeline import SolveOptions, solve
+from conftest import message_lines
 
 TABLE = scenarios.MORBIDI2021_TABLE2
 
@@ -175,7 +176,7 @@ def test_planar_bad_input(args, message, capsys):
     assert main(["solve", *args]) == 2
     err = capsys.readouterr().err
     assert message in err
-    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+    assert len(message_lines(err)) == 1 and "Traceback" not in err
 
 
 def test_cli_planar_free_time_writes_a_planar_result(tmp_path, capsys):

@@ -4,6 +4,7 @@ needs (issue 19): exit 2, no traceback, no solver run to its limit."""
 import pytest
 
 from drake_energy.cli import main
+from conftest import message_lines
 
 pytestmark = pytest.mark.fast
 
@@ -25,7 +26,7 @@ def test_absurd_solves_are_refused_in_one_line(args, message, capsys):
     assert main(["solve", *args]) == 2
     err = capsys.readouterr().err
     assert message in err and "Traceback" not in err, err
-    assert len(err.strip().splitlines()) == 1
+    assert len(message_lines(err)) == 1
 
 
 def test_wind_without_drag_uses_the_reference_drag_and_says_so(tmp_path, capsys):
@@ -76,7 +77,7 @@ def test_a_wind_no_flight_can_hold_against_is_refused(tmp_path, capsys):
     for args in (["--wind", "1e6", "0", "0"], ["--gusts", "100"]):
         assert main(["track", str(plan), *args]) == 2
         err = capsys.readouterr().err
-        assert "no flight can hold its path" in err and len(err.strip().splitlines()) == 1
+        assert "no flight can hold its path" in err and len(message_lines(err)) == 1
 
 
 def test_a_goal_out_of_reach_in_its_time_is_said_so(capsys):

@@ -13,6 +13,7 @@ from drake_energy.cli import main
 from drake_energy.errors import InputError
 from drake_energy.params import Disturbance
 from drake_energy.flight.tracking import planned_vehicle, summary, track
+from conftest import message_lines
 
 
 @pytest.fixture
@@ -157,7 +158,7 @@ def test_bad_tracking_input_is_one_line(s1, tmp_path, args, message, capsys, mon
     monkeypatch.chdir(tmp_path)
     assert main(["track", str(path), *args]) == 2
     err = capsys.readouterr().err
-    assert message in err and len(err.strip().splitlines()) == 1, err
+    assert message in err and len(message_lines(err)) == 1, err
 
 
 @pytest.mark.fast
@@ -229,7 +230,7 @@ def test_track_reports_the_flown_clearance_and_fails_on_an_obstacle_in_its_path(
     bad.write_text(json.dumps(d))
     assert main(["track", str(bad)]) == 1
     err = capsys.readouterr().err
-    assert len(err.strip().splitlines()) == 1, err
+    assert len(message_lines(err)) == 1, err
     assert ("drake-energy: error: the tracked flight breaks the world: the flown path is "
             "inside the clearance of the sphere at") in err
     assert "r 0.3 by 0.69" in err and "at t = 14.00 s (clearance 0.395 m)" in err

@@ -18,6 +18,7 @@ from drake_energy.problems.world import (Box, Cylinder, Sphere, World, clearance
                                          obstacle_from_dict)
 from drake_energy.verify import Tolerances, dense_times, verify_result
 from drake_energy.vehicle_files import get_vehicle
+from conftest import message_lines
 
 SPHERE = Sphere((2.0, 2.5, 3.0), 1.5)  # on scenario 1's straight line, at its middle
 
@@ -221,7 +222,7 @@ def test_cli_world_flags_refuse_bad_input_in_one_line():
         run = subprocess.run([sys.executable, "-m", "drake_energy.cli", "solve", *args],
                              capture_output=True, text=True, timeout=120)
         assert run.returncode == 2 and message in run.stderr, (args, run.stderr)
-        assert len(run.stderr.strip().splitlines()) == 1
+        assert len(message_lines(run.stderr)) == 1
 
 
 def test_a_pole_rooted_in_the_floor_is_passed_beside_it_not_under_it(tmp_path):

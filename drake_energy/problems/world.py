@@ -91,9 +91,7 @@ class Box:
     def _local(self, P: np.ndarray) -> np.ndarray:
         Q = np.asarray(P, float) - np.asarray(self.centre)
         if len(self.centre) == 3 and self.yaw:
-            c, s = math.cos(self.yaw), math.sin(self.yaw)
-            Q = np.column_stack([c * Q[:, 0] + s * Q[:, 1], -s * Q[:, 0] + c * Q[:, 1],
-                                 Q[:, 2]])
+            Q = np.column_stack([*_turn(Q[:, 0], Q[:, 1], -self.yaw), Q[:, 2]])
         return Q
 
     def nearest(self, P: np.ndarray) -> np.ndarray:
@@ -101,9 +99,7 @@ class Box:
         half = np.asarray(self.size) / 2
         q = np.clip(self._local(P), -half, half)
         if len(self.centre) == 3 and self.yaw:
-            c, s = math.cos(self.yaw), math.sin(self.yaw)
-            q = np.column_stack([c * q[:, 0] - s * q[:, 1], s * q[:, 0] + c * q[:, 1],
-                                 q[:, 2]])
+            q = np.column_stack([*_turn(q[:, 0], q[:, 1], self.yaw), q[:, 2]])
         return q + np.asarray(self.centre)
 
     def distance(self, P: np.ndarray) -> np.ndarray:
@@ -117,8 +113,7 @@ class Box:
         smoothed Euclidean distance has none there, and IPOPT's restoration then fails)."""
         q = [p[i] - self.centre[i] for i in range(len(p))]
         if len(q) == 3 and self.yaw:
-            cs, sn = math.cos(self.yaw), math.sin(self.yaw)
-            q = [cs * q[0] + sn * q[1], -sn * q[0] + cs * q[1], q[2]]
+            q = [*_turn(q[0], q[1], -self.yaw), q[2]]
         out = _smooth_abs(q[0]) - self.size[0] / 2
         for qi, s in zip(q[1:], self.size[1:]):
             out = _smooth_max(out, _smooth_abs(qi) - s / 2)
@@ -175,6 +170,12 @@ class Cylinder:
     def label(self) -> str:
         return (f"cylinder at ({self.x:g}, {self.y:g}) r {self.radius:g} z "
                 f"{self.zmin:g}..{self.zmax:g}")
+
+
+def _turn(x, y, angle: float) -> tuple:
+    """(x, y) turned by ``angle`` [rad] about z (arrays or Expressions)."""
+    c, s = math.cos(angle), math.sin(angle)
+    return c * x - s * y, s * x + c * y
 
 
 def _smooth_abs(x):

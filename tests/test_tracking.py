@@ -234,3 +234,35 @@ def test_track_reports_the_flown_clearance_and_fails_on_an_obstacle_in_its_path(
     assert ("drake-energy: error: the tracked flight breaks the world: the flown path is "
             "inside the clearance of the sphere at") in err
     assert "r 0.3 by 0.69" in err and "at t = 14.00 s (clearance 0.395 m)" in err
+
+
+def test_riccati_gains_are_drakes_finite_horizon_lqr():
+    """The TVLQR from the symbolic linearisation (flight.lqr) against Drake's
+    FiniteHorizonLinearQuadraticRegulator on the model's LeafSystem plant, same plan, same
+    weights: the gains agree to the Riccati integration's accuracy (a wrong sign, a missing
+    term or a transposed B would be off by order one)."""
+    from pydrake.systems.controllers import (FiniteHorizonLinearQuadraticRegulator,
+                                             FiniteHorizonLinearQuadraticRegulatorOptions)
+    from drake_energy.flight.tracking import TrackingWeights, _plan, tvlqr_gains
+    from drake_energy.models import model_of
+    from drake_energy.systems import rigid_body_system
+    r = solve(scenarios.planar_case(1, "free"), SolveOptions(knots=51))
+    vehicle, w = planned_vehicle(r), TrackingWeights()
+    model = model_of(vehicle)
+    ours = tvlqr_gains(r, vehicle, w)
+    plant = rigid_body_system(model)[None](vehicle)
+    X, U = _plan(r, model)
+    options = FiniteHorizonLinearQuadraticRegulatorOptions()
+    options.x0, options.u0 = X, U
+    Q = w.Q(model)
+    options.Qf = w.terminal * Q
+    drake = FiniteHorizonLinearQuadraticRegulator(
+        plant, plant.CreateDefaultContext(), r.t[0], r.t[-1], Q, w.R(model), options)
+    for t in np.linspace(r.t[0], r.t[-1], 7):
+        K, k0 = ours.at(t)
+        Kd = drake.K.value(t)
+        assert np.abs(K - Kd).max() <= 1e-2 * np.abs(Kd).max(), t
+        assert np.abs(k0 - drake.k0.value(t).ravel()).max() <= 1e-2 * (
+            1.0 + np.abs(drake.k0.value(t)).max()), t
+        assert np.allclose(ours.S[np.searchsorted(ours.t, t) - 1],
+                           ours.S[np.searchsorted(ours.t, t) - 1].T)

@@ -9,9 +9,9 @@ from ..errors import InputError
 from .common import (VEHICLE_HELP, _finish, _writable, add_disturbance, add_parallel,
                      disturbance, save_figure, study_rows)
 
-DESCRIPTION = ("Track the planned trajectory with a time-varying LQR (Drake's "
-               "FiniteHorizonLinearQuadraticRegulator on the vehicle's LeafSystem, integral "
-               "action, 200 Hz) in a Diagram with the flown vehicle, rotor limits, motors and "
+DESCRIPTION = ("Track the planned trajectory with a time-varying LQR (the Riccati "
+               "equations of Drake's FiniteHorizonLinearQuadraticRegulator on the vehicle "
+               "model's symbolic linearisation, integral action, 200 Hz) in a Diagram with the flown vehicle, rotor limits, motors and "
                "energy meter; print planned vs realized energy (the motors' e*i), terminal "
                "and tracking errors, time at a rotor limit, and the flown path's clearance of "
                "the plan's world (a path that breaks the floor, geofence or an obstacle's "

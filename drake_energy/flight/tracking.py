@@ -2,10 +2,11 @@
 Diagram with the flown vehicle (model error), wind and gusts, rotor limits, motors and an
 energy meter (the motors' e*i integrated inside the simulation).
 
-Controller: Drake's ``FiniteHorizonLinearQuadraticRegulator`` on the package's own LeafSystem
-plant (the planned vehicle), linearised along the result's own interpolants (cubic Hermite
-states, first-order-hold inputs): u = u0(t) - K(t) (x - x0(t)) with integral action on the
-position, sampled at 200 Hz (:class:`Tvlqr`), then made flyable by
+Controller: the finite-horizon LQR of Drake's ``FiniteHorizonLinearQuadraticRegulator``
+(:mod:`.lqr`: its Riccati equations on the planned vehicle's symbolic linearisation),
+along the result's own interpolants (cubic Hermite states, first-order-hold inputs):
+u = u0(t) - K(t) (x - x0(t)) with integral action on the position, sampled at 200 Hz
+(:class:`Tvlqr`), then made flyable by
 :class:`~drake_energy.systems.RotorLimits` (the rotor-acceleration bound, rotor speeds in
 [0, w_max]).
 """
@@ -17,8 +18,6 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-from pydrake.systems.controllers import (FiniteHorizonLinearQuadraticRegulator,
-                                         FiniteHorizonLinearQuadraticRegulatorOptions)
 from pydrake.systems.framework import LeafSystem
 from pydrake.trajectories import PiecewisePolynomial
 
@@ -27,10 +26,10 @@ from ..models import model_of
 from ..progress import stage
 from ..params import Disturbance
 from ..results import Result
-from ..systems import rigid_body_system
 from ..vehicle_files import get_vehicle
 from .clearance import flown_clearance, world_lines
 from .harness import fly
+from .lqr import Gains, riccati_gains
 
 
 @dataclass(frozen=True)
@@ -112,7 +111,7 @@ def _plan(result: Result, model, hold: float = 0.0):
     return X, U
 
 
-_GAINS: dict = {}  # (plan, vehicle, weights) -> Drake's LQR result, per process
+_GAINS: dict = {}  # (plan, vehicle, weights) -> Gains, per process
 
 
 def ends_in_hover(result: Result, vehicle, tol: float = 0.05) -> bool:
@@ -125,27 +124,21 @@ def ends_in_hover(result: Result, vehicle, tol: float = 0.05) -> bool:
     return bool(np.max(np.abs(rate)) < tol)
 
 
-def tvlqr_gains(result: Result, vehicle, weights: TrackingWeights = TrackingWeights()):
-    """Drake's ``FiniteHorizonLinearQuadraticRegulator`` along the result on the planned
-    vehicle's LeafSystem plant: K(t), k0(t), x0(t), u0(t).  The horizon runs
-    ``weights.hold`` s past the end, in hover at the goal, so that the gains at the end time
-    are those of a vehicle that must stay there (a horizon ending at tf lets the last
-    second's errors go).  Cached per plan in the process (Monte Carlo draws share it)."""
+def tvlqr_gains(result: Result, vehicle,
+                weights: TrackingWeights = TrackingWeights()) -> Gains:
+    """The finite-horizon LQR along the result on the planned vehicle (:mod:`.lqr`):
+    K(t), k0(t), x0(t), u0(t).  The horizon runs ``weights.hold`` s past the end, in hover
+    at the goal, so that the gains at the end time are those of a vehicle that must stay
+    there (a horizon ending at tf lets the last second's errors go).  Cached per plan in
+    the process (Monte Carlo draws share it)."""
     key = (result.t.tobytes(), result.x.tobytes(), result.u.tobytes(), repr(vehicle), weights)
     if key in _GAINS:
         return _GAINS[key]
     model = model_of(vehicle)
-    plant = rigid_body_system(model)[None](vehicle)
     hold = weights.hold if ends_in_hover(result, vehicle) else 0.0
     X, U = _plan(result, model, hold)
-    options = FiniteHorizonLinearQuadraticRegulatorOptions()
-    options.x0, options.u0 = X, U
     Q = weights.Q(model)
-    options.Qf = weights.terminal * Q
-    options.input_port_index = plant.get_input_port(0).get_index()
-    gains = FiniteHorizonLinearQuadraticRegulator(
-        plant, plant.CreateDefaultContext(), result.t[0], result.t[-1] + hold, Q,
-        weights.R(model), options)
+    gains = riccati_gains(X, U, vehicle, Q, weights.R(model), weights.terminal * Q)
     if len(_GAINS) > 8:
         _GAINS.clear()
     _GAINS[key] = gains
@@ -165,7 +158,7 @@ class Tvlqr(LeafSystem):
         self.pos = list(model.position)
         self.n_z = len(self.pos)
         self.DeclareVectorInputPort("state", model.n_x)
-        u0 = gains.u0.value(0.0).ravel()
+        u0 = gains.u0.value(gains.t[0]).ravel()
         index = self.DeclareDiscreteState(np.concatenate([np.zeros(self.n_z), u0]))
         self.DeclarePeriodicDiscreteUpdateEvent(self.period, 0.0, self._update)
         self.DeclareStateOutputPort("controller_state", index)
@@ -180,7 +173,8 @@ class Tvlqr(LeafSystem):
         if self.k_i > 0:
             z = z + self.period * (x[self.pos] - x0[self.pos])
             x[self.pos] += self.k_i * z
-        u = g.u0.value(t).ravel() - g.K.value(t) @ (x - x0) - g.k0.value(t).ravel()
+        K, k0 = g.at(t)
+        u = g.u0.value(t).ravel() - K @ (x - x0) - k0
         discrete_state.get_mutable_vector().SetFromVector(np.concatenate([z, u]))
 
     def _calc(self, context, output):

@@ -1,0 +1,122 @@
+"""The time-varying LQR along a plan, from the model's symbolic linearisation.
+
+The model's equations (``model.rhs``) are traced once to Drake ``Expression``s and compiled
+to a CasADi function of (x, u) giving f, A = df/dx and B = df/du; the Riccati equations of
+Drake's ``FiniteHorizonLinearQuadraticRegulator`` (the same cost, the same affine term) are
+then integrated backwards with SciPy.  Drake's own regulator differentiated the Python
+LeafSystem with AutoDiff at every integrator step (3.1 s for scenario 1's 25 s horizon; this
+path takes a fraction of that); a test checks both give the same gains.
+
+With x~ = x - x0(t), u~ = u - u0(t) and x~' = A x~ + B u~ + c, c = f(x0, u0) - x0'(t), the
+cost int x~'Q x~ + u~'R u~ dt + x~(tf)'Q_f x~(tf) has the value x~'S x~ + 2 x~'s_x + s_0:
+
+    -S'   = Q + S A + A'S - S B R^-1 B'S,          S(tf) = Q_f
+    -s_x' = (A - B K)' s_x + S c,                  s_x(tf) = 0
+    K = R^-1 B'S,  k0 = R^-1 B's_x,   u = u0 - K x~ - k0.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+from pydrake.trajectories import PiecewisePolynomial, Trajectory
+
+from ..models import model_of
+
+
+@dataclass(frozen=True)
+class Gains:
+    """The regulator along a plan: at the times ``t`` (M,) [s], ``K`` (M, n_u, n_x),
+    ``k0`` (M, n_u) and ``S`` (M, n_x, n_x), linear in between (:meth:`at`); the plan's
+    ``x0`` (n_x) and ``u0`` (n_u) as Drake trajectories of t [s]."""
+
+    t: np.ndarray
+    K: np.ndarray
+    k0: np.ndarray
+    S: np.ndarray
+    x0: Trajectory
+    u0: Trajectory
+
+    def at(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """K(t) and k0(t), interpolated linearly (held outside the span)."""
+        ts = self.t
+        i = int(np.clip(np.searchsorted(ts, t) - 1, 0, len(ts) - 2))
+        s = float(np.clip((t - ts[i]) / (ts[i + 1] - ts[i]), 0.0, 1.0))
+        return ((1 - s) * self.K[i] + s * self.K[i + 1],
+                (1 - s) * self.k0[i] + s * self.k0[i + 1])
+
+
+def linearisation(vehicle):
+    """A CasADi function (x, u) -> (f, A, B) of the vehicle's model, its numbers inside."""
+    return _linearisation(repr(vehicle), vehicle)
+
+
+@lru_cache(maxsize=16)
+def _linearisation(_key: str, vehicle):
+    import casadi as ca
+    from pydrake.symbolic import Expression, MakeVectorContinuousVariable
+
+    from ..solvers.expressions import _Walker
+    m = model_of(vehicle)
+    xv = MakeVectorContinuousVariable(m.n_x, "x")
+    uv = MakeVectorContinuousVariable(m.n_u, "u")
+    f = m.rhs([Expression(v) for v in xv], [Expression(v) for v in uv], vehicle)
+    X, U = ca.SX.sym("x", m.n_x), ca.SX.sym("u", m.n_u)
+    walker = _Walker({v.get_id(): X[i] for i, v in enumerate(xv)}
+                     | {v.get_id(): U[i] for i, v in enumerate(uv)})
+    fx = ca.vertcat(*[walker(e if isinstance(e, Expression) else Expression(float(e)))
+                      for e in f])
+    C = walker.constants
+    fx = ca.substitute(fx, C, ca.DM(walker.values)) if C.numel() else fx
+    # one dense output [f; A (column-major); B]: one conversion to NumPy per call
+    return ca.Function("linearisation", [X, U],
+                       [ca.vertcat(fx, ca.vec(ca.jacobian(fx, X)), ca.vec(ca.jacobian(fx, U)))])
+
+
+def _evaluate(lin, x, u, n: int, m: int):
+    """f (n), A (n x n), B (n x m) at (x, u)."""
+    out = lin(x, u).full().ravel()
+    return (out[:n], out[n:n + n * n].reshape(n, n, order="F"),
+            out[n + n * n:].reshape(n, m, order="F"))
+
+
+def riccati_gains(X: PiecewisePolynomial, U: PiecewisePolynomial, vehicle, Q, R, Qf, *,
+                  rtol: float = 1e-6, atol: float = 1e-9) -> Gains:
+    """The TVLQR along the plan ``X`` (states) / ``U`` (inputs) on ``vehicle``'s model over
+    the plan's time span [s] (see the module docstring); the Riccati solution is kept at
+    the integrator's steps and interpolated linearly between them."""
+    from scipy.integrate import solve_ivp
+    lin = linearisation(vehicle)
+    n, m = X.rows(), U.rows()
+    t0, tf = X.start_time(), X.end_time()
+    Xdot = X.derivative(1)
+    Rinv = np.linalg.inv(R)
+    Q = np.asarray(Q, float)
+
+    def rhs(t, y):
+        S = y[:n * n].reshape(n, n)
+        s = y[n * n:]
+        x0, u0 = X.value(t).ravel(), U.value(t).ravel()
+        f, A, B = _evaluate(lin, x0, u0, n, m)
+        c = f - Xdot.value(t).ravel()
+        SB = S @ B
+        K = Rinv @ SB.T
+        dS = -(Q + S @ A + A.T @ S - SB @ K)
+        ds = -((A - B @ K).T @ s + S @ c)
+        return np.concatenate([dS.ravel(), ds])
+
+    y_end = np.concatenate([np.asarray(Qf, float).ravel(), np.zeros(n)])
+    sol = solve_ivp(rhs, (tf, t0), y_end, method="LSODA", rtol=rtol, atol=atol)
+    if not sol.success:
+        raise RuntimeError(f"the Riccati equation did not integrate: {sol.message}")
+    ts, keep = np.unique(sol.t, return_index=True)
+    ys = sol.y[:, keep]
+    S = ys[:n * n].T.reshape(-1, n, n)
+    S = 0.5 * (S + S.transpose(0, 2, 1))
+    B = np.array([_evaluate(lin, X.value(t).ravel(), U.value(t).ravel(), n, m)[2]
+                  for t in ts])
+    BR = Rinv @ B.transpose(0, 2, 1)  # (M, m, n)
+    return Gains(t=ts, K=BR @ S, k0=np.einsum("kij,jk->ki", BR, ys[n * n:]), S=S,
+                 x0=X, u0=U)

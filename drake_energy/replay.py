@@ -240,12 +240,41 @@ def _record(results: list, meshcat: Meshcat, *, realtime: bool, record: bool,
             "ghost")))  # the first flown result, not its plan
     if record:
         meshcat.StartRecording(frames_per_second=30.0)
+    draw_replans(meshcat, results, record)
     simulator.Initialize()
     simulator.AdvanceTo(max(r.t[-1] for r in results))
     if record:
         meshcat.StopRecording()
         meshcat.PublishRecording()
     return scale
+
+
+REPLAN = (0.95, 0.55, 0.1)  # the re-planned paths' colour (alpha: their age)
+
+
+def replanned_paths(results) -> list:
+    """The re-planned paths of the flown results (``track --controller mpc``): each
+    (start time [s], 3 x K world points, alpha), older ones fainter."""
+    out = []
+    for r in results:
+        paths = r.extra.get("replanned_paths") or []
+        for i, p in enumerate(paths):
+            pts = np.array([_world_point(q) for q in p["position"]]).T
+            out.append((float(p["t0"]), pts, 0.15 + 0.6 * (i + 1) / len(paths)))
+    return out
+
+
+def draw_replans(meshcat: Meshcat, results, record: bool) -> int:
+    """The re-planned paths as fading ghosts: thin lines, the older the fainter; in a
+    recording each appears at the time it was planned.  Returns how many were drawn."""
+    paths = replanned_paths(results)
+    for i, (t0, pts, alpha) in enumerate(paths):
+        name = f"/drake_energy/replans/{i}"
+        meshcat.SetLine(name, pts, 1.5, Rgba(*REPLAN, alpha))
+        if record:
+            meshcat.SetProperty(name, "visible", False, 0.0)
+            meshcat.SetProperty(name, "visible", True, t0)
+    return len(paths)
 
 
 OBSTACLE = Rgba(0.55, 0.55, 0.6, 0.45)
@@ -429,6 +458,10 @@ def hud_html(results, scale: float) -> str:
               ' background:{}"></span>{}')
     legend = [swatch.format(_css(PATH_COLORS[i % len(PATH_COLORS)]), html.escape(_label(r)))
               for i, r in enumerate(results)]
+    replans = replanned_paths(results)
+    if replans:
+        legend.append(swatch.format(_css(Rgba(*REPLAN, 1.0)),
+                                    f"re-planned paths ({len(replans)}, older fainter)"))
     legend.append(swatch.format(_css(MOTOR1), "motor 1") + " &nbsp; "
                   + swatch.format(_css(START), "start") + " &nbsp; "
                   + swatch.format(_css(GOAL), "goal")

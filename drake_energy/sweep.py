@@ -212,7 +212,9 @@ def read_csv(path) -> list[dict]:
 MC_COLUMNS = ["seed", "wind_x", "wind_y", "wind_z", "gust_sigma", "mass_factor",
               "inertia_factor", "thrust_factor", "resistance_factor", "planned_energy_J",
               "realized_energy_J", "energy_change_pct", "terminal_error_m",
-              "max_tracking_error_m", "time_at_rotor_limit_s", "success", "status"]
+              "max_tracking_error_m", "time_at_rotor_limit_s", "controller", "replans",
+              "replan_failures", "replan_solve_time_median_s", "replan_solve_time_max_s",
+              "success", "status"]
 
 
 @dataclass(frozen=True)
@@ -225,6 +227,8 @@ class TrackJob:
     vehicle: str | None = None
     w_max: float | None = None
     max_rotor_accel: float | None = None
+    controller: str = "tvlqr"
+    replan: object = None  # flight.replan.ReplanSettings for the "mpc" controller
 
 
 def run_track_job(job: TrackJob) -> dict:
@@ -238,13 +242,17 @@ def run_track_job(job: TrackJob) -> dict:
                resistance_factor=d.resistance_factor, success=False, status="")
     try:
         f = track(Result.from_dict(job.result), d, vehicle=job.vehicle, w_max=job.w_max,
-                  max_rotor_accel=job.max_rotor_accel)
+                  max_rotor_accel=job.max_rotor_accel, controller=job.controller,
+                  replan=job.replan)
     except Exception as e:  # noqa: BLE001 - a study reports, it does not crash
         row["status"] = f"error: {type(e).__name__}: {e}"
         return row
     row.update({k: f.extra[k] for k in ("planned_energy_J", "realized_energy_J",
                                         "energy_change_pct", "terminal_error_m",
                                         "max_tracking_error_m", "time_at_rotor_limit_s")})
+    row.update({k: f.extra.get(k) for k in ("controller", "replans", "replan_failures",
+                                            "replan_solve_time_median_s",
+                                            "replan_solve_time_max_s")})
     row.update(success=f.success, status=f.solver_status)
     return row
 
@@ -268,7 +276,8 @@ def draw_disturbance(base, seed: int, *, mass_spread: float = 0.0,
 def monte_carlo(result, base, n: int, *, vehicle=None, w_max=None, max_rotor_accel=None,
                 workers: int | None = None, dask_scheduler: str | None = None,
                 progress: bool = True, mass_spread: float = 0.0,
-                thrust_spread: float = 0.0) -> list[dict]:
+                thrust_spread: float = 0.0, controller: str = "tvlqr",
+                replan=None) -> list[dict]:
     """``n`` draws of ``base`` (a Disturbance) with seeds base.seed .. base.seed + n - 1
     (:func:`draw_disturbance`: gusts, and mass and thrust errors when spreads are given),
     in parallel; rows in seed order."""
@@ -284,7 +293,7 @@ def monte_carlo(result, base, n: int, *, vehicle=None, w_max=None, max_rotor_acc
     plan = result.to_dict()
     jobs = [TrackJob(plan, draw_disturbance(base, base.seed + i, mass_spread=mass_spread,
                                             thrust_spread=thrust_spread),
-                     vehicle, w_max, max_rotor_accel) for i in range(n)]
+                     vehicle, w_max, max_rotor_accel, controller, replan) for i in range(n)]
     bar = _DrawProgress(n) if progress else None
     return parallel_map(run_track_job, jobs, workers=workers, dask_scheduler=dask_scheduler,
                         on_result=bar.update if bar else None)

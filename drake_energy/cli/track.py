@@ -9,13 +9,15 @@ from ..errors import InputError
 from .common import (VEHICLE_HELP, _finish, _writable, add_disturbance, add_parallel,
                      disturbance, save_figure, study_rows)
 
-DESCRIPTION = ("Track the planned trajectory with a time-varying LQR (the Riccati "
-               "equations of Drake's FiniteHorizonLinearQuadraticRegulator on the vehicle "
-               "model's symbolic linearisation, integral action, 200 Hz) in a Diagram with the flown vehicle, rotor limits, motors and "
-               "energy meter; print planned vs realized energy (the motors' e*i), terminal "
-               "and tracking errors, time at a rotor limit, and the flown path's clearance of "
-               "the plan's world (a path that breaks the floor, geofence or an obstacle's "
-               "clearance by more than 1 mm fails).")
+DESCRIPTION = ("Track the planned trajectory with a time-varying LQR (the Riccati equations of "
+               "Drake's FiniteHorizonLinearQuadraticRegulator on the vehicle model's symbolic "
+               "linearisation, integral action, 200 Hz) in a Diagram with the flown vehicle, "
+               "rotor limits, motors and energy meter; print planned vs realized energy (the "
+               "motors' e*i), terminal and tracking errors, time at a rotor limit, and the flown"
+               " path's clearance of the plan's world (a path that breaks the floor, geofence or"
+               " an obstacle's clearance by more than 1 mm fails).  --controller mpc re-plans"
+               " the rest of the flight from the measured state every --replan-period s and "
+               "tracks the latest plan.")
 
 
 def add_arguments(p) -> None:
@@ -28,6 +30,21 @@ def add_arguments(p) -> None:
                         "with a margin below it to leave the controller room)")
     p.add_argument("--max-rotor-accel", type=float,
                    help="the flown rotors' acceleration limit [rad/s^2] (default: the plan's)")
+    p.add_argument("--controller", choices=("tvlqr", "mpc"), default="tvlqr",
+                   help="tvlqr: track the plan; mpc: re-plan the rest of the flight from the "
+                        "measured state every --replan-period s (minimum energy to the plan's "
+                        "end time, warm-started, one built solver) and track the latest plan")
+    p.add_argument("--replan-period", type=float, default=0.5, metavar="S",
+                   help="--controller mpc: seconds of flight between re-plans")
+    p.add_argument("--replan-knots", type=int, default=31, metavar="N",
+                   help="--controller mpc: knots of each re-plan")
+    p.add_argument("--replan-budget", type=float, metavar="S",
+                   help="--controller mpc: wall time a re-plan may take [s] (default: the "
+                        "period); a slower or failed re-plan keeps the last plan, counted")
+    p.add_argument("--estimate-wind", action="store_true",
+                   help="--controller mpc: estimate a constant wind from the last period's "
+                        "acceleration residual and re-plan in it (3D; the vehicle's reference "
+                        "drag)")
     p.add_argument("--end-tol", type=float, default=0.1, metavar="M",
                    help="success: the flight ends within M metres of the planned end")
     p.add_argument("--baseline", action="store_true",
@@ -61,7 +78,8 @@ def run(args) -> int:
     for path, flag in ((args.out, "--out"), (args.csv, "--csv"), (args.figure, "--figure")):
         _writable(path, flag)
     d = disturbance(args)
-    limits = dict(w_max=args.max_rotor_speed, max_rotor_accel=args.max_rotor_accel)
+    limits = dict(w_max=args.max_rotor_speed, max_rotor_accel=args.max_rotor_accel,
+                  **_controller(args))
     if args.monte_carlo is not None:
         return _monte_carlo(args, r, d, limits)
     flown = track(r, d, vehicle=args.vehicle, end_tol=args.end_tol, **limits)
@@ -72,6 +90,25 @@ def run(args) -> int:
         from ..plots import plot_tracking
         save_figure(plot_tracking(flown), args.figure)
     return _finish(args, flown, _failure(flown))
+
+
+def _controller(args) -> dict:
+    """track()'s controller and re-plan settings from the flags."""
+    mpc_only = [flag for flag, on in (("--replan-period", args.replan_period != 0.5),
+                                      ("--replan-knots", args.replan_knots != 31),
+                                      ("--replan-budget", args.replan_budget is not None),
+                                      ("--estimate-wind", args.estimate_wind)) if on]
+    if args.controller != "mpc":
+        if mpc_only:
+            raise InputError(f"{mpc_only[0]} is for --controller mpc")
+        return dict(controller=args.controller)
+    from ..flight.replan import ReplanSettings
+    if args.replan_budget is not None and not args.replan_budget > 0:
+        raise InputError(f"--replan-budget must be a positive number of seconds, got "
+                         f"{args.replan_budget}")
+    return dict(controller="mpc", replan=ReplanSettings(
+        period=args.replan_period, knots=args.replan_knots,
+        time_budget_s=args.replan_budget, estimate_wind=args.estimate_wind))
 
 
 def _failure(flown) -> str:

@@ -111,6 +111,8 @@ def _plan(result: Result, model, hold: float = 0.0):
     return X, U
 
 
+CONTROLLERS = ("tvlqr", "mpc")  # track(controller=...): see track
+
 _GAINS: dict = {}  # (plan, vehicle, weights) -> Gains, per process
 
 
@@ -184,7 +186,8 @@ class Tvlqr(LeafSystem):
 def track(result: Result, disturbance: Disturbance = Disturbance(), *, vehicle=None,
           weights: TrackingWeights = TrackingWeights(), accuracy: float = 1e-6,
           rate_hz: float = 50.0, end_tol: float = 0.1, w_max: float | None = None,
-          max_rotor_accel: float | None = None) -> Result:
+          max_rotor_accel: float | None = None, controller: str = "tvlqr",
+          replan=None) -> Result:
     """Fly ``result`` with the TVLQR under ``disturbance``; the flown flight as a
     :class:`Result` (``method`` "closed loop tracking", ``energy_J`` the motors' e*i of the
     flight) whose ``extra`` holds the report: planned and realized energy [J], terminal
@@ -195,7 +198,15 @@ def track(result: Result, disturbance: Disturbance = Disturbance(), *, vehicle=N
     than 1 mm (floor, geofence, obstacles' clearance).  ``w_max`` [rad/s] and ``max_rotor_accel``
     [rad/s^2] are the flown rotors' limits (default: the plan's); a plan made with a margin
     below them leaves the controller room to correct (an optimum that rides the limits
-    cannot be tracked: any correction needs more than the rotors give)."""
+    cannot be tracked: any correction needs more than the rotors give).
+
+    ``controller``: "tvlqr" (track the plan) or "mpc" (re-plan the rest of the flight every
+    ``replan.period`` s and track the latest plan, :mod:`.mpc`; ``replan`` a
+    :class:`~drake_energy.flight.replan.ReplanSettings`); the report then also holds the
+    re-plans' counts, wall times and paths."""
+    if controller not in CONTROLLERS:
+        raise InputError(f"--controller must be one of {', '.join(CONTROLLERS)}, got "
+                         f"'{controller}'")
     if not result.success and result.solver_converged is False:
         raise InputError("this result did not converge; there is no optimum to track")
     start = time.perf_counter()
@@ -206,13 +217,28 @@ def track(result: Result, disturbance: Disturbance = Disturbance(), *, vehicle=N
                                                    max_rotor_accel=max_rotor_accel)
     tf = float(result.t[-1])
     with stage("the LQR gains along the plan (Riccati, backwards in time)"):
-        controller = Tvlqr(tvlqr_gains(result, planned, weights), model, weights.integral)
+        gains = tvlqr_gains(result, planned, weights)
+    if controller == "mpc":
+        from .mpc import Mpc
+        from .replan import ReplanSettings
+        replan = replan or ReplanSettings()
+        if replan.estimate_wind and model.dimension != 3:
+            raise InputError("--estimate-wind is for the 3D model (the planar model has its "
+                             "own drag and no wind)")
+        system = Mpc(result, planned, model, gains, weights.integral, replan)
+    else:
+        system = Tvlqr(gains, model, weights.integral)
     with stage(f"the closed-loop flight ({tf:.1f} s simulated)"):
-        log = fly(controller, flown, result.x[0, :model.n_x], tf,
+        log = fly(system, flown, result.x[0, :model.n_x], tf,
                   max(2, int(round(tf * rate_hz)) + 1), disturbance=disturbance,
                   accel=flown.max_rotor_accel, accuracy=accuracy)
-    return _report(result, X, (model, planned, flown), disturbance, log,
-                   time.perf_counter() - start, end_tol)
+    flight = _report(result, X, (model, planned, flown), disturbance, log,
+                     time.perf_counter() - start, end_tol)
+    flight.extra["controller"] = controller
+    if controller == "mpc":
+        flight.extra.update(system.report())
+        flight.solver = "receding-horizon re-planning + tvlqr (closed loop)"
+    return flight
 
 
 def _report(result, X, vehicles, disturbance, log, seconds, end_tol):
@@ -270,20 +296,40 @@ def summary(r: Result) -> str:
             what.append(f"{k} x{d[f'{k}_factor']:g}")
     if any(d["initial_offset"]):
         what.append(f"start offset {tuple(d['initial_offset'])} m")
+    mpc = e.get("controller") == "mpc"
+    by = (f"re-planned every {e['replan_period_s']:g} s ({e['replan_knots']} knots) and "
+          "tracked by TVLQR" if mpc else "tracked by TVLQR")
+    replans = [
+        f"re-plans       {e['replans']} ({e['replan_failures']} not adopted); solve median "
+        f"{1e3 * e['replan_solve_time_median_s']:.0f} ms, max "
+        f"{1e3 * e['replan_solve_time_max_s']:.0f} ms, median "
+        f"{e['replan_iterations_median']:g} iterations; solver built in "
+        f"{e['replan_build_s']:.2f} s"] if mpc else []
+    if mpc and any(e["wind_estimate_m_s"]):
+        replans.append("wind estimate  " + " ".join(f"{c:.2f}" for c in e["wind_estimate_m_s"])
+                       + " m/s at the last re-plan")
+    disturbed = any(d["wind"]) or d["gust_sigma"] or any(
+        d[f"{k}_factor"] != 1.0 for k in ("mass", "thrust"))
+    three_d = len(r.problem.get("goal", ())) == 3
+    if mpc and disturbed and not any(e["wind_estimate_m_s"]) and three_d:
+        replans.append("hint           re-plans without a disturbance model start from each "
+                       "period's drift and plan as if it were gone: add --estimate-wind")
     return "\n".join([
-        f"flight         {r.vehicle}, {r.tf_s:.2f} s tracked by TVLQR; disturbance: "
+        f"flight         {r.vehicle}, {r.tf_s:.2f} s {by}; disturbance: "
         + (", ".join(what) or "none"),
         f"energy         planned {e['planned_energy_J']:.2f} J, realized "
         f"{e['realized_energy_J']:.2f} J ({e['energy_change_pct']:+.3f} %, motors' e*i)",
         f"end            {e['terminal_error_m'] * 100:.2f} cm from the planned end; largest "
-        f"tracking error {e['max_tracking_error_m'] * 100:.2f} cm",
+        + ("distance from the original plan" if mpc else "tracking error")
+        + f" {e['max_tracking_error_m'] * 100:.2f} cm",
         f"rotor limits   active {e['time_at_rotor_limit_s']:.2f} s; top rotor speed "
         f"{e['max_rotor_speed_rad_s']:.1f} rad/s",
+        *replans,
         *world_lines(e, r.problem.get("world")),
         f"simulation     {r.solve_time_s:.2f} s",
         *([f"hint           the plan rides the rotor-speed limit at "
            f"{100 * e['plan_at_rotor_limit_fraction']:.0f} % of its knots, leaving the "
            "controller no room: plan with a margin (solve --max-rotor-speed about 97 % of "
            "the limit) and track with the true limit (track --max-rotor-speed)"]
-          if e.get("plan_at_rotor_limit_fraction", 0.0) > 0.1 else []),
+          if e.get("plan_at_rotor_limit_fraction", 0.0) > 0.1 and not mpc else []),
         f"success        {r.success}"])

@@ -1,0 +1,189 @@
+"""Re-planning in flight: the minimum-energy problem for the rest of the flight, solved again
+from a measured state (:class:`Replanner`), and the receding-horizon controller that flies
+its latest plan (:class:`~drake_energy.flight.mpc.Mpc`).
+
+A re-plan is the plan's own problem with three changes: it starts from the measured state
+(any velocities, angles and rotor speeds, not hover), it minimises the energy to the
+plan's end time (a shrinking horizon: what remains of a fixed end time, and the end time a
+free-time or an energy-budget optimum chose, which is kept, not re-optimised: such a
+re-plan arrives when planned, on no more energy than planned), and with a wind estimate
+its vehicle flies in that wind (through the vehicle's reference drag). It is transcribed
+on a small mesh (31 knots) with the rotor speeds bounded between every pair of knots, and
+warm-started from the last plan shifted in time. Every re-plan of one flight has one
+program structure, so the exact-Hessian backend builds its solver once
+(:mod:`drake_energy.solvers.ipopt`) and each re-plan pays the transcription of its numbers
+and IPOPT's iterations only.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import InputError
+from ..problems import FixedTime, PlanarProblem, Problem, World
+from ..results import Result
+from ..transcription import SolveOptions, Transcription
+
+
+@dataclass(frozen=True)
+class ReplanSettings:
+    """How the controller re-plans: every ``period`` [s] of flight, on ``knots`` knots, each
+    solve given at most ``time_budget_s`` [s] of wall time (None: the period) and
+    ``max_iterations`` to IPOPT's ``tol``; no re-plan once less than ``min_horizon_s`` [s]
+    remains (the last plan is flown to the end); ``estimate_wind``: plan in the constant
+    wind estimated from the last period's acceleration residual."""
+
+    period: float = 0.5
+    knots: int = 31
+    time_budget_s: float | None = None
+    max_iterations: int = 200
+    min_horizon_s: float = 1.0
+    estimate_wind: bool = False
+    tol: float = 1e-6  # IPOPT's tolerance on the scaled re-plan (the plan's solve: 1e-8)
+
+    def __post_init__(self):
+        for name in ("period", "min_horizon_s"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and np.isfinite(value) and value > 0):
+                flag = "--replan-period" if name == "period" else "min_horizon_s"
+                raise InputError(f"{flag} must be a positive number of seconds, got {value}")
+        if not isinstance(self.knots, int) or not 5 <= self.knots <= 201:
+            raise InputError(f"--replan-knots must be an integer from 5 to 201, got "
+                             f"{self.knots}")
+
+    @property
+    def budget_s(self) -> float:
+        """The wall-time budget of one re-plan [s]."""
+        return float(self.time_budget_s if self.time_budget_s is not None else self.period)
+
+
+@dataclass(frozen=True)
+class _FromState(Problem):
+    """A 3D problem that starts from a given state (n_x, SI) instead of hover."""
+
+    initial: tuple = ()
+
+    @property
+    def x_start(self) -> np.ndarray:
+        return np.asarray(self.initial, float) if self.initial else super().x_start
+
+
+@dataclass(frozen=True)
+class _PlanarFromState(PlanarProblem):
+    """A planar problem that starts from a given state (n_x, SI) instead of rest."""
+
+    initial: tuple = ()
+
+    @property
+    def x_start(self) -> np.ndarray:
+        return np.asarray(self.initial, float) if self.initial else super().x_start
+
+
+@dataclass
+class Replan:
+    """One re-plan: the flight time ``t`` [s] it started at, its ``plan`` (a Result in local
+    time from 0, or None), whether it was adopted (``ok``), IPOPT's ``iterations``, the
+    wall ``seconds`` of the whole re-plan (transcription and solve) and ``why`` it was not
+    adopted."""
+
+    t: float
+    plan: Result | None
+    ok: bool
+    iterations: int | None
+    seconds: float
+    why: str = ""
+    wind: tuple = (0.0, 0.0, 0.0)
+
+
+class Replanner:
+    """The rest of ``result``'s flight, planned again from a measured state for ``vehicle``
+    (the planned vehicle: :func:`~drake_energy.flight.tracking.planned_vehicle`)."""
+
+    def __init__(self, result: Result, vehicle, settings: ReplanSettings = ReplanSettings()):
+        p = result.problem
+        if p.get("via"):
+            raise InputError("re-planning a flight with waypoints is not supported: track "
+                             "it with --controller tvlqr")
+        if p.get("kind") not in ("fixed_time", "free_time", "fixed_energy", "minimum_time"):
+            raise InputError(f"this result has no problem to re-plan (kind "
+                             f"{p.get('kind')!r}): was it written by solve --out?")
+        self.result, self.vehicle, self.settings = result, vehicle, settings
+        self.tf = float(result.t[-1])
+        self.planar = isinstance(self._base(self.tf, None, vehicle), PlanarProblem)
+
+    def _base(self, horizon: float, x, vehicle):
+        """The plan's problem from the state ``x`` with ``horizon`` [s] to go."""
+        p = self.result.problem
+        world = World.from_dict(p["world"]) if p.get("world") else World.empty()
+        common = dict(vehicle=vehicle, goal=tuple(p["goal"]), time=FixedTime(horizon),
+                      max_rotor_accel=p.get("max_rotor_accel"),
+                      state_bounds={k: tuple(b) for k, b in p.get("state_bounds", {}).items()},
+                      regeneration=bool(p.get("regeneration", True)), world=world,
+                      initial=() if x is None else tuple(float(c) for c in x))
+        from ..models import model_of
+        m = model_of(vehicle)
+        x = self.result.x[0, :m.n_x] if x is None else x
+        start = tuple(float(x[i]) for i in m.position)
+        if m.dimension == 2:
+            return _PlanarFromState(start=start, terminal_weight=p.get("terminal_weight"),
+                                    terminal_hover=bool(p.get("terminal_hover", False)),
+                                    **common)
+        return _FromState(start=start, start_yaw=float(x[m.state_names.index("psi")]),
+                          goal_yaw=float(p.get("goal_yaw", 0.0)), **common)
+
+    def problem(self, t: float, x, wind=None):
+        """The re-plan's problem at flight time ``t`` [s] from the state ``x`` (n_x, SI),
+        in the constant ``wind`` [m/s] (None: the plan's air)."""
+        v = self.vehicle
+        if wind is not None:
+            drag = v.drag if any(v.drag) else v.reference_drag
+            v = v.in_air(drag=drag, wind=tuple(float(c) for c in wind))
+        base = self._base(self.tf - t, None, v)
+        lo, hi = base.state_lower_upper()
+        clipped = np.clip(np.asarray(x, float), lo, hi)  # the measured rotors may sit on w_max
+        m = base.model
+        world = base.world
+        z = float(clipped[m.position[-1]])
+        if world.floor is not None and z < world.floor:
+            # sunk below the floor (the simulation has no ground): plan back up from there
+            world = dataclasses.replace(world, floor=z - 1e-3)
+        return dataclasses.replace(
+            base, initial=tuple(clipped), start=tuple(clipped[i] for i in m.position),
+            world=world,
+            **({} if m.dimension == 2 else dict(start_yaw=float(clipped[m.state_names.index(
+                "psi")]))))
+
+    def options(self) -> SolveOptions:
+        s = self.settings
+        return SolveOptions(knots=s.knots, max_iterations=s.max_iterations,
+                            time_limit_s=s.budget_s, tol=s.tol, constr_viol_tol=s.tol)
+
+    def replan(self, t: float, x, previous: Result, previous_t0: float,
+               wind=None) -> Replan:
+        """Solve the rest of the flight from ``x`` at ``t`` [s], warm from ``previous`` (a
+        plan starting at flight time ``previous_t0`` [s]); never raises for a failed
+        solve or a state the problem refuses (the Replan says why)."""
+        start = time.perf_counter()
+        wind_t = tuple(float(c) for c in wind) if wind is not None else (0.0, 0.0, 0.0)
+        try:
+            problem = self.problem(t, x, wind)
+        except InputError as e:
+            return Replan(t, None, False, None, time.perf_counter() - start, str(e), wind_t)
+        options = self.options()
+        horizon = self.tf - t
+        tr = Transcription(problem, options, between_knots="all")
+        ts = np.linspace(0.0, horizon, 4 * options.knots)
+        xs, us = previous.sample(ts + (t - previous_t0))
+        xs = xs[:, :problem.model.n_x]
+        xs[0] = problem.x_start
+        tr.set_initial_guess(ts, xs, us)
+        plan = tr.extract(tr.solve())
+        seconds = time.perf_counter() - start
+        ok = bool(plan.solver_converged) and seconds <= self.settings.budget_s * 1.5
+        why = "" if ok else (f"not adopted: {plan.solver_status}" if not plan.solver_converged
+                             else f"not adopted: {seconds:.2f} s over the time budget")
+        return Replan(t, plan, ok, plan.iterations, seconds, why, wind_t)

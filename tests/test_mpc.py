@@ -9,6 +9,7 @@ from drake_energy.cli import main
 from drake_energy.errors import InputError
 from drake_energy.flight.replan import ReplanSettings, Replanner
 from drake_energy.flight.tracking import planned_vehicle, summary, track
+from drake_energy.params import Disturbance
 from conftest import message_lines
 
 REPORT = ("controller", "replans", "replan_failures", "replan_solve_time_median_s",
@@ -92,11 +93,21 @@ def test_mpc_flies_scenario3_with_its_true_limits():
     assert e["replan_failures"] == 0
 
 
-def test_planar_mpc_reaches_the_goal():
+def test_planar_free_time_mpc_reoptimises_the_end_time():
+    """morbidi2021 Case 1, free T: nominal, every re-plan keeps the optimum's end time; 5 %
+    heavier, the re-plans choose their own (earlier) end, and the flight ends there, at the
+    goal."""
     r = solve(scenarios.planar_case(1, "free"), SolveOptions(knots=101))
-    mpc = track(r, controller="mpc", replan=ReplanSettings(period=0.25, min_horizon_s=0.5))
-    assert mpc.extra["terminal_error_m"] < 0.02
-    assert mpc.extra["replans"] >= 4
+    settings = ReplanSettings(period=0.25, min_horizon_s=0.5)
+    nominal = track(r, controller="mpc", replan=settings)
+    ends = [p["t"][-1] for p in nominal.extra["replanned_paths"]]
+    assert nominal.extra["terminal_error_m"] < 0.01 and len(ends) == 8
+    assert max(abs(t - r.tf_s) for t in ends) < 5e-3
+    heavier = track(r, Disturbance(mass_factor=1.05), controller="mpc", replan=settings)
+    ends = [p["t"][-1] for p in heavier.extra["replanned_paths"]]
+    assert heavier.extra["terminal_error_m"] < 0.02
+    assert ends[-1] < r.tf_s - 0.05  # re-optimised, not the plan's
+    assert heavier.tf_s == pytest.approx(ends[-1], abs=0.02)  # the flight ends with its plan
     with pytest.raises(InputError, match="--estimate-wind is for the 3D model"):
         track(r, controller="mpc", replan=ReplanSettings(estimate_wind=True))
 

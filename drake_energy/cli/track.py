@@ -85,7 +85,10 @@ def run(args) -> int:
     flown = track(r, d, vehicle=args.vehicle, end_tol=args.end_tol, **limits)
     print(summary(flown))
     if args.baseline:
-        print(_baseline_comparison(r, d, flown, args.vehicle))
+        from ..progress import stage
+        with stage("the sliding-mode baseline, same disturbance"):
+            comparison = _baseline_comparison(r, d, flown, args.vehicle)
+        print(comparison)
     if args.figure:
         from ..plots import plot_tracking
         save_figure(plot_tracking(flown), args.figure)
@@ -149,7 +152,10 @@ def _monte_carlo(args, r, d, limits) -> int:
         thrust_spread=args.thrust_spread, **limits), args.csv, MC_COLUMNS, "draws")
     flown = [row for row in rows if row.get("realized_energy_J") is not None]
     ok = sum(row["success"] for row in rows)
-    print(f"wrote {args.csv}: {len(rows)} draws, {ok} within {args.end_tol:g} m")
+    near = sum(row.get("terminal_error_m") is not None
+               and row["terminal_error_m"] <= args.end_tol for row in rows)
+    print(f"wrote {args.csv}: {len(rows)} draws, {near} within {args.end_tol:g} m of the end, "
+          f"{ok} succeeded (within it and clear of the plan's world)")
     if flown:
         e = [row["realized_energy_J"] for row in flown]
         t = [row["terminal_error_m"] for row in flown]

@@ -46,13 +46,16 @@ class FlightLog:
 
 def fly(controller: LeafSystem, vehicle, x0, tf: float, samples: int, *,
         disturbance: Disturbance | None = None, accel: float | None = None,
-        accuracy: float = 1e-6, command: str = "rotor_accel_command") -> FlightLog:
+        accuracy: float = 1e-6, command: str = "rotor_accel_command",
+        until=None) -> FlightLog:
     """Fly ``vehicle`` (the flown one: a disturbance's errors already applied) from the
     state ``x0`` for ``tf`` s under ``controller`` (its output port ``command``) and log
     ``samples`` times on [0, tf].  ``disturbance``: its wind and gusts, its initial offset
     and the rotor limits (``accel``: the acceleration bound [rad/s^2]); None: the nominal
     Diagram, no limits.  Runge-Kutta 3, error-controlled (``accuracy``), its largest step
-    the controller's period."""
+    the controller's period.  ``until``: a function of nothing giving the flight's end
+    [s] as it stands (a re-planning controller's moving end time), the flight stopping
+    there (``tf`` then the latest it may be)."""
     start = time.perf_counter()
     model = model_of(vehicle)
     builder = DiagramBuilder()
@@ -91,10 +94,19 @@ def fly(controller: LeafSystem, vehicle, x0, tf: float, samples: int, *,
     for logger in loggers.values():
         logger.FindMutableLog(context).Clear()
     diagram.ForcedPublish(context)
+    if until is not None:
+        from pydrake.systems.framework import EventStatus
+
+        def monitor(ctx):
+            if ctx.get_time() >= min(tf, until()) - 1e-9:
+                return EventStatus.ReachedTermination(diagram, "the flight's end")
+            return EventStatus.Succeeded()
+        simulator.set_monitor(monitor)
     simulator.AdvanceTo(tf)
+    end = context.get_time()
     logs = {k: logger.FindLog(context) for k, logger in loggers.items()}
-    if abs(logs["x"].sample_times()[-1] - tf) > 1e-9 * max(1.0, tf):
-        diagram.ForcedPublish(context)  # the last periodic sample fell just past tf
+    if abs(logs["x"].sample_times()[-1] - end) > 1e-9 * max(1.0, end):
+        diagram.ForcedPublish(context)  # the last periodic sample fell just past the end
     data = {k: log.data().T.copy() for k, log in logs.items()}
     data.setdefault("applied", data["command"])
     return FlightLog(t=logs["x"].sample_times().copy(), x=data["x"],

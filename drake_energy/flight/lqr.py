@@ -83,10 +83,10 @@ def _evaluate(lin, x, u, n: int, m: int):
 
 
 def riccati_gains(X: PiecewisePolynomial, U: PiecewisePolynomial, vehicle, Q, R, Qf, *,
-                  rtol: float = 1e-6, atol: float = 1e-9) -> Gains:
+                  rtol: float = 1e-6, atol: float = 1e-9, step: float = 0.01) -> Gains:
     """The TVLQR along the plan ``X`` (states) / ``U`` (inputs) on ``vehicle``'s model over
-    the plan's time span [s] (see the module docstring); the Riccati solution is kept at
-    the integrator's steps and interpolated linearly between them."""
+    the plan's time span [s] (see the module docstring); the Riccati solution is kept
+    every ``step`` s and interpolated linearly between."""
     from scipy.integrate import solve_ivp
     lin = linearisation(vehicle)
     n, m = X.rows(), U.rows()
@@ -108,11 +108,15 @@ def riccati_gains(X: PiecewisePolynomial, U: PiecewisePolynomial, vehicle, Q, R,
         return np.concatenate([dS.ravel(), ds])
 
     y_end = np.concatenate([np.asarray(Qf, float).ravel(), np.zeros(n)])
-    sol = solve_ivp(rhs, (tf, t0), y_end, method="LSODA", rtol=rtol, atol=atol)
+    # Explicit Runge-Kutta: LSODA switched to its stiff method on a waypoint plan and
+    # estimated 272 x 272 Jacobians by differences (15 s against 0.3 s).
+    sol = solve_ivp(rhs, (tf, t0), y_end, method="RK45", rtol=rtol, atol=atol,
+                    dense_output=True)
     if not sol.success:
         raise RuntimeError(f"the Riccati equation did not integrate: {sol.message}")
-    ts, keep = np.unique(sol.t, return_index=True)
-    ys = sol.y[:, keep]
+    # sampled every `step` s (and at the integrator's steps) from its dense output
+    ts = np.union1d(np.linspace(t0, tf, int(np.ceil((tf - t0) / step)) + 1), sol.t)
+    ys = sol.sol(ts)
     S = ys[:n * n].T.reshape(-1, n, n)
     S = 0.5 * (S + S.transpose(0, 2, 1))
     B = np.array([_evaluate(lin, X.value(t).ravel(), U.value(t).ravel(), n, m)[2]

@@ -64,6 +64,15 @@ class Mpc(LeafSystem):
         self.wind = np.zeros(3)
         self.samples: list = []  # (t, x) since the last re-plan, for the wind estimate
 
+    def end_time(self) -> float:
+        """The latest plan's end time [s] (a free end time moves with the re-plans)."""
+        return self.plan_t0 + float(self.plan.t[-1])
+
+    def latest_end(self) -> float:
+        """The latest end time a re-plan may choose [s]."""
+        r = self.replanner
+        return max(r.tf, r.tf_bounds[1]) if r.free else r.tf
+
     # -- the wind estimate ----------------------------------------------------------------
     def _air_vehicle(self):
         v = self.vehicle
@@ -107,7 +116,7 @@ class Mpc(LeafSystem):
         if s.estimate_wind:
             self.samples.append((t, x.copy()))
         if t >= self.next_replan - 1e-9:
-            if self.replanner.tf - t >= s.min_horizon_s:
+            if self.end_time() - t >= s.min_horizon_s:
                 self._replan(t, x)
             self.next_replan += s.period
         local = float(np.clip(t - self.plan_t0, 0.0, self.plan.t[-1]))

@@ -3,16 +3,16 @@ from a measured state (:class:`Replanner`), and the receding-horizon controller 
 its latest plan (:class:`~drake_energy.flight.mpc.Mpc`).
 
 A re-plan is the plan's own problem with three changes: it starts from the measured state
-(any velocities, angles and rotor speeds, not hover), it minimises the energy to the
-plan's end time (a shrinking horizon: what remains of a fixed end time, and the end time a
-free-time or an energy-budget optimum chose, which is kept, not re-optimised: such a
-re-plan arrives when planned, on no more energy than planned), and with a wind estimate
-its vehicle flies in that wind (through the vehicle's reference drag). It is transcribed
-on a small mesh (31 knots) with the rotor speeds bounded between every pair of knots, and
-warm-started from the last plan shifted in time. Every re-plan of one flight has one
-program structure, so the exact-Hessian backend builds its solver once
-(:mod:`drake_energy.solvers.ipopt`) and each re-plan pays the transcription of its numbers
-and IPOPT's iterations only.
+(any velocities, angles and rotor speeds, not hover); it minimises the energy over the rest
+of the flight (a shrinking horizon: what remains of a fixed end time; a free end time is
+re-optimised within what remains of the problem's bounds; an energy budget's or a fastest
+flight's end time is kept, so the re-plan arrives when planned, on no more energy than
+planned); and with a wind estimate its vehicle flies in that wind (through the vehicle's
+reference drag).  It is transcribed on a small mesh (31 knots) with the rotor speeds
+bounded between every pair of knots, and warm-started from the last plan shifted in time.
+The re-plans of one flight share one program structure, so the exact-Hessian backend
+builds its solver once (:mod:`drake_energy.solvers.ipopt`) and each re-plan pays the
+transcription of its numbers and IPOPT's iterations only.
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InputError
-from ..problems import FixedTime, PlanarProblem, Problem, World
+from ..problems import FixedTime, FreeTime, PlanarProblem, Problem, World
 from ..results import Result
 from ..transcription import SolveOptions, Transcription
 
@@ -59,6 +59,18 @@ class ReplanSettings:
     def budget_s(self) -> float:
         """The wall-time budget of one re-plan [s]."""
         return float(self.time_budget_s if self.time_budget_s is not None else self.period)
+
+
+def check_replannable(result: Result) -> None:
+    """Refuse (InputError) a result whose flight cannot be re-planned: waypoints, or no
+    problem of the package's time modes."""
+    p = result.problem or {}
+    if p.get("via"):
+        raise InputError("re-planning a flight with waypoints is not supported: track it "
+                         "with --controller tvlqr")
+    if p.get("kind") not in ("fixed_time", "free_time", "fixed_energy", "minimum_time"):
+        raise InputError(f"this result has no problem to re-plan (kind {p.get('kind')!r}): "
+                         "was it written by solve --out?")
 
 
 @dataclass(frozen=True)
@@ -105,21 +117,19 @@ class Replanner:
 
     def __init__(self, result: Result, vehicle, settings: ReplanSettings = ReplanSettings()):
         p = result.problem
-        if p.get("via"):
-            raise InputError("re-planning a flight with waypoints is not supported: track "
-                             "it with --controller tvlqr")
-        if p.get("kind") not in ("fixed_time", "free_time", "fixed_energy", "minimum_time"):
-            raise InputError(f"this result has no problem to re-plan (kind "
-                             f"{p.get('kind')!r}): was it written by solve --out?")
+        check_replannable(result)
         self.result, self.vehicle, self.settings = result, vehicle, settings
         self.tf = float(result.t[-1])
-        self.planar = isinstance(self._base(self.tf, None, vehicle), PlanarProblem)
+        # a free end time is re-optimised within the problem's bounds
+        self.free = p["kind"] == "free_time"
+        self.tf_bounds = (float(p.get("tf_min", self.tf)), float(p.get("tf_max", self.tf)))
+        self.planar = isinstance(self._base(FixedTime(self.tf), None, vehicle), PlanarProblem)
 
-    def _base(self, horizon: float, x, vehicle):
-        """The plan's problem from the state ``x`` with ``horizon`` [s] to go."""
+    def _base(self, mode, x, vehicle):
+        """The plan's problem from the state ``x`` with the time mode ``mode``."""
         p = self.result.problem
         world = World.from_dict(p["world"]) if p.get("world") else World.empty()
-        common = dict(vehicle=vehicle, goal=tuple(p["goal"]), time=FixedTime(horizon),
+        common = dict(vehicle=vehicle, goal=tuple(p["goal"]), time=mode,
                       max_rotor_accel=p.get("max_rotor_accel"),
                       state_bounds={k: tuple(b) for k, b in p.get("state_bounds", {}).items()},
                       regeneration=bool(p.get("regeneration", True)), world=world,
@@ -135,14 +145,26 @@ class Replanner:
         return _FromState(start=start, start_yaw=float(x[m.state_names.index("psi")]),
                           goal_yaw=float(p.get("goal_yaw", 0.0)), **common)
 
-    def problem(self, t: float, x, wind=None):
+    def mode(self, t: float, end: float):
+        """The re-plan's time mode at flight time ``t`` [s], the current plan ending at
+        ``end`` [s]: what remains of that end time, or for a free end time what remains of
+        the problem's bounds."""
+        if self.free:
+            lo, hi = self.tf_bounds[0] - t, self.tf_bounds[1] - t
+            lo = max(lo, 0.5 * self.settings.min_horizon_s)
+            if hi > lo:
+                return FreeTime(lo, hi)
+        return FixedTime(end - t)
+
+    def problem(self, t: float, x, wind=None, end: float | None = None):
         """The re-plan's problem at flight time ``t`` [s] from the state ``x`` (n_x, SI),
-        in the constant ``wind`` [m/s] (None: the plan's air)."""
+        in the constant ``wind`` [m/s] (None: the plan's air); ``end`` the current plan's
+        end time [s] (None: the original plan's)."""
         v = self.vehicle
         if wind is not None:
             drag = v.drag if any(v.drag) else v.reference_drag
             v = v.in_air(drag=drag, wind=tuple(float(c) for c in wind))
-        base = self._base(self.tf - t, None, v)
+        base = self._base(self.mode(t, self.tf if end is None else end), None, v)
         lo, hi = base.state_lower_upper()
         clipped = np.clip(np.asarray(x, float), lo, hi)  # the measured rotors may sit on w_max
         m = base.model
@@ -169,12 +191,13 @@ class Replanner:
         solve or a state the problem refuses (the Replan says why)."""
         start = time.perf_counter()
         wind_t = tuple(float(c) for c in wind) if wind is not None else (0.0, 0.0, 0.0)
+        end = previous_t0 + float(previous.t[-1])
         try:
-            problem = self.problem(t, x, wind)
+            problem = self.problem(t, x, wind, end)
         except InputError as e:
             return Replan(t, None, False, None, time.perf_counter() - start, str(e), wind_t)
         options = self.options()
-        horizon = self.tf - t
+        horizon = end - t  # the guess: the rest of the current plan
         tr = Transcription(problem, options, between_knots="all")
         ts = np.linspace(0.0, horizon, 4 * options.knots)
         xs, us = previous.sample(ts + (t - previous_t0))

@@ -216,6 +216,9 @@ def track(result: Result, disturbance: Disturbance = Disturbance(), *, vehicle=N
     flown = disturbance.flown(planned).with_limits(w_max=w_max,
                                                    max_rotor_accel=max_rotor_accel)
     tf = float(result.t[-1])
+    if controller == "mpc":
+        from .replan import check_replannable
+        check_replannable(result)
     with stage("the LQR gains along the plan (Riccati, backwards in time)"):
         gains = tvlqr_gains(result, planned, weights)
     if controller == "mpc":
@@ -229,9 +232,11 @@ def track(result: Result, disturbance: Disturbance = Disturbance(), *, vehicle=N
     else:
         system = Tvlqr(gains, model, weights.integral)
     with stage(f"the closed-loop flight ({tf:.1f} s simulated)"):
-        log = fly(system, flown, result.x[0, :model.n_x], tf,
-                  max(2, int(round(tf * rate_hz)) + 1), disturbance=disturbance,
-                  accel=flown.max_rotor_accel, accuracy=accuracy)
+        t_max = system.latest_end() if controller == "mpc" else tf
+        log = fly(system, flown, result.x[0, :model.n_x], t_max,
+                  max(2, int(round(t_max * rate_hz)) + 1), disturbance=disturbance,
+                  accel=flown.max_rotor_accel, accuracy=accuracy,
+                  until=system.end_time if controller == "mpc" else None)
     flight = _report(result, X, (model, planned, flown), disturbance, log,
                      time.perf_counter() - start, end_tol)
     flight.extra["controller"] = controller
@@ -247,7 +252,7 @@ def _report(result, X, vehicles, disturbance, log, seconds, end_tol):
     model, planned, flown = vehicles
     ts, x, energy, u, cmds = log.t, log.x, log.energy, log.applied, log.command
     pos = list(model.position)
-    plan_pos = X.vector_values(ts)[pos].T
+    plan_pos = X.vector_values(np.clip(ts, X.start_time(), X.end_time()))[pos].T
     tracking = np.linalg.norm(x[:, pos] - plan_pos, axis=1)
     goal = result.x[-1, pos]
     terminal = float(np.linalg.norm(x[-1, pos] - goal))
@@ -305,6 +310,12 @@ def summary(r: Result) -> str:
         f"{1e3 * e['replan_solve_time_max_s']:.0f} ms, median "
         f"{e['replan_iterations_median']:g} iterations; solver built in "
         f"{e['replan_build_s']:.2f} s"] if mpc else []
+    if mpc and not e["replans"]:
+        replans.append("hint           no re-plan: the flight is shorter than --replan-period "
+                       "plus the last second, which is never re-planned")
+    elif mpc and e["replans"] == e["replan_failures"]:
+        replans.append("hint           no re-plan was adopted (see replan_failure_reasons in "
+                       "--out): the flight was tracked as by TVLQR")
     if mpc and any(e["wind_estimate_m_s"]):
         replans.append("wind estimate  " + " ".join(f"{c:.2f}" for c in e["wind_estimate_m_s"])
                        + " m/s at the last re-plan")

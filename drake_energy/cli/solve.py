@@ -159,7 +159,7 @@ def _add_run(p) -> None:
     p.add_argument("--time-limit", type=float, metavar="S",
                    help="cap on the wall time of each solve [s] (default: none)")
     p.add_argument("--verbose", action="store_true",
-                   help="stream the solver's iteration log (IPOPT's) to stdout")
+                   help="stream the solver's iteration log (IPOPT's) to stderr")
     p.add_argument("--out", help="write the result JSON here (its folder is created; written "
                                  "also when the solve fails or is interrupted, marked "
                                  "success: false)")

@@ -183,6 +183,7 @@ class Vehicle(_RotorLimits):
     wind: tuple = (0.0, 0.0, 0.0)  # velocity of the air it flies in, world frame [m/s]
     reference_drag: tuple = (0.0, 0.0, 0.0)  # drag the flown vehicle meets in wind [1/s]
     radius: float | None = None  # bounding radius about the centre [m] (None: arm + propeller)
+    battery: "Battery | None" = None  # its pack (a vehicle file's [battery]); None: unknown
 
     model_name = "quadrotor3d"  # class constant: drake_energy.models.quadrotor3d
     n_rotors = 4  # class constant: rotors of the model (a subclass of another model changes it)
@@ -300,6 +301,12 @@ class Battery:
     C: float = 18720.0  # capacity [A s]
     gamma: float = 0.85  # available-charge fraction [-]
     k_F: float = 4.5e-5  # well-to-well rate [1/s]
+    voltage: float = 11.1  # nominal pack voltage [V] (3S LiPo, morbidi2016 Sect. IV-A)
+
+    @property
+    def energy_J(self) -> float:
+        """The pack's nominal energy [J]: voltage x capacity."""
+        return self.voltage * self.C
 
 
 @dataclass(frozen=True)

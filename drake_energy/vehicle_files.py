@@ -17,7 +17,7 @@ from importlib import resources
 from pathlib import Path
 
 from .errors import InputError, read_document
-from .params import (Airframe, EnergyCoefficients, MotorParams, PlanarVehicle,
+from .params import (Airframe, Battery, EnergyCoefficients, MotorParams, PlanarVehicle,
                      PropellerParams, Vehicle, load_inertia, vehicle_from_physical)
 
 PRESET_DIR = resources.files("drake_energy") / "vehicles"
@@ -186,6 +186,13 @@ def _quadrotor3d(top: _Table, name: str, source: str, form: str) -> Vehicle:
         if min(extra["drag"] + extra["reference_drag"]) < 0:
             raise InputError(f"{top.file}: [air] drag coefficients must be >= 0 [1/s]")
         air.done()
+    pack = top.table("battery", optional=True)
+    if pack is not None:
+        extra["battery"] = Battery(C=pack.number("capacity_As", "A s"),
+                                   voltage=pack.number("voltage", "V"),
+                                   gamma=pack.number("gamma", "-", default=0.85),
+                                   k_F=pack.number("k_F", "1/s", default=4.5e-5))
+        pack.done()
     if form == "physical":
         motor = _motor(top.table("motor"))
         p = top.table("propeller")

@@ -12,8 +12,14 @@ pytestmark = pytest.mark.fast
 @pytest.mark.parametrize("args, message", [
     (["--free-time", "--tf-max", "1"], "needs more than 1.24 s: 8.77 m from rest to rest"),
     (["--goal", "1e6", "0", "0", "--free-time"], "needs more than 419.48 s"),
+    (["--energy-budget", "1e5", "--tf-max", "20", "--max-rotor-accel", "1000"],
+     "cannot be spent within --tf-max 20 s: at most"),
+    # the Phantom 2 file's [battery]: 11.1 V x 18720 A s
     (["--energy-budget", "1e9", "--max-rotor-accel", "1000"],
-     "cannot be spent within --tf-max 60 s: at most"),
+     "the energy budget 1e+09 J is more than the battery of 'phantom2' holds: 207792 J "
+     "(11.1 V x 18720 A s)"),
+    (["--tf", "200"], "J (its least energy in 200.00 s), more than the battery of 'phantom2' "
+                         "holds: 207792 J"),
     (["--tf", "1e9"], "longer than an hour"),
     (["--free-time", "--tf-max", "1e5"], "--tf-max 100000 s is longer than an hour"),
     (["--knots", "100000"], "--knots must be an integer from 2 to 2001"),

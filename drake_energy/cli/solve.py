@@ -146,7 +146,8 @@ def _add_method(p) -> None:
 def _add_studies(p) -> None:
     """What else is computed besides the solve: each flag's help says it after "also"."""
     for flag, also in (
-            ("--battery", "run the KiBaM battery (C = 18720 A s, gamma = 0.85, k = 4.5e-5 Hz)"),
+            ("--battery", "run the KiBaM battery (the vehicle file's [battery]; else the "
+                          "Phantom 2's C = 18720 A s, gamma = 0.85, k = 4.5e-5 Hz)"),
             ("--mesh-study", "solve on (N+1)/2 and 2N-1 knots and print how the energy "
                              "settles")):
         p.add_argument(flag, action="store_true", help="also " + also)
@@ -190,7 +191,8 @@ def run(args) -> int:
         result = solve(problem, options, tolerances=tolerances(args))
     if args.battery and result.solver_converged:
         from ..scenarios import SCENARIO1_BATTERY
-        result.battery = battery_summary(result, problem.vehicle, SCENARIO1_BATTERY)
+        pack = getattr(problem.vehicle, "battery", None) or SCENARIO1_BATTERY  # the file's
+        result.battery = battery_summary(result, problem.vehicle, pack)
     print(summary(result))
     if problem.kind == "fixed_energy" and result.solver_converged:
         print(_budget_line(problem, options, result))

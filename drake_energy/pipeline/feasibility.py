@@ -123,6 +123,9 @@ def _check_budget(problem: Problem, options: SolveOptions):
     """Refuse an energy budget below the flight's least energy, before the budget solve
     (an infeasible budget otherwise runs IPOPT to its iteration limit)."""
     budget, t = problem.time.energy_J, problem.time
+    pack = getattr(problem.vehicle, "battery", None)
+    if pack is not None and budget > pack.energy_J:
+        raise InputError(f"the energy budget {budget:g} J is more than {battery_words(problem)}")
     most = most_power_W(problem) * t.tf_max if problem.accel_bound is not None else np.inf
     if budget > most:
         raise InputError(
@@ -134,3 +137,23 @@ def _check_budget(problem: Problem, options: SolveOptions):
         raise InputError(
             f"this flight needs at least {least.energy_J:.0f} J (its least energy, with "
             f"tf = {least.tf_s:.2f} s); the energy budget is {budget:g} J")
+
+
+def battery_words(problem) -> str:
+    """What the vehicle's battery holds, in words: "the battery of 'phantom2' holds:
+    207792 J (11.1 V x 18720 A s)"."""
+    pack = problem.vehicle.battery
+    return (f"the battery of '{problem.vehicle.name}' holds: {pack.energy_J:.0f} J "
+            f"({pack.voltage:g} V x {pack.C:g} A s)")
+
+
+def check_battery(problem, result) -> None:
+    """Refuse (InputError) a flight whose least energy (a converged minimum-energy solve,
+    ``result``) is more than the vehicle's battery holds, naming both."""
+    pack = getattr(problem.vehicle, "battery", None)
+    if (pack is None or not problem.time.energy_objective or not result.solver_converged
+            or problem.kind not in ("fixed_time", "free_time")):
+        return
+    if result.energy_J > pack.energy_J:
+        raise InputError(f"this flight needs at least {result.energy_J:.0f} J (its least "
+                         f"energy in {result.tf_s:.2f} s), more than {battery_words(problem)}")

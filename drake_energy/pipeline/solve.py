@@ -11,7 +11,7 @@ from ..results import Result
 from ..solvers import STOP
 from ..transcription import SolveOptions, waypoint_mesh
 from ..verify import Tolerances
-from .feasibility import _check_budget, _check_end_time, check_time_bounds
+from .feasibility import _check_budget, _check_end_time, check_battery, check_time_bounds
 from .refine import _refine
 from .rotor_bounds import _solve_with_rotor_bounds
 from .steps import _solve_once, _steps, _summary, verify_with_certificate
@@ -30,6 +30,9 @@ def solve(problem: Problem, options: SolveOptions | None = None, *, guess: Resul
     ``tolerances`` and, while intervals are too coarse for them, split those and solve
     again from the last solution (up to ``options.max_knots``).  ``result.success`` is true
     only if the solver converged and the verification agrees.
+
+    A flight whose least energy is more than the vehicle's battery holds (a vehicle file's
+    ``[battery]``) is refused with both numbers (InputError), as is such an energy budget.
 
     ``method`` (:data:`~drake_energy.pipeline.methods.METHODS`: "collocation",
     "transcription", "indirect", "thrust-torque") picks another way to solve; None: the
@@ -53,6 +56,7 @@ def solve(problem: Problem, options: SolveOptions | None = None, *, guess: Resul
     if not problem.regeneration:  # a failing 0.5 W solve falls back on the eps steps below
         first = replace(options, max_iterations=min(options.max_iterations, NO_REGEN_FIRST))
     result = _solve_with_rotor_bounds(problem, first, guess, before)
+    check_battery(problem, result)
     result.solve_time_s += sum(step["solve_time_s"] for step in _steps(before))
     result.extra.update(before)
     if STOP.is_set():  # Ctrl-C: the last iterate, unverified

@@ -266,3 +266,14 @@ def test_riccati_gains_are_drakes_finite_horizon_lqr():
             1.0 + np.abs(drake.k0.value(t)).max()), t
         assert np.allclose(ours.S[np.searchsorted(ours.t, t) - 1],
                            ours.S[np.searchsorted(ours.t, t) - 1].T)
+
+
+def test_monte_carlo_success_uses_the_end_tolerance_given(s1, tmp_path, capsys):
+    """--end-tol decides each draw's success, as it does a single flight's."""
+    _, path = s1
+    csv_path = tmp_path / "mc.csv"
+    assert main(["track", str(path), "--gusts", "1", "--monte-carlo", "2", "--workers", "1",
+                 "--end-tol", "1e-5", "--csv", str(csv_path)]) == 1
+    rows = list(csv.DictReader(csv_path.open()))
+    assert [r["success"] for r in rows] == ["False", "False"]
+    assert "2 draws, 0 within 1e-05 m of the end, 0 succeeded" in capsys.readouterr().out

@@ -149,7 +149,8 @@ def _monte_carlo(args, r, d, limits) -> int:
     rows = study_rows(lambda: monte_carlo(
         r, d, args.monte_carlo, vehicle=args.vehicle, workers=args.workers,
         dask_scheduler=args.dask_scheduler, mass_spread=args.mass_spread,
-        thrust_spread=args.thrust_spread, **limits), args.csv, MC_COLUMNS, "draws")
+        thrust_spread=args.thrust_spread, end_tol=args.end_tol, **limits), args.csv,
+        MC_COLUMNS, "draws")
     flown = [row for row in rows if row.get("realized_energy_J") is not None]
     ok = sum(row["success"] for row in rows)
     near = sum(row.get("terminal_error_m") is not None

@@ -1,10 +1,11 @@
 """The receding-horizon controller: re-plan the rest of the flight every ``period`` s from the
 measured state (:mod:`.replan`), and track the latest plan with the TVLQR between re-plans.
 
-:class:`Mpc` is a Drake ``LeafSystem`` sampled at the tracking controller's 200 Hz, with the
-same ports as :class:`~drake_energy.flight.tracking.Tvlqr` (input ``state``, output
-``rotor_accel_command``), so it flies in the same Diagram (:func:`~.harness.fly`): flown
-vehicle, disturbances, rotor limits, motors and energy meter.  At every re-plan time it
+:class:`Mpc` is the tracking controller :class:`~drake_energy.flight.tracking.Tvlqr` (a Drake
+``LeafSystem`` at 200 Hz: input ``state``, output ``rotor_accel_command``, the same tracking
+law) whose reference is its latest plan, so it flies in the same Diagram
+(:func:`~.harness.fly`): flown vehicle, disturbances, rotor limits, motors and energy
+meter.  At every re-plan time it
 solves (in zero simulated time: the solve's wall time is reported, and a solve over its
 time budget is not adopted), then tracks u = u0(t) - K(t) (x~ - x0(t)) about the newest
 plan (x0, u0 its interpolants), with the gains K(t) of the TVLQR along the original plan
@@ -21,69 +22,47 @@ carries the force it needs.
 from __future__ import annotations
 
 import numpy as np
-from pydrake.systems.framework import LeafSystem
 
+from .. import dynamics as dyn
 from ..progress import stage
 from ..results import Result
-from .replan import Replan, Replanner, ReplanSettings
+from .replan import Replan, Replanner, ReplanSettings, in_wind
+from .tracking import Tvlqr
 
 
-class Mpc(LeafSystem):
+class Mpc(Tvlqr):
     """Re-plan every ``settings.period`` s and track the latest plan (module docstring).
     ``gains``: the TVLQR along ``result`` (:func:`~.tracking.tvlqr_gains`); ``vehicle``:
     the planned vehicle.  ``replans`` lists every attempt (:class:`~.replan.Replan`)."""
 
     def __init__(self, result: Result, vehicle, model, gains, k_i: float,
                  settings: ReplanSettings = ReplanSettings(), period: float = 5e-3):
-        super().__init__()
+        super().__init__(gains, model, k_i, period)
         self.result, self.vehicle, self.model = result, vehicle, model
-        self.gains, self.k_i, self.period = gains, float(k_i), float(period)
         self.settings = settings
         self.replanner = Replanner(result, vehicle, settings)
-        self.pos, self.vel = list(model.position), list(model.velocity)
-        self.n_z = len(self.pos)
-        self.replans: list[Replan] = []
+        self.vel = list(model.velocity)
         with stage("building the re-plan solver (a first re-plan from the start)"):
             first = self.replanner.replan(0.0, result.x[0, :model.n_x], result, 0.0)
         self.build_seconds = first.seconds
-        self.reset()
-        self.DeclareVectorInputPort("state", model.n_x)
-        u0 = result.u[0]
-        index = self.DeclareDiscreteState(np.concatenate([np.zeros(self.n_z), u0]))
-        self.DeclarePeriodicDiscreteUpdateEvent(self.period, 0.0, self._update)
-        self.DeclareStateOutputPort("controller_state", index)
-        self.DeclareVectorOutputPort("rotor_accel_command", model.n_u, self._calc,
-                                     prerequisites_of_calc={self.xd_ticket()})
-
-    def reset(self):
-        """Back to the original plan, no re-plans, no wind estimate (before a flight)."""
-        self.plan, self.plan_t0 = self.result, 0.0
-        self.X, self.U = self.result.state_trajectory(), self.result.input_trajectory()
-        self.replans = []
-        self.next_replan = self.settings.period
-        self.wind = np.zeros(3)
+        # the flight: the plan flown (the original until a re-plan is adopted), from when
+        self.plan, self.plan_t0 = result, 0.0
+        self.X = self.U = None  # the adopted plan's interpolants
+        self.replans: list[Replan] = []
+        self.next_replan = settings.period
+        self.wind = np.zeros(3)  # the estimate [m/s]
         self.samples: list = []  # (t, x) since the last re-plan, for the wind estimate
 
     def end_time(self) -> float:
         """The latest plan's end time [s] (a free end time moves with the re-plans)."""
         return self.plan_t0 + float(self.plan.t[-1])
 
-    def latest_end(self) -> float:
-        """The latest end time a re-plan may choose [s]."""
-        r = self.replanner
-        return max(r.tf, r.tf_bounds[1]) if r.free else r.tf
-
     # -- the wind estimate ----------------------------------------------------------------
-    def _air_vehicle(self):
-        v = self.vehicle
-        drag = v.drag if any(v.drag) else v.reference_drag
-        return v.in_air(drag=drag, wind=tuple(self.wind))
-
     def _update_wind(self):
         """The estimate, updated from the samples of the last period (see the module)."""
-        if len(self.samples) < 3 or self.model.dimension != 3:
+        if len(self.samples) < 3:
             return
-        v = self._air_vehicle()
+        v = in_wind(self.vehicle, self.wind)
         ts = np.array([s[0] for s in self.samples])
         xs = np.array([s[1] for s in self.samples])
         model_acc = np.array([np.asarray(self.model.rhs(x, np.zeros(self.model.n_u), v),
@@ -91,7 +70,6 @@ class Mpc(LeafSystem):
         measured = (xs[-1, self.vel] - xs[0, self.vel]) / (ts[-1] - ts[0])
         predicted = np.trapezoid(model_acc, ts, axis=0) / (ts[-1] - ts[0])
         r = measured - predicted
-        from .. import dynamics as dyn
         x = xs[-1]
         R = np.array(dyn.body_axes(x[6], x[8], x[10]), float).T  # columns: body axes
         d = np.asarray(v.drag, float)
@@ -110,30 +88,22 @@ class Mpc(LeafSystem):
             self.X, self.U = out.plan.state_trajectory(), out.plan.input_trajectory()
         self.samples = []
 
-    def _update(self, context, discrete_state):
-        t, g, s = context.get_time(), self.gains, self.settings
-        x = self.get_input_port(0).Eval(context).copy()
+    def reference(self, t: float, x: np.ndarray):
+        """Re-plan from ``x`` when it is time to; then the latest plan at ``t`` [s]."""
+        s = self.settings
         if s.estimate_wind:
             self.samples.append((t, x.copy()))
         if t >= self.next_replan - 1e-9:
             if self.end_time() - t >= s.min_horizon_s:
                 self._replan(t, x)
             self.next_replan += s.period
+        if self.plan is self.result:
+            return super().reference(t, x)
         local = float(np.clip(t - self.plan_t0, 0.0, self.plan.t[-1]))
-        x0 = self.X.value(local).ravel()[:self.model.n_x]
-        u0 = self.U.value(local).ravel()
-        K, k0 = g.at(t)
-        if self.plan is not self.result:
-            k0 = 0.0  # the affine term belongs to the original plan's interpolant
-        z = context.get_discrete_state_vector().CopyToVector()[:self.n_z]
-        if self.k_i > 0:
-            z = z + self.period * (x[self.pos] - x0[self.pos])
-            x[self.pos] += self.k_i * z
-        u = u0 - K @ (x - x0) - k0
-        discrete_state.get_mutable_vector().SetFromVector(np.concatenate([z, u]))
-
-    def _calc(self, context, output):
-        output.SetFromVector(context.get_discrete_state_vector().CopyToVector()[self.n_z:])
+        K, _ = self.gains.at(t)
+        # the affine term k0 belongs to the original plan's interpolant
+        return (self.X.value(local).ravel()[:self.model.n_x], self.U.value(local).ravel(),
+                K, 0.0)
 
     # -- the report -----------------------------------------------------------------------
     def report(self) -> dict:

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InputError
+from ..models import model_of
 from ..problems import FixedTime, FreeTime, PlanarProblem, Problem, World
 from ..results import Result
 from ..transcription import SolveOptions, Transcription
@@ -61,9 +62,10 @@ class ReplanSettings:
         return float(self.time_budget_s if self.time_budget_s is not None else self.period)
 
 
-def check_replannable(result: Result) -> None:
-    """Refuse (InputError) a result whose flight cannot be re-planned: waypoints, or no
-    problem of the package's time modes."""
+def check_replannable(result: Result, settings: ReplanSettings = ReplanSettings()) -> None:
+    """Refuse (InputError) a result whose flight cannot be re-planned as ``settings`` ask:
+    waypoints, no problem of the package's time modes, or a wind estimate for the planar
+    model."""
     p = result.problem or {}
     if p.get("via"):
         raise InputError("re-planning a flight with waypoints is not supported: track it "
@@ -71,28 +73,34 @@ def check_replannable(result: Result) -> None:
     if p.get("kind") not in ("fixed_time", "free_time", "fixed_energy", "minimum_time"):
         raise InputError(f"this result has no problem to re-plan (kind {p.get('kind')!r}): "
                          "was it written by solve --out?")
+    if settings.estimate_wind and len(p["goal"]) != 3:
+        raise InputError("--estimate-wind is for the 3D model (the planar model has its own "
+                         "drag and no wind)")
 
 
-@dataclass(frozen=True)
-class _FromState(Problem):
-    """A 3D problem that starts from a given state (n_x, SI) instead of hover."""
-
-    initial: tuple = ()
-
-    @property
-    def x_start(self) -> np.ndarray:
-        return np.asarray(self.initial, float) if self.initial else super().x_start
+def in_wind(vehicle, wind):
+    """``vehicle`` in the constant ``wind`` [m/s, world], through its drag or, without any,
+    its reference drag (the drag a flown vehicle meets in wind)."""
+    drag = vehicle.drag if any(vehicle.drag) else vehicle.reference_drag
+    return vehicle.in_air(drag=drag, wind=tuple(float(c) for c in wind))
 
 
-@dataclass(frozen=True)
-class _PlanarFromState(PlanarProblem):
-    """A planar problem that starts from a given state (n_x, SI) instead of rest."""
-
-    initial: tuple = ()
+class _StartsFromState:
+    """A problem whose start is the given state ``initial`` (n_x, SI), not hover or rest."""
 
     @property
     def x_start(self) -> np.ndarray:
-        return np.asarray(self.initial, float) if self.initial else super().x_start
+        return np.asarray(self.initial, float)
+
+
+@dataclass(frozen=True)
+class _FromState(_StartsFromState, Problem):
+    initial: tuple = ()
+
+
+@dataclass(frozen=True)
+class _PlanarFromState(_StartsFromState, PlanarProblem):
+    initial: tuple = ()
 
 
 @dataclass
@@ -108,7 +116,6 @@ class Replan:
     iterations: int | None
     seconds: float
     why: str = ""
-    wind: tuple = (0.0, 0.0, 0.0)
 
 
 class Replanner:
@@ -116,33 +123,35 @@ class Replanner:
     (the planned vehicle: :func:`~drake_energy.flight.tracking.planned_vehicle`)."""
 
     def __init__(self, result: Result, vehicle, settings: ReplanSettings = ReplanSettings()):
+        check_replannable(result, settings)
         p = result.problem
-        check_replannable(result)
         self.result, self.vehicle, self.settings = result, vehicle, settings
         self.tf = float(result.t[-1])
         # a free end time is re-optimised within the problem's bounds
         self.free = p["kind"] == "free_time"
         self.tf_bounds = (float(p.get("tf_min", self.tf)), float(p.get("tf_max", self.tf)))
-        self.planar = isinstance(self._base(FixedTime(self.tf), None, vehicle), PlanarProblem)
+        self.latest_end = self.tf_bounds[1] if self.free else self.tf  # [s]
+        # the plan's own problem from its own start: its state bounds and its world
+        first = self._problem(FixedTime(self.tf), result.x[0, :model_of(vehicle).n_x],
+                              vehicle, World.from_dict(p["world"]) if p.get("world")
+                              else World.empty())
+        self.lower, self.upper = first.state_lower_upper()
+        self.world = first.world
 
-    def _base(self, mode, x, vehicle):
-        """The plan's problem from the state ``x`` with the time mode ``mode``."""
-        p = self.result.problem
-        world = World.from_dict(p["world"]) if p.get("world") else World.empty()
+    def _problem(self, mode, x, vehicle, world):
+        """The plan's problem from the state ``x`` (n_x, SI) with the time mode ``mode``."""
+        p, m = self.result.problem, model_of(vehicle)
         common = dict(vehicle=vehicle, goal=tuple(p["goal"]), time=mode,
                       max_rotor_accel=p.get("max_rotor_accel"),
                       state_bounds={k: tuple(b) for k, b in p.get("state_bounds", {}).items()},
                       regeneration=bool(p.get("regeneration", True)), world=world,
-                      initial=() if x is None else tuple(float(c) for c in x))
-        from ..models import model_of
-        m = model_of(vehicle)
-        x = self.result.x[0, :m.n_x] if x is None else x
-        start = tuple(float(x[i]) for i in m.position)
+                      initial=tuple(float(c) for c in x),
+                      start=tuple(float(x[i]) for i in m.position))
         if m.dimension == 2:
-            return _PlanarFromState(start=start, terminal_weight=p.get("terminal_weight"),
+            return _PlanarFromState(terminal_weight=p.get("terminal_weight"),
                                     terminal_hover=bool(p.get("terminal_hover", False)),
                                     **common)
-        return _FromState(start=start, start_yaw=float(x[m.state_names.index("psi")]),
+        return _FromState(start_yaw=float(x[m.state_names.index("psi")]),
                           goal_yaw=float(p.get("goal_yaw", 0.0)), **common)
 
     def mode(self, t: float, end: float):
@@ -160,24 +169,13 @@ class Replanner:
         """The re-plan's problem at flight time ``t`` [s] from the state ``x`` (n_x, SI),
         in the constant ``wind`` [m/s] (None: the plan's air); ``end`` the current plan's
         end time [s] (None: the original plan's)."""
-        v = self.vehicle
-        if wind is not None:
-            drag = v.drag if any(v.drag) else v.reference_drag
-            v = v.in_air(drag=drag, wind=tuple(float(c) for c in wind))
-        base = self._base(self.mode(t, self.tf if end is None else end), None, v)
-        lo, hi = base.state_lower_upper()
-        clipped = np.clip(np.asarray(x, float), lo, hi)  # the measured rotors may sit on w_max
-        m = base.model
-        world = base.world
-        z = float(clipped[m.position[-1]])
+        v = self.vehicle if wind is None else in_wind(self.vehicle, wind)
+        clipped = np.clip(np.asarray(x, float), self.lower, self.upper)  # rotors on w_max
+        world, z = self.world, float(clipped[model_of(v).position[-1]])
         if world.floor is not None and z < world.floor:
             # sunk below the floor (the simulation has no ground): plan back up from there
             world = dataclasses.replace(world, floor=z - 1e-3)
-        return dataclasses.replace(
-            base, initial=tuple(clipped), start=tuple(clipped[i] for i in m.position),
-            world=world,
-            **({} if m.dimension == 2 else dict(start_yaw=float(clipped[m.state_names.index(
-                "psi")]))))
+        return self._problem(self.mode(t, self.tf if end is None else end), clipped, v, world)
 
     def options(self) -> SolveOptions:
         s = self.settings
@@ -190,12 +188,11 @@ class Replanner:
         plan starting at flight time ``previous_t0`` [s]); never raises for a failed
         solve or a state the problem refuses (the Replan says why)."""
         start = time.perf_counter()
-        wind_t = tuple(float(c) for c in wind) if wind is not None else (0.0, 0.0, 0.0)
         end = previous_t0 + float(previous.t[-1])
         try:
             problem = self.problem(t, x, wind, end)
         except InputError as e:
-            return Replan(t, None, False, None, time.perf_counter() - start, str(e), wind_t)
+            return Replan(t, None, False, None, time.perf_counter() - start, str(e))
         options = self.options()
         horizon = end - t  # the guess: the rest of the current plan
         tr = Transcription(problem, options, between_knots="all")
@@ -209,4 +206,4 @@ class Replanner:
         ok = bool(plan.solver_converged) and seconds <= self.settings.budget_s * 1.5
         why = "" if ok else (f"not adopted: {plan.solver_status}" if not plan.solver_converged
                              else f"not adopted: {seconds:.2f} s over the time budget")
-        return Replan(t, plan, ok, plan.iterations, seconds, why, wind_t)
+        return Replan(t, plan, ok, plan.iterations, seconds, why)

@@ -167,16 +167,22 @@ class Tvlqr(LeafSystem):
         self.DeclareVectorOutputPort("rotor_accel_command", model.n_u, self._calc,
                                      prerequisites_of_calc={self.xd_ticket()})
 
+    def reference(self, t: float, x: np.ndarray):
+        """What the controller tracks at time ``t`` [s] (``x``: the measured state, for a
+        controller that re-plans from it): x0 (n_x), u0 (n_u), K (n_u x n_x) and k0."""
+        g = self.gains
+        K, k0 = g.at(t)
+        return g.x0.value(t).ravel(), g.u0.value(t).ravel(), K, k0
+
     def _update(self, context, discrete_state):
-        t, g = context.get_time(), self.gains
+        t = context.get_time()
         x = self.get_input_port(0).Eval(context).copy()
-        x0 = g.x0.value(t).ravel()
+        x0, u0, K, k0 = self.reference(t, x)
         z = context.get_discrete_state_vector().CopyToVector()[:self.n_z]
         if self.k_i > 0:
             z = z + self.period * (x[self.pos] - x0[self.pos])
             x[self.pos] += self.k_i * z
-        K, k0 = g.at(t)
-        u = g.u0.value(t).ravel() - K @ (x - x0) - k0
+        u = u0 - K @ (x - x0) - k0
         discrete_state.get_mutable_vector().SetFromVector(np.concatenate([z, u]))
 
     def _calc(self, context, output):
@@ -217,22 +223,18 @@ def track(result: Result, disturbance: Disturbance = Disturbance(), *, vehicle=N
                                                    max_rotor_accel=max_rotor_accel)
     tf = float(result.t[-1])
     if controller == "mpc":
-        from .replan import check_replannable
-        check_replannable(result)
+        from .replan import ReplanSettings, check_replannable
+        replan = replan or ReplanSettings()
+        check_replannable(result, replan)  # before the gains
     with stage("the LQR gains along the plan (Riccati, backwards in time)"):
         gains = tvlqr_gains(result, planned, weights)
     if controller == "mpc":
         from .mpc import Mpc
-        from .replan import ReplanSettings
-        replan = replan or ReplanSettings()
-        if replan.estimate_wind and model.dimension != 3:
-            raise InputError("--estimate-wind is for the 3D model (the planar model has its "
-                             "own drag and no wind)")
         system = Mpc(result, planned, model, gains, weights.integral, replan)
     else:
         system = Tvlqr(gains, model, weights.integral)
     with stage(f"the closed-loop flight ({tf:.1f} s simulated)"):
-        t_max = system.latest_end() if controller == "mpc" else tf
+        t_max = system.replanner.latest_end if controller == "mpc" else tf
         log = fly(system, flown, result.x[0, :model.n_x], t_max,
                   max(2, int(round(t_max * rate_hz)) + 1), disturbance=disturbance,
                   accel=flown.max_rotor_accel, accuracy=accuracy,

@@ -48,26 +48,19 @@ class Gains:
                 (1 - s) * self.k0[i] + s * self.k0[i + 1])
 
 
-def linearisation(vehicle):
-    """A CasADi function (x, u) -> (f, A, B) of the vehicle's model, its numbers inside."""
-    return _linearisation(repr(vehicle), vehicle)
-
-
 @lru_cache(maxsize=16)
-def _linearisation(_key: str, vehicle):
+def linearisation(vehicle):
+    """A CasADi function (x, u) -> [f; A; B] (A, B column-major) of the vehicle's model,
+    its numbers inside; one per vehicle (a frozen dataclass) in the process."""
     import casadi as ca
     from pydrake.symbolic import Expression, MakeVectorContinuousVariable
 
-    from ..solvers.expressions import _Walker
+    from ..solvers.expressions import walk_dynamics
     m = model_of(vehicle)
     xv = MakeVectorContinuousVariable(m.n_x, "x")
     uv = MakeVectorContinuousVariable(m.n_u, "u")
     f = m.rhs([Expression(v) for v in xv], [Expression(v) for v in uv], vehicle)
-    X, U = ca.SX.sym("x", m.n_x), ca.SX.sym("u", m.n_u)
-    walker = _Walker({v.get_id(): X[i] for i, v in enumerate(xv)}
-                     | {v.get_id(): U[i] for i, v in enumerate(uv)})
-    fx = ca.vertcat(*[walker(e if isinstance(e, Expression) else Expression(float(e)))
-                      for e in f])
+    X, U, fx, walker = walk_dynamics(xv, uv, f)
     C = walker.constants
     fx = ca.substitute(fx, C, ca.DM(walker.values)) if C.numel() else fx
     # one dense output [f; A (column-major); B]: one conversion to NumPy per call

@@ -159,16 +159,24 @@ class Dynamics:
                         float(trajectory_program.fixed_time_step()))
 
 
+def walk_dynamics(xv, uv, xdot):
+    """xdot (Drake Expressions, or floats, in the variables ``xv``, ``uv``) as CasADi SX:
+    ``(x, u, f, walker)``, x and u the SX symbols, f the SX vector in them and the
+    walker's constants (``walker.constants``, their values ``walker.values``)."""
+    import casadi as ca
+    xs, us = ca.SX.sym("x", len(xv)), ca.SX.sym("u", len(uv))
+    walker = _Walker({v.get_id(): xs[i] for i, v in enumerate(xv)}
+                     | {v.get_id(): us[i] for i, v in enumerate(uv)})
+    return xs, us, ca.vertcat(*[walker(ex) for ex in xdot]), walker
+
+
 def defect_function(d: Dynamics):
     """One interval's defect as an SX function ``F(binding variables, constants)``, exactly
     Drake's formula (see :mod:`.translation`); returns ``(structure key, F, constants)``."""
     import casadi as ca
     xv, uv, xdot = symbolic_dynamics(d.system, d.context)
     n, m = len(xv), len(uv)
-    xs, us = ca.SX.sym("x", n), ca.SX.sym("u", m)
-    walker = _Walker({v.get_id(): xs[i] for i, v in enumerate(xv)}
-                     | {v.get_id(): us[i] for i, v in enumerate(uv)})
-    fx = ca.vertcat(*[walker(ex) for ex in xdot])
+    xs, us, fx, walker = walk_dynamics(xv, uv, xdot)
     slots = {v.get_id(): ("x", i) for i, v in enumerate(xv)}
     slots.update({v.get_id(): ("u", i) for i, v in enumerate(uv)})
     key_f = walker.structure(slots)

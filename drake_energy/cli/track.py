@@ -34,10 +34,10 @@ def add_arguments(p) -> None:
                    help="tvlqr: track the plan; mpc: re-plan the rest of the flight from the "
                         "measured state every --replan-period s (minimum energy to the plan's "
                         "end time, warm-started, one built solver) and track the latest plan")
-    p.add_argument("--replan-period", type=float, default=0.5, metavar="S",
-                   help="--controller mpc: seconds of flight between re-plans")
-    p.add_argument("--replan-knots", type=int, default=31, metavar="N",
-                   help="--controller mpc: knots of each re-plan")
+    p.add_argument("--replan-period", type=float, metavar="S",
+                   help="--controller mpc: seconds of flight between re-plans (default 0.5)")
+    p.add_argument("--replan-knots", type=int, metavar="N",
+                   help="--controller mpc: knots of each re-plan (default 31)")
     p.add_argument("--replan-budget", type=float, metavar="S",
                    help="--controller mpc: wall time a re-plan may take [s] (default: the "
                         "period); a slower or failed re-plan keeps the last plan, counted")
@@ -96,22 +96,21 @@ def run(args) -> int:
 
 
 def _controller(args) -> dict:
-    """track()'s controller and re-plan settings from the flags."""
-    mpc_only = [flag for flag, on in (("--replan-period", args.replan_period != 0.5),
-                                      ("--replan-knots", args.replan_knots != 31),
-                                      ("--replan-budget", args.replan_budget is not None),
-                                      ("--estimate-wind", args.estimate_wind)) if on]
+    """track()'s controller and re-plan settings from the flags (the ones not given: the
+    defaults of ReplanSettings)."""
+    given = {name: value for name, value in (("period", args.replan_period),
+                                             ("knots", args.replan_knots),
+                                             ("time_budget_s", args.replan_budget),
+                                             ("estimate_wind", args.estimate_wind or None))
+             if value is not None}
     if args.controller != "mpc":
-        if mpc_only:
-            raise InputError(f"{mpc_only[0]} is for --controller mpc")
+        if given:
+            flag = {"period": "--replan-period", "knots": "--replan-knots",
+                    "time_budget_s": "--replan-budget", "estimate_wind": "--estimate-wind"}
+            raise InputError(f"{flag[next(iter(given))]} is for --controller mpc")
         return dict(controller=args.controller)
     from ..flight.replan import ReplanSettings
-    if args.replan_budget is not None and not args.replan_budget > 0:
-        raise InputError(f"--replan-budget must be a positive number of seconds, got "
-                         f"{args.replan_budget}")
-    return dict(controller="mpc", replan=ReplanSettings(
-        period=args.replan_period, knots=args.replan_knots,
-        time_budget_s=args.replan_budget, estimate_wind=args.estimate_wind))
+    return dict(controller="mpc", replan=ReplanSettings(**given))
 
 
 def _failure(flown) -> str:

@@ -114,7 +114,8 @@ class Mpc(Tvlqr):
         adopted = [r for r in self.replans if r.ok]
         return dict(
             controller="mpc", replan_period_s=self.settings.period,
-            replan_knots=self.settings.knots, replans=len(self.replans),
+            replan_knots=self.settings.knots, estimate_wind=self.settings.estimate_wind,
+            replans=len(self.replans),
             replan_failures=len(self.replans) - len(adopted),
             replan_solve_time_median_s=float(np.median(times)) if len(times) else 0.0,
             replan_solve_time_max_s=float(times.max()) if len(times) else 0.0,

@@ -47,10 +47,12 @@ class ReplanSettings:
     tol: float = 1e-6  # IPOPT's tolerance on the scaled re-plan (the plan's solve: 1e-8)
 
     def __post_init__(self):
-        for name in ("period", "min_horizon_s"):
+        for name, flag in (("period", "--replan-period"), ("min_horizon_s", "min_horizon_s"),
+                           ("time_budget_s", "--replan-budget")):
             value = getattr(self, name)
+            if value is None and name == "time_budget_s":
+                continue
             if not (isinstance(value, (int, float)) and np.isfinite(value) and value > 0):
-                flag = "--replan-period" if name == "period" else "min_horizon_s"
                 raise InputError(f"{flag} must be a positive number of seconds, got {value}")
         if not isinstance(self.knots, int) or not 5 <= self.knots <= 201:
             raise InputError(f"--replan-knots must be an integer from 5 to 201, got "

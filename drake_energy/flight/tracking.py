@@ -324,7 +324,7 @@ def summary(r: Result) -> str:
     disturbed = any(d["wind"]) or d["gust_sigma"] or any(
         d[f"{k}_factor"] != 1.0 for k in ("mass", "thrust"))
     three_d = len(r.problem.get("goal", ())) == 3
-    if mpc and disturbed and not any(e["wind_estimate_m_s"]) and three_d:
+    if mpc and disturbed and not e["estimate_wind"] and three_d:
         replans.append("hint           re-plans without a disturbance model start from each "
                        "period's drift and plan as if it were gone: add --estimate-wind")
     return "\n".join([

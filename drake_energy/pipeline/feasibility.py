@@ -151,9 +151,8 @@ def check_battery(problem, result) -> None:
     """Refuse (InputError) a flight whose least energy (a converged minimum-energy solve,
     ``result``) is more than the vehicle's battery holds, naming both."""
     pack = getattr(problem.vehicle, "battery", None)
-    if (pack is None or not problem.time.energy_objective or not result.solver_converged
-            or problem.kind not in ("fixed_time", "free_time")):
-        return
+    if pack is None or not problem.time.energy_objective or not result.solver_converged:
+        return  # (an energy budget's or the fastest flight's energy is not its least)
     if result.energy_J > pack.energy_J:
         raise InputError(f"this flight needs at least {result.energy_J:.0f} J (its least "
                          f"energy in {result.tf_s:.2f} s), more than {battery_words(problem)}")

@@ -38,25 +38,17 @@ def _row(name, controller, f, wall):
 def gains_before_after(r):
     """The previous code path (Drake's regulator through the Python LeafSystem's AutoDiff)
     and the symbolic one, on the same plan."""
-    from pydrake.systems.controllers import (FiniteHorizonLinearQuadraticRegulator,
-                                             FiniteHorizonLinearQuadraticRegulatorOptions)
+    from drake_energy.flight.lqr import drake_regulator
     from drake_energy.flight.tracking import (TrackingWeights, _GAINS, _plan, ends_in_hover,
                                               planned_vehicle, tvlqr_gains)
     from drake_energy.models import model_of
-    from drake_energy.systems import rigid_body_system
     v, w = planned_vehicle(r), TrackingWeights()
     model = model_of(v)
     hold = w.hold if ends_in_hover(r, v) else 0.0
     start = time.perf_counter()
-    plant = rigid_body_system(model)[None](v)
     X, U = _plan(r, model, hold)
-    options = FiniteHorizonLinearQuadraticRegulatorOptions()
-    options.x0, options.u0 = X, U
     Q = w.Q(model)
-    options.Qf = w.terminal * Q
-    options.input_port_index = plant.get_input_port(0).get_index()
-    FiniteHorizonLinearQuadraticRegulator(plant, plant.CreateDefaultContext(), r.t[0],
-                                          r.t[-1] + hold, Q, w.R(model), options)
+    drake_regulator(X, U, v, Q, w.R(model), w.terminal * Q)
     before = time.perf_counter() - start
     _GAINS.clear()
     start = time.perf_counter()

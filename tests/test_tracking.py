@@ -241,23 +241,16 @@ def test_riccati_gains_are_drakes_finite_horizon_lqr():
     FiniteHorizonLinearQuadraticRegulator on the model's LeafSystem plant, same plan, same
     weights: the gains agree to the Riccati integration's accuracy (a wrong sign, a missing
     term or a transposed B would be off by order one)."""
-    from pydrake.systems.controllers import (FiniteHorizonLinearQuadraticRegulator,
-                                             FiniteHorizonLinearQuadraticRegulatorOptions)
+    from drake_energy.flight.lqr import drake_regulator
     from drake_energy.flight.tracking import TrackingWeights, _plan, tvlqr_gains
     from drake_energy.models import model_of
-    from drake_energy.systems import rigid_body_system
     r = solve(scenarios.planar_case(1, "free"), SolveOptions(knots=51))
     vehicle, w = planned_vehicle(r), TrackingWeights()
     model = model_of(vehicle)
     ours = tvlqr_gains(r, vehicle, w)
-    plant = rigid_body_system(model)[None](vehicle)
     X, U = _plan(r, model)
-    options = FiniteHorizonLinearQuadraticRegulatorOptions()
-    options.x0, options.u0 = X, U
     Q = w.Q(model)
-    options.Qf = w.terminal * Q
-    drake = FiniteHorizonLinearQuadraticRegulator(
-        plant, plant.CreateDefaultContext(), r.t[0], r.t[-1], Q, w.R(model), options)
+    drake = drake_regulator(X, U, vehicle, Q, w.R(model), w.terminal * Q)
     for t in np.linspace(r.t[0], r.t[-1], 7):
         K, k0 = ours.at(t)
         Kd = drake.K.value(t)

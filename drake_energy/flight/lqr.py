@@ -117,3 +117,21 @@ def riccati_gains(X: PiecewisePolynomial, U: PiecewisePolynomial, vehicle, Q, R,
     BR = Rinv @ B.transpose(0, 2, 1)  # (M, m, n)
     return Gains(t=ts, K=BR @ S, k0=np.einsum("kij,jk->ki", BR, ys[n * n:]), S=S,
                  x0=X, u0=U)
+
+
+def drake_regulator(X: PiecewisePolynomial, U: PiecewisePolynomial, vehicle, Q, R, Qf):
+    """Drake's ``FiniteHorizonLinearQuadraticRegulator`` along the same plan on the model's
+    LeafSystem plant (AutoDiff through Python): what :func:`riccati_gains` replaced, kept
+    as the reference it is tested and benchmarked against.  Drake's result (``K``, ``k0``
+    as trajectories)."""
+    from pydrake.systems.controllers import (FiniteHorizonLinearQuadraticRegulator,
+                                             FiniteHorizonLinearQuadraticRegulatorOptions)
+
+    from ..systems import rigid_body_system
+    plant = rigid_body_system(model_of(vehicle))[None](vehicle)
+    options = FiniteHorizonLinearQuadraticRegulatorOptions()
+    options.x0, options.u0 = X, U
+    options.Qf = np.asarray(Qf, float)
+    options.input_port_index = plant.get_input_port(0).get_index()
+    return FiniteHorizonLinearQuadraticRegulator(plant, plant.CreateDefaultContext(),
+                                                 X.start_time(), X.end_time(), Q, R, options)

@@ -249,7 +249,7 @@ def _record(results: list, meshcat: Meshcat, *, realtime: bool, record: bool,
     return scale
 
 
-REPLAN = (0.95, 0.55, 0.1)  # the re-planned paths' colour (alpha: their age)
+REPLAN = (0.1, 0.7, 0.7)  # the re-planned paths' colour, apart from the paths' (alpha: age)
 
 
 def replanned_paths(results) -> list:
@@ -270,7 +270,7 @@ def draw_replans(meshcat: Meshcat, results, record: bool) -> int:
     paths = replanned_paths(results)
     for i, (t0, pts, alpha) in enumerate(paths):
         name = f"/drake_energy/replans/{i}"
-        meshcat.SetLine(name, pts, 1.5, Rgba(*REPLAN, alpha))
+        meshcat.SetLine(name, pts, 1.0, Rgba(*REPLAN, alpha))
         if record:
             meshcat.SetProperty(name, "visible", False, 0.0)
             meshcat.SetProperty(name, "visible", True, t0)

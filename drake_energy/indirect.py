@@ -9,45 +9,51 @@ the exact gradients of the computed J; divided by the step length they approxima
 paper's delta J / delta u = -dH/du (eq. 16), the Hamiltonian being H = T (r'f - F) with
 r = -dJ/dx (eqs. 8-9).
 
-The Jacobians come from the same :mod:`~drake_energy.dynamics` equations, traced into Drake
-symbolic expressions and differentiated symbolically (never retyped); :class:`Compiled` turns
-them into numpy code once per vehicle.
+The equations are the same :mod:`~drake_energy.dynamics` ones, traced into Drake symbolic
+expressions and walked into CasADi (never retyped); :class:`Compiled` builds the RK4 forward
+pass and its discrete adjoint from them as CasADi maps, once per vehicle and step count, so
+an iteration of Algorithm 1 makes two compiled calls instead of a Python loop over steps.
 """
 
 from __future__ import annotations
 
+import functools
 import math
 import time
 from dataclasses import dataclass
 
 import numpy as np
-from pydrake.symbolic import Jacobian, Variable
+from pydrake.symbolic import Variable
 
 from . import dynamics as dyn
 from .models import get_model, require
 from .errors import InputError
 from .problems import FixedTime, PlanarProblem
+from .problems.modes import END_TIME_SENSITIVITY
 from .progress import stage
 from .results import Result
 from .solvers import STOP
 from .verify import verify_result
 
 
-# -- symbolic model -> numpy code ----------------------------------------------------------
+# -- symbolic model -> compiled CasADi functions -------------------------------------------
 MODEL = get_model("planar")  # Algorithm 1 is morbidi2021's method for the planar model
 
 
 class Compiled:
-    """phi(x, u) = [f(x, u); F(x, u); P(x)] and its Jacobians as vectorized numpy functions.
+    """phi(x, u) = [f(x, u); F(x, u); P(x)] as a CasADi function, and the RK4 sweeps built
+    from it.
 
     ``f`` is the planar dynamics (8), ``F`` the motors' power [W] (both traced from
-    :mod:`dynamics` and differentiated symbolically), ``P`` the exterior penalty
-    ``bound_weight`` (relu(-w)^2 + relu(w - w_max)^2) [W] that keeps the rotor speeds in
-    [0, w_max] (Algorithm 1 projects only the control; the paper chose T_min so that the
-    rotor bounds held).  Arguments are arrays of shape (8, M) and (2, M) (or vectors).
+    :mod:`dynamics` into Drake symbolic expressions, then walked into CasADi), ``P`` the
+    exterior penalty ``bound_weight`` (relu(-w)^2 + relu(w - w_max)^2) [W] that keeps the
+    rotor speeds in [0, w_max] (Algorithm 1 projects only the control; the paper chose T_min
+    so that the rotor bounds held).  One instance per vehicle (:func:`compiled`).
     """
 
     def __init__(self, vehicle, bound_weight: float = 1e4):
+        import casadi as ca
+        from .solvers.expressions import walk_dynamics
         self.bound_weight = float(bound_weight)
         self.w_max = float(vehicle.w_max)
         m = MODEL
@@ -57,68 +63,66 @@ class Compiled:
         u = np.array([1.0 * v for v in us])
         f = list(m.rhs(x, u, vehicle))
         F = dyn.total_power(x[m.rotors], u, vehicle.energy)
-        phi = np.array(f + [F])
-        self.phi_expr = phi
-        self.A_expr = Jacobian(phi, xs)  # (9, 8)
-        self.B_expr = Jacobian(phi, us)  # (9, 2)
+        self.phi_expr = np.array(f + [F])  # Drake symbolic, the reference for the tests
         self.variables = xs + us
         self.n_x, self.n_u = m.n_x, m.n_u
-        self._phi = self._compile([phi], "phi", NUMPY)
-        self._phi_scalar = self._compile([phi], "phi", MATH)
-        self._jac = self._compile([self.A_expr.ravel(), self.B_expr.ravel()], "jac", NUMPY)
+        X, U, fF, walker = walk_dynamics(xs, us, self.phi_expr)
+        fF = ca.substitute(fF, walker.constants, ca.DM(walker.values))
+        w = X[m.rotors]
+        P = self.bound_weight * (ca.sumsqr(ca.fmax(-w, 0)) + ca.sumsqr(ca.fmax(w - self.w_max, 0)))
+        self.phi = ca.Function("phi", [X, U], [ca.vertcat(fF, P)], ["x", "u"], ["phi"])
+        self._sweeps = {}
 
-    def _compile(self, groups, name, functions):
-        args = ", ".join(str(v) for v in self.variables)
-        lines = [f"def {name}({args}):"]
-        outs = []
-        for g, exprs in enumerate(groups):
-            items = ", ".join(_py(e) for e in exprs)
-            lines.append(f"    o{g} = [{items}]")
-            outs.append(f"o{g}")
-        lines.append(f"    return ({', '.join(outs)},)")
-        namespace = dict(functions)
-        exec("\n".join(lines), namespace)  # noqa: S102 - our own generated code
-        return namespace[name]
+    def sweeps(self, steps: int):
+        """``(forward, backward)`` CasADi maps over ``steps`` RK4 steps in tau (h = 1/steps).
 
-    def _penalty(self, w):
-        low, high = np.maximum(-w, 0.0), np.maximum(w - self.w_max, 0.0)
-        return (self.bound_weight * np.sum(low * low + high * high, axis=0),
-                2.0 * self.bound_weight * (high - low))
-
-    def phi(self, x, u) -> np.ndarray:
-        """[f; F; P] at M points (x (8, M), u (2, M)): shape (10, M)."""
-        out = self._phi(*x, *u)[0]
-        f = np.array(np.broadcast_arrays(*out), dtype=float)
-        return np.vstack([f, self._penalty(np.asarray(x)[6:8])[0]])
-
-    def phi_point(self, x, u) -> np.ndarray:
-        """[f; F; P] at one point (floats): shape (10,)."""
-        out = self._phi_scalar(*x, *u)[0]
-        wr, wl = x[6], x[7]
-        if 0.0 <= wr <= self.w_max and 0.0 <= wl <= self.w_max:
-            return np.array(out + [0.0])
-        return np.array(out + [float(self._penalty(np.array([wr, wl]))[0])])
-
-    def jacobians(self, x, u):
-        """d phi/dx (10, 8, M) and d phi/du (10, 2, M) at M points."""
-        M = np.shape(x)[-1]
-        a, b = self._jac(*x, *u)
-        A = np.zeros((10, self.n_x, M))
-        A[:9] = np.array([np.broadcast_to(e, (M,)) for e in a], float).reshape(9, self.n_x, M)
-        A[9, 6:8] = self._penalty(np.asarray(x)[6:8])[1]
-        B = np.zeros((10, self.n_u, M))
-        B[:9] = np.array([np.broadcast_to(e, (M,)) for e in b], float).reshape(9, self.n_u, M)
-        return A, B
+        forward(y0 (10), U (2, 4 steps), T (1, steps)) -> y_1..y_N (10, steps), U holding
+        each step's four stage inputs; backward(lambda_N, y (10, N) reversed, U reversed,
+        T) -> (lambda_k (10, N), dJ/dU (2, 4 N), dJ/dT per step (1, N)), all in reversed
+        step order: the transposed Jacobian-vector products of one RK4 step, i.e. the
+        discrete adjoint."""
+        if steps not in self._sweeps:
+            import casadi as ca
+            h, phi = 1.0 / steps, self.phi
+            y, U, T = ca.SX.sym("y", 10), ca.SX.sym("U", 2, 4), ca.SX.sym("T")
+            k1 = T * phi(y[:8], U[:, 0])
+            k2 = T * phi(y[:8] + 0.5 * h * k1[:8], U[:, 1])
+            k3 = T * phi(y[:8] + 0.5 * h * k2[:8], U[:, 2])
+            k4 = T * phi(y[:8] + h * k3[:8], U[:, 3])
+            y_next = y + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+            lam = ca.SX.sym("lam", 10)
+            step = ca.Function("rk4", [y, U, T], [y_next])
+            adjoint = ca.Function("rk4_adjoint", [lam, y, U, T], [
+                ca.jtimes(y_next, y, lam, True),
+                ca.reshape(ca.jtimes(y_next, ca.vec(U), lam, True), 2, 4),
+                ca.jtimes(y_next, T, lam, True)])
+            self._sweeps[steps] = tuple(_jit(f) for f in (
+                step.mapaccum("forward", steps), adjoint.mapaccum("backward", steps)))
+        return self._sweeps[steps]
 
 
-NUMPY = dict(sin=np.sin, cos=np.cos, pow=np.power, sqrt=np.sqrt, abs=np.abs)
-MATH = dict(sin=math.sin, cos=math.cos, pow=math.pow, sqrt=math.sqrt, abs=abs)
+def _jit(f):
+    """``f`` compiled to C by CasADi's JIT (0.5 s once; an RK4 sweep of 100 steps then takes
+    0.09 ms forward and 0.16 ms backward, against 0.18 and 0.48 ms in CasADi's virtual
+    machine), or ``f`` itself where no C compiler works."""
+    import shutil
+    import casadi as ca
+    if shutil.which("gcc") is None:
+        return f
+    try:
+        g = ca.Function(f.name(), f.mx_in(), f.call(f.mx_in()),
+                        dict(jit=True, compiler="shell",
+                             jit_options=dict(compiler="gcc", flags=["-O2"], verbose=False)))
+        g(*[np.zeros(g.size_in(i)) for i in range(g.n_in())])  # compile now, or fail here
+        return g
+    except RuntimeError:
+        return f
 
 
-def _py(e) -> str:
-    """Python source of a Drake symbolic expression (its printed form is Python-compatible
-    for +, -, *, /, pow, sin, cos; constants print with full precision)."""
-    return str(e)
+@functools.lru_cache(maxsize=8)
+def compiled_for(vehicle) -> Compiled:
+    """The :class:`Compiled` functions of ``vehicle`` (a frozen, hashable dataclass)."""
+    return Compiled(vehicle)
 
 
 # -- options and the method ----------------------------------------------------------------
@@ -172,7 +176,7 @@ class Indirect:
         self.problem = problem
         self.N = steps
         self.hold = hold  # "zoh": u (N, 2) per step (Algorithm 1); "foh": u (N+1, 2) at nodes
-        self.c = compiled or Compiled(problem.vehicle)
+        self.c = compiled or compiled_for(problem.vehicle)
         self.alpha = problem.terminal_weight
         self.idx = np.array(problem.terminal_indices)
         self.x_T = problem.x_goal[self.idx]
@@ -185,62 +189,36 @@ class Indirect:
         mid = 0.5 * (u[:-1] + u[1:])
         return np.stack([u[:-1], mid, mid, u[1:]], axis=1)
 
+    def _stages(self, u) -> np.ndarray:
+        """The stage inputs as CasADi's forward map takes them: (2, 4 N), step-major."""
+        return self.stage_inputs(u).reshape(self.N * 4, 2).T
+
     def forward(self, u: np.ndarray, T: float):
-        """RK4 over tau with input u; returns (J, y (N+1, 10), stages (N, 4, 10)):
+        """RK4 over tau with input u; returns (J, y (N+1, 10)):
         y = [x (8), energy [J], rotor-bound penalty [J]]."""
-        N, h = self.N, 1.0 / self.N
-        phi = self.c.phi_point
-        y = np.empty((N + 1, 10))
+        forward, _ = self.c.sweeps(self.N)
+        y = np.empty((self.N + 1, 10))
         y[0] = self.x0
-        stages = np.empty((N, 4, 10))
-        us = self.stage_inputs(u)
-        for k in range(N):
-            u1, u2, u4 = us[k, 0], us[k, 1], us[k, 3]
-            s1 = y[k]
-            k1 = T * phi(s1[:8], u1)
-            s2 = s1 + 0.5 * h * k1
-            k2 = T * phi(s2[:8], u2)
-            s3 = s1 + 0.5 * h * k2
-            k3 = T * phi(s3[:8], u2)
-            s4 = s1 + h * k3
-            k4 = T * phi(s4[:8], u4)
-            stages[k] = (s1, s2, s3, s4)
-            y[k + 1] = s1 + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
-        return self.cost(y), y, stages
+        y[1:] = forward(self.x0, self._stages(u), np.full((1, self.N), T)).full().T
+        return self.cost(y), y
 
     def cost(self, y) -> float:
         """J = alpha ||x(1) - x_T||^2 + E(1) (+ rotor-bound penalty) [J] (eqs. 3, 6)."""
         e = y[-1, self.idx] - self.x_T
         return float(self.alpha * e @ e + y[-1, 8] + y[-1, 9])
 
-    def backward(self, u: np.ndarray, T: float, y, stages):
+    def backward(self, u: np.ndarray, T: float, y):
         """Discrete adjoint: lambda_k = dJ/dy_k (N+1, 10), dJ/du (shape of u), dJ/dT."""
-        N, h = self.N, 1.0 / self.N
-        S = stages.reshape(N * 4, 10).T
-        U = self.stage_inputs(u).reshape(N * 4, 2).T
-        A, B = self.c.jacobians(S[:8], U)
-        P = self.c.phi(S[:8], U)  # (10, 4N)
-        At = np.ascontiguousarray(np.transpose(A, (2, 1, 0))).reshape(N, 4, 8, 10)
-        Bt = np.ascontiguousarray(np.transpose(B, (2, 1, 0))).reshape(N, 4, 2, 10)
-        Pk = P.T.reshape(N, 4, 10)
+        N = self.N
+        _, backward = self.c.sweeps(N)
         lam = np.zeros((N + 1, 10))
         lam[N, self.idx] = 2.0 * self.alpha * (y[N, self.idx] - self.x_T)
         lam[N, 8:10] = 1.0
-        gs = np.zeros((N, 4, 2))  # dJ/d(stage input)
-        gT = 0.0
-        for k in range(N - 1, -1, -1):
-            lp = lam[k + 1]
-            kb = [h / 6 * lp, h / 3 * lp, h / 3 * lp, h / 6 * lp]
-            ybar = lp.copy()
-            for i, back in ((3, h), (2, 0.5 * h), (1, 0.5 * h), (0, 0.0)):
-                sbar = T * (At[k, i] @ kb[i])  # (8,); the energy state never feeds phi
-                gs[k, i] = T * (Bt[k, i] @ kb[i])
-                gT += Pk[k, i] @ kb[i]
-                ybar[:8] += sbar
-                if i > 0:
-                    kb[i - 1] = kb[i - 1].copy()
-                    kb[i - 1][:8] += back * sbar
-            lam[k] = ybar
+        reverse = self._stages(u).reshape(2, N, 4)[:, ::-1].reshape(2, 4 * N)
+        L, G, GT = backward(lam[N], y[N - 1::-1].T, reverse, np.full((1, N), T))
+        lam[N - 1::-1] = L.full().T
+        gs = G.full().reshape(2, N, 4)[:, ::-1].transpose(1, 2, 0)  # (N, 4, 2)
+        gT = float(np.sum(GT.full()))
         if self.hold == "zoh":
             gu = gs.sum(axis=1)
         else:  # stage inputs are u_k, (u_k + u_k+1)/2 twice, u_k+1
@@ -251,8 +229,8 @@ class Indirect:
 
     def gradient(self, u, T):
         """(J, delta J/delta u per unit tau (shape of u), dJ/dT, y, lambda)."""
-        J, y, stages = self.forward(u, T)
-        lam, gu, gT = self.backward(u, T, y, stages)
+        J, y = self.forward(u, T)
+        lam, gu, gT = self.backward(u, T, y)
         return J, gu / self.weights()[:, None], gT, y, lam
 
     def weights(self) -> np.ndarray:
@@ -372,7 +350,7 @@ def _algorithm1(problem, o: IndirectOptions, u0, T0) -> Result:
             u_new = np.clip(u - gamma_u * gu, lo, hi)
             T_new = (float(np.clip(T - gamma_T * gT, t.tf_min, t.tf_max))
                      if free and not split else T)
-            J_new, y_new, stages = ind.forward(u_new, T_new)
+            J_new, y_new = ind.forward(u_new, T_new)
             evaluations += 1
             # Step 6 compares with J(u^l); the "bb" rule with the largest of the last
             # ``memory`` values (the non-monotone test of spectral projected gradient).
@@ -392,7 +370,7 @@ def _algorithm1(problem, o: IndirectOptions, u0, T0) -> Result:
         du = u_new - u
         u, T, J = u_new, T_new, J_new
         history.append(J)
-        lam_, gu_d, gT_new = ind.backward(u, T, y_new, stages)
+        lam_, gu_d, gT_new = ind.backward(u, T, y_new)
         gu_new = gu_d * o.steps
         if o.step_rule == "bb":
             # Spectral (Barzilai-Borwein) step gamma = s's / s'y for the control (L2 product
@@ -442,11 +420,11 @@ def _end_time_step(ind, o, u, T, J, y, lam, gu, gT, gamma_T):
         T_try = float(np.clip(T - gamma_T * gT, t.tf_min, t.tf_max))
         if T_try == T:
             break
-        J_try, y_try, st_try = ind.forward(u, T_try)
+        J_try, y_try = ind.forward(u, T_try)
         evaluations += 1
         if J_try < J:
             T, J, y = T_try, J_try, y_try
-            lam, gu_d, gT = ind.backward(u, T, y, st_try)
+            lam, gu_d, gT = ind.backward(u, T, y)
             gu = gu_d * o.steps
             gamma_T *= o.grow
             break
@@ -505,42 +483,68 @@ def _free_time_reduced(problem, o: IndirectOptions, verify: bool) -> Result:
 
     With u held in tau, J is sharply curved in T (stretching time moves the end point, and
     alpha is large) but nearly flat along the valley of re-optimized controls, so a joint
-    gradient step barely moves T.  Here each T gets its fixed-T optimum (Algorithm 1 warm
-    started from the previous control, as the paper starts its free-time run from the T_min
-    optimum), and T moves by a projected secant step on dJ*/dT.
+    gradient step barely moves T.  Here each T gets its fixed-T optimum, Algorithm 1 from
+    u = 0 as for a fixed T (warm starts from the previous T's control changed basin in
+    Case 2: 387.2 J at T = 2.613 s, against 381.5 J from u = 0 at 2.6 s), and T moves by a
+    projected secant step on dJ*/dT, kept inside the bracket once dJ*/dT has changed sign
+    (bisection where the secant leaves it).
+
+    dJ/dT equals dJ*/dT only at the fixed-T optimum, and its error is the control's error
+    amplified by the terminal weight: each fixed-T solve is polished by a restart (fresh
+    Barzilai-Borwein memory) to ``eps`` / 1000, at most 200 iterations (Case 1 at
+    T = 2.7374 s: dJ/dT = -15.1 J/s after the solve at eps = 1e-7, -0.34 after the polish's
+    31 iterations).
     """
     from dataclasses import replace
     t = problem.time
     start = time.perf_counter()
+    polish = replace(o, eps=o.eps * 1e-3, max_iterations=200)
 
     def fixed(T):
-        return replace(problem, time=FixedTime(T))
+        q = replace(problem, time=FixedTime(T))
+        r = solve_indirect(q, o, verify=False)
+        p = solve_indirect(q, polish, u0=r.u[:-1], verify=False)
+        p.iterations += r.iterations
+        p.extra["history_J"] = r.extra["history_J"] + p.extra["history_J"]
+        if p.extra["stop"] == "max_iterations":  # the polish's cap: converged at eps
+            p.extra["stop"] = r.extra["stop"]
+            p.success = p.solver_converged = r.success
+        return p
 
     with stage(f"indirect method, free T: Algorithm 1 at T = {t.tf_min:.3f} s"):
-        r = solve_indirect(fixed(t.tf_min), o, verify=False)
+        r = fixed(t.tf_min)
     history, path = list(r.extra["history_J"]), []
     T_prev, g_prev = None, None
     T, best = t.tf_min, r
+    below, above = None, None  # end times where dJ*/dT < 0 (too short) and > 0 (too long)
     while True:  # at most 13 end times: T_min and 12 secant steps
         g = r.extra["dJ_dT"]
         path.append(dict(T_s=T, objective_J=r.objective_J, dJ_dT=g,
                          iterations=r.iterations))
         if r.objective_J < best.objective_J:
             best = r
-        if len(path) == 13:
-            break
+        if g < 0:
+            below = T if below is None else max(below, T)
+        elif g > 0:
+            above = T if above is None else min(above, T)
+        if len(path) == 13 or abs(g) * T <= 0.2 * END_TIME_SENSITIVITY * abs(r.objective_J):
+            break  # stationary, five times inside the verification's tolerance
         if T_prev is None or g == g_prev:
             step = -0.05 * T * np.sign(g)  # first move: 5 % of T downhill
         else:
             step = -g * (T - T_prev) / (g - g_prev)
+            if step * g > 0:  # negative curvature (another basin): keep going downhill
+                step = -2.0 * abs(T - T_prev) * np.sign(g)
         step = float(np.clip(step, -0.25 * T, 0.25 * T))
         T_new = float(np.clip(T + step, t.tf_min, t.tf_max))
-        if abs(T_new - T) < 1e-4 * T or time.perf_counter() - start > o.max_seconds:
+        if below is not None and above is not None and not below < T_new < above:
+            T_new = 0.5 * (below + above)  # the secant left the bracket: bisect it
+        if abs(T_new - T) < 1e-3 * T or time.perf_counter() - start > o.max_seconds:
             break
         T_prev, g_prev, T = T, g, T_new
         with stage(f"indirect method, free T: Algorithm 1 at T = {T:.3f} s "
                    f"(end time {len(path) + 1})"):
-            r = solve_indirect(fixed(T), o, u0=r.u[:-1], verify=False)
+            r = fixed(T)
         history += r.extra["history_J"]
     seconds = time.perf_counter() - start
     best.extra.update(history_J=history, end_time_path=path,

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 from pydrake.autodiffutils import AutoDiffXd
-from pydrake.symbolic import Evaluate
+from pydrake.symbolic import Evaluate, Jacobian
 
 from drake_energy import dynamics as dyn
 from drake_energy import scenarios
@@ -70,23 +70,31 @@ def test_planar_system_autodiff_copy_keeps_the_vehicle(vehicle):
 
 @pytest.mark.fast
 def test_compiled_equations_match_dynamics_and_gradient_is_exact(vehicle):
+    import casadi as ca
     c = Compiled(vehicle)
     rng = np.random.default_rng(2)
     x = rng.normal(size=8)
     x[6:8] = [340.0, 371.0]
     u = np.array([120.0, -40.0])
-    phi = c.phi_point(x, u)
+    phi = c.phi(x, u).full().ravel()
     np.testing.assert_allclose(phi[:8], planar.rhs(x, u, vehicle), rtol=1e-13)
     assert phi[8] == pytest.approx(dyn.total_power(x[6:8], u, vehicle.energy), rel=1e-13)
+    assert phi[9] == 0.0  # rotor speeds inside [0, w_max]: no penalty
+    over = x.copy()
+    over[6] = vehicle.w_max + 2.0
+    assert float(c.phi(over, u)[9]) == pytest.approx(c.bound_weight * 4.0, rel=1e-12)
+    # The compiled Jacobian equals Drake's symbolic one of the traced equations.
+    X, U = ca.SX.sym("x", 8), ca.SX.sym("u", 2)
+    A = ca.Function("A", [X, U], [ca.jacobian(c.phi(X, U), X)])(x, u)
     env = dict(zip(c.variables, list(x) + list(u)))
-    A, _ = c.jacobians(x[:, None], u[:, None])
-    np.testing.assert_allclose(A[:9, :, 0], Evaluate(c.A_expr, env), rtol=1e-12, atol=1e-14)
+    np.testing.assert_allclose(A.full()[:9], Evaluate(Jacobian(c.phi_expr, c.variables[:8]), env),
+                               rtol=1e-12, atol=1e-14)
     # The discrete adjoint is the exact gradient of the RK4 cost (central differences).
     problem = scenarios.planar_case(3, "compare")
     ind = Indirect(problem, 40)
     uu = rng.normal(0, 50, (40, 2))
-    J, y, st = ind.forward(uu, 2.5)
-    _, g, gT = ind.backward(uu, 2.5, y, st)
+    J, y = ind.forward(uu, 2.5)
+    _, g, gT = ind.backward(uu, 2.5, y)
     for k, j in ((0, 0), (20, 1), (39, 0)):
         e = np.zeros_like(uu)
         e[k, j] = 1e-3
@@ -94,6 +102,15 @@ def test_compiled_equations_match_dynamics_and_gradient_is_exact(vehicle):
         assert fd == pytest.approx(g[k, j], rel=1e-5)
     fd_T = (ind.forward(uu, 2.5 + 1e-6)[0] - ind.forward(uu, 2.5 - 1e-6)[0]) / 2e-6
     assert fd_T == pytest.approx(gT, rel=1e-5)
+    # First-order hold (the certificate's): also exact, end nodes included.
+    foh = Indirect(problem, 40, hold="foh")
+    uf = rng.normal(0, 50, (41, 2))
+    _, gf, _ = foh.backward(uf, 2.5, foh.forward(uf, 2.5)[1])
+    for k, j in ((0, 1), (40, 0)):
+        e = np.zeros_like(uf)
+        e[k, j] = 1e-3
+        fd = (foh.forward(uf + e, 2.5)[0] - foh.forward(uf - e, 2.5)[0]) / 2e-3
+        assert fd == pytest.approx(gf[k, j], rel=1e-5)
 
 
 @pytest.mark.parametrize("number", [1, 4])
@@ -215,7 +232,7 @@ def test_a_free_end_time_stopped_at_its_bound_is_no_success():
     """The secant on T stopped by its time budget at T_min (Case 2, where energy still falls
     by ~1 kJ/s): the end-time condition fails, so the result cannot say success."""
     from drake_energy.indirect import IndirectOptions
-    r = solve_indirect(scenarios.planar_case(2, "free"), IndirectOptions(max_seconds=2.0))
+    r = solve_indirect(scenarios.planar_case(2, "free"), IndirectOptions(max_seconds=0.5))
     v = r.verification
     assert r.tf_s == pytest.approx(2.2) and v["end_time_dJ_dT_J_s"] < -100
     assert not v["checks"]["end_time_stationary"] and not r.success

@@ -73,15 +73,16 @@ class Compiled:
         self.phi = ca.Function("phi", [X, U], [ca.vertcat(fF, P)], ["x", "u"], ["phi"])
         self._sweeps = {}
 
-    def sweeps(self, steps: int):
-        """``(forward, backward)`` CasADi maps over ``steps`` RK4 steps in tau (h = 1/steps).
+    def sweeps(self, steps: int, jit: bool = False):
+        """``(forward, backward)`` CasADi maps over ``steps`` RK4 steps in tau (h = 1/steps),
+        compiled to C if ``jit`` (worth its 0.5 s for an iterative solve, not for one pass).
 
         forward(y0 (10), U (2, 4 steps), T (1, steps)) -> y_1..y_N (10, steps), U holding
         each step's four stage inputs; backward(lambda_N, y (10, N) reversed, U reversed,
         T) -> (lambda_k (10, N), dJ/dU (2, 4 N), dJ/dT per step (1, N)), all in reversed
         step order: the transposed Jacobian-vector products of one RK4 step, i.e. the
         discrete adjoint."""
-        if steps not in self._sweeps:
+        if (steps, jit) not in self._sweeps:
             import casadi as ca
             h, phi = 1.0 / steps, self.phi
             y, U, T = ca.SX.sym("y", 10), ca.SX.sym("U", 2, 4), ca.SX.sym("T")
@@ -96,9 +97,9 @@ class Compiled:
                 ca.jtimes(y_next, y, lam, True),
                 ca.reshape(ca.jtimes(y_next, ca.vec(U), lam, True), 2, 4),
                 ca.jtimes(y_next, T, lam, True)])
-            self._sweeps[steps] = tuple(_jit(f) for f in (
-                step.mapaccum("forward", steps), adjoint.mapaccum("backward", steps)))
-        return self._sweeps[steps]
+            maps = step.mapaccum("forward", steps), adjoint.mapaccum("backward", steps)
+            self._sweeps[steps, jit] = tuple(_jit(f) for f in maps) if jit else maps
+        return self._sweeps[steps, jit]
 
 
 def _jit(f):
@@ -171,12 +172,13 @@ class Indirect:
     """Forward RK4, discrete adjoint, cost and gradients for one planar problem."""
 
     def __init__(self, problem: PlanarProblem, steps: int, compiled: Compiled | None = None,
-                 hold: str = "zoh"):
+                 hold: str = "zoh", jit: bool = False):
         _check_problem(problem)
         self.problem = problem
         self.N = steps
         self.hold = hold  # "zoh": u (N, 2) per step (Algorithm 1); "foh": u (N+1, 2) at nodes
         self.c = compiled or compiled_for(problem.vehicle)
+        self.jit = jit  # compile the sweeps to C (for Algorithm 1's thousands of passes)
         self.alpha = problem.terminal_weight
         self.idx = np.array(problem.terminal_indices)
         self.x_T = problem.x_goal[self.idx]
@@ -196,7 +198,7 @@ class Indirect:
     def forward(self, u: np.ndarray, T: float):
         """RK4 over tau with input u; returns (J, y (N+1, 10)):
         y = [x (8), energy [J], rotor-bound penalty [J]]."""
-        forward, _ = self.c.sweeps(self.N)
+        forward, _ = self.c.sweeps(self.N, self.jit)
         y = np.empty((self.N + 1, 10))
         y[0] = self.x0
         y[1:] = forward(self.x0, self._stages(u), np.full((1, self.N), T)).full().T
@@ -210,7 +212,7 @@ class Indirect:
     def backward(self, u: np.ndarray, T: float, y):
         """Discrete adjoint: lambda_k = dJ/dy_k (N+1, 10), dJ/du (shape of u), dJ/dT."""
         N = self.N
-        _, backward = self.c.sweeps(N)
+        _, backward = self.c.sweeps(N, self.jit)
         lam = np.zeros((N + 1, 10))
         lam[N, self.idx] = 2.0 * self.alpha * (y[N, self.idx] - self.x_T)
         lam[N, 8:10] = 1.0
@@ -324,7 +326,7 @@ def _algorithm1(problem, o: IndirectOptions, u0, T0) -> Result:
     shrunk until J decreases (Steps 5-6), stopped by the relative change (Step 7)."""
     start = time.perf_counter()
     t = problem.time
-    ind = Indirect(problem, o.steps)
+    ind = Indirect(problem, o.steps, jit=True)
     lo, hi = _bounds(problem)
     free = t.fixed_tf is None
     T = float(t.fixed_tf if not free else (T0 if T0 is not None else t.tf_min))

@@ -53,7 +53,7 @@ class Compiled:
 
     def __init__(self, vehicle, bound_weight: float = 1e4):
         import casadi as ca
-        from .solvers.expressions import walk_dynamics
+        from .symbolic import walk_dynamics
         self.bound_weight = float(bound_weight)
         self.w_max = float(vehicle.w_max)
         m = MODEL

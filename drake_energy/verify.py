@@ -17,7 +17,7 @@ from pydrake.systems.primitives import TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
 from .dynamics import cumulative_trapezoid
-from .models import model_of
+from .models import linearisation, model_of
 from .params import Battery, Vehicle
 from .problems import Problem
 from .results import Result
@@ -176,16 +176,14 @@ def interval_defects(result: Result, vehicle: Vehicle, accuracy: float = 1e-10) 
     return _largest(interval_defect_vectors(result, vehicle, accuracy), model_of(vehicle))
 
 
-def _jacobian(rhs, x, a, vehicle, step: float = 1e-6) -> np.ndarray:
-    """d rhs / d x [1/s] at one point by central differences (floats)."""
-    n = len(x)
-    J = np.zeros((n, n))
-    for i in range(n):
-        dx = np.zeros(n)
-        dx[i] = step * max(1.0, abs(x[i]))
-        J[:, i] = (np.asarray(rhs(x + dx, a, vehicle), float)
-                   - np.asarray(rhs(x - dx, a, vehicle), float)) / (2 * dx[i])
-    return J
+def _jacobians(vehicle, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """d rhs / d x [1/s] at M points (x (M, n_x), u (M, n_u)): (M, n_x, n_x), from the
+    model's symbolic linearisation (:func:`~drake_energy.models.linearisation`), evaluated
+    in one batched call."""
+    n, M = x.shape[1], len(x)
+    lin = linearisation(vehicle)
+    out = lin.map(M)(x.T, u.T).full()  # (n + n*n + n*m, M)
+    return out[n:n + n * n].T.reshape(M, n, n).transpose(0, 2, 1)  # column-major A
 
 
 def predicted_drift(result: Result, vehicle: Vehicle, defects: np.ndarray) -> np.ndarray:
@@ -199,14 +197,13 @@ def predicted_drift(result: Result, vehicle: Vehicle, defects: np.ndarray) -> np
     """
     m = model_of(vehicle)
     x, u, t = np.asarray(result.x[:, :m.n_x], float), np.asarray(result.u, float), result.t
+    knots = _jacobians(vehicle, x, u)
+    mids = _jacobians(vehicle, 0.5 * (x[:-1] + x[1:]), 0.5 * (u[:-1] + u[1:]))
     eye = np.eye(m.n_x)
     e = np.zeros(m.n_x)
-    J1 = _jacobian(m.rhs, x[0], u[0], vehicle)
     for k in range(len(t) - 1):
         h = t[k + 1] - t[k]
-        J0 = J1
-        Jm = _jacobian(m.rhs, 0.5 * (x[k] + x[k + 1]), 0.5 * (u[k] + u[k + 1]), vehicle)
-        J1 = _jacobian(m.rhs, x[k + 1], u[k + 1], vehicle)
+        J0, Jm, J1 = knots[k], mids[k], knots[k + 1]
         k1 = J0
         k2 = Jm @ (eye + h / 2 * k1)
         k3 = Jm @ (eye + h / 2 * k2)

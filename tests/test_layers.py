@@ -11,7 +11,7 @@ pytestmark = pytest.mark.fast
 PACKAGE = Path(__file__).resolve().parents[1] / "drake_energy"
 LAYERS = [
     {"errors", "params", "progress"},  # plain data, no Drake
-    {"dynamics"},  # the shared equations
+    {"dynamics", "symbolic"},  # the shared equations; them as CasADi
     {"models", "vehicle_files"},  # one module per vehicle model; vehicle files
     {"systems", "problems", "results", "solvers"},  # Drake systems, declarations, solvers
     {"transcription", "verify", "scenarios", "missions"},  # programs, checks, cases

@@ -18,12 +18,11 @@ cost int x~'Q x~ + u~'R u~ dt + x~(tf)'Q_f x~(tf) has the value x~'S x~ + 2 x~'s
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
 
 import numpy as np
 from pydrake.trajectories import PiecewisePolynomial, Trajectory
 
-from ..models import model_of
+from ..models import linearisation, model_of
 
 
 @dataclass(frozen=True)
@@ -46,26 +45,6 @@ class Gains:
         s = float(np.clip((t - ts[i]) / (ts[i + 1] - ts[i]), 0.0, 1.0))
         return ((1 - s) * self.K[i] + s * self.K[i + 1],
                 (1 - s) * self.k0[i] + s * self.k0[i + 1])
-
-
-@lru_cache(maxsize=16)
-def linearisation(vehicle):
-    """A CasADi function (x, u) -> [f; A; B] (A, B column-major) of the vehicle's model,
-    its numbers inside; one per vehicle (a frozen dataclass) in the process."""
-    import casadi as ca
-    from pydrake.symbolic import Expression, MakeVectorContinuousVariable
-
-    from ..solvers.expressions import walk_dynamics
-    m = model_of(vehicle)
-    xv = MakeVectorContinuousVariable(m.n_x, "x")
-    uv = MakeVectorContinuousVariable(m.n_u, "u")
-    f = m.rhs([Expression(v) for v in xv], [Expression(v) for v in uv], vehicle)
-    X, U, fx, walker = walk_dynamics(xv, uv, f)
-    C = walker.constants
-    fx = ca.substitute(fx, C, ca.DM(walker.values)) if C.numel() else fx
-    # one dense output [f; A (column-major); B]: one conversion to NumPy per call
-    return ca.Function("linearisation", [X, U],
-                       [ca.vertcat(fx, ca.vec(ca.jacobian(fx, X)), ca.vec(ca.jacobian(fx, U)))])
 
 
 def _evaluate(lin, x, u, n: int, m: int):

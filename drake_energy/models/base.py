@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Callable
 
 import numpy as np
@@ -165,6 +166,28 @@ def find_model(result) -> Model | None:
     fits = [m for m in _MODELS.values()
             if list(result.state_names[:m.n_x]) == list(m.state_names)]
     return max(fits, key=lambda m: m.n_x) if fits else None
+
+
+@lru_cache(maxsize=16)
+def linearisation(vehicle):
+    """The vehicle's model linearised: a CasADi function (x, u) -> [f; A; B] (A = df/dx,
+    B = df/du, column-major) of ``model.rhs`` traced to Drake expressions, its numbers
+    inside; one per vehicle (a frozen dataclass) in the process.  The TVLQR and the
+    verification's predicted drift use it."""
+    import casadi as ca
+    from pydrake.symbolic import Expression, MakeVectorContinuousVariable
+
+    from ..symbolic import walk_dynamics
+    m = model_of(vehicle)
+    xv = MakeVectorContinuousVariable(m.n_x, "x")
+    uv = MakeVectorContinuousVariable(m.n_u, "u")
+    f = m.rhs([Expression(v) for v in xv], [Expression(v) for v in uv], vehicle)
+    X, U, fx, walker = walk_dynamics(xv, uv, f)
+    C = walker.constants
+    fx = ca.substitute(fx, C, ca.DM(walker.values)) if C.numel() else fx
+    # one dense output [f; A (column-major); B]: one conversion to NumPy per call
+    return ca.Function("linearisation", [X, U],
+                       [ca.vertcat(fx, ca.vec(ca.jacobian(fx, X)), ca.vec(ca.jacobian(fx, U)))])
 
 
 def smoothstep7(s):

@@ -30,7 +30,8 @@ import numpy as np
 from pydrake.solvers import MathematicalProgram
 
 from .blocks import _Group, _Rows, assemble_nlp
-from .expressions import Dynamics, _symbolic, _Walker, defect_function, template_function
+from ..symbolic import Walker
+from .expressions import Dynamics, _symbolic, defect_function, template_function
 from .settings import UnsupportedBinding
 
 
@@ -156,7 +157,7 @@ class _Translation:
     def _expression_group(self, groups, idx, variables, expressions, lb, ub, b):
         import casadi as ca
         local = [ca.SX.sym(f"v{i}") for i in range(len(variables))]
-        walker = _Walker({v.get_id(): s for v, s in zip(variables, local)})
+        walker = Walker({v.get_id(): s for v, s in zip(variables, local)})
         outs = [walker(ex) for ex in expressions]
         # The structure: the expression shape with variables by position in the binding.
         slots = {v.get_id(): ("v", i) for i, v in enumerate(variables)}

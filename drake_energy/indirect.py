@@ -105,19 +105,26 @@ class Compiled:
 def _jit(f):
     """``f`` compiled to C by CasADi's JIT (0.5 s once; an RK4 sweep of 100 steps then takes
     0.09 ms forward and 0.16 ms backward, against 0.18 and 0.48 ms in CasADi's virtual
-    machine), or ``f`` itself where no C compiler works."""
+    machine), or ``f`` itself where no C compiler works.  The C source and the library are
+    written to a private temporary folder, removed as soon as the library is loaded (CasADi
+    wrote them to the working directory and left them there)."""
     import shutil
+    import tempfile
     import casadi as ca
     if shutil.which("gcc") is None:
         return f
+    folder = tempfile.mkdtemp(prefix="drake_energy_jit_")
     try:
-        g = ca.Function(f.name(), f.mx_in(), f.call(f.mx_in()),
-                        dict(jit=True, compiler="shell",
-                             jit_options=dict(compiler="gcc", flags=["-O2"], verbose=False)))
+        g = ca.Function(f.name(), f.mx_in(), f.call(f.mx_in()), dict(
+            jit=True, compiler="shell", jit_cleanup=False,
+            jit_options=dict(compiler="gcc", flags=["-O2"], verbose=False,
+                             directory=folder + "/", cleanup=False)))
         g(*[np.zeros(g.size_in(i)) for i in range(g.n_in())])  # compile now, or fail here
         return g
     except RuntimeError:
         return f
+    finally:
+        shutil.rmtree(folder, ignore_errors=True)
 
 
 @functools.lru_cache(maxsize=8)

@@ -63,7 +63,7 @@ ROWS = {
     "track": ("drake-energy track s1.json", "<= 5 s", CLI + ["track", "{work}/s1.json"]),
     "mc": ("track, 20-draw gust Monte Carlo, 2 workers", "<= 40 s",
            CLI + ["track", "{work}/s1.json", "--gusts", "1", "--monte-carlo", "20",
-                  "--workers", "2"]),
+                  "--workers", "2", "--csv", "{work}/mc.csv"]),
     "indirect": ("--method indirect, Case 2 free T", "<= 10 s", CLI + INDIRECT),
     "reproduce_quick": ("reproduce morbidi2021 --quick", "-",
                         CLI + ["reproduce", "morbidi2021", "--quick", "--out", "{work}/q"]),

@@ -214,9 +214,9 @@ class Vehicle(_RotorLimits):
                 continue
             value = tuple(float(c) for c in value)
             if len(value) != 3 or not all(math.isfinite(c) for c in value):
-                raise InputError(f"--{name} needs three finite numbers, got {value}")
+                raise InputError(f"{name} (--{name}) needs three finite numbers, got {value}")
             if name == "drag" and min(value) < 0:
-                raise InputError(f"--drag coefficients must be >= 0 [1/s], got {value}")
+                raise InputError(f"drag coefficients (--drag) must be >= 0 [1/s], got {value}")
             v = dataclasses.replace(v, **{name: value})
         return v
 
@@ -384,7 +384,7 @@ class Disturbance:
                 raise InputError(f"{name.replace('_factor', '')} error factor must be a "
                                  f"positive number, got {value}")
         if not (math.isfinite(self.gust_sigma) and self.gust_sigma >= 0):
-            raise InputError(f"--gusts must be a standard deviation >= 0 [m/s], got "
+            raise InputError(f"gusts (--gusts) must be a standard deviation >= 0 [m/s], got "
                              f"{self.gust_sigma}")
         if not self.gust_bandwidth_hz > 0:
             raise InputError("the gust bandwidth must be positive [Hz]")

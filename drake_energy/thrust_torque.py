@@ -124,10 +124,13 @@ def solve_thrust_torque(problem: Problem, options: SolveOptions | None = None) -
     require(problem.vehicle, "thrust-torque", "--inputs thrust-torque")
     options = options or SolveOptions(knots=61)
     if not isinstance(problem.time, FreeTime):
-        raise InputError("--inputs thrust-torque solves the open-final-time problem; "
-                         "use --free-time")
+        raise InputError("the thrust-torque formulation (--inputs thrust-torque) solves the "
+                         "open-final-time "
+                         "problem: give a FreeTime (--free-time)")
     if options.method != "collocation":
-        raise InputError("--inputs thrust-torque uses --method collocation")
+        raise InputError("the thrust-torque formulation (--inputs thrust-torque) uses "
+                         "collocation (--method "
+                         "collocation)")
     start = time.perf_counter()
     tr = ThrustTorqueTranscription(problem, options)
     tr.set_initial_guess_from_flatness()

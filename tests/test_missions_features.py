@@ -45,9 +45,9 @@ def test_a_headwind_costs_more_and_a_tailwind_less_on_a_long_flight():
 @pytest.mark.fast
 def test_drag_and_wind_input_is_checked():
     from drake_energy import InputError
-    with pytest.raises(InputError, match="--drag coefficients must be >= 0"):
+    with pytest.raises(InputError, match=r"drag coefficients \(--drag\) must be >= 0"):
         phantom2().in_air(drag=(-0.1, 0, 0))
-    with pytest.raises(InputError, match="--wind needs three finite numbers"):
+    with pytest.raises(InputError, match=r"wind \(--wind\) needs three finite numbers"):
         phantom2().in_air(wind=(1.0, 2.0))
 
 
@@ -111,9 +111,9 @@ def test_a_planar_waypoint_with_free_end_time_verifies():
 def test_bad_waypoints_are_named(capsys):
     from drake_energy.cli import main
     for args, message in (
-            (["--via", "1", "2"], "--via needs 3 finite coordinates X Y Z"),
+            (["--via", "1", "2"], "a waypoint (--via) needs 3 finite coordinates X Y Z"),
             (["--via", "1", "1", "1", "--via", "2", "2", "2", "--via-time", "5", "3"],
-             "--via-time must increase along the waypoints"),
+             "waypoint times (--via-time) must increase along the waypoints"),
             (["--via", "1", "1", "1", "--via-time", "30"], "is not before the end time"),
             (["--via", "1", "1", "1", "--via-time", "1", "2"], "--via-time needs one time "
                                                                "per --via"),

@@ -175,19 +175,19 @@ def test_hard_terminal_meets_the_goal_exactly_at_slightly_higher_energy():
 @pytest.mark.fast
 @pytest.mark.parametrize("args, message", [
     (["--vehicle", "planar-morbidi2021", "--goal", "1", "2", "3"],
-     "--goal needs 2 finite coordinates X Z in m for vehicle 'planar-morbidi2021'"),
-    (["--goal", "2", "10"], "--goal needs 3 finite coordinates X Y Z"),
+     "the goal (--goal) needs 2 finite coordinates X Z in m for vehicle 'planar-morbidi2021'"),
+    (["--goal", "2", "10"], "the goal (--goal) needs 3 finite coordinates X Y Z"),
     (["--vehicle", "planar-morbidi2021", "--free-time", "--tf-min", "5", "--tf-max", "2"],
-     "--tf-min (5.0 s) is larger than --tf-max (2.0 s)"),
+     "tf_min (--tf-min, 5.0 s) is larger than the longest, tf_max (--tf-max, 2.0 s)"),
     (["--vehicle", "planar-morbidi2021", "--terminal-weight", "0"],
-     "terminal penalty weight --terminal-weight must be > 0"),
+     "terminal penalty weight (--terminal-weight) must be > 0"),
     (["--vehicle", "planar-morbidi2021", "--terminal-weight=-4e5"],
-     "terminal penalty weight --terminal-weight must be > 0"),
+     "terminal penalty weight (--terminal-weight) must be > 0"),
     (["--vehicle", "planar-morbidi2021", "--energy-budget", "400"],
      "--energy-budget does not apply to the planar vehicle"),
     (["--method", "indirect"], "--method indirect is morbidi2021's planar method"),
     (["--vehicle", "planar-morbidi2021", "--method", "indirect", "--hard-terminal"],
-     "--method indirect needs the terminal penalty"),
+     "the indirect method (--method indirect) needs the terminal penalty"),
 ])
 def test_planar_bad_input(args, message, capsys):
     assert main(["solve", *args]) == 2

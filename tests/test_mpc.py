@@ -108,7 +108,7 @@ def test_planar_free_time_mpc_reoptimises_the_end_time():
     assert heavier.extra["terminal_error_m"] < 0.02
     assert ends[-1] < r.tf_s - 0.05  # re-optimised, not the plan's
     assert heavier.tf_s == pytest.approx(ends[-1], abs=0.02)  # the flight ends with its plan
-    with pytest.raises(InputError, match="--estimate-wind is for the 3D model"):
+    with pytest.raises(InputError, match=r"wind estimate \(--estimate-wind\) is for the 3D model"):
         track(r, controller="mpc", replan=ReplanSettings(estimate_wind=True))
 
 
@@ -127,7 +127,8 @@ def test_a_replan_from_below_the_floor_plans_back_up(scenario1_file):
 @pytest.mark.fast
 @pytest.mark.parametrize("args, message", [
     (["--controller", "mpc", "--replan-period", "0"], "--replan-period must be a positive"),
-    (["--controller", "mpc", "--replan-knots", "2"], "--replan-knots must be an integer"),
+    (["--controller", "mpc", "--replan-knots", "2"],
+     "re-plan knots (--replan-knots) must be an integer"),
     (["--controller", "mpc", "--replan-budget", "-1"], "--replan-budget must be a positive"),
     (["--estimate-wind"], "--estimate-wind is for --controller mpc"),
     (["--replan-period", "1"], "--replan-period is for --controller mpc"),

@@ -22,7 +22,7 @@ pytestmark = pytest.mark.fast
                          "holds: 207792 J"),
     (["--tf", "1e9"], "longer than an hour"),
     (["--free-time", "--tf-max", "1e5"], "--tf-max 100000 s is longer than an hour"),
-    (["--knots", "100000"], "--knots must be an integer from 2 to 2001"),
+    (["--knots", "100000"], "knots (--knots) must be an integer from 2 to 2001"),
     (["--mass", "100"], "cannot hover: thrust/weight 0.02"),
     (["--mass", "1e308"], "cannot hover: thrust/weight 0.00"),
     (["--goal", "4", "5", "6", "--goal-yaw", "0.7853981634", "--energy-budget", "22000",

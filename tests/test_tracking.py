@@ -150,7 +150,7 @@ def test_monte_carlo_of_20_gust_draws(s1, tmp_path):
     (["--monte-carlo", "3", "--csv", "x.csv", "--mass-spread", "0.7"],
      "--mass-spread is a relative standard deviation in [0, 0.5)"),
     (["--mass-error", "-1"], "mass error factor must be a positive number"),
-    (["--gusts", "-1"], "--gusts must be a standard deviation >= 0"),
+    (["--gusts", "-1"], "gusts (--gusts) must be a standard deviation >= 0"),
     (["--vehicle", "q1", "--wind", "2", "0", "0"], "wind acts through drag, and vehicle 'q1'"),
 ])
 def test_bad_tracking_input_is_one_line(s1, tmp_path, args, message, capsys, monkeypatch):

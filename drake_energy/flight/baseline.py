@@ -202,10 +202,10 @@ def simulate_baseline(vehicle: Vehicle, goal=(4.0, 5.0, 6.0), *, tf: float = 20.
     """
     require(vehicle, "baseline", "the sliding-mode baseline")
     if not (isinstance(tf, (int, float)) and math.isfinite(tf) and tf > 0):
-        raise InputError(f"--tf must be a positive number of seconds, got {tf}")
+        raise InputError(f"the end time tf (--tf) must be a positive number of seconds, got {tf}")
     goal = tuple(float(c) for c in goal)
     if len(goal) != 3 or not all(math.isfinite(c) for c in goal):
-        raise InputError(f"--goal needs three finite coordinates X Y Z in m, got {goal}")
+        raise InputError(f"the goal (--goal) needs three finite coordinates X Y Z in m, got {goal}")
     start = time.perf_counter()
     ctrl = SlidingModeController(vehicle, goal, psi_d, gains)
     x0 = np.zeros(16)

@@ -55,7 +55,8 @@ class ReplanSettings:
             if not (isinstance(value, (int, float)) and np.isfinite(value) and value > 0):
                 raise InputError(f"{flag} must be a positive number of seconds, got {value}")
         if not isinstance(self.knots, int) or not 5 <= self.knots <= 201:
-            raise InputError(f"--replan-knots must be an integer from 5 to 201, got "
+            raise InputError(f"re-plan knots (--replan-knots) must be an integer from 5 to 201, "
+                             f"got "
                              f"{self.knots}")
 
     @property
@@ -76,8 +77,9 @@ def check_replannable(result: Result, settings: ReplanSettings = ReplanSettings(
         raise InputError(f"this result has no problem to re-plan (kind {p.get('kind')!r}): "
                          "was it written by solve --out?")
     if settings.estimate_wind and len(p["goal"]) != 3:
-        raise InputError("--estimate-wind is for the 3D model (the planar model has its own "
-                         "drag and no wind)")
+        raise InputError("the wind estimate (--estimate-wind) is for the 3D model (the planar "
+                         "model has "
+                         "its own drag and no wind)")
 
 
 def in_wind(vehicle, wind):

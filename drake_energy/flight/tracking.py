@@ -211,7 +211,7 @@ def track(result: Result, disturbance: Disturbance = Disturbance(), *, vehicle=N
     :class:`~drake_energy.flight.replan.ReplanSettings`); the report then also holds the
     re-plans' counts, wall times and paths."""
     if controller not in CONTROLLERS:
-        raise InputError(f"--controller must be one of {', '.join(CONTROLLERS)}, got "
+        raise InputError(f"controller (--controller) must be one of {', '.join(CONTROLLERS)}, got "
                          f"'{controller}'")
     if not result.success and result.solver_converged is False:
         raise InputError("this result did not converge; there is no optimum to track")

@@ -133,7 +133,9 @@ class FixedEnergy(_Mode):
     def __post_init__(self):
         _check_positive("energy budget --energy-budget", self.energy_J)
         if not (self.eta >= 0 and self.effort_weight >= 0 and self.eta + self.effort_weight > 0):
-            raise InputError("--eta and --effort-weight must be >= 0 and not both zero, got "
+            raise InputError("eta and the effort weight (--eta, --effort-weight) must be >= 0 "
+                             "and not both zero, "
+                             "got "
                              f"eta={self.eta}, effort weight={self.effort_weight}")
         _check_time_range(self.tf_min, self.tf_max)
 
@@ -203,4 +205,6 @@ def _check_time_range(tf_min, tf_max):
     _check_positive("--tf-min", tf_min)
     _check_time("--tf-max", tf_max)
     if tf_min > tf_max:
-        raise InputError(f"--tf-min ({tf_min} s) is larger than --tf-max ({tf_max} s)")
+        raise InputError(f"the shortest end time tf_min (--tf-min, {tf_min} s) is larger than "
+                         f"the longest, "
+                     f"tf_max (--tf-max, {tf_max} s)")

@@ -60,17 +60,20 @@ class _FlightProblem:
         times = [w.time for w in via if w.time is not None]
         for w in via:
             if len(w.position) != dim or not all(math.isfinite(float(c)) for c in w.position):
-                raise InputError(f"--via needs {dim} finite coordinates {axes} in m, got "
+                raise InputError(f"a waypoint (--via) needs {dim} finite coordinates {axes} in "
+                                 f"m, got "
                                  f"{tuple(w.position)}")
             if w.time is not None:
                 _check_positive("--via-time", w.time)
         if any(b <= a for a, b in zip(times, times[1:])):
-            raise InputError(f"--via-time must increase along the waypoints, got {times}")
+            raise InputError(f"waypoint times (--via-time) must increase along the waypoints, "
+                             f"got {times}")
         if via and not self.time.takes_waypoints:
             raise InputError("waypoints are for fixed time, free time or an energy budget")
         t_end = self.time.tf_bounds[1]
         if times and times[-1] >= t_end:
-            raise InputError(f"--via-time {times[-1]:g} s is not before the end time "
+            raise InputError(f"the last waypoint time (--via-time) {times[-1]:g} s is not before "
+                             f"the end time "
                              f"({t_end:g} s)")
 
     @property
@@ -150,7 +153,8 @@ class _FlightProblem:
                 "flight exists (morbidi2016 scenario 3 as printed)")
         for label, p in (("goal", self.goal), ("start", self.start)):
             if len(p) != dim or not all(math.isfinite(float(c)) for c in p):
-                raise InputError(f"--{label} needs {dim} finite coordinates {axes} in m for "
+                raise InputError(f"the {label} (--{label}) needs {dim} finite coordinates {axes} "
+                                 f"in m for "
                                  f"vehicle '{self.vehicle.name}', got {tuple(p)}")
         object.__setattr__(self, "goal", tuple(float(c) for c in self.goal))
         object.__setattr__(self, "start", tuple(float(c) for c in self.start))
@@ -279,8 +283,9 @@ class PlanarProblem(_FlightProblem):
                              "not an energy budget")
         w = self.terminal_weight
         if w is not None and not (isinstance(w, (int, float)) and math.isfinite(w) and w > 0):
-            raise InputError(f"terminal penalty weight --terminal-weight must be > 0, got {w} "
-                             "(use --hard-terminal for equality constraints)")
+            raise InputError(f"the terminal penalty weight (--terminal-weight) must be > 0, got "
+                             f"{w} (None, or "
+                             "--hard-terminal, for equality constraints)")
         self._validate(2, "X Z")
 
     @property

@@ -48,7 +48,7 @@ class SolverSettings:
     def __post_init__(self):
         from .registry import SOLVERS  # the registry imports the backends, which import this
         if self.solver not in SOLVERS:
-            raise InputError(f"--solver must be one of {', '.join(SOLVERS)}, got "
+            raise InputError(f"solver (--solver) must be one of {', '.join(SOLVERS)}, got "
                              f"'{self.solver}'")
 
 

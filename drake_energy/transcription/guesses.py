@@ -37,7 +37,7 @@ def waypoint_mesh(problem, knots: int, tf: float | None = None) -> tuple:
     d = segment_durations(problem, problem.tf_guess() if tf is None else tf)
     S = len(d)
     if knots - 1 < 2 * S:
-        raise InputError(f"--knots {knots} is too few for {S} segments (at least "
+        raise InputError(f"{knots} knots (--knots) are too few for {S} segments (at least "
                          f"{2 * S + 1})")
     n = np.maximum(2, np.round((knots - 1) * d / d.sum()).astype(int))
     while n.sum() != knots - 1:  # fix the rounding on the longest / shortest segment

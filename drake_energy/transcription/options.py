@@ -44,14 +44,15 @@ class SolveOptions:
 
     def __post_init__(self):
         if not isinstance(self.knots, int) or not 2 <= self.knots <= MAX_KNOTS:
-            raise InputError(f"--knots must be an integer from 2 to {MAX_KNOTS}, got "
-                             f"{self.knots} (accuracy comes from --defect-tol: the mesh is "
+            raise InputError(f"knots (--knots) must be an integer from 2 to {MAX_KNOTS}, got "
+                             f"{self.knots} (accuracy comes from the defect tolerance, "
+                             f"--defect-tol: the mesh is "
                              "refined where it needs to be)")
         if self.method not in ("collocation", "transcription"):
-            raise InputError(f"--method must be 'collocation' or 'transcription', got "
+            raise InputError(f"method (--method) must be 'collocation' or 'transcription', got "
                              f"'{self.method}'")
         if self.solver not in SOLVERS:
-            raise InputError(f"--solver must be one of {', '.join(SOLVERS)}, got "
+            raise InputError(f"solver (--solver) must be one of {', '.join(SOLVERS)}, got "
                              f"'{self.solver}'")
         if self.mesh is not None:
             m = np.asarray(self.mesh, float)
@@ -59,7 +60,8 @@ class SolveOptions:
                 raise InputError(f"the mesh must be {self.knots - 1} positive fractions of tf "
                                  "summing to 1")
         if not isinstance(self.max_knots, int) or self.max_knots < 2:
-            raise InputError(f"--max-knots must be an integer >= 2, got {self.max_knots}")
+            raise InputError(f"max_knots (--max-knots) must be an integer >= 2, got "
+                             f"{self.max_knots}")
 
     def fractions(self) -> np.ndarray:
         """Each interval's length as a fraction of the flight time."""

@@ -64,9 +64,10 @@ class Transcription:
             self.interpolation = "first_order_hold"
         else:
             if tf is None or options.mesh is not None or problem.via:
-                raise InputError("--method transcription supports a fixed end time (--tf) "
-                                 "and an even mesh only; use --method collocation for free "
-                                 "time, a budget, waypoints or a refined mesh")
+                raise InputError("the Euler transcription (--method transcription) supports a "
+                                 "fixed end time (--tf) and an even mesh only; use "
+                                 "collocation for free time, a budget, waypoints or a "
+                                 "refined mesh")
             self.mt = DirectTranscription(self.plant, self.context, N,
                                           DirectTranscription.TimeStep(tf / (N - 1)))
             self.interpolation = "zero_order_hold"

@@ -64,3 +64,33 @@ def test_a_fixed_time_flight_the_guess_misses_is_solved_scaled_after_a_failure(m
     assert r.success, r.solver_status
     assert r.extra["unscaled"]["iterations"] == 150
     assert r.extra["objective_scale"] == LIMIT_OBJECTIVE_SCALE
+
+
+def test_a_flight_near_its_minimum_time_starts_from_31_knots():
+    """Reliability limits seed 1011 (1.11 x its minimum time): from the flatness guess at 101
+    knots 426 + 16 iterations with mu at its floor; from its 31-knot optimum 16 + 13."""
+    p = Problem(get_vehicle("phantom2"), (8.232, -7.692, 5.901), FixedTime(5.387),
+                goal_yaw=1.0794)
+    r = solve(p, SolveOptions(knots=101))
+    assert r.success, r.solver_status
+    assert r.extra["coarse"]["knots"] == 31
+    total = r.iterations + sum(s["iterations"] for s in r.extra.get("passes", []))
+    assert total <= 60, total
+    assert np.max(r.x[:, p.model.rotors]) > p.vehicle.w_max - 0.5  # it rides the limit
+    assert r.verification["max_rotor_speed_rad_s"] <= p.vehicle.w_max + 1.0
+
+
+def test_a_fastest_flight_that_crawls_is_solved_again_scaled(monkeypatch):
+    """Reliability limits seed 1003's fastest flight (1.49 kg climbing 11 m): 1317 iterations
+    unscaled (49.6 s), 201 scaled.  After MIN_TIME_FIRST unscaled iterations (here 30, to keep
+    the test short) it is solved again with the objective scaled."""
+    import drake_energy.pipeline.rotor_bounds as rb
+    from drake_energy.pipeline import minimum_time
+    monkeypatch.setattr(rb, "MIN_TIME_FIRST", 30)
+    p = Problem(get_vehicle("phantom2", mass=1.4871), (0.3339, 0.0888, 10.9828),
+                FixedTime(10.0), goal_yaw=0.294)
+    r = minimum_time(p)
+    assert r.solver_converged, r.solver_status
+    assert r.extra["unscaled"]["iterations"] == 30
+    assert r.extra["objective_scale"] == LIMIT_OBJECTIVE_SCALE
+    assert r.tf_s == pytest.approx(4.9602, abs=1e-3)

@@ -35,6 +35,18 @@ BETWEEN_KNOTS_MARGIN = 0.02  # of w_max: intervals this close to a rotor bound g
 # minimum time).
 LIMIT_OBJECTIVE_SCALE = 100.0
 LIMIT_GUESS_FRACTION = 0.95  # a guess whose rotor speeds reach this fraction of w_max rides it
+# Such flights at more than 45 knots start from their optimum on this many knots (unless the
+# options ask for a coarse start): near their minimum time the 101-knot solve from the
+# flatness guess crawled with mu at its floor (reliability seeds 1002 / 1011 / 1009: 414 /
+# 426 / 111 iterations, 10.7 / 10.9 / 3.3 s; from 31 knots 116 / 16 / 13, 3.7 / 1.0 / 1.1
+# s, the same energies to 0.1 mJ; seed 1005 went from 1.9 to 3.1 s).
+LIMIT_COARSE_KNOTS = 31
+# A 3D fastest flight first gets this many iterations unscaled, then (not converged) the
+# objective scaled by LIMIT_OBJECTIVE_SCALE: a heavy climb's (reliability limits seed 1003,
+# 1.49 kg to 11 m) took 1317 iterations, 49.6 s, unscaled and 201, 4.8 s, scaled (12.4 s
+# with the 200 first); scaling every fastest flight made others slower (seeds 1000 and 1009:
+# 2.3 -> 4.0 s, 2.8 -> 4.4 s), and those converge unscaled in 59-128 iterations.
+MIN_TIME_FIRST = 200
 
 
 def rides_rotor_limit(problem, guess) -> bool:
@@ -72,7 +84,8 @@ def _solve_with_rotor_bounds(problem, options, guess, before: dict) -> Result:
     guess, at most three more times (warm starts from the overshooting optimum took more
     iterations).  A fixed-time 3D flight riding the rotor limit (:func:`rides_rotor_limit`)
     is solved with the objective scaled (:data:`LIMIT_OBJECTIVE_SCALE`); another fixed-time
-    3D flight whose solve does not converge is solved once more so."""
+    3D flight whose solve does not converge, or a 3D fastest flight not converged after
+    :data:`MIN_TIME_FIRST` iterations, is solved once more so."""
     scaled = rides_rotor_limit(problem, guess)
     if scaled:
         options = _scaled(options)
@@ -81,16 +94,23 @@ def _solve_with_rotor_bounds(problem, options, guess, before: dict) -> Result:
         # The fastest flight rides the rotor bounds everywhere; bounded at the knots only,
         # it spins the rotors past w_max between them (0.25 s for scenario 1's flight).
         pairs = {(k, j) for k in range(options.knots - 1) for j in range(problem.model.n_u)}
-    result = _solve_once(problem, options, guess, pairs)
     alternative = _scaled(options)
-    if (not scaled and alternative is not options and not result.solver_converged
-            and not STOP.is_set() and problem.kind == "fixed_time"
-            and problem.model.name == "quadrotor3d"
+    net = (not scaled and alternative is not options and problem.model.name == "quadrotor3d"
+           and problem.kind in ("fixed_time", "minimum_time"))
+    first = options
+    if net and problem.kind == "minimum_time":  # see MIN_TIME_FIRST
+        first = replace(options, max_iterations=min(options.max_iterations, MIN_TIME_FIRST))
+    result = _solve_once(problem, first, guess, pairs)
+    if (net and not result.solver_converged and not STOP.is_set()
             and "WallTime" not in result.solver_status):  # a safety net: the guess missed it
-        retry = _solve_once(problem, alternative, guess, pairs)
+        with stage("solving again with the objective scaled by "
+                   f"{LIMIT_OBJECTIVE_SCALE:g}"):
+            retry = _solve_once(problem, alternative, guess, pairs)
         if retry.solver_converged:
             before["unscaled"] = _summary(result)
             result, options, scaled = retry, alternative, True
+        elif first is not options and not STOP.is_set():  # neither: the full first budget
+            result = _solve_once(problem, options, guess, pairs)
     if scaled:
         result.extra["objective_scale"] = LIMIT_OBJECTIVE_SCALE
     margin = BETWEEN_KNOTS_MARGIN * problem.vehicle.w_max

@@ -13,7 +13,7 @@ from ..transcription import SolveOptions, waypoint_mesh
 from ..verify import Tolerances
 from .feasibility import _check_budget, _check_end_time, check_battery, check_time_bounds
 from .refine import _refine
-from .rotor_bounds import _solve_with_rotor_bounds
+from .rotor_bounds import LIMIT_COARSE_KNOTS, _solve_with_rotor_bounds, rides_rotor_limit
 from .steps import _solve_once, _steps, _summary, verify_with_certificate
 
 
@@ -108,8 +108,12 @@ def _drawn_power_continuation(problem, options, guess, failed: Result, tol):
 def _starting_guess(problem, options, before: dict) -> Result | None:
     """A solution to start from, or None for the flatness guess; what was solved for it is
     recorded in ``before``."""
-    if 2 < options.coarse_knots < options.knots:
-        coarse = _solve_once(problem, replace(options, knots=options.coarse_knots), None, ())
+    coarse_knots = options.coarse_knots
+    if (not coarse_knots and options.knots > LIMIT_COARSE_KNOTS + 14 and options.mesh is None
+            and rides_rotor_limit(problem, None)):
+        coarse_knots = LIMIT_COARSE_KNOTS  # see rotor_bounds.LIMIT_COARSE_KNOTS
+    if 2 < coarse_knots < options.knots:
+        coarse = _solve_once(problem, replace(options, knots=coarse_knots), None, ())
         before["coarse"] = _summary(coarse)
         if coarse.solver_converged:
             return coarse

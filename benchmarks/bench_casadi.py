@@ -223,6 +223,11 @@ def main():
               + f"\n  hand-written J {h['objective']:.6f} J  tf {h['tf']:.5f} s  "
               f"{h['status']}", flush=True)
         rows.append((name, pk, hw))
+    print("\nwall times [s]: pkg_* the package's solve(verify=False) (first call, best of "
+          f"{args.repeat}); hw_* the hand-written NLP built and solved (first, best), "
+          "hw_solve its IPOPT call alone (best); *_it IPOPT iterations (package: the solve "
+          "+ 'Nf' at fixed T first); E_* energies [J]; ratio = pkg_best / hw_best, ratio_s = "
+          "pkg_best / hw_solve")
     print(f"\n{'case':6s} {'pkg_first':>9s} {'pkg_best':>8s} {'pkg_it':>8s} {'hw_first':>8s} "
           f"{'hw_best':>7s} {'hw_solve':>8s} {'hw_it':>5s} {'E_pkg_J':>12s} {'E_hw_J':>12s} "
           f"{'rel_diff':>8s} {'ratio':>5s} {'ratio_s':>7s}")

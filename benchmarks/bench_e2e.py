@@ -10,8 +10,9 @@ Every row is a process, run once in this tree and once in a git worktree of ``--
 LeafSystems, the TVLQR came from Drake's regulator through AutoDiff, the indirect method
 looped over RK4 steps in Python, the package imported every module).  Each tree runs its
 own code (``PYTHONPATH``), with its own result files.  Wall times are process start to
-exit; in-process rows print the times measured inside the process.  Idle machine, 2 cores:
-run nothing else.
+exit (before_s, after_s); the in-process rows' targets are about the times measured inside
+the process, in their details column.  Idle machine, 2 cores: run nothing else.  The default
+rows take about 8 minutes (the before tree's 4 of them); each says on stderr when it starts.
 """
 
 from __future__ import annotations
@@ -138,6 +139,7 @@ def main():
         for name in args.rows:
             out = {}
             for label, tree in trees:
+                print(f"  {ROWS[name][0]}: {label} ...", file=sys.stderr, flush=True)
                 work = Path(tempfile.mkdtemp(prefix=f"bench_{label}_"))
                 try:
                     out[label] = run_row(name, tree, work)

@@ -162,7 +162,8 @@ class IndirectOptions:
 
     def __post_init__(self):
         if not (isinstance(self.steps, int) and self.steps >= 2):
-            raise InputError(f"indirect steps must be an integer >= 2, got {self.steps}")
+            raise InputError("the indirect method's RK4 steps (steps, --indirect-steps) must be "
+                             f"an integer >= 2, got {self.steps!r}")
         for name in ("gamma_u", "gamma_T", "eps"):
             if not getattr(self, name) > 0:
                 raise InputError(f"indirect {name} must be > 0, got {getattr(self, name)}")
@@ -483,8 +484,7 @@ def _alpha_continuation(problem, o: IndirectOptions, verify: bool) -> Result:
     r.extra.update(history_J=history, alpha_continuation=path)
     r.iterations = iterations
     r.solve_time_s = time.perf_counter() - start
-    r.solver_status = (f"{r.extra['stop']} after {iterations} iterations "
-                       f"(alpha continuation over {len(path)} weights)")
+    r.solver_status = f"{r.extra['stop']} (alpha continuation over {len(path)} weights)"
     return _finalize(r, problem, verify)
 
 
@@ -554,7 +554,7 @@ def _free_time_reduced(problem, o: IndirectOptions, verify: bool) -> Result:
             break
         T_prev, g_prev, T = T, g, T_new
         with stage(f"indirect method, free T: Algorithm 1 at T = {T:.3f} s "
-                   f"(end time {len(path) + 1})"):
+                   f"(end time #{len(path) + 1})"):
             r = fixed(T)
         history += r.extra["history_J"]
     seconds = time.perf_counter() - start
@@ -565,8 +565,7 @@ def _free_time_reduced(problem, o: IndirectOptions, verify: bool) -> Result:
                                                      t.tf_min, t.tf_max) - best.tf_s))))
     best.solve_time_s = seconds
     best.iterations = sum(p["iterations"] for p in path)
-    best.solver_status = (f"free T by secant on dJ*/dT: {len(path)} end times, "
-                          f"{best.iterations} iterations")
+    best.solver_status = f"free T by secant on dJ*/dT: {len(path)} end times"
     return _finalize(best, problem, verify)
 
 
@@ -587,7 +586,7 @@ def _result(problem, o, u, T, y, lam, J, info, seconds) -> Result:
         input_names=m.input_names, u=u_knots, interpolation="zero_order_hold",
         tf_s=float(T), success=converged,
         solver="indirect (Algorithm 1)",
-        solver_status=f"{info['stop']} after {info['iterations']} iterations",
+        solver_status=info["stop"],
         iterations=info["iterations"], solve_time_s=seconds, vehicle=problem.vehicle.name,
         knots=N + 1, method="indirect", solver_name="Algorithm 1 (morbidi2021), projected "
         "gradient with an RK4 adjoint", solver_converged=converged, objective_J=float(J),

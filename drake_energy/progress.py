@@ -14,7 +14,7 @@ import time
 from contextlib import contextmanager
 
 _STACK: list = []  # (name, start) of the stages running, innermost last
-_STATE = {"enabled": False, "last": 0.0, "every": 2.0}
+_STATE = {"enabled": False, "last": 0.0, "every": 2.0, "open_line": False}
 _LOCK = threading.Lock()
 
 
@@ -28,9 +28,28 @@ def enable(every: float = 2.0) -> None:
     threading.Thread(target=_beat, name="drake_energy progress", daemon=True).start()
 
 
-def said() -> None:
-    """A progress line was just printed (the heartbeat waits ``every`` seconds again)."""
+def said(open_line: bool = False) -> None:
+    """A progress line was just printed (the heartbeat waits ``every`` seconds again);
+    ``open_line``: it did not end its line (a progress bar), so the next message starts a
+    new one."""
     _STATE["last"] = time.perf_counter()
+    _STATE["open_line"] = open_line
+
+
+def _newline() -> str:
+    """"\n" if a progress bar left its line open, else ""."""
+    if _STATE["open_line"]:
+        _STATE["open_line"] = False
+        return "\n"
+    return ""
+
+
+def note(text: str) -> None:
+    """Say ``text`` on stderr now, if the heartbeat is on (a change of course a waiting
+    user should know of, e.g. a solve started again)."""
+    if _STATE["enabled"]:
+        print(f"{_newline()}  {text}", file=sys.stderr, flush=True)
+        said()
 
 
 @contextmanager
@@ -53,5 +72,6 @@ def _beat() -> None:
         if not stack:
             continue
         names = " > ".join(name for name, _ in stack)  # the outer stages give the context
-        print(f"  {names}: {now - stack[-1][1]:.1f} s", file=sys.stderr, flush=True)
+        print(f"{_newline()}  {names}: {now - stack[-1][1]:.1f} s", file=sys.stderr,
+              flush=True)
         said()

@@ -9,7 +9,7 @@ from pathlib import Path
 
 from . import scenarios
 from .errors import InputError
-from .progress import stage
+from .progress import said, stage
 
 
 @dataclass
@@ -82,13 +82,12 @@ def reproduce_morbidi2021(out: Path, *, quick: bool, progress: bool) -> Path:
     table = scenarios.MORBIDI2021_TABLE2
     runs = ([(1, "t_min"), (4, "t_min")] if quick
             else [(n, m) for n in table for m in ("t_min", "free", "compare")])
-    bar = Progress(len(runs) + 1) if progress else None
+    bar = Progress(len(runs) + 1, label=str) if progress else None
     rows, by_key = [], {}
     with stage(f"reproduce morbidi2021: {len(runs)} Table II cases, direct and indirect, "
                "on the worker processes"):
         pairs = parallel_map(_table2_pair, runs, on_result=(
-            (lambda pair: bar.update(dict(goal=pair[0].problem.get("name", ""), param="case",
-                                          value=0))) if bar else None))
+            (lambda pair: bar.update(pair[0].problem.get("name", ""))) if bar else None))
     for (number, mode), (d, i) in zip(runs, pairs):
         by_key[(number, mode)] = (d, i)
         c = table[number]
@@ -106,7 +105,7 @@ def reproduce_morbidi2021(out: Path, *, quick: bool, progress: bool) -> Path:
     ocl = scenarios.planar_case(3, "compare")
     d31 = solve(ocl, SolveOptions(knots=31))
     if bar:
-        bar.update(dict(goal="OpenOCL comparison", param="case", value=3))
+        bar.update("OpenOCL comparison")
         sys.stderr.write("\n")
     m = scenarios.MORBIDI2021
     lines = ["# Reproduction of morbidi2021 (Table II)", "",
@@ -208,12 +207,13 @@ def _solve_cases(cases, progress: bool) -> list:
     """(case, result or None, error, seconds) per case, with a progress bar on stderr."""
     from .pipeline import SolveOptions, solve
     from .sweep import Progress
-    bar = Progress(len(cases)) if progress else None
+    bar = Progress(len(cases), label=str) if progress else None
     rows = []
     for case in cases:
         if bar:
             sys.stderr.write(f"\rsolving {case.name} ...".ljust(70))
             sys.stderr.flush()
+            said(open_line=True)
         start = time.perf_counter()
         try:
             with stage(f"reproduce: {case.name}"):
@@ -223,7 +223,7 @@ def _solve_cases(cases, progress: bool) -> list:
             continue
         rows.append((case, r, "", time.perf_counter() - start))
         if bar:
-            bar.update(dict(goal=case.name, param="knots", value=case.knots))
+            bar.update(f"{case.name}, {case.knots} knots")
     return rows
 
 

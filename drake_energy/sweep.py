@@ -91,23 +91,27 @@ def make_jobs(vehicle: str, goals, param: str, values, *, knots: int = 61,
 class Progress:
     """A one-line text progress bar on stderr."""
 
-    def __init__(self, total: int, stream=None, width: int = 30):
+    def __init__(self, total: int, stream=None, width: int = 30, label=None):
         self.total, self.done, self.width = total, 0, width
         self.stream = stream or sys.stderr
         self.start = time.perf_counter()
+        # what each finished item is called (a sweep row: its goal and swept value)
+        self.label = label or (lambda row: f"goal {row['goal']}  "
+                               f"{row['param']}={row['value']:g}")
 
-    def update(self, row: dict):
+    def update(self, row):
         self.done += 1
         filled = int(self.width * self.done / self.total)
         bar = "#" * filled + "." * (self.width - filled)
         elapsed = time.perf_counter() - self.start
-        self.stream.write(f"\r[{bar}] {self.done}/{self.total}  goal {row['goal']}  "
-                          f"{row['param']}={row['value']:g}  {elapsed:5.1f} s")
-        if self.done == self.total:
+        self.stream.write(f"\r[{bar}] {self.done}/{self.total}  {self.label(row)}  "
+                          f"{elapsed:5.1f} s")
+        done = self.done == self.total
+        if done:
             self.stream.write("\n")
         self.stream.flush()
         from .progress import said
-        said()
+        said(open_line=not done)
 
 
 def parallel_map(function, items: list, *, workers: int | None = None,
@@ -306,8 +310,9 @@ class _DrawProgress(Progress):
         self.done += 1
         elapsed = time.perf_counter() - self.start
         self.stream.write(f"\r{self.done}/{self.total} draws  {elapsed:5.1f} s")
-        if self.done == self.total:
+        done = self.done == self.total
+        if done:
             self.stream.write("\n")
         self.stream.flush()
         from .progress import said
-        said()
+        said(open_line=not done)

@@ -20,11 +20,11 @@ def _run(*args):
     (["--vehicle", "falcon"],
      "unknown vehicle 'falcon'; presets: phantom2, q1, q2, planar-morbidi2021 (or give the "
      "path of a vehicle .toml file)"),
-    (["--tf", "-3"], "end time --tf must be a positive number"),
-    (["--tf", "0"], "end time --tf must be a positive number"),
+    (["--tf", "-3"], "end time tf (--tf) must be a positive finite number"),
+    (["--tf", "0"], "end time tf (--tf) must be a positive finite number"),
     (["--free-time", "--tf-min", "9", "--tf-max", "3"], "tf_min (--tf-min, 9.0 s) is larger"),
     (["--knots", "1"], "knots (--knots) must be an integer from 2 to 2001"),
-    (["--energy-budget", "-5"], "energy budget --energy-budget must be a positive"),
+    (["--energy-budget", "-5"], "the energy budget (--energy-budget) must be a positive"),
     (["--mass", "0"], "mass must be a positive"),
     (["--goal", "1", "2", "30", "--state-bound", "z", "0", "10"],
      "goal state is outside the state bounds of phantom2: z = 30"),
@@ -292,7 +292,8 @@ def test_summary_says_what_a_solver_did_not_report_and_judges_costates():
     assert _iterations(SimpleNamespace(iterations=None)) == (
         "iterations not reported by the solver")  # SNOPT printed "None iterations"
     line = _costate_line(dict(x=0.2, z=0.01, w_r=0.03), dict(x=1e-9, z=5.0, w_r=2.0))
-    assert line.startswith("costates       collocation vs adjoint, within 5 %: 2 of 2")
+    assert line.startswith("costates       a diagnosis, not a check")
+    assert "within 5 % for 2 of 2 states" in line
     assert "x ~0" in line and "z 1.0 %" in line
     assert "(beyond)" in _costate_line(dict(z=0.3), dict(z=1.0))
 

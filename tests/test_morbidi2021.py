@@ -203,7 +203,8 @@ def test_cli_planar_free_time_writes_a_planar_result(tmp_path, capsys):
                  "--out", str(out)])
     text = capsys.readouterr().out
     assert code == 0, text
-    assert "optimality     projected gradient" in text
+    assert "optimality     control's projected gradient (eq. 18" in text
+
     from drake_energy.results import Result
     r = Result.load(out)
     assert r.state_names[:8] == list(planar.STATE_NAMES)
@@ -228,6 +229,23 @@ def test_indirect_free_time_finds_the_direct_free_optimum():
     assert i.verification["checks"]["end_time_stationary"]
 
 
+def test_indirect_case2_free_time_through_the_cli_is_stationary(capsys):
+    """Issue 19 item 1's command: the indirect secant stopped at T = 2.2 s (499.22 J) and
+    said success; later, on its time budget at 2.82 s (383.26 J), not stationary.  Each end
+    time now solved from u = 0 and polished: the direct optimum (375.77 J at 2.758 s)."""
+    code = main(["solve", "--vehicle", "planar-morbidi2021", "--start", "0", "0", "--goal",
+                 "2", "10", "--free-time", "--tf-min", "2.2", "--tf-max", "10", "--method",
+                 "indirect"])
+    out = capsys.readouterr().out
+    assert code == 0, out
+    energy = float(out.split("energy")[1].split("J")[0])
+    tf = float(out.split("end time")[1].split("s")[0])
+    assert energy == pytest.approx(375.77, rel=1e-3) and tf == pytest.approx(2.758, rel=5e-3)
+    line = next(ln for ln in out.splitlines() if ln.startswith("optimality"))
+    assert "end time dJ*/dT" in line and "(allowed +-" in line
+    assert out.count("iterations") == 1  # said once (the status repeated the count)
+
+
 def test_a_free_end_time_stopped_at_its_bound_is_no_success():
     """The secant on T stopped by its time budget at T_min (Case 2, where energy still falls
     by ~1 kJ/s): the end-time condition fails, so the result cannot say success."""
@@ -250,7 +268,7 @@ def test_paper_step_rule_descends_monotonically_and_options_are_checked():
     assert len(h) == 61 and np.all(np.diff(h) < 0)
     assert h[-1] < 0.5 * h[0]  # slowly, as in the paper (thousands of iterations to converge)
     for bad, text in ((dict(kappa_u=1.5), "kappa_u must be in (0, 1)"),
-                      (dict(steps=1), "steps must be an integer >= 2"),
+                      (dict(steps=1), "RK4 steps (steps, --indirect-steps) must be an integer"),
                       (dict(step_rule="newton"), "step_rule must be 'bb' or 'paper'")):
         with pytest.raises(InputError, match=text.replace("(", r"\(").replace(")", r"\)")):
             IndirectOptions(**bad)

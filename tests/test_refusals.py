@@ -1,6 +1,8 @@
 """Impossible or absurd inputs are refused at once, in one line, with the number the user
 needs (issue 19): exit 2, no traceback, no solver run to its limit."""
 
+from pathlib import Path
+
 import pytest
 
 from drake_energy.cli import main
@@ -21,7 +23,7 @@ pytestmark = pytest.mark.fast
     (["--tf", "200"], "J (its least energy in 200.00 s), more than the battery of 'phantom2' "
                          "holds: 207792 J"),
     (["--tf", "1e9"], "longer than an hour"),
-    (["--free-time", "--tf-max", "1e5"], "--tf-max 100000 s is longer than an hour"),
+    (["--free-time", "--tf-max", "1e5"], "tf_max (--tf-max) 100000 s is longer than an hour"),
     (["--knots", "100000"], "knots (--knots) must be an integer from 2 to 2001"),
     (["--mass", "100"], "cannot hover: thrust/weight 0.02"),
     (["--mass", "1e308"], "cannot hover: thrust/weight 0.00"),
@@ -70,7 +72,10 @@ def test_an_unwritable_out_is_refused_before_the_solve_and_a_failed_write_kept(
                  str(tmp_path / "r.json")]) == 0
     err = capsys.readouterr().err
     assert "No space left on device" in err and "the result is saved in" in err
-    assert Result.load(calls[1]).success
+    try:
+        assert Result.load(calls[1]).success
+    finally:
+        Path(calls[1]).unlink(missing_ok=True)  # the package's temporary file, not tmp_path
 
 
 def test_a_wind_no_flight_can_hold_against_is_refused(tmp_path, capsys):

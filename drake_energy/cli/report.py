@@ -32,7 +32,8 @@ def summary(result) -> str:
             f"{rep.knot_terminal_position_error_m:.1e} m from the goal, open loop "
             f"{rep.terminal_position_error_m:.2e} m "
             f"({'checked' if rep.open_loop_check == 'applied' else 'reported'}), rotor "
-            f"speed {rep.min_rotor_speed_rad_s:.1f}..{rep.max_rotor_speed_rad_s:.1f} rad/s"
+            f"speed {_one_decimal(rep.min_rotor_speed_rad_s)}.."
+            f"{rep.max_rotor_speed_rad_s:.1f} rad/s"
             + (f" ({rep.reason})" if rep.reason else ""))
         lines += _world_lines(result)
         for w in rep.warnings:
@@ -42,11 +43,16 @@ def summary(result) -> str:
             lines.append(f"               failed checks: {', '.join(failed)}")
         opt = v.get("optimality")
         if opt:
-            pg = opt.get("projected_gradient") or {}
-            text = ", ".join(f"{k} {val:.3g}" for k, val in pg.items())
+            pg = (opt.get("projected_gradient") or {}).get("control")
             ref = opt.get("reference_gradient_at_zero_input", {}).get("control")
-            lines.append(f"optimality     projected gradient (eq. 18) {text}"
-                         + (f" (at u = 0: {ref:.3g})" if ref else ""))
+            text = [] if pg is None else [
+                f"control's projected gradient (eq. 18, 0 at an optimum) {pg:.3g}"
+                + (f", {ref:.3g} at u = 0" if ref else "")]
+            g, allowed = v.get("end_time_dJ_dT_J_s"), v.get("end_time_dJ_dT_allowed_J_s")
+            if g is not None and allowed is not None:  # the end-time condition was checked
+                text.append(f"end time dJ*/dT {g:.3g} J/s (allowed +-{allowed:.3g})")
+            if text:
+                lines.append("optimality     " + "; ".join(text))
             if "costate_rel_difference" in opt:
                 lines.append(_costate_line(opt["costate_rel_difference"],
                                            opt.get("costate_scale", {})))
@@ -69,6 +75,10 @@ def _passes_note(result) -> str:
     c = result.extra.get("coarse")
     if c:
         notes.append(f"{c['iterations']} on {c['knots']} knots first")
+    u = result.extra.get("unscaled")
+    if u:
+        notes.append(f"{u['iterations']} unscaled first, not converged; then the objective "
+                     f"scaled by {result.extra.get('objective_scale', 0):g}")
     return f" (+ {'; '.join(notes)})" if notes else ""
 
 
@@ -109,7 +119,8 @@ def baseline_summary(r) -> str:
             f"{r.problem['goal']} m\n"
             f"energy         {r.energy_J:.2f} J  ({r.energy_J / 1e3:.4f} kJ, motors' e*i)\n"
             f"end            {r.solver_status}; final yaw {v['final_yaw_rad']:.3f} rad; rotor "
-            f"speed {v['min_rotor_speed_rad_s']:.1f}..{v['max_rotor_speed_rad_s']:.1f} rad/s\n"
+            f"speed {_one_decimal(v['min_rotor_speed_rad_s'])}.."
+            f"{v['max_rotor_speed_rad_s']:.1f} rad/s\n"
             f"simulation     {r.solve_time_s:.2f} s\n"
             f"success        {r.success}")
 
@@ -140,6 +151,12 @@ def _world_lines(result) -> list:
     return lines
 
 
+def _one_decimal(x: float) -> str:
+    """x with one decimal, "0.0" rather than "-0.0" (a rotor at rest, -0.04 rad/s)."""
+    text = f"{x:.1f}"
+    return "0.0" if text == "-0.0" else text
+
+
 def _iterations(result) -> str:
     """"N iterations", or what the solver did not say (SNOPT reports none)."""
     if result.iterations is None:
@@ -163,5 +180,6 @@ def _costate_line(rel: dict, scale: dict) -> str:
         compared += 1
         within += r <= COSTATE_TOL
         parts.append(f"{name} {100 * r:.1f} %{'' if r <= COSTATE_TOL else ' (beyond)'}")
-    return (f"costates       collocation vs adjoint, within {100 * COSTATE_TOL:g} %: "
-            f"{within} of {compared} ({', '.join(parts)})")
+    return (f"costates       a diagnosis, not a check (they converge with the mesh): "
+            f"collocation vs RK4 adjoint within {100 * COSTATE_TOL:g} % for {within} of "
+            f"{compared} states ({', '.join(parts)})")

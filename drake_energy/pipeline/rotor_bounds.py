@@ -12,7 +12,7 @@ import numpy as np
 
 from ..problems import Problem
 from ..problems.terms import interval_extrema
-from ..progress import stage
+from ..progress import note, stage
 from ..results import Result
 from ..solvers import STOP
 from .steps import _solve_once, _summary
@@ -103,8 +103,9 @@ def _solve_with_rotor_bounds(problem, options, guess, before: dict) -> Result:
     result = _solve_once(problem, first, guess, pairs)
     if (net and not result.solver_converged and not STOP.is_set()
             and "WallTime" not in result.solver_status):  # a safety net: the guess missed it
-        with stage("solving again with the objective scaled by "
-                   f"{LIMIT_OBJECTIVE_SCALE:g}"):
+        note(f"not converged after {result.iterations} iterations ({result.solver_status}): "
+             f"solving again with the objective scaled by {LIMIT_OBJECTIVE_SCALE:g}")
+        with stage(f"solving again with the objective scaled by {LIMIT_OBJECTIVE_SCALE:g}"):
             retry = _solve_once(problem, alternative, guess, pairs)
         if retry.solver_converged:
             before["unscaled"] = _summary(result)

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-from ..problems import FixedTime, Problem
+from ..problems import FixedTime, PlanarProblem, Problem
 from ..progress import stage
 from ..results import Result
 from ..solvers import STOP
@@ -38,6 +38,11 @@ def solve(problem: Problem, options: SolveOptions | None = None, *, guess: Resul
     "transcription", "indirect", "thrust-torque") picks another way to solve; None: the
     options' (collocation by default).
     """
+    if not isinstance(problem, (Problem, PlanarProblem)):
+        raise TypeError(f"solve() takes a Problem or a PlanarProblem (drake_energy.problems), "
+                        f"got {type(problem).__name__}")
+    if options is not None and not isinstance(options, SolveOptions):
+        raise TypeError(f"solve()'s options are a SolveOptions, got {type(options).__name__}")
     options = options or SolveOptions()
     if method is not None and method != options.method:
         from .methods import method as lookup

@@ -68,7 +68,7 @@ class FixedTime(_Mode):
     kind = "fixed_time"
 
     def __post_init__(self):
-        _check_time("end time --tf", self.tf)
+        _check_time("the end time tf (--tf)", self.tf)
 
     @property
     def fixed_tf(self) -> float:
@@ -131,7 +131,7 @@ class FixedEnergy(_Mode):
     energy_objective = False
 
     def __post_init__(self):
-        _check_positive("energy budget --energy-budget", self.energy_J)
+        _check_positive("the energy budget (--energy-budget)", self.energy_J)
         if not (self.eta >= 0 and self.effort_weight >= 0 and self.eta + self.effort_weight > 0):
             raise InputError("eta and the effort weight (--eta, --effort-weight) must be >= 0 "
                              "and not both zero, "
@@ -191,7 +191,7 @@ MAX_FLIGHT_S = 3600.0  # no battery of these vehicles lasts an hour of hover [s]
 
 def _check_positive(label, value):
     if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-        raise InputError(f"{label} must be a positive number, got {value}")
+        raise InputError(f"{label} must be a positive finite number, got {value!r}")
 
 
 def _check_time(label, value):
@@ -202,9 +202,8 @@ def _check_time(label, value):
 
 
 def _check_time_range(tf_min, tf_max):
-    _check_positive("--tf-min", tf_min)
-    _check_time("--tf-max", tf_max)
+    _check_positive("the shortest end time tf_min (--tf-min)", tf_min)
+    _check_time("the longest end time tf_max (--tf-max)", tf_max)
     if tf_min > tf_max:
         raise InputError(f"the shortest end time tf_min (--tf-min, {tf_min} s) is larger than "
-                         f"the longest, "
-                     f"tf_max (--tf-max, {tf_max} s)")
+                         f"the longest, tf_max (--tf-max, {tf_max} s)")

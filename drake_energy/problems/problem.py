@@ -64,7 +64,7 @@ class _FlightProblem:
                                  f"m, got "
                                  f"{tuple(w.position)}")
             if w.time is not None:
-                _check_positive("--via-time", w.time)
+                _check_positive("a waypoint time (--via-time)", w.time)
         if any(b <= a for a, b in zip(times, times[1:])):
             raise InputError(f"waypoint times (--via-time) must increase along the waypoints, "
                              f"got {times}")
@@ -217,7 +217,8 @@ class Problem(_FlightProblem):
                     wind=list(v.wind))
 
     def __post_init__(self):
-        self._require_dimension(3, "give a 2D goal X Z (PlanarProblem), not a 3D one")
+        self._require_dimension(3, "a planar vehicle flies a PlanarProblem (its goal X Z), not a "
+                                "Problem")
         self._validate(3, "X Y Z")
 
     @property
@@ -277,7 +278,8 @@ class PlanarProblem(_FlightProblem):
         return tuple(sorted(m.position + m.velocity + m.rates))
 
     def __post_init__(self):
-        self._require_dimension(2, "give a 3D goal X Y Z, not a planar X Z one")
+        self._require_dimension(2, "a 3D vehicle flies a Problem (its goal X Y Z), not a "
+                                "PlanarProblem")
         if not isinstance(self.time, (FixedTime, FreeTime)):
             raise InputError("the planar problem (morbidi2021) has fixed or free end time, "
                              "not an energy budget")

@@ -45,9 +45,8 @@ class SolveOptions:
     def __post_init__(self):
         if not isinstance(self.knots, int) or not 2 <= self.knots <= MAX_KNOTS:
             raise InputError(f"knots (--knots) must be an integer from 2 to {MAX_KNOTS}, got "
-                             f"{self.knots} (accuracy comes from the defect tolerance, "
-                             f"--defect-tol: the mesh is "
-                             "refined where it needs to be)")
+                             f"{self.knots!r} (accuracy comes from the defect tolerance, "
+                             "--defect-tol: the mesh is refined where it needs to be)")
         if self.method not in ("collocation", "transcription"):
             raise InputError(f"method (--method) must be 'collocation' or 'transcription', got "
                              f"'{self.method}'")
@@ -61,7 +60,7 @@ class SolveOptions:
                                  "summing to 1")
         if not isinstance(self.max_knots, int) or self.max_knots < 2:
             raise InputError(f"max_knots (--max-knots) must be an integer >= 2, got "
-                             f"{self.max_knots}")
+                             f"{self.max_knots!r}")
 
     def fractions(self) -> np.ndarray:
         """Each interval's length as a fraction of the flight time."""

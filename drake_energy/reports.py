@@ -99,7 +99,7 @@ def reproduce_morbidi2021(out: Path, *, quick: bool, progress: bool) -> Path:
             f"{d.tf_s:.4f} s, {d.energy_J:.4f} J ({100 * (d.energy_J / paper_E - 1):+.2f} %) | "
             f"{_verdict(d)} (e*i {d.verification.get('energy_resimulated_J', float('nan')):.3f}"
             f" J) | {i.tf_s:.4f} s, {i.energy_J:.4f} J ({100 * (i.energy_J / paper_E - 1):+.2f}"
-            f" %), {i.iterations} it, gradient {max(pg.values()):.2g} | {_verdict(i)} | "
+            f" %), {i.iterations} it, projected gradient {pg['control']:.2g} | {_verdict(i)} | "
             f"{d.solve_time_s:.2f} s / {i.solve_time_s:.2f} s |")
     # The OpenOCL comparison: case 3, T = 2.5 s, 30 intervals (31 knots).
     ocl = scenarios.planar_case(3, "compare")

@@ -8,10 +8,12 @@ back to defaults.
 from __future__ import annotations
 
 import dataclasses
+import inspect
 import re
 import sys
 
 import numpy as np
+from pydrake.common import cpp_template
 from pydrake.common.containers import namedview
 from pydrake.systems.framework import BasicVector_, DiagramBuilder, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
@@ -25,6 +27,20 @@ from .params import Battery, Vehicle
 # The templates' scope, given: pydrake otherwise finds it with inspect.stack(), which
 # read every frame's source and cost 0.75 s at import.
 _SCOPE = sys.modules[__name__]
+
+
+def _caller_module(frame: int = 2):
+    """The module of the frame ``frame`` levels up, as pydrake's
+    ``cpp_template._get_module_from_stack`` finds it with ``inspect.stack()``, without
+    reading the source of every frame on the stack: each instantiation of a TemplateSystem
+    (float, AutoDiffXd, Expression) makes two TemplateMethods that ask it, 24 ms each (0.38 s
+    of ``drake-energy track``)."""
+    f = sys._getframe(frame)
+    return sys.modules.get(f.f_globals.get("__name__")) or inspect.getmodule(f)
+
+
+if hasattr(cpp_template, "_get_module_from_stack"):
+    cpp_template._get_module_from_stack = _caller_module
 
 QuadState = namedview("QuadState", get_model("quadrotor3d").state_names)
 RotorAccel = namedview("RotorAccel", get_model("quadrotor3d").input_names)

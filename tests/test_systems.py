@@ -143,3 +143,25 @@ def test_the_symbolic_flight_replays_as_the_leaf_system_diagram(vehicle_name, dr
         np.testing.assert_allclose(a["drawn_energy_J"], b["drawn_energy_J"], rtol=1e-7,
                                    atol=1e-7)
         assert a["drawn_energy_J"][-1] > a["energy_J"][-1] + 1.0  # the braking is not netted
+
+
+@pytest.mark.fast
+def test_the_template_scope_finder_agrees_with_pydrakes():
+    """systems replaces pydrake's inspect.stack() scope lookup (24 ms a call) with a frame
+    walk: the same module for a caller two levels up."""
+    import inspect
+
+    from pydrake.common import cpp_template
+
+    import drake_energy.systems  # noqa: F401 - installs the faster lookup
+
+    def original(frame=2):
+        return inspect.getmodule(inspect.stack()[frame][0])
+
+    def ask(lookup):
+        def two_levels_down():
+            return lookup()
+        return two_levels_down()
+
+    assert cpp_template._get_module_from_stack is drake_energy.systems._caller_module
+    assert ask(cpp_template._get_module_from_stack) is ask(original)

@@ -339,6 +339,12 @@ def describe_vehicle(vehicle) -> list:
             ("kappa_b [N s^2/rad^2]", f"{vehicle.kappa_b:.5g}"),
             ("kappa_tau [N m s^2/rad^2]", f"{vehicle.kappa_tau:.5g}"),
             ("J [kg m^2]", f"{vehicle.J:.5g}")]
+    pack = getattr(vehicle, "battery", None)
+    rows.append(("battery", f"{pack.energy_J:.0f} J ({pack.voltage:g} V x {pack.C:g} A s; "
+                 f"{pack.energy_J / hover_power(vehicle) / 60:.1f} min of hover at "
+                 f"{hover_power(vehicle):.0f} W)" if pack else
+                 "none given (its source has none; add a [battery] section: flights are then "
+                 "checked against it)"))
     letter = "b" if vehicle.model_name == "planar" else "c"
     rows += [(f"{letter}{i} [{unit}]", f"{v:.6g}") for i, (v, unit) in enumerate(
         zip(vehicle.energy.as_tuple(), ["W", "W s", "W s^2", "W s^3", "W s^4", "W s^2",

@@ -76,7 +76,6 @@ def _table2_pair(run):
 def reproduce_morbidi2021(out: Path, *, quick: bool, progress: bool) -> Path:
     """Table II, direct (collocation + IPOPT) and indirect (Algorithm 1) side by side."""
     from .indirect import solve_indirect
-    from .plots import plot_convergence, plot_planar
     from .sweep import Progress, parallel_map
     from .pipeline import SolveOptions, solve
     table = scenarios.MORBIDI2021_TABLE2
@@ -106,7 +105,6 @@ def reproduce_morbidi2021(out: Path, *, quick: bool, progress: bool) -> Path:
     d31 = solve(ocl, SolveOptions(knots=31))
     if bar:
         bar.update("OpenOCL comparison")
-        sys.stderr.write("\n")
     m = scenarios.MORBIDI2021
     lines = ["# Reproduction of morbidi2021 (Table II)", "",
              "Direct: Hermite-Simpson collocation, 101 knots, IPOPT, penalty alpha = 4e5. "
@@ -126,6 +124,17 @@ def reproduce_morbidi2021(out: Path, *, quick: bool, progress: bool) -> Path:
              f"({_verdict(d31)}, {d31.solve_time_s:.2f} s) |"]
     i3 = by_key[(3, "compare")][1] if (3, "compare") in by_key else solve_indirect(ocl)
     lines.append(f"| ours, Algorithm 1 | {i3.objective_J:.4f} |")
+    with stage("reproduce morbidi2021: the figures"):  # matplotlib: a few seconds
+        figures = _table2_figures(out, by_key, d31, i3)
+    lines += ["", "Figures: " + ", ".join(f"`{n}`" for n in figures)]
+    report = out / "report.md"
+    report.write_text("\n".join(lines) + "\n")
+    return report
+
+
+def _table2_figures(out, by_key, d31, i3) -> list[str]:
+    """planar.png, convergence.png and Fig. 4(b); their names."""
+    from .plots import plot_convergence, plot_planar
     figures = []
     focus = 2 if (2, "free") in by_key else min(n for n, _ in by_key)
     group = [by_key[(focus, mo)][0] for mo in ("free", "t_min", "compare") if (focus, mo) in by_key]
@@ -139,10 +148,7 @@ def reproduce_morbidi2021(out: Path, *, quick: bool, progress: bool) -> Path:
     plot_planar([d31, i3], labels=["DirectCollocation, 31 knots", "Algorithm 1"]).savefig(
         out / "case3_direct_vs_indirect.png", dpi=110)
     figures.append("case3_direct_vs_indirect.png")
-    lines += ["", "Figures: " + ", ".join(f"`{n}`" for n in figures)]
-    report = out / "report.md"
-    report.write_text("\n".join(lines) + "\n")
-    return report
+    return figures
 
 
 def _ganchaudhuri_sweeps(out: Path) -> list[str]:
@@ -211,9 +217,10 @@ def _solve_cases(cases, progress: bool) -> list:
     rows = []
     for case in cases:
         if bar:
-            sys.stderr.write(f"\rsolving {case.name} ...".ljust(70))
-            sys.stderr.flush()
-            said(open_line=True)
+            if sys.stderr.isatty():
+                sys.stderr.write(f"\rsolving {case.name} ...".ljust(70))
+                sys.stderr.flush()
+                said(open_line=True)
         start = time.perf_counter()
         try:
             with stage(f"reproduce: {case.name}"):

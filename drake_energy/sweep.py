@@ -104,14 +104,23 @@ class Progress:
         filled = int(self.width * self.done / self.total)
         bar = "#" * filled + "." * (self.width - filled)
         elapsed = time.perf_counter() - self.start
-        self.stream.write(f"\r[{bar}] {self.done}/{self.total}  {self.label(row)}  "
-                          f"{elapsed:5.1f} s")
-        done = self.done == self.total
-        if done:
-            self.stream.write("\n")
-        self.stream.flush()
+        self._write(f"[{bar}] {self.done}/{self.total} done  {self.label(row)}  "
+                    f"{elapsed:5.1f} s")
+
+    def _write(self, text: str) -> None:
+        """Redraw the bar's line on a terminal (padded over the longer text before it);
+        elsewhere (a log file) one line per update."""
         from .progress import said
-        said(open_line=not done)
+        done = self.done == self.total
+        tty = getattr(self.stream, "isatty", lambda: False)()
+        if tty:
+            width = getattr(self, "_width", 0)
+            self._width = max(width, len(text))
+            self.stream.write("\r" + text.ljust(width) + ("\n" if done else ""))
+        else:
+            self.stream.write(text + "\n")
+        self.stream.flush()
+        said(open_line=tty and not done)
 
 
 def parallel_map(function, items: list, *, workers: int | None = None,
@@ -309,10 +318,4 @@ class _DrawProgress(Progress):
     def update(self, row: dict):
         self.done += 1
         elapsed = time.perf_counter() - self.start
-        self.stream.write(f"\r{self.done}/{self.total} draws  {elapsed:5.1f} s")
-        done = self.done == self.total
-        if done:
-            self.stream.write("\n")
-        self.stream.flush()
-        from .progress import said
-        said(open_line=not done)
+        self._write(f"{self.done}/{self.total} draws  {elapsed:5.1f} s")

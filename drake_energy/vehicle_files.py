@@ -338,13 +338,14 @@ def describe_vehicle(vehicle) -> list:
             ("thrust/weight at w_max [-]", f"{(vehicle.w_max / w) ** 2:.2f}"),
             ("kappa_b [N s^2/rad^2]", f"{vehicle.kappa_b:.5g}"),
             ("kappa_tau [N m s^2/rad^2]", f"{vehicle.kappa_tau:.5g}"),
-            ("J [kg m^2]", f"{vehicle.J:.5g}")]
+            ("rotor inertia J [kg m^2]", f"{vehicle.J:.5g}")]
     pack = getattr(vehicle, "battery", None)
-    rows.append(("battery", f"{pack.energy_J:.0f} J ({pack.voltage:g} V x {pack.C:g} A s; "
-                 f"{pack.energy_J / hover_power(vehicle) / 60:.1f} min of hover at "
+    rows.append(("battery", f"{pack.energy_J:.0f} J in all ({pack.voltage:g} V x {pack.C:g} "
+                 f"A s, {100 * pack.gamma:g} % of it available at once; "
+                 f"{pack.energy_J / hover_power(vehicle) / 60:.1f} min of hover at the model's "
                  f"{hover_power(vehicle):.0f} W)" if pack else
-                 "none given (its source has none; add a [battery] section: flights are then "
-                 "checked against it)"))
+                 "none given (its source has none; a [battery] section with capacity_As, "
+                 "voltage, gamma, k_F as in phantom2.toml makes flights checked against it)"))
     letter = "b" if vehicle.model_name == "planar" else "c"
     rows += [(f"{letter}{i} [{unit}]", f"{v:.6g}") for i, (v, unit) in enumerate(
         zip(vehicle.energy.as_tuple(), ["W", "W s", "W s^2", "W s^3", "W s^4", "W s^2",

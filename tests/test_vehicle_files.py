@@ -142,6 +142,7 @@ def test_the_listing_says_each_vehicles_battery_or_that_none_is_given():
     from drake_energy.vehicle_files import describe_vehicle, get_vehicle
     rows = dict(describe_vehicle(get_vehicle("phantom2")))
     # morbidi2016's pack: 11.1 V x 18720 A s; at the model's 1312 W hover, 2.6 min
-    assert rows["battery"].startswith("207792 J (11.1 V x 18720 A s; 2.6 min of hover")
+    assert rows["battery"].startswith("207792 J in all (11.1 V x 18720 A s")
+    assert "2.6 min of hover" in rows["battery"]
     for name in ("q1", "q2", "planar-morbidi2021"):  # their papers give no battery
         assert dict(describe_vehicle(get_vehicle(name)))["battery"].startswith("none given")

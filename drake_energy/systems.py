@@ -428,6 +428,71 @@ def build_disturbed_flight_diagram(vehicle: Vehicle, *, wind=None, accel: float 
     return builder.Build(), dict(quad=quad, limits=limits, motors=motors, meter=meter, air=air)
 
 
+def symbolic_disturbed_flight(vehicle: Vehicle, *, wind=None, accel: float | None = None,
+                              margin: float = 5.0):
+    """``build_disturbed_flight_diagram`` with its flown vehicle, rotor limits, motors and
+    meter as one C++ ``SymbolicVectorSystem`` traced from the same equations (the closed
+    loop's Simulator then calls no Python per derivative; tests check it against the
+    LeafSystems).  Input ``rotor_accel_command`` (n_u); outputs ``state`` (n_x) and
+    ``energy`` [J].  The wind [m/s, world] (a trajectory, or None: the vehicle's constant
+    wind) enters through the drag, which is linear in it: f(x, a, w) = f(x, a, 0) +
+    sum_i w_i (f(x, a, e_i) - f(x, a, 0)).  The applied accelerations are not an output
+    (they would feed the command through to the state port): :func:`rotor_limits` gives
+    them from the command and the rotor speeds.  Returns ``(diagram, parts)``, ``parts``
+    with ``quad`` (its state: [x, energy])."""
+    from pydrake.symbolic import Expression, MakeVectorContinuousVariable, if_then_else
+    from pydrake.symbolic import max as smax, min as smin
+    from pydrake.systems.primitives import (ConstantVectorSource, Demultiplexer,
+                                            Multiplexer, SymbolicVectorSystem)
+    m = model_of(vehicle)
+    z = MakeVectorContinuousVariable(m.n_x + 1, "z")
+    cv = MakeVectorContinuousVariable(m.n_u, "c")
+    wv = MakeVectorContinuousVariable(3, "wind")
+    x = [Expression(v) for v in z[:m.n_x]]
+    speeds = x[m.rotors]
+    a = []
+    for j in range(m.n_u):  # RotorLimits.limit
+        c = Expression(cv[j])
+        if accel is not None:
+            c = smin(smax(c, -float(accel)), float(accel))
+        up = smin(smax((vehicle.w_max - speeds[j]) / margin, 0.0), 1.0)
+        down = smin(smax(speeds[j] / margin, 0.0), 1.0)
+        a.append(if_then_else(c > 0, c * up, c * down))
+    f = list(m.rhs(x, a, dataclasses.replace(vehicle, wind=(0.0, 0.0, 0.0))
+                   if hasattr(vehicle, "wind") else vehicle))  # planar: its drag, still air
+    if hasattr(vehicle, "wind"):
+        # elementwise, not numpy object arrays: numpy reads the FPU's invalid flag after
+        # the loop, which Drake's expression simplification may leave set (a spurious
+        # RuntimeWarning)
+        f0 = list(f)
+        for i in range(3):
+            unit = dataclasses.replace(vehicle, wind=tuple(float(k == i) for k in range(3)))
+            fi = m.rhs(x, a, unit)
+            f = [fk + Expression(wv[i]) * (fik - f0k) for fk, fik, f0k in zip(f, fi, f0)]
+    dynamics = f + [flight_power(x, a, vehicle)]
+    builder = DiagramBuilder()
+    quad = builder.AddNamedSystem("flown_flight", SymbolicVectorSystem(
+        state=z, input=list(cv) + list(wv), dynamics=dynamics, output=z))
+    mux = builder.AddNamedSystem("inputs", Multiplexer([m.n_u, 3]))
+    still = np.asarray(getattr(vehicle, "wind", (0.0, 0.0, 0.0)), float)
+    air = builder.AddNamedSystem("wind", TrajectorySource(wind) if wind is not None
+                                 else ConstantVectorSource(still))
+    builder.Connect(air.get_output_port(0), mux.get_input_port(1))
+    builder.Connect(mux.get_output_port(0), quad.get_input_port(0))
+    split = builder.AddNamedSystem("outputs", Demultiplexer([m.n_x, 1]))
+    builder.Connect(quad.get_output_port(0), split.get_input_port(0))
+    builder.ExportInput(mux.get_input_port(0), "rotor_accel_command")
+    builder.ExportOutput(split.get_output_port(0), "state")
+    builder.ExportOutput(split.get_output_port(1), "energy")
+    return builder.Build(), dict(quad=quad, air=air)
+
+
+def rotor_limits(vehicle, accel: float | None, command, speeds, margin: float = 5.0):
+    """The rotor accelerations the limits apply [rad/s^2] (``RotorLimits``), for commands
+    and rotor speeds [rad/s] of any matching shape (e.g. a flight log's rows)."""
+    return RotorLimits(vehicle.n_rotors, vehicle.w_max, accel, margin).limit(command, speeds)
+
+
 def disturbance_wind(disturbance, tf: float):
     """The wind [m/s, world] of a :class:`~drake_energy.params.Disturbance` on [0, tf]: its
     constant wind plus its seeded gusts, or None without gusts (the flown vehicle's

@@ -270,3 +270,31 @@ def test_monte_carlo_success_uses_the_end_tolerance_given(s1, tmp_path, capsys):
     rows = list(csv.DictReader(csv_path.open()))
     assert [r["success"] for r in rows] == ["False", "False"]
     assert "2 draws, 0 within 1e-05 m of the end, 0 succeeded" in capsys.readouterr().out
+
+
+def test_the_c_plus_plus_flown_plant_flies_like_the_leaf_systems(s1, monkeypatch):
+    """The closed loop flies systems.symbolic_disturbed_flight (one SymbolicVectorSystem: no
+    Python per derivative); the LeafSystems (FlownQuadrotor, RotorLimits, BldcMotors, the
+    meter) are the reference.  A hard flight: gusts about a 3 m/s wind, 10 % heavier, an
+    offset start and rotors capped at 940 rad/s, so the rotor limits act."""
+    import functools
+
+    import drake_energy.flight.harness as harness
+    import drake_energy.flight.tracking as tracking
+    r, _ = s1
+    d = Disturbance(wind=(3.0, 0.0, 0.0), gust_sigma=1.0, mass_factor=1.1, seed=3,
+                    initial_offset=(0.05, 0.0, 0.0))
+    built = []
+    symbolic = harness.symbolic_disturbed_flight
+    monkeypatch.setattr(harness, "symbolic_disturbed_flight",
+                        lambda *a, **k: built.append(1) or symbolic(*a, **k))
+    fast = track(r, d, w_max=940.0)
+    assert built == [1]  # track flies the C++ plant by default
+    monkeypatch.setattr(tracking, "fly", functools.partial(tracking.fly, plant="leaf"))
+    leaf = track(r, d, w_max=940.0)
+    assert fast.extra["time_at_rotor_limit_s"] > 0.5  # the limits do act
+    assert fast.extra["time_at_rotor_limit_s"] == pytest.approx(
+        leaf.extra["time_at_rotor_limit_s"], abs=0.05)
+    assert fast.energy_J == pytest.approx(leaf.energy_J, rel=1e-5)
+    np.testing.assert_allclose(fast.x, leaf.x, atol=1e-4)  # m, m/s, rad, rad/s
+    np.testing.assert_allclose(fast.u, leaf.u, atol=1e-2)  # rad/s^2, applied

@@ -3,9 +3,11 @@
 :func:`fly` composes a controller (a LeafSystem with input ``state`` and a rotor-acceleration
 output, sampled every ``controller.period`` s) with the flown vehicle in a Drake Diagram:
 
-* with a :class:`~drake_energy.params.Disturbance`: ``systems.build_disturbed_flight_diagram``
-  (the flown vehicle with a wind input, its gusts, the rotor limits, the motors and the
-  energy meter), the start shifted by the disturbance's initial offset;
+* with a :class:`~drake_energy.params.Disturbance`: the flown vehicle with its wind and
+  gusts, the rotor limits, the motors and the energy meter, the start shifted by the
+  disturbance's initial offset: ``systems.symbolic_disturbed_flight`` (one C++
+  SymbolicVectorSystem; ``plant="leaf"``: the LeafSystems of
+  ``systems.build_disturbed_flight_diagram``, tested equal);
 * without one: ``systems.build_flight_diagram`` (the nominal vehicle, motors and meter; the
   command is applied as it is).
 
@@ -26,7 +28,8 @@ from pydrake.systems.primitives import LogVectorOutput
 
 from ..models import model_of
 from ..params import Disturbance
-from ..systems import build_disturbed_flight_diagram, build_flight_diagram, disturbance_wind
+from ..systems import (build_disturbed_flight_diagram, build_flight_diagram, disturbance_wind,
+                       rotor_limits, symbolic_disturbed_flight)
 
 
 @dataclass(frozen=True)
@@ -47,7 +50,7 @@ class FlightLog:
 def fly(controller: LeafSystem, vehicle, x0, tf: float, samples: int, *,
         disturbance: Disturbance | None = None, accel: float | None = None,
         accuracy: float = 1e-6, command: str = "rotor_accel_command",
-        until=None) -> FlightLog:
+        until=None, plant: str = "symbolic") -> FlightLog:
     """Fly ``vehicle`` (the flown one: a disturbance's errors already applied) from the
     state ``x0`` for ``tf`` s under ``controller`` (its output port ``command``) and log
     ``samples`` times on [0, tf].  ``disturbance``: its wind and gusts, its initial offset
@@ -55,13 +58,18 @@ def fly(controller: LeafSystem, vehicle, x0, tf: float, samples: int, *,
     Diagram, no limits.  Runge-Kutta 3, error-controlled (``accuracy``), its largest step
     the controller's period.  ``until``: a function of nothing giving the flight's end
     [s] as it stands (a re-planning controller's moving end time), the flight stopping
-    there (``tf`` then the latest it may be)."""
+    there (``tf`` then the latest it may be).  ``plant``: "symbolic" (C++) or "leaf" (the
+    Python LeafSystems) for the disturbed flight."""
     start = time.perf_counter()
     model = model_of(vehicle)
     builder = DiagramBuilder()
     if disturbance is None:
         flight, parts = build_flight_diagram(vehicle)
         accel_input = "rotor_accel"
+    elif plant == "symbolic":
+        flight, parts = symbolic_disturbed_flight(
+            vehicle, wind=disturbance_wind(disturbance, tf), accel=accel)
+        accel_input = "rotor_accel_command"
     else:
         flight, parts = build_disturbed_flight_diagram(
             vehicle, wind=disturbance_wind(disturbance, tf), accel=accel)
@@ -85,7 +93,9 @@ def fly(controller: LeafSystem, vehicle, x0, tf: float, samples: int, *,
     if disturbance is not None:
         x0[list(model.position)] += np.asarray(disturbance.initial_offset,
                                                float)[:model.dimension]
-    parts["quad"].GetMyMutableContextFromRoot(context).SetContinuousState(x0)
+    quad = parts["quad"].GetMyMutableContextFromRoot(context)
+    quad.SetContinuousState(np.concatenate([x0, np.zeros(
+        quad.num_continuous_states() - len(x0))]))  # the symbolic plant: and its energy
     simulator.Initialize()
     # The controllers sample at t = 0 in the first step, after the initial publish: log
     # t = 0 again once that sample is taken (the command flown from t = 0, not the held
@@ -108,7 +118,9 @@ def fly(controller: LeafSystem, vehicle, x0, tf: float, samples: int, *,
     if abs(logs["x"].sample_times()[-1] - end) > 1e-9 * max(1.0, end):
         diagram.ForcedPublish(context)  # the last periodic sample fell just past the end
     data = {k: log.data().T.copy() for k, log in logs.items()}
-    data.setdefault("applied", data["command"])
+    if "applied" not in data:  # the symbolic plant: the limits' output from the logs
+        data["applied"] = (data["command"] if disturbance is None else rotor_limits(
+            vehicle, accel, data["command"], data["x"][:, model.rotors]))
     return FlightLog(t=logs["x"].sample_times().copy(), x=data["x"],
                      energy=data["energy"][:, 0], applied=data["applied"],
                      command=data["command"], seconds=time.perf_counter() - start)

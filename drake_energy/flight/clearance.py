@@ -81,7 +81,7 @@ def world_lines(report: dict, world: dict | None) -> list:
     if "flown_floor_min_margin_m" in report:
         lowest = world["floor"] + report["flown_floor_min_margin_m"]
         sink = report.get("flown_floor_sink_on_ground_m", 0.0)
-        parts.append(f"floor z >= {world['floor']:g} m (lowest {lowest:.3f} m airborne"
+        parts.append(f"floor z >= {world['floor']:g} m (lowest {lowest:.3f} m once airborne"
                      + (f"; sank {sink:.3f} m on the ground, which the simulation does not "
                         "model" if sink > WORLD_TOL_M else "") + ")")
     if "flown_geofence_min_margin_m" in report:

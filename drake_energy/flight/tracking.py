@@ -339,7 +339,7 @@ def summary(r: Result) -> str:
         f"{e['max_rotor_speed_rad_s']:.1f} rad/s",
         *replans,
         *world_lines(e, r.problem.get("world")),
-        f"simulation     {r.solve_time_s:.2f} s",
+        f"simulation     {r.solve_time_s:.2f} s of wall time (gains and flight)",
         *([f"hint           the plan rides the rotor-speed limit at "
            f"{100 * e['plan_at_rotor_limit_fraction']:.0f} % of its knots, leaving the "
            "controller no room: plan with a margin (solve --max-rotor-speed about 97 % of "

@@ -8,6 +8,11 @@ class InputError(ValueError):
     """Bad input: the message names the input and what is wrong with it (CLI exit 2)."""
 
 
+class InputTypeError(InputError, TypeError):
+    """Bad input of the wrong type (``knots='101'``): an InputError, and a TypeError for
+    Python callers."""
+
+
 def read_document(path, what: str, parse, errors: tuple, language: str):
     """``parse`` of the text of the ``what`` file ``path`` ("result", "vehicle"), or an
     InputError saying that it does not exist or is not valid ``language``."""

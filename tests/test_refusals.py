@@ -125,3 +125,17 @@ def test_a_flown_vehicle_that_cannot_hover_is_refused_before_the_flight(tmp_path
     capsys.readouterr()
     assert main(["track", str(plan), "--mass-error", "100"]) == 2
     assert "the flown vehicle cannot hover: thrust/weight 0.01" in capsys.readouterr().err
+
+
+def test_a_wrong_type_from_python_is_a_type_error_naming_the_value():
+    """A Python caller's string or bool is a TypeError (and still an InputError, exit 2 in
+    the CLI), its value shown with repr; before: InputError "got 101" for knots='101'."""
+    from drake_energy import SolveOptions
+    from drake_energy.errors import InputError
+    from drake_energy.problems import FixedTime
+    for make, text in ((lambda: SolveOptions(knots="101"), "got '101' (str)"),
+                       (lambda: SolveOptions(knots=True), "got True (bool)"),
+                       (lambda: FixedTime("20"), "tf (--tf) must be a number, got '20'")):
+        with pytest.raises(TypeError, match=text.replace("(", r"\(").replace(")", r"\)")) as e:
+            make()
+        assert isinstance(e.value, InputError)

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import InputError
+from ..errors import InputError, InputTypeError
 
 E_REF = 1000.0  # energy scale [J]: the transcription's energy state is in kJ
 
@@ -190,7 +190,10 @@ MAX_FLIGHT_S = 3600.0  # no battery of these vehicles lasts an hour of hover [s]
 
 
 def _check_positive(label, value):
-    if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+    if not isinstance(value, (int, float)) or isinstance(value, bool):
+        raise InputTypeError(f"{label} must be a number, got {value!r} "
+                             f"({type(value).__name__})")
+    if not (math.isfinite(value) and value > 0):
         raise InputError(f"{label} must be a positive finite number, got {value!r}")
 
 

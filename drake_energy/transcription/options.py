@@ -6,7 +6,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import InputError
+from ..errors import InputError, InputTypeError
 from ..solvers import SOLVERS, SolverSettings
 
 
@@ -43,7 +43,10 @@ class SolveOptions:
     max_knots: int = 401  # mesh refinement to the verification's accuracy stops here
 
     def __post_init__(self):
-        if not isinstance(self.knots, int) or not 2 <= self.knots <= MAX_KNOTS:
+        if not isinstance(self.knots, int) or isinstance(self.knots, bool):
+            raise InputTypeError(f"knots (--knots) must be an integer, got {self.knots!r} "
+                                 f"({type(self.knots).__name__})")
+        if not 2 <= self.knots <= MAX_KNOTS:
             raise InputError(f"knots (--knots) must be an integer from 2 to {MAX_KNOTS}, got "
                              f"{self.knots!r} (accuracy comes from the defect tolerance, "
                              "--defect-tol: the mesh is refined where it needs to be)")

@@ -43,9 +43,30 @@ def world_terms(problem) -> list:
     return problem.world.terms(problem)
 
 
+# route()'s answers by world (its identity: frozen, and held here), ends, clearance and
+# margin: one solve asks for the same route for its guess, for the rotor-limit test of that
+# guess and again for each between-knot pass (the poles scene: 141 ms a search)
+_ROUTES: dict = {}
+
+
 def route(problem, margin: float = ROUTE_MARGIN) -> list:
     """Corners [m] of a collision-free polyline from the problem's start to its goal (none
     when the straight line is clear); InputError when no route exists on the grid."""
+    key = (id(problem.world), tuple(map(float, problem.start)),
+           tuple(map(float, problem.goal)), _clearance(problem), float(margin),
+           problem.model.name)
+    hit = _ROUTES.get(key)
+    if hit is not None and hit[0] is problem.world:
+        return [np.array(c) for c in hit[1]]
+    corners = _search(problem, margin)
+    if len(_ROUTES) >= 16:
+        _ROUTES.pop(next(iter(_ROUTES)))
+    _ROUTES[key] = (problem.world, [np.array(c) for c in corners])
+    return corners
+
+
+def _search(problem, margin: float) -> list:
+    """:func:`route` without its memory: the grid search."""
     terms = world_terms(problem)
     start, goal = np.asarray(problem.start, float), np.asarray(problem.goal, float)
     if not problem.world.obstacles or segment_clear(terms, start, goal, margin):

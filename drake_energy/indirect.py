@@ -48,12 +48,12 @@ class Compiled:
     :mod:`dynamics` into Drake symbolic expressions, then walked into CasADi), ``P`` the
     exterior penalty ``bound_weight`` (relu(-w)^2 + relu(w - w_max)^2) [W] that keeps the
     rotor speeds in [0, w_max] (Algorithm 1 projects only the control; the paper chose T_min
-    so that the rotor bounds held).  One instance per vehicle (:func:`compiled`).
+    so that the rotor bounds held).  One instance per vehicle (:func:`compiled_for`).
     """
 
     def __init__(self, vehicle, bound_weight: float = 1e4):
         import casadi as ca
-        from .symbolic import walk_dynamics
+        from .symbolic import numeric_dynamics
         self.bound_weight = float(bound_weight)
         self.w_max = float(vehicle.w_max)
         m = MODEL
@@ -65,9 +65,7 @@ class Compiled:
         F = dyn.total_power(x[m.rotors], u, vehicle.energy)
         self.phi_expr = np.array(f + [F])  # Drake symbolic, the reference for the tests
         self.variables = xs + us
-        self.n_x, self.n_u = m.n_x, m.n_u
-        X, U, fF, walker = walk_dynamics(xs, us, self.phi_expr)
-        fF = ca.substitute(fF, walker.constants, ca.DM(walker.values))
+        X, U, fF = numeric_dynamics(xs, us, self.phi_expr)
         w = X[m.rotors]
         P = self.bound_weight * (ca.sumsqr(ca.fmax(-w, 0)) + ca.sumsqr(ca.fmax(w - self.w_max, 0)))
         self.phi = ca.Function("phi", [X, U], [ca.vertcat(fF, P)], ["x", "u"], ["phi"])

@@ -105,7 +105,7 @@ class Walker:
         if kind in self._BINARY:
             return getattr(ca, self._BINARY[kind])(self(args[0]), self(args[1]))
         raise UnsupportedExpression(f"expression node {kind.name} is not supported by the "
-                                 f"exact-Hessian backend (in {str(e)[:80]})")
+                                    f"exact-Hessian backend (in {str(e)[:80]})")
 
 
 def walk_dynamics(xv, uv, xdot):
@@ -115,5 +115,14 @@ def walk_dynamics(xv, uv, xdot):
     import casadi as ca
     xs, us = ca.SX.sym("x", len(xv)), ca.SX.sym("u", len(uv))
     walker = Walker({v.get_id(): xs[i] for i, v in enumerate(xv)}
-                     | {v.get_id(): us[i] for i, v in enumerate(uv)})
+                    | {v.get_id(): us[i] for i, v in enumerate(uv)})
     return xs, us, ca.vertcat(*[walker(ex) for ex in xdot]), walker
+
+
+def numeric_dynamics(xv, uv, xdot):
+    """:func:`walk_dynamics` with its constants' values put in: ``(x, u, f)``, for
+    functions that take no parameters (the linearisation, the indirect method's sweeps)."""
+    import casadi as ca
+    x, u, f, walker = walk_dynamics(xv, uv, xdot)
+    C = walker.constants
+    return x, u, (ca.substitute(f, C, ca.DM(walker.values)) if C.numel() else f)

@@ -17,7 +17,7 @@ from pydrake.systems.primitives import TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
 from .dynamics import cumulative_trapezoid
-from .models import linearisation, model_of
+from .models import linearise, model_of
 from .params import Battery, Vehicle
 from .problems import Problem
 from .results import Result
@@ -176,16 +176,6 @@ def interval_defects(result: Result, vehicle: Vehicle, accuracy: float = 1e-10) 
     return _largest(interval_defect_vectors(result, vehicle, accuracy), model_of(vehicle))
 
 
-def _jacobians(vehicle, x: np.ndarray, u: np.ndarray) -> np.ndarray:
-    """d rhs / d x [1/s] at M points (x (M, n_x), u (M, n_u)): (M, n_x, n_x), from the
-    model's symbolic linearisation (:func:`~drake_energy.models.linearisation`), evaluated
-    in one batched call."""
-    n, M = x.shape[1], len(x)
-    lin = linearisation(vehicle)
-    out = lin.map(M)(x.T, u.T).full()  # (n + n*n + n*m, M)
-    return out[n:n + n * n].T.reshape(M, n, n).transpose(0, 2, 1)  # column-major A
-
-
 def predicted_drift(result: Result, vehicle: Vehicle, defects: np.ndarray) -> np.ndarray:
     """The open-loop end error the interval defects explain, to first order (n_x).
 
@@ -197,8 +187,8 @@ def predicted_drift(result: Result, vehicle: Vehicle, defects: np.ndarray) -> np
     """
     m = model_of(vehicle)
     x, u, t = np.asarray(result.x[:, :m.n_x], float), np.asarray(result.u, float), result.t
-    knots = _jacobians(vehicle, x, u)
-    mids = _jacobians(vehicle, 0.5 * (x[:-1] + x[1:]), 0.5 * (u[:-1] + u[1:]))
+    knots = linearise(vehicle, x, u)[1]  # d rhs / d x [1/s], symbolic
+    mids = linearise(vehicle, 0.5 * (x[:-1] + x[1:]), 0.5 * (u[:-1] + u[1:]))[1]
     eye = np.eye(m.n_x)
     e = np.zeros(m.n_x)
     for k in range(len(t) - 1):

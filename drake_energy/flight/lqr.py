@@ -22,7 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 from pydrake.trajectories import PiecewisePolynomial, Trajectory
 
-from ..models import linearisation, model_of
+from ..models import linearise, model_of
 
 
 @dataclass(frozen=True)
@@ -47,21 +47,13 @@ class Gains:
                 (1 - s) * self.k0[i] + s * self.k0[i + 1])
 
 
-def _evaluate(lin, x, u, n: int, m: int):
-    """f (n), A (n x n), B (n x m) at (x, u)."""
-    out = lin(x, u).full().ravel()
-    return (out[:n], out[n:n + n * n].reshape(n, n, order="F"),
-            out[n + n * n:].reshape(n, m, order="F"))
-
-
 def riccati_gains(X: PiecewisePolynomial, U: PiecewisePolynomial, vehicle, Q, R, Qf, *,
                   rtol: float = 1e-6, atol: float = 1e-9, step: float = 0.01) -> Gains:
     """The TVLQR along the plan ``X`` (states) / ``U`` (inputs) on ``vehicle``'s model over
     the plan's time span [s] (see the module docstring); the Riccati solution is kept
     every ``step`` s and interpolated linearly between."""
     from scipy.integrate import solve_ivp
-    lin = linearisation(vehicle)
-    n, m = X.rows(), U.rows()
+    n = X.rows()
     t0, tf = X.start_time(), X.end_time()
     Xdot = X.derivative(1)
     Rinv = np.linalg.inv(R)
@@ -71,7 +63,7 @@ def riccati_gains(X: PiecewisePolynomial, U: PiecewisePolynomial, vehicle, Q, R,
         S = y[:n * n].reshape(n, n)
         s = y[n * n:]
         x0, u0 = X.value(t).ravel(), U.value(t).ravel()
-        f, A, B = _evaluate(lin, x0, u0, n, m)
+        (f,), (A,), (B,) = linearise(vehicle, x0, u0)
         c = f - Xdot.value(t).ravel()
         SB = S @ B
         K = Rinv @ SB.T
@@ -91,8 +83,7 @@ def riccati_gains(X: PiecewisePolynomial, U: PiecewisePolynomial, vehicle, Q, R,
     ys = sol.sol(ts)
     S = ys[:n * n].T.reshape(-1, n, n)
     S = 0.5 * (S + S.transpose(0, 2, 1))
-    B = np.array([_evaluate(lin, X.value(t).ravel(), U.value(t).ravel(), n, m)[2]
-                  for t in ts])
+    B = linearise(vehicle, X.vector_values(ts).T, U.vector_values(ts).T)[2]
     BR = Rinv @ B.transpose(0, 2, 1)  # (M, m, n)
     return Gains(t=ts, K=BR @ S, k0=np.einsum("kij,jk->ki", BR, ys[n * n:]), S=S,
                  x0=X, u0=U)

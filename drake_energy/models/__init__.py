@@ -12,12 +12,12 @@ from __future__ import annotations
 import importlib
 import pkgutil
 
-from .base import (FORMULATIONS, Model, find_model, get_model, linearisation, model_of,
-                   register, registered, require)
+from .base import (FORMULATIONS, Model, find_model, get_model, linearisation, linearise,
+                   model_of, register, registered, require)
 
 for _info in pkgutil.iter_modules(__path__):
     if _info.name != "base":
         register(importlib.import_module(f"{__name__}.{_info.name}").MODEL)
 
-__all__ = ["FORMULATIONS", "Model", "find_model", "get_model", "linearisation", "model_of",
-           "register", "registered", "require"]
+__all__ = ["FORMULATIONS", "Model", "find_model", "get_model", "linearisation", "linearise",
+           "model_of", "register", "registered", "require"]

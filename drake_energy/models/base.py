@@ -172,22 +172,31 @@ def find_model(result) -> Model | None:
 def linearisation(vehicle):
     """The vehicle's model linearised: a CasADi function (x, u) -> [f; A; B] (A = df/dx,
     B = df/du, column-major) of ``model.rhs`` traced to Drake expressions, its numbers
-    inside; one per vehicle (a frozen dataclass) in the process.  The TVLQR and the
-    verification's predicted drift use it."""
+    inside; one per vehicle (a frozen dataclass) in the process.  :func:`linearise`
+    evaluates it."""
     import casadi as ca
     from pydrake.symbolic import Expression, MakeVectorContinuousVariable
 
-    from ..symbolic import walk_dynamics
+    from ..symbolic import numeric_dynamics
     m = model_of(vehicle)
     xv = MakeVectorContinuousVariable(m.n_x, "x")
     uv = MakeVectorContinuousVariable(m.n_u, "u")
     f = m.rhs([Expression(v) for v in xv], [Expression(v) for v in uv], vehicle)
-    X, U, fx, walker = walk_dynamics(xv, uv, f)
-    C = walker.constants
-    fx = ca.substitute(fx, C, ca.DM(walker.values)) if C.numel() else fx
+    X, U, fx = numeric_dynamics(xv, uv, f)
     # one dense output [f; A (column-major); B]: one conversion to NumPy per call
     return ca.Function("linearisation", [X, U],
                        [ca.vertcat(fx, ca.vec(ca.jacobian(fx, X)), ca.vec(ca.jacobian(fx, U)))])
+
+
+def linearise(vehicle, x, u):
+    """f (M, n), A = df/dx (M, n, n) and B = df/du (M, n, m) of the vehicle's model at M
+    points (x (M, n), u (M, m)), in one batched call of :func:`linearisation`."""
+    x, u = np.atleast_2d(np.asarray(x, float)), np.atleast_2d(np.asarray(u, float))
+    (M, n), m = x.shape, u.shape[1]
+    lin = linearisation(vehicle)
+    out = (lin if M == 1 else lin.map(M))(x.T, u.T).full()  # (n + n n + n m, M)
+    return (out[:n].T, out[n:n + n * n].T.reshape(M, n, n).transpose(0, 2, 1),
+            out[n + n * n:].T.reshape(M, m, n).transpose(0, 2, 1))
 
 
 def smoothstep7(s):

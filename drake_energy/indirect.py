@@ -254,17 +254,17 @@ class Indirect:
 def _check_problem(problem):
     require(problem.vehicle, "indirect", "--method indirect")
     if problem.terminal_weight is None:
-        raise InputError("the indirect method (--method indirect) needs the terminal penalty (it "
-                         "has no "
-                         "equality constraints): give terminal_weight (drop --hard-terminal)")
+        raise InputError("the indirect method (--method indirect) needs the terminal penalty "
+                         "(it has no equality constraints): give terminal_weight (drop "
+                         "--hard-terminal)")
 
 
 def _bounds(problem):
     amax = problem.accel_bound
     if amax is None:
-        raise InputError("the indirect method (--method indirect) projects on |u| <= u_max: the "
-                         "problem "
-                         "needs a rotor-acceleration bound (max_rotor_accel, --max-rotor-accel)")
+        raise InputError("the indirect method (--method indirect) projects on |u| <= u_max: "
+                         "the problem needs a rotor-acceleration bound (max_rotor_accel, "
+                         "--max-rotor-accel)")
     return -amax, amax
 
 

@@ -55,9 +55,8 @@ class ReplanSettings:
             if not (isinstance(value, (int, float)) and np.isfinite(value) and value > 0):
                 raise InputError(f"{flag} must be a positive number of seconds, got {value}")
         if not isinstance(self.knots, int) or not 5 <= self.knots <= 201:
-            raise InputError(f"re-plan knots (--replan-knots) must be an integer from 5 to 201, "
-                             f"got "
-                             f"{self.knots}")
+            raise InputError("re-plan knots (--replan-knots) must be an integer from 5 to "
+                             f"201, got {self.knots}")
 
     @property
     def budget_s(self) -> float:
@@ -78,8 +77,7 @@ def check_replannable(result: Result, settings: ReplanSettings = ReplanSettings(
                          "was it written by solve --out?")
     if settings.estimate_wind and len(p["goal"]) != 3:
         raise InputError("the wind estimate (--estimate-wind) is for the 3D model (the planar "
-                         "model has "
-                         "its own drag and no wind)")
+                         "model has its own drag and no wind)")
 
 
 def in_wind(vehicle, wind):

@@ -134,9 +134,8 @@ class FixedEnergy(_Mode):
         _check_positive("the energy budget (--energy-budget)", self.energy_J)
         if not (self.eta >= 0 and self.effort_weight >= 0 and self.eta + self.effort_weight > 0):
             raise InputError("eta and the effort weight (--eta, --effort-weight) must be >= 0 "
-                             "and not both zero, "
-                             "got "
-                             f"eta={self.eta}, effort weight={self.effort_weight}")
+                             f"and not both zero, got eta={self.eta}, effort weight="
+                             f"{self.effort_weight}")
         _check_time_range(self.tf_min, self.tf_max)
 
     def tf_guess(self, problem) -> float:

@@ -61,8 +61,7 @@ class _FlightProblem:
         for w in via:
             if len(w.position) != dim or not all(math.isfinite(float(c)) for c in w.position):
                 raise InputError(f"a waypoint (--via) needs {dim} finite coordinates {axes} in "
-                                 f"m, got "
-                                 f"{tuple(w.position)}")
+                                 f"m, got {tuple(w.position)}")
             if w.time is not None:
                 _check_positive("a waypoint time (--via-time)", w.time)
         if any(b <= a for a, b in zip(times, times[1:])):
@@ -73,8 +72,7 @@ class _FlightProblem:
         t_end = self.time.tf_bounds[1]
         if times and times[-1] >= t_end:
             raise InputError(f"the last waypoint time (--via-time) {times[-1]:g} s is not before "
-                             f"the end time "
-                             f"({t_end:g} s)")
+                             f"the end time ({t_end:g} s)")
 
     @property
     def waypoint_positions(self) -> list:
@@ -154,8 +152,7 @@ class _FlightProblem:
         for label, p in (("goal", self.goal), ("start", self.start)):
             if len(p) != dim or not all(math.isfinite(float(c)) for c in p):
                 raise InputError(f"the {label} (--{label}) needs {dim} finite coordinates {axes} "
-                                 f"in m for "
-                                 f"vehicle '{self.vehicle.name}', got {tuple(p)}")
+                                 f"in m for vehicle '{self.vehicle.name}', got {tuple(p)}")
         object.__setattr__(self, "goal", tuple(float(c) for c in self.goal))
         object.__setattr__(self, "start", tuple(float(c) for c in self.start))
         self._validate_via(dim, axes)

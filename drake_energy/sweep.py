@@ -95,6 +95,8 @@ class Progress:
         self.total, self.done, self.width = total, 0, width
         self.stream = stream or sys.stderr
         self.start = time.perf_counter()
+        self.tty = getattr(self.stream, "isatty", lambda: False)()
+        self.line = 0  # the longest text drawn on the bar's line (a terminal's)
         # what each finished item is called (a sweep row: its goal and swept value)
         self.label = label or (lambda row: f"goal {row['goal']}  "
                                f"{row['param']}={row['value']:g}")
@@ -112,15 +114,13 @@ class Progress:
         elsewhere (a log file) one line per update."""
         from .progress import said
         done = self.done == self.total
-        tty = getattr(self.stream, "isatty", lambda: False)()
-        if tty:
-            width = getattr(self, "_width", 0)
-            self._width = max(width, len(text))
-            self.stream.write("\r" + text.ljust(width) + ("\n" if done else ""))
+        if self.tty:
+            self.stream.write("\r" + text.ljust(self.line) + ("\n" if done else ""))
+            self.line = max(self.line, len(text))
         else:
             self.stream.write(text + "\n")
         self.stream.flush()
-        said(open_line=tty and not done)
+        said(open_line=self.tty and not done)
 
 
 def parallel_map(function, items: list, *, workers: int | None = None,

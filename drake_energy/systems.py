@@ -372,12 +372,29 @@ class FlownQuadrotor(LeafSystem_[float]):
             self.model.rotors])
 
 
+ROTOR_LIMIT_MARGIN = 5.0  # [rad/s] over which a command is faded out before a speed bound
+
+
+def limit_rotor_accel(a, w, w_max: float, accel: float | None,
+                      margin: float = ROTOR_LIMIT_MARGIN):
+    """The rotor accelerations [rad/s^2] the limits apply to commands ``a`` at rotor speeds
+    ``w`` [rad/s] (arrays of one shape, e.g. a flight log's rows): clipped to +-``accel``
+    and faded out over ``margin`` before a speed would leave [0, ``w_max``]."""
+    a = np.asarray(a, float)
+    if accel is not None:
+        a = np.clip(a, -accel, accel)
+    up = np.clip((w_max - w) / margin, 0.0, 1.0)
+    down = np.clip(w / margin, 0.0, 1.0)
+    return np.where(a > 0, a * up, a * down)
+
+
 class RotorLimits(LeafSystem_[float]):
     """A rotor-acceleration command ``command`` made flyable: clipped to +-``accel`` [rad/s^2]
     and faded out over ``margin`` [rad/s] before it would push a rotor speed ``rotor_speed``
     past [0, w_max]. Output ``rotor_accel``."""
 
-    def __init__(self, n: int, w_max: float, accel: float | None, margin: float = 5.0):
+    def __init__(self, n: int, w_max: float, accel: float | None,
+                 margin: float = ROTOR_LIMIT_MARGIN):
         super().__init__()
         self.w_max, self.accel, self.margin = float(w_max), accel, float(margin)
         self.DeclareVectorInputPort("command", n)
@@ -385,12 +402,7 @@ class RotorLimits(LeafSystem_[float]):
         self.DeclareVectorOutputPort("rotor_accel", n, self._calc)
 
     def limit(self, a, w):
-        a = np.asarray(a, float)
-        if self.accel is not None:
-            a = np.clip(a, -self.accel, self.accel)
-        up = np.clip((self.w_max - w) / self.margin, 0.0, 1.0)
-        down = np.clip(w / self.margin, 0.0, 1.0)
-        return np.where(a > 0, a * up, a * down)
+        return limit_rotor_accel(a, w, self.w_max, self.accel, self.margin)
 
     def _calc(self, context, output):
         output.SetFromVector(self.limit(self.get_input_port(0).Eval(context),
@@ -429,7 +441,7 @@ def build_disturbed_flight_diagram(vehicle: Vehicle, *, wind=None, accel: float 
 
 
 def symbolic_disturbed_flight(vehicle: Vehicle, *, wind=None, accel: float | None = None,
-                              margin: float = 5.0):
+                              margin: float = ROTOR_LIMIT_MARGIN):
     """``build_disturbed_flight_diagram`` with its flown vehicle, rotor limits, motors and
     meter as one C++ ``SymbolicVectorSystem`` traced from the same equations (the closed
     loop's Simulator then calls no Python per derivative; tests check it against the
@@ -437,8 +449,8 @@ def symbolic_disturbed_flight(vehicle: Vehicle, *, wind=None, accel: float | Non
     ``energy`` [J].  The wind [m/s, world] (a trajectory, or None: the vehicle's constant
     wind) enters through the drag, which is linear in it: f(x, a, w) = f(x, a, 0) +
     sum_i w_i (f(x, a, e_i) - f(x, a, 0)).  The applied accelerations are not an output
-    (they would feed the command through to the state port): :func:`rotor_limits` gives
-    them from the command and the rotor speeds.  Returns ``(diagram, parts)``, ``parts``
+    (they would feed the command through to the state port): :func:`limit_rotor_accel`
+    gives them from the command and the rotor speeds.  Returns ``(diagram, parts)``, ``parts``
     with ``quad`` (its state: [x, energy])."""
     from pydrake.symbolic import Expression, MakeVectorContinuousVariable, if_then_else
     from pydrake.symbolic import max as smax, min as smin
@@ -451,7 +463,7 @@ def symbolic_disturbed_flight(vehicle: Vehicle, *, wind=None, accel: float | Non
     x = [Expression(v) for v in z[:m.n_x]]
     speeds = x[m.rotors]
     a = []
-    for j in range(m.n_u):  # RotorLimits.limit
+    for j in range(m.n_u):  # limit_rotor_accel, symbolic
         c = Expression(cv[j])
         if accel is not None:
             c = smin(smax(c, -float(accel)), float(accel))
@@ -485,12 +497,6 @@ def symbolic_disturbed_flight(vehicle: Vehicle, *, wind=None, accel: float | Non
     builder.ExportOutput(split.get_output_port(0), "state")
     builder.ExportOutput(split.get_output_port(1), "energy")
     return builder.Build(), dict(quad=quad, air=air)
-
-
-def rotor_limits(vehicle, accel: float | None, command, speeds, margin: float = 5.0):
-    """The rotor accelerations the limits apply [rad/s^2] (``RotorLimits``), for commands
-    and rotor speeds [rad/s] of any matching shape (e.g. a flight log's rows)."""
-    return RotorLimits(vehicle.n_rotors, vehicle.w_max, accel, margin).limit(command, speeds)
 
 
 def disturbance_wind(disturbance, tf: float):

@@ -29,7 +29,7 @@ from pydrake.systems.primitives import LogVectorOutput
 from ..models import model_of
 from ..params import Disturbance
 from ..systems import (build_disturbed_flight_diagram, build_flight_diagram, disturbance_wind,
-                       rotor_limits, symbolic_disturbed_flight)
+                       limit_rotor_accel, symbolic_disturbed_flight)
 
 
 @dataclass(frozen=True)
@@ -119,8 +119,8 @@ def fly(controller: LeafSystem, vehicle, x0, tf: float, samples: int, *,
         diagram.ForcedPublish(context)  # the last periodic sample fell just past the end
     data = {k: log.data().T.copy() for k, log in logs.items()}
     if "applied" not in data:  # the symbolic plant: the limits' output from the logs
-        data["applied"] = (data["command"] if disturbance is None else rotor_limits(
-            vehicle, accel, data["command"], data["x"][:, model.rotors]))
+        data["applied"] = (data["command"] if disturbance is None else limit_rotor_accel(
+            data["command"], data["x"][:, model.rotors], vehicle.w_max, accel))
     return FlightLog(t=logs["x"].sample_times().copy(), x=data["x"],
                      energy=data["energy"][:, 0], applied=data["applied"],
                      command=data["command"], seconds=time.perf_counter() - start)

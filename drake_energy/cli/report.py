@@ -32,7 +32,7 @@ def summary(result) -> str:
             f"{rep.knot_terminal_position_error_m:.1e} m from the goal, open loop "
             f"{rep.terminal_position_error_m:.2e} m "
             f"({'checked' if rep.open_loop_check == 'applied' else 'reported'}), rotor "
-            f"speed {_one_decimal(rep.min_rotor_speed_rad_s)}.."
+            f"speed {round(rep.min_rotor_speed_rad_s, 1) + 0.0:.1f}.."  # no "-0.0"
             f"{rep.max_rotor_speed_rad_s:.1f} rad/s"
             + (f" ({rep.reason})" if rep.reason else ""))
         lines += _world_lines(result)
@@ -119,7 +119,7 @@ def baseline_summary(r) -> str:
             f"{r.problem['goal']} m\n"
             f"energy         {r.energy_J:.2f} J  ({r.energy_J / 1e3:.4f} kJ, motors' e*i)\n"
             f"end            {r.solver_status}; final yaw {v['final_yaw_rad']:.3f} rad; rotor "
-            f"speed {_one_decimal(v['min_rotor_speed_rad_s'])}.."
+            f"speed {round(v['min_rotor_speed_rad_s'], 1) + 0.0:.1f}.."
             f"{v['max_rotor_speed_rad_s']:.1f} rad/s\n"
             f"simulation     {r.solve_time_s:.2f} s\n"
             f"success        {r.success}")
@@ -149,12 +149,6 @@ def _world_lines(result) -> list:
                      + (f" (guess routed through {len(route)} corner"
                         f"{'s' if len(route) > 1 else ''})" if route else ""))
     return lines
-
-
-def _one_decimal(x: float) -> str:
-    """x with one decimal, "0.0" rather than "-0.0" (a rotor at rest, -0.04 rad/s)."""
-    text = f"{x:.1f}"
-    return "0.0" if text == "-0.0" else text
 
 
 def _iterations(result) -> str:

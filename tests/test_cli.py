@@ -154,6 +154,38 @@ def test_ctrl_c_stops_the_solve_keeps_the_last_iterate_and_exits_130(tmp_path):
 
 
 @pytest.mark.fast
+def test_ctrl_c_mangled_by_a_c_extension_is_still_an_interrupt(monkeypatch, capsys):
+    """Ctrl-C's KeyboardInterrupt raised inside CasADi's wrappers came out as another error
+    (track, during the gains: "Wrong number or type of arguments for function
+    'Function_call'", a TypeError on None, an AttributeError on an SX; 3 of 8 presses).
+    After a press any exception is the interrupt: exit 130, one line, no traceback; without
+    one, an error stays an error."""
+    import signal
+
+    import drake_energy.cli.track as track_command
+
+    def run(args):
+        try:
+            signal.getsignal(signal.SIGINT)(signal.SIGINT, None)  # main's handler: a press
+        except KeyboardInterrupt:  # ... which the C extension swallows
+            pass
+        raise NotImplementedError("Wrong number or type of arguments for function "
+                                  "'Function_call'")
+
+    monkeypatch.setattr(track_command, "run", run)
+    assert main(["track", "plan.json"]) == 130
+    err = capsys.readouterr().err
+    assert err.strip() == "drake-energy: interrupted"
+
+    def broken(args):
+        raise NotImplementedError("a real bug")
+
+    monkeypatch.setattr(track_command, "run", broken)
+    with pytest.raises(NotImplementedError, match="a real bug"):
+        main(["track", "plan.json"])
+
+
+@pytest.mark.fast
 def test_out_into_a_missing_folder_is_created_and_an_impossible_one_refused_first(
         tmp_path, capsys, monkeypatch):
     out = tmp_path / "new" / "deeper" / "r.json"

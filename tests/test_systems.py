@@ -165,3 +165,4 @@ def test_the_template_scope_finder_agrees_with_pydrakes():
 
     assert cpp_template._get_module_from_stack is drake_energy.systems._caller_module
     assert ask(cpp_template._get_module_from_stack) is ask(original)
+

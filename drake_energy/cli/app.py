@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 import functools
 import sys
+import threading
 from dataclasses import dataclass
 from types import ModuleType
 
@@ -73,12 +74,27 @@ def _parser() -> argparse.ArgumentParser:
     return p
 
 
+# Set by Ctrl-C.  Raised inside C extension code, the KeyboardInterrupt can come out as
+# another exception: CasADi's wrappers returned None or an SX with it pending, or reported
+# "Wrong number or type of arguments" (track, Ctrl-C during the gains: 3 of 8 presses died
+# with a TypeError, an AttributeError or a NotImplementedError).  After a press, any
+# exception is the interrupt.
+_PRESSED = threading.Event()
+
+
+def _interrupt_now(signum, frame):
+    """Ctrl-C in a command that is not stoppable: stop at once."""
+    _PRESSED.set()
+    raise KeyboardInterrupt
+
+
 def _on_interrupt(signum, frame):
     """Ctrl-C while IPOPT iterates: the solve stops after its current iteration and keeps
     its last iterate (written to --out, marked unconverged); anywhere else (building the
     program, a pre-solve's bookkeeping, the verification's replay), or a second Ctrl-C:
     stop at once."""
     from ..solvers.ipopt import SOLVING, STOP, request_stop
+    _PRESSED.set()
     if STOP.is_set() or not SOLVING.is_set():
         raise KeyboardInterrupt
     request_stop()
@@ -88,7 +104,6 @@ def _on_interrupt(signum, frame):
 
 def main(argv=None) -> int:
     import signal
-    import threading
 
     from ..solvers import STOP
     parser = _parser()
@@ -99,11 +114,12 @@ def main(argv=None) -> int:
     handler = None
     if threading.current_thread() is threading.main_thread():
         handler = signal.signal(signal.SIGINT, _on_interrupt if command.stoppable
-                                else signal.default_int_handler)
+                                else _interrupt_now)
     if command.files:  # files, never a window
         import matplotlib
         matplotlib.use("Agg")
     STOP.clear()
+    _PRESSED.clear()
     from ..progress import enable, stage
     enable()  # the running stage on stderr whenever nothing was said for 2 s
     try:
@@ -124,6 +140,11 @@ def main(argv=None) -> int:
         import os
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
+    except Exception:
+        if not _PRESSED.is_set():
+            raise
+        print("\ndrake-energy: interrupted", file=sys.stderr)  # see _PRESSED
+        return INTERRUPTED
     finally:
         STOP.clear()
         if handler is not None:

@@ -1,6 +1,8 @@
 """Re-planning in flight: the receding-horizon controller (flight.mpc) against TVLQR tracking
 of the same plan under the same disturbance, its report, its failures and its ghosts."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -239,3 +241,36 @@ def test_a_replan_whose_path_cuts_the_world_between_knots_is_not_adopted():
     problem["world"] = World(floor=None, obstacles=(Sphere(tuple(mid), 0.2),)).describe()
     why = cuts_world(plan, problem, vehicle, model)
     assert why.startswith("cuts the world between its knots") and "sphere" in why, why
+
+
+def test_a_replan_keeps_the_world_inside_its_intervals():
+    """A coarse mesh constrained at its knots only cuts a sphere's clearance between them;
+    with interior points (a re-plan's: every interval but the first, whose start is given)
+    the path keeps it there too, to the depth left between the points, and each point is
+    the collocation's own interpolant."""
+    from drake_energy.flight.replan import INTERIOR_POINTS
+    from drake_energy.problems import Sphere, World
+    from drake_energy.transcription import Transcription
+    p = scenarios.scenario1()
+    p = dataclasses.replace(p, world=World(obstacles=(Sphere((2.0, 2.5, 3.0), 1.5),)))
+    clearance = p.world.clearance_for(p.vehicle)
+
+    def cut(interior):
+        tr = Transcription(p, SolveOptions(knots=11), interior_points=interior)
+        tr.set_initial_guess(*p.model.flat_guess(p, p.tf_guess()))
+        out = tr.solve()
+        r = tr.extract(out)
+        assert r.solver_converged, r.solver_status
+        ts = np.linspace(r.t[1], r.t[-1], 2001)  # the first interval starts as given
+        X = np.asarray(r.state_trajectory().vector_values(ts)).T
+        d = np.linalg.norm(X[:, list(p.model.position)] - (2.0, 2.5, 3.0), axis=1)
+        for k, s, q in tr._interior_positions():  # the interpolant at its points
+            t = r.t[k] + s * (r.t[k + 1] - r.t[k])
+            at = r.state_trajectory().value(t).ravel()[list(p.model.position)]
+            assert np.allclose(out.GetSolution(q), at, atol=1e-9)
+        return float(np.max(1.5 + clearance - d))
+
+    knots_only, quarters = cut(()), cut(INTERIOR_POINTS)
+    assert knots_only > 0.02  # 2 s intervals, knots only: cut between them by centimetres
+    # the quarter points: a quarter of the interval, a cut 1/16 as deep (h^2) in principle
+    assert quarters < 0.25 * knots_only and quarters < 0.01, (knots_only, quarters)

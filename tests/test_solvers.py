@@ -159,3 +159,42 @@ def test_free_time_program_with_quadratic_rows_converges():
     r = tr.extract(tr.solve())
     assert r.solver_converged, r.solver_status
     assert rotor_speed_overshoot(r, p) < 1e-3
+
+
+def test_walked_functions_are_shared_only_by_equal_expressions():
+    """A re-plan walks the same templates again in new Variables: the walk is kept by the
+    printed expressions (17 significant digits, exact), so a constant that differs in its
+    last digit is its own; equal expressions share one function and their constants."""
+    from pydrake.symbolic import Variable, sqrt
+    from drake_energy.solvers.expressions import Template, template_function
+
+    def template(c):
+        p = [Variable(f"t_p{i}") for i in range(2)]
+        return Template(tuple(p), (), (sqrt((p[0] - c) ** 2 + p[1] ** 2) - 0.5,))
+
+    key_a, F_a, values_a = template_function(template(0.3))
+    key_b, F_b, values_b = template_function(template(0.3))
+    key_c, _, values_c = template_function(template(0.30000000000000004))
+    assert F_a is F_b and values_a == values_b  # walked once
+    assert key_c == key_a  # the same structure (one built solver) ...
+    assert values_c != values_a and 0.30000000000000004 in values_c  # ... its own numbers
+
+
+def test_a_warm_start_needs_the_same_structure():
+    """The multipliers of a solve start IPOPT on a program of the same structure (and the
+    same optimum is found); on another structure the solve is cold."""
+    p = scenarios.scenario1()
+
+    def run(knots, warm=None):
+        tr = Transcription(p, SolveOptions(knots=knots, warm_start=warm))
+        tr.set_initial_guess(*p.model.flat_guess(p, p.tf_guess()))
+        out = tr.solve()
+        return out, tr.extract(out)
+
+    cold, a = run(21)
+    assert not cold.warm and cold.multipliers is not None
+    warm, b = run(21, cold.multipliers)
+    assert warm.warm and b.solver_converged
+    assert b.energy_J == pytest.approx(a.energy_J, rel=1e-6)
+    other, c = run(25, cold.multipliers)
+    assert not other.warm and c.solver_converged

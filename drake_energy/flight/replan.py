@@ -33,6 +33,9 @@ from ..results import Result
 from ..transcription import SolveOptions, Transcription
 
 
+# where a re-plan keeps the world inside each interval too (fractions of the interval): a
+# 31-knot mesh's intervals are long, and its path cut a pole's clearance between knots
+INTERIOR_POINTS = (0.25, 0.5, 0.75)
 CLOCKS = ("simulated", "wall")  # ReplanSettings.clock: how a re-plan's delay is measured
 
 
@@ -41,7 +44,8 @@ class ReplanSettings:
     """How the controller re-plans: every ``period`` [s] of flight, on ``knots`` knots, to
     IPOPT's ``tol`` in at most ``max_iterations``; no re-plan once less than
     ``min_horizon_s`` [s] remains (the last plan is flown to the end); ``estimate_wind``:
-    plan in the constant wind estimated from the last period's acceleration residual.
+    plan in the constant wind estimated from the last period's acceleration residual;
+    ``warm_multipliers``: start IPOPT from the last converged re-plan's multipliers too.
 
     Each re-plan's solve is a delay in the flight (:mod:`.mpc` flies the old plan meanwhile)
     and has a budget ``time_budget_s`` [s] (None: the period; at most the period).  With
@@ -59,6 +63,10 @@ class ReplanSettings:
     estimate_wind: bool = False
     tol: float = 1e-6  # IPOPT's tolerance on the scaled re-plan (the plan's solve: 1e-8)
     clock: str = "simulated"
+    # start IPOPT from the last converged re-plan's multipliers too (off: from the shifted
+    # plan only); measured (benchmarks/bench_replan.py) it saves iterations where a re-plan
+    # is nearly the last one and costs convergence where the horizon's knots move far
+    warm_multipliers: bool = False
     # the modelled solve: a 31-knot re-plan of scenario 1 took a median 50 ms of wall time
     # for its ~5 IPOPT iterations on the idle 2-core machine (benchmarks/bench_track.py,
     # 2026-12-15): about 25 ms of transcription and 5 ms per iteration
@@ -188,6 +196,7 @@ class Replanner:
         self.latest_end = self.planned.time.latest_end(self.tf)  # [s]
         self.lower, self.upper = self.planned.state_lower_upper()
         self.world = self.planned.world
+        self.multipliers = None  # the last converged re-plan's (IPOPT's warm start)
 
     def _problem(self, mode, x, vehicle, world):
         """The plan's problem from the state ``x`` (n_x, SI) with the time mode ``mode``."""
@@ -219,10 +228,13 @@ class Replanner:
         return self._problem(self.mode(t, self.tf if end is None else end), clipped, v, world)
 
     def options(self) -> SolveOptions:
+        """The re-plan's solve: its knots, its iteration cap (or wall-time budget), its
+        tolerance, and warm from the last converged re-plan's multipliers."""
         s = self.settings
         return SolveOptions(knots=s.knots, max_iterations=s.iteration_cap,
                             time_limit_s=s.budget_s if s.clock == "wall" else None,
-                            tol=s.tol, constr_viol_tol=s.tol)
+                            tol=s.tol, constr_viol_tol=s.tol,
+                            warm_start=self.multipliers if s.warm_multipliers else None)
 
     def replan(self, t: float, x, previous: Result, previous_t0: float,
                wind=None) -> Replan:
@@ -238,14 +250,18 @@ class Replanner:
             return Replan(t, None, False, None, time.perf_counter() - start, str(e))
         options = self.options()
         horizon = end - t  # the guess: the rest of the current plan
-        tr = Transcription(problem, options, between_knots="all")
+        tr = Transcription(problem, options, between_knots="all",
+                           interior_points=INTERIOR_POINTS)
         ts = np.linspace(0.0, horizon, 4 * options.knots)
         xs, us = previous.sample(ts + (t - previous_t0))
         xs = xs[:, :problem.model.n_x]
         xs[0] = problem.x_start
         tr.set_initial_guess(ts, xs, us)
-        plan = tr.extract(tr.solve())
+        solved = tr.solve()
+        plan = tr.extract(solved)
         seconds = time.perf_counter() - start
         ok = bool(plan.solver_converged)
+        if ok:
+            self.multipliers = solved.multipliers
         return Replan(t, plan, ok, plan.iterations, seconds,
                       "" if ok else f"not converged: {plan.solver_status}")

@@ -395,11 +395,13 @@ class _WorldTerm(Term):
 
     def add_to(self, tr) -> None:
         """``expressions`` at the "path" knots (every knot but the fixed start and an
-        imposed end), in the model's positions."""
+        imposed end), in the model's positions, and at the transcription's interior points
+        of every interval (none but in a re-plan's coarse mesh)."""
         dim = len(tr.model.position)
         lb = self.expressions([0.0] * dim)[1]  # the bounds do not depend on the point
         tr.add_knot_constraint(lambda p: self.expressions(p)[0], lb, knots="path",
                                states=tr.model.position, key=self.name)
+        tr.add_interior_constraint(lambda p: self.expressions(p)[0], lb, key=self.name)
 
     def _positions(self, flight, x) -> np.ndarray:
         return np.asarray(x)[:, list(flight.model.position)]

@@ -4,6 +4,7 @@ their defects (:class:`Dynamics`), and expression constraints made from one
 
 from __future__ import annotations
 
+from collections import OrderedDict
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -64,11 +65,46 @@ class Dynamics:
                         float(trajectory_program.fixed_time_step()))
 
 
+_WALKED: "OrderedDict[tuple, tuple]" = OrderedDict()  # printed expressions -> walked
+_WALKED_SIZE = 256
+
+
+def _printed(expressions, *slots) -> tuple | None:
+    """An exact key of ``expressions`` in the named ``slots`` (lists of Variables): Drake
+    prints every constant with 17 significant digits (round-trip exact) and each variable by
+    its name, so equal keys are equal expressions; None where two slots share a name."""
+    names = [v.get_name() for group in slots for v in group]
+    if len(set(names)) != len(names):
+        return None
+    return (tuple(names), tuple(str(e) for e in expressions))
+
+
+def _walked(key, walk):
+    """``walk()``'s (structure key, function, constants), once per exact ``key`` (a
+    re-plan walks the same templates and dynamics again, in new Variables)."""
+    if key is None:
+        return walk()
+    if key in _WALKED:
+        _WALKED.move_to_end(key)
+        skey, F, values = _WALKED[key]
+        return skey, F, list(values)
+    out = _WALKED[key] = walk()
+    while len(_WALKED) > _WALKED_SIZE:
+        _WALKED.popitem(last=False)
+    return out[0], out[1], list(out[2])
+
+
 def defect_function(d: Dynamics):
     """One interval's defect as an SX function ``F(binding variables, constants)``, exactly
     Drake's formula (see :mod:`.translation`); returns ``(structure key, F, constants)``."""
-    import casadi as ca
     xv, uv, xdot = symbolic_dynamics(d.system, d.context)
+    key = _printed(xdot, xv, uv)
+    return _walked(key and (d.kind, d.time_step) + key,
+                   lambda: _defect_function(d, xv, uv, xdot))
+
+
+def _defect_function(d: Dynamics, xv, uv, xdot):
+    import casadi as ca
     n, m = len(xv), len(uv)
     xs, us, fx, walker = walk_dynamics(xv, uv, xdot)
     slots = {v.get_id(): ("x", i) for i, v in enumerate(xv)}
@@ -102,6 +138,11 @@ def defect_function(d: Dynamics):
 def template_function(template: "Template"):
     """The template's expressions as one SX function ``F(variables, (constants,
     parameters))``, walked once; returns ``(structure key, F, constants)``."""
+    key = _printed(template.expressions, template.variables, template.parameters)
+    return _walked(key and ("template",) + key, lambda: _template_function(template))
+
+
+def _template_function(template: "Template"):
     import casadi as ca
     local = [ca.SX.sym(f"v{i}") for i in range(len(template.variables))]
     params = [ca.SX.sym(f"q{i}") for i in range(len(template.parameters))]
@@ -121,21 +162,46 @@ class Template:
     decision variables (for ``variables``) and other numbers (for ``parameters``).  The
     exact-Hessian backend walks the template once instead of every binding (a 101-knot
     program of such constraints built in 22 s, walked one by one); Drake's solvers see
-    ordinary ExpressionConstraints."""
+    ordinary ExpressionConstraints.  A template without parameters builds its
+    ExpressionConstraint once (per pair of bounds) and binds that one evaluator to each
+    instance's variables, as Drake allows; one with parameters builds one per instance
+    (its numbers are constants of the expressions)."""
 
     variables: tuple  # Drake Variables: the decision-variable slots
     parameters: tuple  # Drake Variables standing for each instance's numbers
     expressions: tuple  # Expressions in variables and parameters
-    instances: dict = field(default_factory=dict)  # id(evaluator) -> (variables, values)
+    instances: dict = field(default_factory=dict)  # id(evaluator) -> (variables, values),
+    # or None for the shared evaluator (its variables: each binding's, in ``variables``)
     bindings: list = field(default_factory=list)  # keeps the evaluators (and ids) alive
+    _shared: dict = field(default_factory=dict)  # (lb, ub) -> the shared constraint
+    _slot: dict = field(default_factory=dict)  # variable id -> its place in an instance
 
     def add(self, prog, variables, values, lb, ub):
         """Add the instance lb <= expressions(variables, values) <= ub to ``prog``."""
         from pydrake.solvers import ExpressionConstraint
+        lb, ub = np.atleast_1d(np.asarray(lb, float)), np.atleast_1d(np.asarray(ub, float))
+        if not self.parameters:
+            key = (lb.tobytes(), ub.tobytes())
+            constraint = self._shared.get(key)
+            if constraint is None:
+                constraint = ExpressionConstraint(np.array(self.expressions), lb, ub)
+                if not self._shared:
+                    # the slots in the evaluator's own order (the variables it depends on)
+                    order = {v.get_id(): v for v in constraint.vars()}
+                    self._slot = {v.get_id(): i for i, v in enumerate(self.variables)}
+                    self.variables = tuple(order.values())
+                elif [v.get_id() for v in constraint.vars()] != [
+                        v.get_id() for v in self.variables]:
+                    raise RuntimeError("a template's evaluators disagree on their variables")
+                self._shared[key] = constraint
+                self.instances[id(constraint)] = None
+                self.bindings.append(constraint)
+            bound = [variables[self._slot[v.get_id()]] for v in constraint.vars()]
+            return prog.AddConstraint(constraint, np.array(bound))
         subs = {tv: Expression(iv) for tv, iv in zip(self.variables, variables)}
         subs.update({tp: Expression(float(val)) for tp, val in zip(self.parameters, values)})
         exprs = np.array([e.Substitute(subs) for e in self.expressions])
-        constraint = ExpressionConstraint(exprs, np.atleast_1d(lb), np.atleast_1d(ub))
+        constraint = ExpressionConstraint(exprs, lb, ub)
         binding = prog.AddConstraint(constraint, constraint.vars())
         self.instances[id(binding.evaluator())] = (tuple(variables), tuple(map(float, values)))
         self.bindings.append(binding)

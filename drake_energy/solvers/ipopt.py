@@ -66,7 +66,14 @@ def clear_cache() -> None:
     _CACHE.clear()
 
 
-def _ipopt_options(s: SolverSettings) -> dict:
+# IPOPT's warm start (a re-plan from the last one's multipliers): the given point and
+# multipliers, pushed little off their bounds, and a barrier near the converged one's
+WARM_OPTIONS = (("ipopt.warm_start_init_point", "yes"), ("ipopt.warm_start_bound_push", 1e-6),
+                ("ipopt.warm_start_slack_bound_push", 1e-6),
+                ("ipopt.warm_start_mult_bound_push", 1e-6), ("ipopt.mu_init", 1e-5), ("ipopt.mu_oracle", "probing"))
+
+
+def _ipopt_options(s: SolverSettings, warm: bool = False) -> dict:
     o = {"ipopt.tol": s.tol, "ipopt.constr_viol_tol": s.constr_viol_tol,
          "ipopt.max_iter": int(s.max_iterations), "ipopt.print_level": int(s.print_level),
          "ipopt.mu_strategy": s.mu_strategy, "ipopt.linear_solver": "mumps",
@@ -86,6 +93,8 @@ def _ipopt_options(s: SolverSettings) -> dict:
         o["ipopt.max_wall_time"] = float(s.time_limit_s)
     for k, v in s.options:
         o[k if "." in k else "ipopt." + k] = v
+    if warm:
+        o.update(WARM_OPTIONS)
     return o
 
 
@@ -163,16 +172,19 @@ def _watcher(progress, lbg, ubg):
     return watch
 
 
-def _built_solver(tr: _Translation, s: SolverSettings):
-    """The nlpsol for ``tr``'s structure and ``s``'s options, from the cache or built (and
-    cached); returns ``(solver, box, cached)``, ``box[0]`` the per-iteration function."""
+def _built_solver(tr: _Translation, s: SolverSettings, warm: bool = False,
+                  structure: tuple | None = None):
+    """The nlpsol for ``tr``'s structure and ``s``'s options (with IPOPT's warm start:
+    ``warm``), from the cache or built (and cached); returns ``(solver, box, cached)``,
+    ``box[0]`` the per-iteration function."""
     import casadi as ca
-    key = (tr.structure_key(), tuple(sorted(_ipopt_options(s).items())))
+    structure = tr.structure_key() if structure is None else structure
+    key = (structure, tuple(sorted(_ipopt_options(s, warm).items())))
     if key in _CACHE:
         _CACHE.move_to_end(key)
         return (*_CACHE[key], True)
     nlp, derivatives = tr.build_nlp()
-    opts = dict(_ipopt_options(s), **derivatives)
+    opts = dict(_ipopt_options(s, warm), **derivatives)
     box = [None]
     callback = _iteration_callback(tr.n, nlp["g"].size1(), nlp["p"].size1(), box)
     opts["iteration_callback"] = callback
@@ -189,17 +201,22 @@ def solve(prog: MathematicalProgram, s: SolverSettings, x0: np.ndarray,
     """IPOPT with the exact Hessian of the Lagrangian on the translated ``prog``."""
     start = time.perf_counter()
     tr = _Translation(prog, dynamics, templates)
-    solver, box, cached = _built_solver(tr, s)
+    structure = tr.structure_key()
+    warm = s.warm_start is not None and s.warm_start[0] == structure
+    solver, box, cached = _built_solver(tr, s, warm, structure)
     lbg, ubg = tr.g_bounds()
     box[0] = _watcher(s.callback, lbg, ubg)
     p = tr.parameters()
     build_seconds = time.perf_counter() - start
     t0 = time.perf_counter()
+    args = dict(x0=np.clip(x0, tr.lbx, tr.ubx), p=p, lbx=tr.lbx, ubx=tr.ubx, lbg=lbg,
+                ubg=ubg)
+    if warm:
+        args.update(lam_g0=s.warm_start[1], lam_x0=s.warm_start[2])
     SOLVING.set()
     try:
         with _stdout_to_stderr(s.print_level > 0):
-            sol = solver(x0=np.clip(x0, tr.lbx, tr.ubx), p=p, lbx=tr.lbx, ubx=tr.ubx,
-                         lbg=lbg, ubg=ubg)
+            sol = solver(**args)
     finally:
         SOLVING.clear()
     seconds = time.perf_counter() - t0
@@ -216,6 +233,8 @@ def solve(prog: MathematicalProgram, s: SolverSettings, x0: np.ndarray,
     return ProgramResult(result, solver="ipopt", status=f"{status.name} ({text})",
                          iterations=int(stats.get("iter_count", 0)), seconds=seconds,
                          cost=cost, duals=tr.duals(sol["lam_g"], sol["lam_x"]),
+                         multipliers=(structure, np.asarray(sol["lam_g"]).ravel(),
+                                      np.asarray(sol["lam_x"]).ravel()), warm=warm,
                          build_seconds=build_seconds, cached=cached)
 
 

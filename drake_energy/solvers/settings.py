@@ -31,7 +31,10 @@ class SolverSettings:
     not).  ``time_limit_s`` caps the wall time [s];
     ``callback(stats: dict)`` is called every iteration of the exact-Hessian backend with
     ``iteration``, ``objective`` (scaled), ``constraint_violation`` and ``elapsed_s``, and
-    stops the solve when it returns True.
+    stops the solve when it returns True.  ``warm_start``: a previous result's
+    ``multipliers``; the exact-Hessian backend starts IPOPT from them (primal from the
+    program's guess, multipliers, a small barrier) when they belong to a program of the
+    same structure, and solves cold otherwise.
     """
 
     solver: str = "ipopt"
@@ -45,12 +48,15 @@ class SolverSettings:
     print_level: int = 0
     options: tuple = ()  # extra (name, value) pairs for the solver
     callback: object = field(default=None, compare=False, hash=False)
+    warm_start: object = field(default=None, compare=False, hash=False)  # see ProgramResult
 
 
 
 class ProgramResult:
     """Drake's ``MathematicalProgramResult`` with the solver's name, status text, iteration
-    count, wall time [s] and multipliers (pydrake has no setters for those).
+    count, wall time [s] and multipliers (pydrake has no setters for those);
+    ``multipliers`` the backend's raw ones for a warm start of a program of the same
+    structure (:attr:`SolverSettings.warm_start`), ``warm`` whether this solve had one.
 
     Reads like a ``MathematicalProgramResult`` (``GetSolution``, ``is_success``,
     ``get_solution_result``, ``get_optimal_cost``, ``GetDualSolution``); pass ``.drake`` to
@@ -59,7 +65,8 @@ class ProgramResult:
 
     def __init__(self, drake_result, *, solver: str, status: str, iterations: int | None,
                  seconds: float, cost: float | None = None, duals=None,
-                 build_seconds: float = 0.0, cached: bool = False):
+                 build_seconds: float = 0.0, cached: bool = False, multipliers=None,
+                 warm: bool = False):
         self.drake = drake_result
         self.solver = solver
         self.status = status
@@ -69,6 +76,8 @@ class ProgramResult:
         self.cached = cached
         self._cost = cost
         self._duals = duals
+        self.multipliers = multipliers  # the backend's own (for a warm start), or None
+        self.warm = warm  # started from a previous solve's multipliers
 
     def GetSolution(self, v):
         return self.drake.GetSolution(v)

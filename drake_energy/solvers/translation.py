@@ -169,7 +169,9 @@ class _Translation:
 
     def _template_instance(self, b, lb, ub):
         """A binding made from a :class:`Template`: its function is built once."""
-        template, (variables, values) = self._templates[id(b.evaluator())]
+        template, instance = self._templates[id(b.evaluator())]
+        variables, values = ((b.variables(), ()) if instance is None  # a shared evaluator
+                             else instance)
         if id(template) not in self._template_functions:
             key, F, own = template_function(template)
             self._template_functions[id(template)] = (key, own)

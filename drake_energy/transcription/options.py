@@ -47,6 +47,9 @@ class SolveOptions:
     mu_strategy: str = "adaptive"  # IPOPT's barrier update ("adaptive" or "monotone")
     acceptable: bool = False  # allow IPOPT's acceptable-point stop
     method_options: object = field(default=None, compare=False)  # see the docstring
+    warm_start: object = field(default=None, compare=False)  # a previous solve's
+    # multipliers (ProgramResult.multipliers) for a program of the same structure: IPOPT
+    # starts from them (the re-plans of one flight); None, or another structure: cold
     route: tuple | None = None  # corners [m] the starting guess flies through, round the
     # obstacles (None: problems.routing.route, the shortest; () the straight line)
 
@@ -86,4 +89,5 @@ class SolveOptions:
                               max_iterations=self.max_iterations, mu_init=self.mu_init,
                               time_limit_s=self.time_limit_s, print_level=self.print_level,
                               options=tuple(self.solver_options), callback=self.progress,
-                              mu_strategy=self.mu_strategy, acceptable=self.acceptable)
+                              mu_strategy=self.mu_strategy, acceptable=self.acceptable,
+                              warm_start=self.warm_start)

@@ -37,19 +37,25 @@ class Transcription:
 
     Terms and time modes place their rows with the placement vocabulary (in SI units; the
     transcription scales): ``add_knot_constraint`` (state bounds or expressions of the
-    states at chosen knots), ``add_final_constraint``, ``add_interval_bound`` (rows
-    between knots), ``add_input_bounds``, ``add_time_constraint``, ``add_running_cost``,
+    states at chosen knots), ``add_interior_constraint`` (expressions of the position
+    inside the intervals), ``add_final_constraint``, ``add_interval_bound`` (rows between
+    knots), ``add_input_bounds``, ``add_time_constraint``, ``add_running_cost``,
     ``add_final_cost``, ``add_time_cost`` and ``add_drawn_energy``.  What they may read:
     ``options``, ``model``, ``problem``, ``w_ref``, ``fixed_steps`` (the time steps [s]
     when they are constants, else None), ``junctions`` (the waypoints' knots),
-    ``between_knots``, ``interpolation`` and ``state_names``.  ``prog`` and ``mt`` are the
+    ``between_knots``, ``interior_points``, ``interpolation`` and ``state_names``.
+    ``prog`` and ``mt`` are the
     transcription's own (``tests/test_layers.py`` keeps ``problems/`` off them).
     """
 
-    def __init__(self, problem: Problem, options: SolveOptions, *, between_knots=None):
+    def __init__(self, problem: Problem, options: SolveOptions, *, between_knots=None,
+                 interior_points=()):
         """``between_knots``: (interval, rotor) pairs whose rotor-speed bounds must hold inside
-        the interval, not only at its knots, or "all" (None: at the knots only)."""
+        the interval, not only at its knots, or "all" (None: at the knots only).
+        ``interior_points``: fractions of every interval (in (0, 1)) where the world's
+        terms hold too (:meth:`add_interior_constraint`; a re-plan's coarse mesh)."""
         self.problem, self.options, self.between_knots = problem, options, between_knots
+        self.interior_points = tuple(float(s) for s in interior_points)
         self.drawn_eps = (dyn.DRAWN_POWER_EPS_W if options.drawn_eps is None
                           else float(options.drawn_eps))
         self.model = problem.model
@@ -77,6 +83,7 @@ class Transcription:
             self.interpolation = "zero_order_hold"
         self.prog = self.mt.prog()
         self.drawn, self.templates, self._path_templates = None, [], {}
+        self._interior = None  # the interior points' positions (add_interior_constraint)
         n = len(self.state_names)
         self.energy_final = self.mt.final_state()[n]
         for term in problem.terms:
@@ -230,6 +237,90 @@ class Transcription:
             z = mt.state(k)
             template.add(prog, [z[i] for i in states], [], lb, ub)
 
+    def add_interior_constraint(self, what, lb, ub=np.inf, *, key="g") -> None:
+        """lb <= what(p(s)) <= ub at the fractions s of :attr:`interior_points` inside
+        every interval but the first (whose start is given), ``p(s)`` the position on the collocation's own interpolant: a
+        cubic Hermite of the knots' positions and velocities (the positions' derivatives
+        are the velocity states), so
+        p(s) = H00 p_k + H10 h_k v_k + H01 p_k+1 + H11 h_k v_k+1, exact.  Each interior
+        point is a position variable tied to its knots by these rows (linear for fixed
+        time steps, bilinear in h_k and the velocities otherwise), shared by every term,
+        and ``what`` is placed on it as one template, as at the knots (the same small
+        expression: a template of the knots' expanded cubic was 3 ms a binding to build).
+        ``what(p)`` returns a list of expressions of the SI position, one per entry of
+        ``lb`` / ``ub``."""
+        points = self._interior_positions()
+        if not points:
+            return
+        d = len(self.model.position)
+        P = [Variable(f"{key}_q{i}") for i in range(d)]
+        lb = np.atleast_1d(np.asarray(lb, float))
+        ub = np.broadcast_to(np.asarray(ub, float), lb.shape)
+        template = Template(tuple(P), (), _expressions(what([Expression(v) for v in P])))
+        self.templates.append(template)
+        for _, _, q in points:
+            template.add(self.prog, list(q), [], lb, ub)
+
+    @staticmethod
+    def _hermite(s: float) -> tuple:
+        """The cubic Hermite basis (H00, H10, H01, H11) at the fraction ``s``."""
+        return (2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s, -2 * s**3 + 3 * s**2,
+                s**3 - s**2)
+
+    def _interior_positions(self) -> list:
+        """The interior points' position variables, made (with their rows) on first use:
+        a list of (interval, fraction, variables)."""
+        if self._interior is not None:
+            return self._interior
+        self._interior = []
+        if not self.interior_points or self.interpolation != "first_order_hold":
+            return self._interior
+        m, mt, prog, N = self.model, self.mt, self.prog, self.options.knots
+        pos, vel = list(m.position), list(m.velocity)
+        scale = self.state_scale()
+        if any(scale[i] != 1.0 for i in pos + vel):
+            raise InputError("interior path constraints need unscaled positions and "
+                             "velocities")
+        fixed = self.fixed_steps
+        for k in range(1, N - 1):  # not in the first interval: its start is given (as
+            # the knots' "path" leaves out the start), maybe already inside a clearance
+            z0, z1 = mt.state(k), mt.state(k + 1)
+            h = None if fixed is not None else mt.time_step(k)[0]
+            for s in self.interior_points:
+                q = prog.NewContinuousVariables(len(pos), f"interior_{k}_{s:g}")
+                h00, h10, h01, h11 = self._hermite(s)
+                for i, (ip, iv) in enumerate(zip(pos, vel)):
+                    if fixed is not None:  # q - h00 p0 - h10 h v0 - h01 p1 - h11 h v1 = 0
+                        hk = float(fixed[k])
+                        prog.AddLinearEqualityConstraint(
+                            np.array([[1.0, -h00, -h10 * hk, -h01, -h11 * hk]]), [0.0],
+                            np.array([q[i], z0[ip], z0[iv], z1[ip], z1[iv]]))
+                        continue
+                    # q - h00 p0 - h01 p1 - h (h10 v0 + h11 v1) = 0 over (q, p0, p1, h, v0, v1)
+                    Q = np.zeros((6, 6))
+                    Q[3, 4] = Q[4, 3] = -h10
+                    Q[3, 5] = Q[5, 3] = -h11
+                    b = np.array([1.0, -h00, -h01, 0.0, 0.0, 0.0])
+                    prog.AddConstraint(QuadraticConstraint(Q, b, 0.0, 0.0),
+                                       np.array([q[i], z0[ip], z1[ip], h, z0[iv], z1[iv]]))
+                self._interior.append((k, s, q))
+        return self._interior
+
+    def _guess_interior(self) -> None:
+        """The interior points' guess: the Hermite of the knots' guessed states."""
+        if not self._interior:
+            return
+        m, mt, prog = self.model, self.mt, self.prog
+        pos, vel = list(m.position), list(m.velocity)
+        for k, s, q in self._interior:
+            z0 = prog.GetInitialGuess(mt.state(k))
+            z1 = prog.GetInitialGuess(mt.state(k + 1))
+            h = (float(self.fixed_steps[k]) if self.fixed_steps is not None
+                 else float(prog.GetInitialGuess(mt.time_step(k)[0])))
+            h00, h10, h01, h11 = self._hermite(s)
+            prog.SetInitialGuess(q, h00 * z0[pos] + h10 * h * z0[vel] + h01 * z1[pos]
+                                 + h11 * h * z1[vel])
+
     def add_final_constraint(self, what, lb, ub) -> None:
         """lb <= what <= ub at the end: state indices (SI bounds, as
         :meth:`add_knot_constraint`) or "energy", the energy the objective sees [J] (drawn,
@@ -247,17 +338,29 @@ class Transcription:
         time steps are fixed; otherwise quadratic in (h_k, x_i, u_j), as Drake's
         QuadraticConstraint (evaluated in C++)."""
         mt, prog, fixed_h, coef = self.mt, self.prog, self.fixed_steps, list(coefficients)
-        for (k, i, j), lo_si, hi_si in zip(rows, lb, ub):
-            lo, hi = self.scaled_values([i], lo_si)[0], self.scaled_values([i], hi_si)[0]
+        n, scale = len(self.state_names), self.state_scale()  # SI -> scaled, per state
+        per = [scale[i] if i < n else 1.0 / E_REF for _, i, _ in rows]
+        lows = np.asarray(lb, float) * per
+        highs = np.asarray(ub, float) * per
+        if fixed_h is not None:  # linear: one block of rows per interval
+            by_interval: dict = {}
+            for r, (k, i, j) in enumerate(rows):
+                by_interval.setdefault(k, []).append((r, i, j))
+            c = len(coef)
+            for k, members in by_interval.items():
+                A = np.zeros((c * len(members), 3 * len(members)))
+                lo, hi, variables = [], [], []
+                for m, (r, i, j) in enumerate(members):
+                    A[m * c:(m + 1) * c, 3 * m] = 1.0
+                    A[m * c:(m + 1) * c, 3 * m + 1] = [fixed_h[k] * p0 for p0, _ in coef]
+                    A[m * c:(m + 1) * c, 3 * m + 2] = [fixed_h[k] * p1 for _, p1 in coef]
+                    lo += [lows[r]] * c
+                    hi += [highs[r]] * c
+                    variables += [mt.state(k)[i], mt.input(k)[j], mt.input(k + 1)[j]]
+                prog.AddLinearConstraint(A, np.array(lo), np.array(hi), np.array(variables))
+            return
+        for (k, i, j), lo, hi in zip(rows, lows, highs):
             w0, a0, a1 = mt.state(k)[i], mt.input(k)[j], mt.input(k + 1)[j]
-            if fixed_h is not None:
-                A = np.zeros((len(coef), 3))
-                A[:, 0] = 1.0
-                A[:, 1] = [fixed_h[k] * p0 for p0, _ in coef]
-                A[:, 2] = [fixed_h[k] * p1 for _, p1 in coef]
-                prog.AddLinearConstraint(A, np.full(len(coef), lo), np.full(len(coef), hi),
-                                         np.array([w0, a0, a1]))
-                continue
             h = mt.time_step(k)[0]
             b = np.array([0.0, 1.0, 0.0, 0.0])
             for p0, p1 in coef:
@@ -414,6 +517,7 @@ class Transcription:
             return
         for k in range(N - 1):
             self.prog.SetInitialGuess(self.mt.time_step(k)[0], h[k])
+        self._guess_interior()
 
 
     def solve(self):

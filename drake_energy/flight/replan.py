@@ -11,10 +11,13 @@ re-optimised within what remains of the problem's bounds; an energy budget's or 
 flight's end time is kept, so the re-plan arrives when planned, on no more energy than
 planned); and with a wind estimate its vehicle flies in that wind (through the vehicle's
 reference drag).  It is transcribed on a small mesh (31 knots) with the rotor speeds
-bounded between every pair of knots, and warm-started from the last plan shifted in time.
-The re-plans of one flight share one program structure, so the exact-Hessian backend
-builds its solver once (:mod:`drake_energy.solvers.ipopt`) and each re-plan pays the
-transcription of its numbers and IPOPT's iterations only.
+bounded between every pair of knots and the world's terms (floor, geofence, obstacles'
+clearance) kept at the quarter points of every interval but the first (``INTERIOR_POINTS``;
+the first starts at the measured state), and warm-started from the last plan shifted in
+time (with ``warm_multipliers``, from its multipliers too).  The re-plans of one flight
+share one program structure, so the exact-Hessian backend builds its solver once
+(:mod:`drake_energy.solvers.ipopt`) and walks their templates and dynamics once; each
+re-plan pays the transcription of its numbers and IPOPT's iterations.
 """
 
 from __future__ import annotations

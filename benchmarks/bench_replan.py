@@ -83,13 +83,13 @@ def warm_rows() -> None:
     for name, problem, knots in (("scenario 1", scenarios.scenario1(), 101),
                                  ("scenario 3 (61 knots)", scenarios.scenario3(), 61)):
         r = solve(problem, SolveOptions(knots=knots))
+        model = problem.model
         for warm in (False, True):
             rp = Replanner(r, planned_vehicle(r), ReplanSettings(warm_multipliers=warm))
             prev, t0, its, secs, failed = r, 0.0, [], [], 0
-            n = r.model.n_x
             for t in np.arange(0.0, float(r.t[-1]) - 1.0, 0.5):
-                x = r.sample([t])[0][0][:n].copy()
-                x[r.model.velocity[0]] += 0.1
+                x = r.sample([t])[0][0][:model.n_x].copy()
+                x[model.velocity[0]] += 0.1
                 start = time.perf_counter()
                 out = rp.replan(t, x, prev, t0)
                 secs.append(time.perf_counter() - start)

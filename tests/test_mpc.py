@@ -210,6 +210,8 @@ def test_a_replan_from_below_the_floor_plans_back_up(scenario1_file):
     (["--controller", "mpc", "--replan-budget", "-1"], "--replan-budget must be a positive"),
     (["--estimate-wind"], "--estimate-wind is for --controller mpc"),
     (["--replan-period", "1"], "--replan-period is for --controller mpc"),
+    (["--controller", "mpc", "--replan-margin", "-0.1"], "--replan-margin must be a number"),
+    (["--replan-margin", "0.05"], "--replan-margin is for --controller mpc"),
 ])
 def test_bad_replan_input_is_one_line(tmp_path, args, message, capsys):
     from drake_energy.problems import FixedTime, Problem, World
@@ -274,3 +276,23 @@ def test_a_replan_keeps_the_world_inside_its_intervals():
     assert knots_only > 0.02  # 2 s intervals, knots only: cut between them by centimetres
     # the quarter points: a quarter of the interval, a cut 1/16 as deep (h^2) in principle
     assert quarters < 0.25 * knots_only and quarters < 0.01, (knots_only, quarters)
+
+
+def test_mpc_through_the_poles_in_wind_keeps_their_clearance(tmp_path, capsys):
+    """The README's poles flight, re-planned in a 2 m/s wind with the wind estimate: every
+    re-plan keeps the world at its interior points with the re-plans' margin, and the flown
+    path keeps the floor and every pole's clearance (it entered one by 7 mm when the
+    re-plans were constrained at their knots only and discarded for cutting it between
+    them)."""
+    plan = tmp_path / "poles.json"
+    assert main(["solve", "--scene", "poles", "--goal", "10", "0", "2", "--free-time",
+                 "--max-rotor-accel", "1000", "--routes", "1", "--out", str(plan)]) == 0
+    flown = tmp_path / "flown.json"
+    code = main(["track", str(plan), "--controller", "mpc", "--wind", "2", "0", "0",
+                 "--estimate-wind", "--out", str(flown)])
+    out = capsys.readouterr().out
+    assert code == 0, out
+    e = Result.load(flown).extra
+    assert e["flown_world_kept"] and e["flown_min_clearance_m"] >= 0.395 - 1e-3, out
+    assert e["replans_adopted"] >= e["replans"] - 1, out  # discarded: at most one
+    assert "cuts the world" not in " ".join(e["replan_failure_reasons"])

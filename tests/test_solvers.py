@@ -177,7 +177,8 @@ def test_walked_functions_are_shared_only_by_equal_expressions():
     key_c, _, values_c = template_function(template(0.30000000000000004))
     assert F_a is F_b and values_a == values_b  # walked once
     assert key_c == key_a  # the same structure (one built solver) ...
-    assert values_c != values_a and 0.30000000000000004 in values_c  # ... its own numbers
+    assert values_c != values_a  # ... its own numbers
+    assert -0.30000000000000004 in values_c and -0.3 in values_a
 
 
 def test_a_warm_start_needs_the_same_structure():

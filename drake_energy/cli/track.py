@@ -54,6 +54,11 @@ def add_arguments(p) -> None:
     p.add_argument("--replan-iteration-cost", type=float, metavar="S",
                    help="--controller mpc, simulated clock: delay per IPOPT iteration [s] "
                         "(default 0.005)")
+    p.add_argument("--replan-margin", type=float, metavar="M",
+                   help="--controller mpc: each re-plan keeps the floor, geofence walls and "
+                        "obstacles' clearance this much further than the plan [m] (default "
+                        "0.02: room for the tracking; the flight is checked against the "
+                        "plan's own world)")
     p.add_argument("--estimate-wind", action="store_true",
                    help="--controller mpc: estimate a constant wind from the last period's "
                         "acceleration residual and re-plan in it (3D; the vehicle's reference "
@@ -181,6 +186,7 @@ def _controller(args) -> dict:
                                              ("clock", args.replan_clock),
                                              ("latency_s", args.replan_latency),
                                              ("iteration_cost_s", args.replan_iteration_cost),
+                                             ("world_margin_m", args.replan_margin),
                                              ("estimate_wind", args.estimate_wind or None))
              if value is not None}
     if args.controller != "mpc":
@@ -188,7 +194,8 @@ def _controller(args) -> dict:
             flag = {"period": "--replan-period", "knots": "--replan-knots",
                     "time_budget_s": "--replan-budget", "estimate_wind": "--estimate-wind",
                     "clock": "--replan-clock", "latency_s": "--replan-latency",
-                    "iteration_cost_s": "--replan-iteration-cost"}
+                    "iteration_cost_s": "--replan-iteration-cost",
+                    "world_margin_m": "--replan-margin"}
             raise InputError(f"{flag[next(iter(given))]} is for --controller mpc")
         return dict(controller=args.controller)
     from ..flight.replan import ReplanSettings

@@ -48,7 +48,10 @@ class ReplanSettings:
     IPOPT's ``tol`` in at most ``max_iterations``; no re-plan once less than
     ``min_horizon_s`` [s] remains (the last plan is flown to the end); ``estimate_wind``:
     plan in the constant wind estimated from the last period's acceleration residual;
-    ``warm_multipliers``: start IPOPT from the last converged re-plan's multipliers too.
+    ``warm_multipliers``: start IPOPT from the last converged re-plan's multipliers too;
+    ``world_margin_m`` [m]: each re-plan keeps the world this much further than the plan
+    (its knots after the first and its interior points; the flight is checked against the
+    plan's own world).
 
     Each re-plan's solve is a delay in the flight (:mod:`.mpc` flies the old plan meanwhile)
     and has a budget ``time_budget_s`` [s] (None: the period; at most the period).  With
@@ -70,6 +73,11 @@ class ReplanSettings:
     # plan only); measured (benchmarks/bench_replan.py) it saves iterations where a re-plan
     # is nearly the last one and costs convergence where the horizon's knots move far
     warm_multipliers: bool = False
+    # the world (floor, geofence walls, obstacles' clearance) kept this much further in
+    # every re-plan [m]: room for the tracking error and for the path between the interior
+    # points (a courtyard re-plan cut a box's clearance by 2-7 mm between them, and its
+    # tracked flight by 2 mm); the flight is checked against the plan's own world
+    world_margin_m: float = 0.02
     # the modelled solve: a 31-knot re-plan of scenario 1 took a median 50 ms of wall time
     # for its ~5 IPOPT iterations on the idle 2-core machine (benchmarks/bench_track.py,
     # 2026-12-15): about 25 ms of transcription and 5 ms per iteration
@@ -85,6 +93,10 @@ class ReplanSettings:
                 continue
             if not (isinstance(value, (int, float)) and np.isfinite(value) and value > 0):
                 raise InputError(f"{flag} must be a positive number of seconds, got {value}")
+        if not (isinstance(self.world_margin_m, (int, float))
+                and np.isfinite(self.world_margin_m) and 0 <= self.world_margin_m <= 1):
+            raise InputError("--replan-margin must be a number of metres from 0 to 1, got "
+                             f"{self.world_margin_m}")
         if not (isinstance(self.latency_s, (int, float)) and np.isfinite(self.latency_s)
                 and self.latency_s >= 0):
             raise InputError("--replan-latency must be a number of seconds >= 0, got "
@@ -254,7 +266,8 @@ class Replanner:
         options = self.options()
         horizon = end - t  # the guess: the rest of the current plan
         tr = Transcription(problem, options, between_knots="all",
-                           interior_points=INTERIOR_POINTS)
+                           interior_points=INTERIOR_POINTS,
+                           world_margin=self.settings.world_margin_m)
         ts = np.linspace(0.0, horizon, 4 * options.knots)
         xs, us = previous.sample(ts + (t - previous_t0))
         xs = xs[:, :problem.model.n_x]

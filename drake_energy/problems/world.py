@@ -18,6 +18,8 @@ clearance by at most :data:`OVERSHOOT_M` (for clearances of 0.05 m and more; tes
 
 from __future__ import annotations
 
+import copy
+
 import math
 from dataclasses import dataclass, field
 
@@ -396,12 +398,24 @@ class _WorldTerm(Term):
     def add_to(self, tr) -> None:
         """``expressions`` at the "path" knots (every knot but the fixed start and an
         imposed end), in the model's positions, and at the transcription's interior points
-        of every interval (none but in a re-plan's coarse mesh)."""
+        of every interval (none but in a re-plan's coarse mesh); kept with the
+        transcription's ``world_margin`` [m] more (a re-plan's: room for the tracking)."""
+        term = self.widened(tr.world_margin) if tr.world_margin else self
         dim = len(tr.model.position)
-        lb = self.expressions([0.0] * dim)[1]  # the bounds do not depend on the point
-        tr.add_knot_constraint(lambda p: self.expressions(p)[0], lb, knots="path",
+        lb = term.expressions([0.0] * dim)[1]  # the bounds do not depend on the point
+        tr.add_knot_constraint(lambda p: term.expressions(p)[0], lb, knots="path",
                                states=tr.model.position, key=self.name)
-        tr.add_interior_constraint(lambda p: self.expressions(p)[0], lb, key=self.name)
+        tr.add_interior_constraint(lambda p: term.expressions(p)[0], lb, key=self.name)
+
+    def widened(self, margin: float) -> "_WorldTerm":
+        """The term kept ``margin`` [m] further: a copy with the clearance (or the floor)
+        moved by it; the checks stay the original's."""
+        term = copy.copy(self)
+        if isinstance(term, Floor):
+            term.floor = self.floor + margin
+        else:
+            term.c = self.c + margin
+        return term
 
     def _positions(self, flight, x) -> np.ndarray:
         return np.asarray(x)[:, list(flight.model.position)]

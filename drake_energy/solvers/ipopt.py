@@ -67,10 +67,13 @@ def clear_cache() -> None:
 
 
 # IPOPT's warm start (a re-plan from the last one's multipliers): the given point and
-# multipliers, pushed little off their bounds, and a barrier near the converged one's
+# multipliers, pushed little off their bounds, a barrier near the converged one's, and the
+# probing oracle for the barrier (the default quality function cost 15 of a warm 3-iteration
+# solve's 22 ms)
 WARM_OPTIONS = (("ipopt.warm_start_init_point", "yes"), ("ipopt.warm_start_bound_push", 1e-6),
                 ("ipopt.warm_start_slack_bound_push", 1e-6),
-                ("ipopt.warm_start_mult_bound_push", 1e-6), ("ipopt.mu_init", 1e-5), ("ipopt.mu_oracle", "probing"))
+                ("ipopt.warm_start_mult_bound_push", 1e-6), ("ipopt.mu_init", 1e-5),
+                ("ipopt.mu_oracle", "probing"))
 
 
 def _ipopt_options(s: SolverSettings, warm: bool = False) -> dict:

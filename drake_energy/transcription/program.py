@@ -43,19 +43,23 @@ class Transcription:
     ``add_final_cost``, ``add_time_cost`` and ``add_drawn_energy``.  What they may read:
     ``options``, ``model``, ``problem``, ``w_ref``, ``fixed_steps`` (the time steps [s]
     when they are constants, else None), ``junctions`` (the waypoints' knots),
-    ``between_knots``, ``interior_points``, ``interpolation`` and ``state_names``.
+    ``between_knots``, ``interior_points``, ``world_margin``, ``interpolation`` and
+    ``state_names``.
     ``prog`` and ``mt`` are the
     transcription's own (``tests/test_layers.py`` keeps ``problems/`` off them).
     """
 
     def __init__(self, problem: Problem, options: SolveOptions, *, between_knots=None,
-                 interior_points=()):
+                 interior_points=(), world_margin: float = 0.0):
         """``between_knots``: (interval, rotor) pairs whose rotor-speed bounds must hold inside
         the interval, not only at its knots, or "all" (None: at the knots only).
         ``interior_points``: fractions of every interval (in (0, 1)) where the world's
-        terms hold too (:meth:`add_interior_constraint`; a re-plan's coarse mesh)."""
+        terms hold too (:meth:`add_interior_constraint`; a re-plan's coarse mesh).
+        ``world_margin`` [m]: the world's terms keep this much more than the problem asks
+        (a re-plan's room for the tracking; the verification measures the problem's)."""
         self.problem, self.options, self.between_knots = problem, options, between_knots
         self.interior_points = tuple(float(s) for s in interior_points)
+        self.world_margin = float(world_margin)
         self.drawn_eps = (dyn.DRAWN_POWER_EPS_W if options.drawn_eps is None
                           else float(options.drawn_eps))
         self.model = problem.model
@@ -239,9 +243,9 @@ class Transcription:
 
     def add_interior_constraint(self, what, lb, ub=np.inf, *, key="g") -> None:
         """lb <= what(p(s)) <= ub at the fractions s of :attr:`interior_points` inside
-        every interval but the first (whose start is given), ``p(s)`` the position on the collocation's own interpolant: a
-        cubic Hermite of the knots' positions and velocities (the positions' derivatives
-        are the velocity states), so
+        every interval but the first (whose start is given), ``p(s)`` the position on the
+        collocation's own interpolant: a cubic Hermite of the knots' positions and
+        velocities (the positions' derivatives are the velocity states), so
         p(s) = H00 p_k + H10 h_k v_k + H01 p_k+1 + H11 h_k v_k+1, exact.  Each interior
         point is a position variable tied to its knots by these rows (linear for fixed
         time steps, bilinear in h_k and the velocities otherwise), shared by every term,

@@ -212,6 +212,7 @@ def test_a_replan_from_below_the_floor_plans_back_up(scenario1_file):
     (["--replan-period", "1"], "--replan-period is for --controller mpc"),
     (["--controller", "mpc", "--replan-margin", "-0.1"], "--replan-margin must be a number"),
     (["--replan-margin", "0.05"], "--replan-margin is for --controller mpc"),
+    (["--controller", "mpc", "--replan-rti", "0"], "--replan-rti must be a number of IPOPT"),
 ])
 def test_bad_replan_input_is_one_line(tmp_path, args, message, capsys):
     from drake_energy.problems import FixedTime, Problem, World
@@ -296,3 +297,22 @@ def test_mpc_through_the_poles_in_wind_keeps_their_clearance(tmp_path, capsys):
     assert e["flown_world_kept"] and e["flown_min_clearance_m"] >= 0.395 - 1e-3, out
     assert e["replans_adopted"] >= e["replans"] - 1, out  # discarded: at most one
     assert "cuts the world" not in " ".join(e["replan_failure_reasons"])
+
+
+def test_real_time_iterations_cap_each_replan_and_adopt_only_feasible_iterates(
+        scenario1_file):
+    """--replan-rti N: no re-plan runs more than N IPOPT iterations; an iterate is adopted
+    when it keeps every row to RTI_FEASIBILITY, converged or not, and a discarded one says
+    by how much it missed."""
+    from drake_energy.flight.replan import RTI_FEASIBILITY
+    r, _ = scenario1_file
+    f = track(r, controller="mpc", replan=ReplanSettings(rti_iterations=3))
+    e = f.extra
+    assert e["replan_rti_iterations"] == 3 and e["replans_adopted"] >= 1
+    assert e["replan_failures"] >= 1  # IPOPT's iterates: often not feasible yet
+    assert max(i for i in e["replan_iterations"] if i is not None) <= 3
+    reasons = e["replan_failure_reasons"]
+    assert all("real-time iterations" in why for why in reasons), reasons
+    for why in reasons:  # "... a row violated by 2.3e-03 > 0.0001"
+        assert float(why.split("violated by ")[1].split(" >")[0]) > RTI_FEASIBILITY
+    assert "real-time iterations" in summary(f)

@@ -59,6 +59,10 @@ def add_arguments(p) -> None:
                         "obstacles' clearance this much further than the plan [m] (default "
                         "0.02: room for the tracking; the flight is checked against the "
                         "plan's own world)")
+    p.add_argument("--replan-rti", type=int, metavar="N",
+                   help="--controller mpc: real-time iterations: at most N IPOPT iterations "
+                        "per re-plan, its last iterate adopted when it keeps every constraint "
+                        "(default: solve each re-plan to its tolerance)")
     p.add_argument("--estimate-wind", action="store_true",
                    help="--controller mpc: estimate a constant wind from the last period's "
                         "acceleration residual and re-plan in it (3D; the vehicle's reference "
@@ -187,6 +191,7 @@ def _controller(args) -> dict:
                                              ("latency_s", args.replan_latency),
                                              ("iteration_cost_s", args.replan_iteration_cost),
                                              ("world_margin_m", args.replan_margin),
+                                             ("rti_iterations", args.replan_rti),
                                              ("estimate_wind", args.estimate_wind or None))
              if value is not None}
     if args.controller != "mpc":
@@ -195,7 +200,7 @@ def _controller(args) -> dict:
                     "time_budget_s": "--replan-budget", "estimate_wind": "--estimate-wind",
                     "clock": "--replan-clock", "latency_s": "--replan-latency",
                     "iteration_cost_s": "--replan-iteration-cost",
-                    "world_margin_m": "--replan-margin"}
+                    "world_margin_m": "--replan-margin", "rti_iterations": "--replan-rti"}
             raise InputError(f"{flag[next(iter(given))]} is for --controller mpc")
         return dict(controller=args.controller)
     from ..flight.replan import ReplanSettings

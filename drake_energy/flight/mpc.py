@@ -16,10 +16,12 @@ rest of the flight from the state measured at t.  The solve takes a delay d
 (:meth:`~.replan.ReplanSettings.delay_s`: by default simulated, ``latency_s + iterations x
 iteration_cost_s``, so the same input gives the same flight on any machine; with
 ``clock="wall"`` the measured wall time).  The re-plan is adopted if and only if IPOPT
-converged, d <= the budget (``time_budget_s``, default the period) and its path keeps the
-plan's world (floor, geofence, obstacles' clearance, to 1 mm) between its knots too, on the
-collocation's interpolant (:func:`cuts_world`: a 31-knot re-plan is constrained at its knots
-only, and round a sphere its path cut the clearance by 5 mm between them); it is then flown
+converged (with real-time iterations, ``rti_iterations``: or its last iterate keeps every
+constraint row to :data:`~.replan.RTI_FEASIBILITY`), d <= the budget (``time_budget_s``,
+default the period) and its path keeps the plan's world (floor, geofence, obstacles'
+clearance, to 1 mm) between its knots too, on the collocation's interpolant
+(:func:`cuts_world`: a re-plan keeps the world at its knots and interior points, with
+``world_margin_m`` more, and is checked everywhere against the plan's own); it is then flown
 from the first control step (200 Hz) at or after t + d, in its own time from t (the
 vehicle flew the old plan meanwhile).  Otherwise it is discarded and the plan in force is
 kept.  The budget is at most the period, so a re-plan is adopted before the next starts.
@@ -205,6 +207,7 @@ class Mpc(Tvlqr):
             replan_delay_model=(f"{s.latency_s:g} s + {s.iteration_cost_s:g} s per IPOPT "
                                 f"iteration (at most {s.iteration_cap})"
                                 if s.clock == "simulated" else "the measured wall time"),
+            replan_rti_iterations=s.rti_iterations,
             replans=len(self.replans), replans_adopted=len(adopted_),
             replan_failures=len(discarded), replan_discarded_why=reasons,
             replan_adopted_at_s=[float(r.adopted_at) for r in adopted_],

@@ -39,6 +39,13 @@ from ..transcription import SolveOptions, Transcription
 # where a re-plan keeps the world inside each interval too (fractions of the interval): a
 # 31-knot mesh's intervals are long, and its path cut a pole's clearance between knots
 INTERIOR_POINTS = (0.25, 0.5, 0.75)
+# extra IPOPT options of every re-plan (MUMPS's AMD ordering, ("mumps_pivot_order", 0),
+# halved a sphere re-plan's IPOPT time, but lost the courtyard's flight in wind: not set)
+SOLVER_OPTIONS = ()
+# a real-time-iteration re-plan's iterate is adopted if no constraint row (dynamics, rotor
+# bounds, the world's rows with their margin) is violated by more than this (scaled units:
+# metres, rotor speeds / hover speed)
+RTI_FEASIBILITY = 1e-4
 CLOCKS = ("simulated", "wall")  # ReplanSettings.clock: how a re-plan's delay is measured
 
 
@@ -51,7 +58,8 @@ class ReplanSettings:
     ``warm_multipliers``: start IPOPT from the last converged re-plan's multipliers too;
     ``world_margin_m`` [m]: each re-plan keeps the world this much further than the plan
     (its knots after the first and its interior points; the flight is checked against the
-    plan's own world).
+    plan's own world); ``rti_iterations``: real-time iterations, at most that many IPOPT
+    iterations a re-plan, its iterate usable when feasible (:data:`RTI_FEASIBILITY`).
 
     Each re-plan's solve is a delay in the flight (:mod:`.mpc` flies the old plan meanwhile)
     and has a budget ``time_budget_s`` [s] (None: the period; at most the period).  With
@@ -73,6 +81,10 @@ class ReplanSettings:
     # plan only); measured (benchmarks/bench_replan.py) it saves iterations where a re-plan
     # is nearly the last one and costs convergence where the horizon's knots move far
     warm_multipliers: bool = False
+    # real-time iterations: at most this many IPOPT iterations per re-plan, and the last
+    # iterate adopted when it keeps every constraint row to RTI_FEASIBILITY (converged or
+    # not), as acados' RTI adopts its one SQP step; None: solve to the tolerance
+    rti_iterations: int | None = None
     # the world (floor, geofence walls, obstacles' clearance) kept this much further in
     # every re-plan [m]: room for the tracking error and for the path between the interior
     # points (a courtyard re-plan cut a box's clearance by 2-7 mm between them, and its
@@ -101,6 +113,10 @@ class ReplanSettings:
                 and self.latency_s >= 0):
             raise InputError("--replan-latency must be a number of seconds >= 0, got "
                              f"{self.latency_s}")
+        if self.rti_iterations is not None and not (
+                isinstance(self.rti_iterations, int) and 1 <= self.rti_iterations <= 1000):
+            raise InputError("--replan-rti must be a number of IPOPT iterations from 1 to "
+                             f"1000, got {self.rti_iterations}")
         if not isinstance(self.knots, int) or not 5 <= self.knots <= 201:
             raise InputError("re-plan knots (--replan-knots) must be an integer from 5 to "
                              f"201, got {self.knots}")
@@ -123,12 +139,15 @@ class ReplanSettings:
 
     @property
     def iteration_cap(self) -> int:
-        """IPOPT's iteration limit per re-plan: ``max_iterations``, and with the simulated
-        clock no more than fit in the budget after the latency."""
+        """IPOPT's iteration limit per re-plan: ``max_iterations`` (with real-time
+        iterations ``rti_iterations``), and with the simulated clock no more than fit in the
+        budget after the latency."""
+        cap = int(self.max_iterations if self.rti_iterations is None
+                  else min(self.max_iterations, self.rti_iterations))
         if self.clock == "wall":
-            return int(self.max_iterations)
+            return cap
         fit = int(np.floor((self.budget_s - self.latency_s) / self.iteration_cost_s + 1e-9))
-        return min(int(self.max_iterations), fit)
+        return min(cap, fit)
 
     def delay_s(self, iterations: int | None, wall_seconds: float) -> float:
         """A re-plan's delay [s]: modelled from its IPOPT ``iterations`` (simulated clock;
@@ -248,7 +267,7 @@ class Replanner:
         s = self.settings
         return SolveOptions(knots=s.knots, max_iterations=s.iteration_cap,
                             time_limit_s=s.budget_s if s.clock == "wall" else None,
-                            tol=s.tol, constr_viol_tol=s.tol,
+                            tol=s.tol, constr_viol_tol=s.tol, solver_options=SOLVER_OPTIONS,
                             warm_start=self.multipliers if s.warm_multipliers else None)
 
     def replan(self, t: float, x, previous: Result, previous_t0: float,
@@ -279,5 +298,12 @@ class Replanner:
         ok = bool(plan.solver_converged)
         if ok:
             self.multipliers = solved.multipliers
-        return Replan(t, plan, ok, plan.iterations, seconds,
-                      "" if ok else f"not converged: {plan.solver_status}")
+        why = "" if ok else f"not converged: {plan.solver_status}"
+        violation = solved.constraint_violation
+        if (not ok and self.settings.rti_iterations is not None and violation is not None
+                and violation <= RTI_FEASIBILITY and "interrupted" not in plan.solver_status):
+            ok, why = True, ""  # a real-time iterate that keeps every row
+        elif not ok and self.settings.rti_iterations is not None:
+            why = (f"not feasible after {plan.iterations} real-time iterations: a row "
+                   f"violated by {violation:.1e} > {RTI_FEASIBILITY:g}")
+        return Replan(t, plan, ok, plan.iterations, seconds, why)

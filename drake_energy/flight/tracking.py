@@ -293,7 +293,10 @@ def summary(r: Result) -> str:
         f"{e['replan_failures']} discarded"
         + "".join(f", {n} {why}" for why, n in sorted(e["replan_discarded_why"].items()))
         + f"; median {e['replan_iterations_median']:g} iterations",
-        f"adoption       converged and its {e['replan_clock']} delay within "
+        f"adoption       "
+        + ("converged" if not e.get("replan_rti_iterations") else
+           f"converged or feasible after {e['replan_rti_iterations']} real-time iterations")
+        + f" and its {e['replan_clock']} delay within "
         f"{e['replan_budget_s']:g} s (--replan-budget), then flown from that delay on; delay "
         f"{e['replan_delay_model']}: median {1e3 * e['replan_delay_median_s']:.0f} ms, max "
         f"{1e3 * e['replan_delay_max_s']:.0f} ms",

@@ -232,12 +232,16 @@ def solve(prog: MathematicalProgram, s: SolverSettings, x0: np.ndarray,
     # back inside the program's bounds, as Drake's bounding boxes state them.
     x = np.clip(np.asarray(sol["x"]).ravel(), tr.lbx, tr.ubx)
     cost = float(sol["f"])
+    g = np.asarray(sol["g"]).ravel()
+    violation = float(np.max(np.maximum(lbg - g, 0.0) + np.maximum(g - ubg, 0.0),
+                             initial=0.0))
     result = _drake_result(prog, x, status, cost)
     return ProgramResult(result, solver="ipopt", status=f"{status.name} ({text})",
                          iterations=int(stats.get("iter_count", 0)), seconds=seconds,
                          cost=cost, duals=tr.duals(sol["lam_g"], sol["lam_x"]),
                          multipliers=(structure, np.asarray(sol["lam_g"]).ravel(),
                                       np.asarray(sol["lam_x"]).ravel()), warm=warm,
+                         constraint_violation=violation,
                          build_seconds=build_seconds, cached=cached)
 
 

@@ -66,7 +66,7 @@ class ProgramResult:
     def __init__(self, drake_result, *, solver: str, status: str, iterations: int | None,
                  seconds: float, cost: float | None = None, duals=None,
                  build_seconds: float = 0.0, cached: bool = False, multipliers=None,
-                 warm: bool = False):
+                 warm: bool = False, constraint_violation: float | None = None):
         self.drake = drake_result
         self.solver = solver
         self.status = status
@@ -78,6 +78,8 @@ class ProgramResult:
         self._duals = duals
         self.multipliers = multipliers  # the backend's own (for a warm start), or None
         self.warm = warm  # started from a previous solve's multipliers
+        # the largest violation of a constraint row at the returned point (None: unknown)
+        self.constraint_violation = constraint_violation
 
     def GetSolution(self, v):
         return self.drake.GetSolution(v)

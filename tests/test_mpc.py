@@ -313,6 +313,6 @@ def test_real_time_iterations_cap_each_replan_and_adopt_only_feasible_iterates(
     assert max(i for i in e["replan_iterations"] if i is not None) <= 3
     reasons = e["replan_failure_reasons"]
     assert all("real-time iterations" in why for why in reasons), reasons
-    for why in reasons:  # "... a row violated by 2.3e-03 > 0.0001"
-        assert float(why.split("violated by ")[1].split(" >")[0]) > RTI_FEASIBILITY
+    for why in reasons:  # "... a row violated by 0.00234 > 0.0001"
+        assert float(why.split("violated by ")[1].split(" >")[0]) >= RTI_FEASIBILITY
     assert "real-time iterations" in summary(f)

@@ -305,5 +305,5 @@ class Replanner:
             ok, why = True, ""  # a real-time iterate that keeps every row
         elif not ok and self.settings.rti_iterations is not None:
             why = (f"not feasible after {plan.iterations} real-time iterations: a row "
-                   f"violated by {violation:.1e} > {RTI_FEASIBILITY:g}")
+                   f"violated by {violation:.3g} > {RTI_FEASIBILITY:g}")
         return Replan(t, plan, ok, plan.iterations, seconds, why)

@@ -285,21 +285,32 @@ class Transcription:
         if any(scale[i] != 1.0 for i in pos + vel):
             raise InputError("interior path constraints need unscaled positions and "
                              "velocities")
-        fixed = self.fixed_steps
+        fixed, d, S = self.fixed_steps, len(pos), len(self.interior_points)
         for k in range(1, N - 1):  # not in the first interval: its start is given (as
             # the knots' "path" leaves out the start), maybe already inside a clearance
             z0, z1 = mt.state(k), mt.state(k + 1)
             h = None if fixed is not None else mt.time_step(k)[0]
-            for s in self.interior_points:
-                q = prog.NewContinuousVariables(len(pos), f"interior_{k}_{s:g}")
+            qs = [prog.NewContinuousVariables(d, f"interior_{k}_{s:g}")
+                  for s in self.interior_points]
+            self._interior += [(k, s, q) for s, q in zip(self.interior_points, qs)]
+            if fixed is not None:  # q - h00 p0 - h10 h v0 - h01 p1 - h11 h v1 = 0, linear:
+                hk = float(fixed[k])  # one block of rows per interval
+                A = np.zeros((S * d, S * d + 4 * d))
+                for j, s in enumerate(self.interior_points):
+                    h00, h10, h01, h11 = self._hermite(s)
+                    for i in range(d):
+                        row = j * d + i
+                        A[row, row] = 1.0
+                        for c, coef in enumerate((-h00, -h10 * hk, -h01, -h11 * hk)):
+                            A[row, S * d + c * d + i] = coef
+                knots = [z0[i] for i in pos] + [z0[i] for i in vel] + [z1[i] for i in pos] + [
+                    z1[i] for i in vel]
+                prog.AddLinearEqualityConstraint(A, np.zeros(S * d),
+                                                 np.concatenate([*qs, np.array(knots)]))
+                continue
+            for s, q in zip(self.interior_points, qs):
                 h00, h10, h01, h11 = self._hermite(s)
                 for i, (ip, iv) in enumerate(zip(pos, vel)):
-                    if fixed is not None:  # q - h00 p0 - h10 h v0 - h01 p1 - h11 h v1 = 0
-                        hk = float(fixed[k])
-                        prog.AddLinearEqualityConstraint(
-                            np.array([[1.0, -h00, -h10 * hk, -h01, -h11 * hk]]), [0.0],
-                            np.array([q[i], z0[ip], z0[iv], z1[ip], z1[iv]]))
-                        continue
                     # q - h00 p0 - h01 p1 - h (h10 v0 + h11 v1) = 0 over (q, p0, p1, h, v0, v1)
                     Q = np.zeros((6, 6))
                     Q[3, 4] = Q[4, 3] = -h10
@@ -307,7 +318,6 @@ class Transcription:
                     b = np.array([1.0, -h00, -h01, 0.0, 0.0, 0.0])
                     prog.AddConstraint(QuadraticConstraint(Q, b, 0.0, 0.0),
                                        np.array([q[i], z0[ip], z1[ip], h, z0[iv], z1[iv]]))
-                self._interior.append((k, s, q))
         return self._interior
 
     def _guess_interior(self) -> None:

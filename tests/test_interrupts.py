@@ -88,13 +88,14 @@ def test_ctrl_c_during_a_solve_is_an_interrupt(tmp_path):
 
 def test_ctrl_c_during_a_track_is_an_interrupt(scenario1_file):
     _, plan = scenario1_file
-    track = ["track", str(plan), "--wind", "2", "0", "0"]
-    for moment in (loading("pydrake"), said("drake-energy track >")):
+    # a flight re-planned every 0.1 s: 14 s on a quiet machine (a TVLQR flight ended in 2 s,
+    # before a stage line was printed, and so did one re-planned every 0.5 s once its
+    # re-plans were cheaper: "ended before the press")
+    track = ["track", str(plan), "--wind", "2", "0", "0", "--controller", "mpc",
+             "--replan-period", "0.1"]
+    for moment in (loading("pydrake"), said("drake-energy track >"),
+                   said("the closed-loop flight", then=0.5)):  # in flight
         assert_interrupted(*press(track, moment))
-    # in flight: 2 s into a re-planning flight (a TVLQR flight ended within 2 s of its first
-    # stage line on a quiet machine, before the press)
-    assert_interrupted(*press(track + ["--controller", "mpc"],
-                              said("drake-energy track >", then=2.0)))
 
 
 def test_ctrl_c_during_a_sweep_says_interrupted_once(tmp_path):

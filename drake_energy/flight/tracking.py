@@ -293,7 +293,7 @@ def summary(r: Result) -> str:
         f"{e['replan_failures']} discarded"
         + "".join(f", {n} {why}" for why, n in sorted(e["replan_discarded_why"].items()))
         + f"; median {e['replan_iterations_median']:g} iterations",
-        f"adoption       "
+        "adoption       "
         + ("converged" if not e.get("replan_rti_iterations") else
            f"converged or feasible after {e['replan_rti_iterations']} real-time iterations")
         + f" and its {e['replan_clock']} delay within "

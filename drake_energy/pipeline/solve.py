@@ -147,12 +147,29 @@ def _starting_guess(problem, options, before: dict) -> Result | None:
     recorded in ``before``."""
     coarse_knots = options.coarse_knots
     if (not coarse_knots and options.knots > LIMIT_COARSE_KNOTS + 14 and options.mesh is None
-            and rides_rotor_limit(problem, None, options.route)):
-        coarse_knots = LIMIT_COARSE_KNOTS  # see rotor_bounds.LIMIT_COARSE_KNOTS
+            and ((problem.world.obstacles and problem.time.fixed_tf is None)
+                 or rides_rotor_limit(problem, None, options.route))):
+        # see rotor_bounds.LIMIT_COARSE_KNOTS; a free end time round obstacles too: the
+        # courtyard's shortest route from the flatness guess on 101 knots ran 3000
+        # iterations to nowhere (114 s), from the 31-knot optimum up the ladder it
+        # converged in 1.2 s (a fixed time round a sphere took 20 iterations direct, 17 +
+        # 46 from 31 knots: not there)
+        coarse_knots = LIMIT_COARSE_KNOTS
     if 2 < coarse_knots < options.knots:
         coarse = _solve_once(problem, replace(options, knots=coarse_knots), None, ())
         before["coarse"] = _summary(coarse)
-        if coarse.solver_converged:
+        if not coarse.solver_converged:
+            coarse = None
+        # then up a ladder of meshes (each interval halved) while the next is well below
+        # the fine one: the courtyard's shortest route from 31 knots straight to 101 ran
+        # 3000 iterations to nowhere (114 s); from 31 to 61 to 101, 22 iterations at 101
+        knots = 2 * coarse_knots - 1
+        while coarse is not None and knots < options.knots - 14:
+            finer = _solve_once(problem, replace(options, knots=knots), coarse, ())
+            before.setdefault("ladder", []).append(_summary(finer))
+            coarse = finer if finer.solver_converged else coarse
+            knots = 2 * knots - 1
+        if coarse is not None:
             return coarse
     first = problem.time.continuation(problem)  # e.g. a soft free end: from fixed time
     if first is not None:

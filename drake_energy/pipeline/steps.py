@@ -43,7 +43,9 @@ def _solve_once(problem, options, guess, between_knots) -> Result:
 
 
 def _steps(before: dict) -> list:
-    return [step for key, step in before.items() if key != "passes"] + before.get("passes", [])
+    lists = ("ladder", "passes")  # lists of steps; every other entry is one step
+    return [step for key, step in before.items() if key not in lists] + [
+        step for key in lists for step in before.get(key, [])]
 
 
 def _summary(result: Result) -> dict:

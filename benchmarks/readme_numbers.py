@@ -97,8 +97,14 @@ def _solve(args, pattern, fmt=str, unit=""):
     return lambda: fmt(field(cli(*(args or ("solve",))), pattern)) + unit
 
 
-def _two(a, b):
-    return lambda: f"{a()} + {b()}"
+def _iterations_and_before(args):
+    """The solve's iterations, and the first pass's before the bounds between knots when
+    there was one ("37 + 55"), else the iterations alone."""
+    def make():
+        text = cli(*args)
+        before = re.search(BEFORE_BOUNDS, text)
+        return field(text, ITERATIONS) + (f" + {before.group(1)}" if before else "")
+    return make
 
 
 NUMBERS = {
@@ -108,9 +114,8 @@ NUMBERS = {
                                _solve(COURTYARD, ENERGY, unit=" J")),
     "courtyard_tf": Number(" ".join(("drake-energy",) + COURTYARD),
                            _solve(COURTYARD, END_TIME, lambda s: f"{float(s):.2f}", " s")),
-    "courtyard_iterations": Number(  # the bounded solve's + the first pass's
-        " ".join(("drake-energy",) + COURTYARD),
-        _two(_solve(COURTYARD, ITERATIONS), _solve(COURTYARD, BEFORE_BOUNDS))),
+    "courtyard_iterations": Number(  # the bounded solve's (+ the first pass's)
+        " ".join(("drake-energy",) + COURTYARD), _iterations_and_before(COURTYARD)),
     "windy_energy": Number(" ".join(("drake-energy",) + WINDY),
                            _solve(WINDY, ENERGY, lambda s: f"{float(s):.1f}", " J")),
     "indirect_case2_free_energy": Number(" ".join(("drake-energy",) + INDIRECT),

@@ -297,6 +297,9 @@ def test_mpc_through_the_poles_in_wind_keeps_their_clearance(tmp_path, capsys):
     assert e["flown_world_kept"] and e["flown_min_clearance_m"] >= 0.395 - 1e-3, out
     assert e["replans_adopted"] >= e["replans"] - 1, out  # discarded: at most one
     assert "cuts the world" not in " ".join(e["replan_failure_reasons"])
+    # the margin is said, and kept in the JSON
+    assert e["replan_world_margin_m"] == 0.02
+    assert "keeps the world 0.02 m further than the plan (--replan-margin)" in out
 
 
 def test_real_time_iterations_cap_each_replan_and_adopt_only_feasible_iterates(

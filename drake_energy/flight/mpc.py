@@ -208,6 +208,7 @@ class Mpc(Tvlqr):
                                 f"iteration (at most {s.iteration_cap})"
                                 if s.clock == "simulated" else "the measured wall time"),
             replan_rti_iterations=s.rti_iterations,
+            replan_world_margin_m=s.world_margin_m,
             replans=len(self.replans), replans_adopted=len(adopted_),
             replan_failures=len(discarded), replan_discarded_why=reasons,
             replan_adopted_at_s=[float(r.adopted_at) for r in adopted_],

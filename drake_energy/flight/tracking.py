@@ -299,7 +299,10 @@ def summary(r: Result) -> str:
         + f" and its {e['replan_clock']} delay within "
         f"{e['replan_budget_s']:g} s (--replan-budget), then flown from that delay on; delay "
         f"{e['replan_delay_model']}: median {1e3 * e['replan_delay_median_s']:.0f} ms, max "
-        f"{1e3 * e['replan_delay_max_s']:.0f} ms",
+        f"{1e3 * e['replan_delay_max_s']:.0f} ms"
+        + (f"; each re-plan keeps the world {e['replan_world_margin_m']:g} m further than the "
+           "plan (--replan-margin)"
+           if e.get("replan_world_margin_m") and r.problem.get("world") else ""),
         f"re-plan wall   median {1e3 * e['replan_solve_time_median_s']:.0f} ms, max "
         f"{1e3 * e['replan_solve_time_max_s']:.0f} ms (measured, "
         + ("the adoption's clock" if e["replan_clock"] == "wall" else "no effect on the flight")

@@ -319,3 +319,34 @@ def test_real_time_iterations_cap_each_replan_and_adopt_only_feasible_iterates(
     for why in reasons:  # "... a row violated by 0.00234 > 0.0001"
         assert float(why.split("violated by ")[1].split(" >")[0]) >= RTI_FEASIBILITY
     assert "real-time iterations" in summary(f)
+
+
+def test_interior_floor_rows_are_the_hermite_of_the_knots():
+    """A linear world term (the floor) inside the intervals of a fixed-step re-plan is one
+    block of linear rows on the knots' states: at any point, each row is the height of the
+    collocation's cubic Hermite at its fraction of its interval."""
+    from pydrake.solvers import LinearConstraint
+    from drake_energy.flight.replan import INTERIOR_POINTS
+    from drake_energy.problems import World
+    from drake_energy.transcription import Transcription
+    p = dataclasses.replace(scenarios.scenario1(), world=World(floor=0.0))
+    N = 11
+    tr = Transcription(p, SolveOptions(knots=N), interior_points=INTERIOR_POINTS)
+    prog, mt = tr.prog, tr.mt
+    rows = (N - 2) * len(INTERIOR_POINTS)
+    floors = [b for b in prog.GetAllConstraints() if isinstance(b.evaluator(), LinearConstraint)
+              and b.evaluator().num_constraints() == rows]
+    assert len(floors) == 1
+    x = np.random.default_rng(3).normal(size=prog.num_vars())
+    b = floors[0]
+    got = b.evaluator().Eval(x[prog.FindDecisionVariableIndices(b.variables())])
+    z, vz = p.model.position[-1], p.model.velocity[-1]
+    want = []
+    for k in range(1, N - 1):
+        s0 = x[prog.FindDecisionVariableIndices(mt.state(k))]
+        s1 = x[prog.FindDecisionVariableIndices(mt.state(k + 1))]
+        h = float(tr.fixed_steps[k])
+        for s in INTERIOR_POINTS:
+            h00, h10, h01, h11 = tr._hermite(s)
+            want.append(h00 * s0[z] + h10 * h * s0[vz] + h01 * s1[z] + h11 * h * s1[vz])
+    assert np.allclose(got, want, atol=1e-12)

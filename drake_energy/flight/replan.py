@@ -293,7 +293,7 @@ class Replanner:
         xs[0] = problem.x_start
         tr.set_initial_guess(ts, xs, us)
         solved = tr.solve()
-        plan = tr.extract(solved)
+        plan = tr.extract(solved, costates=False)  # a re-plan's costates: not used
         seconds = time.perf_counter() - start
         ok = bool(plan.solver_converged)
         if ok:

@@ -380,6 +380,7 @@ class _WorldTerm(Term):
     interpolant (decides) and the replay (reported)."""
 
     name = ""
+    linear = False  # expressions linear in the position (placed as linear rows inside)
     labels: list
 
     def margins(self, P: np.ndarray) -> np.ndarray:
@@ -405,7 +406,8 @@ class _WorldTerm(Term):
         lb = term.expressions([0.0] * dim)[1]  # the bounds do not depend on the point
         tr.add_knot_constraint(lambda p: term.expressions(p)[0], lb, knots="path",
                                states=tr.model.position, key=self.name)
-        tr.add_interior_constraint(lambda p: term.expressions(p)[0], lb, key=self.name)
+        tr.add_interior_constraint(lambda p: term.expressions(p)[0], lb, key=self.name,
+                                   linear=self.linear)
 
     def widened(self, margin: float) -> "_WorldTerm":
         """The term kept ``margin`` [m] further: a copy with the clearance (or the floor)
@@ -449,6 +451,7 @@ class Floor(_WorldTerm):
     """z >= floor for the vehicle's centre [m] (the last position coordinate is up)."""
 
     name = "floor"
+    linear = True
 
     def __init__(self, model, floor: float):
         self.floor = float(floor)
@@ -466,6 +469,7 @@ class Geofence(_WorldTerm):
     """Inside the geofence box, ``clearance`` [m] from each wall."""
 
     name = "geofence"
+    linear = True
 
     def __init__(self, model, box: tuple, clearance: float):
         self.box, self.c = tuple(box), float(clearance)

@@ -12,7 +12,7 @@ from ..solvers import SOLVER_NAMES
 from .plant import E_REF
 
 
-def extract(tr, result) -> Result:
+def extract(tr, result, costates: bool = True) -> Result:
     """Knot values of transcription ``tr``'s solution in SI units, a (not yet verified)
     :class:`Result`."""
     mt = tr.mt
@@ -37,7 +37,8 @@ def extract(tr, result) -> Result:
     # energy (+ penalty) [J]; a time objective (budget, minimum time) is in seconds
     energy_objective = tr.problem.time.energy_objective
     objective = cost * E_REF if energy_objective else None
-    costate = collocation_costate(tr, result, np.diff(t)) if result.is_success() else None
+    costate = (collocation_costate(tr, result, np.diff(t))
+               if costates and result.is_success() else None)
     return Result.of_trajectory(
         t=t, state_names=tr.state_names, x=x, energy=energy, input_names=tr.input_names, u=u,
         interpolation=tr.interpolation, success=bool(result.is_success()), solver=result.solver,

@@ -241,7 +241,8 @@ class Transcription:
             z = mt.state(k)
             template.add(prog, [z[i] for i in states], [], lb, ub)
 
-    def add_interior_constraint(self, what, lb, ub=np.inf, *, key="g") -> None:
+    def add_interior_constraint(self, what, lb, ub=np.inf, *, key="g",
+                                linear: bool = False) -> None:
         """lb <= what(p(s)) <= ub at the fractions s of :attr:`interior_points` inside
         every interval but the first (whose start is given), ``p(s)`` the position on the
         collocation's own interpolant: a cubic Hermite of the knots' positions and
@@ -252,7 +253,13 @@ class Transcription:
         and ``what`` is placed on it as one template, as at the knots (the same small
         expression: a template of the knots' expanded cubic was 3 ms a binding to build).
         ``what(p)`` returns a list of expressions of the SI position, one per entry of
-        ``lb`` / ``ub``."""
+        ``lb`` / ``ub``.  ``linear``: ``what`` is linear in p (a floor, a geofence): with
+        fixed time steps it is placed on the knots' states directly, as linear rows, with
+        no interior variables (scenario 1's floor alone had added 270 variables and rows
+        to a 31-knot re-plan)."""
+        if linear and self.fixed_steps is not None:
+            self._interior_linear(what, lb, ub)
+            return
         points = self._interior_positions()
         if not points:
             return
@@ -264,6 +271,49 @@ class Transcription:
         self.templates.append(template)
         for _, _, q in points:
             template.add(self.prog, list(q), [], lb, ub)
+
+    def _interior_linear(self, what, lb, ub) -> None:
+        """``add_interior_constraint`` of a linear ``what`` with fixed time steps: one
+        sparse block of linear rows, in the knots' positions and velocities."""
+        fractions = tuple(self.interior_points or ())
+        if not fractions or self.interpolation != "first_order_hold":
+            return
+        from scipy.sparse import csc_matrix
+        m, mt, N = self.model, self.mt, self.options.knots
+        pos, vel = list(m.position), list(m.velocity)
+        d = len(pos)
+        lb = np.atleast_1d(np.asarray(lb, float))
+        ub = np.broadcast_to(np.asarray(ub, float), lb.shape)
+        # what(p) = C p + f0, read off at the origin and the unit points
+        f0 = np.array(what([0.0] * d), float)
+        C = np.column_stack([np.array(what(list(np.eye(d)[i])), float) - f0
+                             for i in range(d)])
+        variables, data, r_idx, c_idx, n_rows = [], [], [], [], 0
+        knot_columns: dict = {}  # knot -> the columns of its positions and velocities
+
+        def columns(k):
+            if k not in knot_columns:
+                z = mt.state(k)
+                knot_columns[k] = (len(variables), len(variables) + d)
+                variables.extend([z[i] for i in pos] + [z[i] for i in vel])
+            return knot_columns[k]
+
+        rr, cc = np.nonzero(C)
+        for k in range(1, N - 1):
+            (p0, v0), (p1, v1) = columns(k), columns(k + 1)
+            hk = float(self.fixed_steps[k])
+            for s in fractions:
+                h00, h10, h01, h11 = self._hermite(s)
+                for first, weight in ((p0, h00), (v0, h10 * hk), (p1, h01), (v1, h11 * hk)):
+                    r_idx += list(n_rows + rr)
+                    c_idx += list(first + cc)
+                    data += list(weight * C[rr, cc])
+                n_rows += len(f0)
+        if n_rows:
+            A = csc_matrix((data, (r_idx, c_idx)), shape=(n_rows, len(variables)))
+            reps = n_rows // len(f0)
+            self.prog.AddLinearConstraint(A, np.tile(lb - f0, reps), np.tile(ub - f0, reps),
+                                          np.array(variables))
 
     @staticmethod
     def _hermite(s: float) -> tuple:
@@ -356,22 +406,31 @@ class Transcription:
         per = [scale[i] if i < n else 1.0 / E_REF for _, i, _ in rows]
         lows = np.asarray(lb, float) * per
         highs = np.asarray(ub, float) * per
-        if fixed_h is not None:  # linear: one block of rows per interval
-            by_interval: dict = {}
-            for r, (k, i, j) in enumerate(rows):
-                by_interval.setdefault(k, []).append((r, i, j))
+        if fixed_h is not None:  # linear: all rows as one sparse block (one binding: a
+            # binding per interval cost a 31-knot re-plan 4 ms in pydrake's conversions)
+            from scipy.sparse import csc_matrix
+            columns: dict = {}  # the variable's (kind, knot, index) -> its column
+            variables, data, r_idx, c_idx = [], [], [], []
+
+            def column(kind, k, idx):
+                key = (kind, k, idx)
+                if key not in columns:
+                    columns[key] = len(variables)
+                    variables.append((mt.state(k) if kind == "x" else mt.input(k))[idx])
+                return columns[key]
+
             c = len(coef)
-            for k, members in by_interval.items():
-                A = np.zeros((c * len(members), 3 * len(members)))
-                lo, hi, variables = [], [], []
-                for m, (r, i, j) in enumerate(members):
-                    A[m * c:(m + 1) * c, 3 * m] = 1.0
-                    A[m * c:(m + 1) * c, 3 * m + 1] = [fixed_h[k] * p0 for p0, _ in coef]
-                    A[m * c:(m + 1) * c, 3 * m + 2] = [fixed_h[k] * p1 for _, p1 in coef]
-                    lo += [lows[r]] * c
-                    hi += [highs[r]] * c
-                    variables += [mt.state(k)[i], mt.input(k)[j], mt.input(k + 1)[j]]
-                prog.AddLinearConstraint(A, np.array(lo), np.array(hi), np.array(variables))
+            for r, (k, i, j) in enumerate(rows):
+                w0, a0, a1 = column("x", k, i), column("u", k, j), column("u", k + 1, j)
+                for q, (p0, p1) in enumerate(coef):
+                    row = r * c + q
+                    r_idx += [row, row, row]
+                    c_idx += [w0, a0, a1]
+                    data += [1.0, fixed_h[k] * p0, fixed_h[k] * p1]
+            if rows:
+                A = csc_matrix((data, (r_idx, c_idx)), shape=(c * len(rows), len(variables)))
+                prog.AddLinearConstraint(A, np.repeat(lows, c), np.repeat(highs, c),
+                                         np.array(variables))
             return
         for (k, i, j), lo, hi in zip(rows, lows, highs):
             w0, a0, a1 = mt.state(k)[i], mt.input(k)[j], mt.input(k + 1)[j]
@@ -540,9 +599,10 @@ class Transcription:
                              dynamics=Dynamics.of(self.mt, self.plant, self.context),
                              templates=self.templates)
 
-    def extract(self, result):
-        """Knot values in SI units as a (not yet verified) :class:`~drake_energy.Result`."""
-        return _extract.extract(self, result)
+    def extract(self, result, costates: bool = True):
+        """Knot values in SI units as a (not yet verified) :class:`~drake_energy.Result`
+        (``costates``: with the collocation's costates, from the multipliers)."""
+        return _extract.extract(self, result, costates)
 
 
 def _expressions(values) -> tuple:

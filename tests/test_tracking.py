@@ -301,3 +301,15 @@ def test_the_c_plus_plus_flown_plant_flies_like_the_leaf_systems(s1, monkeypatch
     assert fast.energy_J == pytest.approx(leaf.energy_J, rel=1e-5)
     np.testing.assert_allclose(fast.x, leaf.x, atol=1e-4)  # m, m/s, rad, rad/s
     np.testing.assert_allclose(fast.u, leaf.u, atol=1e-2)  # rad/s^2, applied
+
+
+def test_the_rotor_limit_hint_comes_with_the_failures_it_explains():
+    """Scenario 3 rides the rotor-speed limit: tracked with its true limits it ends metres
+    off, and the summary says why (the plan leaves the controller no room); the same flight
+    failing only its tube (the end tolerance opened wide) gets no such hint."""
+    r = solve(scenarios.scenario3(), SolveOptions(knots=61))
+    flown = track(r)
+    assert not flown.success and "leaving the controller no room" in summary(flown)
+    tube_only = track(r, end_tol=1e4)
+    assert not tube_only.success and not tube_only.extra["flown_tube_kept"]
+    assert "controller no room" not in summary(tube_only)

@@ -273,6 +273,15 @@ def _report(result, X, vehicles, disturbance, log, seconds, end_tol, tube=TUBE_M
         extra=report)
 
 
+def _missed_end_or_world(r: Result) -> bool:
+    """Whether the flight ``r`` ended off its planned end or broke its world (what riding
+    the rotor limit causes; a tube alone, often the user's tight one, is not that)."""
+    e, v = r.extra, r.verification or {}
+    tol = v.get("end_tolerance_m")
+    return bool(e.get("flown_world_breach")) or (
+        tol is not None and e.get("terminal_error_m", 0.0) > tol)
+
+
 def summary(r: Result) -> str:
     """The lines ``drake-energy track`` prints."""
     e = r.extra
@@ -344,5 +353,6 @@ def summary(r: Result) -> str:
            f"{100 * e['plan_at_rotor_limit_fraction']:.0f} % of its knots, leaving the "
            "controller no room: plan with a margin (solve --max-rotor-speed about 97 % of "
            "the limit) and track with the true limit (track --max-rotor-speed)"]
-          if e.get("plan_at_rotor_limit_fraction", 0.0) > 0.1 and not mpc else []),
+          if e.get("plan_at_rotor_limit_fraction", 0.0) > 0.1 and not mpc
+          and _missed_end_or_world(r) else []),
         f"success        {r.success}"])

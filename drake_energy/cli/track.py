@@ -181,27 +181,25 @@ def _pack(flown, vehicle_name, planned) -> None:
     flown.battery = battery_block(pack_flight(b, flown.t, power), b, flown.energy_J)
 
 
+# ReplanSettings' fields and the flags that set them (the argument: the flag's name)
+REPLAN_FLAGS = (("period", "--replan-period"), ("knots", "--replan-knots"),
+                ("time_budget_s", "--replan-budget"), ("clock", "--replan-clock"),
+                ("latency_s", "--replan-latency"),
+                ("iteration_cost_s", "--replan-iteration-cost"),
+                ("world_margin_m", "--replan-margin"), ("rti_iterations", "--replan-rti"),
+                ("estimate_wind", "--estimate-wind"))
+
+
 def _controller(args) -> dict:
     """track()'s controller and re-plan settings from the flags (the ones not given: the
     defaults of ReplanSettings)."""
-    given = {name: value for name, value in (("period", args.replan_period),
-                                             ("knots", args.replan_knots),
-                                             ("time_budget_s", args.replan_budget),
-                                             ("clock", args.replan_clock),
-                                             ("latency_s", args.replan_latency),
-                                             ("iteration_cost_s", args.replan_iteration_cost),
-                                             ("world_margin_m", args.replan_margin),
-                                             ("rti_iterations", args.replan_rti),
-                                             ("estimate_wind", args.estimate_wind or None))
-             if value is not None}
+    values = {flag: getattr(args, flag[2:].replace("-", "_")) for _, flag in REPLAN_FLAGS}
+    values["--estimate-wind"] = values["--estimate-wind"] or None  # a switch: set or not
+    given = {name: values[flag] for name, flag in REPLAN_FLAGS if values[flag] is not None}
     if args.controller != "mpc":
         if given:
-            flag = {"period": "--replan-period", "knots": "--replan-knots",
-                    "time_budget_s": "--replan-budget", "estimate_wind": "--estimate-wind",
-                    "clock": "--replan-clock", "latency_s": "--replan-latency",
-                    "iteration_cost_s": "--replan-iteration-cost",
-                    "world_margin_m": "--replan-margin", "rti_iterations": "--replan-rti"}
-            raise InputError(f"{flag[next(iter(given))]} is for --controller mpc")
+            flag = dict(REPLAN_FLAGS)[next(iter(given))]
+            raise InputError(f"{flag} is for --controller mpc")
         return dict(controller=args.controller)
     from ..flight.replan import ReplanSettings
     return dict(controller="mpc", replan=ReplanSettings(**given))

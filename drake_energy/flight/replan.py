@@ -301,9 +301,10 @@ class Replanner:
         why = "" if ok else f"not converged: {plan.solver_status}"
         violation = solved.constraint_violation
         if (not ok and self.settings.rti_iterations is not None and violation is not None
-                and violation <= RTI_FEASIBILITY and "interrupted" not in plan.solver_status):
-            ok, why = True, ""  # a real-time iterate that keeps every row
-        elif not ok and self.settings.rti_iterations is not None:
-            why = (f"not feasible after {plan.iterations} real-time iterations: a row "
-                   f"violated by {violation:.3g} > {RTI_FEASIBILITY:g}")
+                and "interrupted" not in plan.solver_status):  # interrupted: as it says
+            if violation <= RTI_FEASIBILITY:
+                ok, why = True, ""  # a real-time iterate that keeps every row
+            else:
+                why = (f"not feasible after {plan.iterations} real-time iterations: a row "
+                       f"violated by {violation:.3g} > {RTI_FEASIBILITY:g}")
         return Replan(t, plan, ok, plan.iterations, seconds, why)

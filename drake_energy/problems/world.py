@@ -410,13 +410,10 @@ class _WorldTerm(Term):
                                    linear=self.linear)
 
     def widened(self, margin: float) -> "_WorldTerm":
-        """The term kept ``margin`` [m] further: a copy with the clearance (or the floor)
-        moved by it; the checks stay the original's."""
+        """The term kept ``margin`` [m] further: a copy with its clearance ``c`` grown by
+        it (the floor moves its height instead); the checks stay the original's."""
         term = copy.copy(self)
-        if isinstance(term, Floor):
-            term.floor = self.floor + margin
-        else:
-            term.c = self.c + margin
+        term.c = self.c + margin
         return term
 
     def _positions(self, flight, x) -> np.ndarray:
@@ -452,6 +449,11 @@ class Floor(_WorldTerm):
 
     name = "floor"
     linear = True
+
+    def widened(self, margin: float) -> "Floor":
+        term = copy.copy(self)
+        term.floor = self.floor + margin
+        return term
 
     def __init__(self, model, floor: float):
         self.floor = float(floor)

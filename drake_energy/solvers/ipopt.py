@@ -151,6 +151,12 @@ def _iteration_callback(nx: int, ng: int, np_: int, box: list):
     return Callback()
 
 
+def _violation(g, lbg, ubg) -> float:
+    """The largest violation of a constraint row by the values ``g`` (0: none)."""
+    g = np.asarray(g).ravel()
+    return float(np.max(np.maximum(lbg - g, 0.0) + np.maximum(g - ubg, 0.0), initial=0.0))
+
+
 def _watcher(progress, lbg, ubg):
     """The per-iteration function: stop when asked (``STOP``), report progress (iteration,
     objective, largest constraint violation, elapsed time [s]) to ``progress(stats)``,
@@ -165,9 +171,7 @@ def _watcher(progress, lbg, ubg):
             return True
         if progress is None:
             return False
-        g = np.asarray(g).ravel()
-        violation = float(np.max(np.maximum(lbg - g, 0.0) + np.maximum(g - ubg, 0.0),
-                                 initial=0.0))
+        violation = _violation(g, lbg, ubg)
         return bool(progress(dict(iteration=count[0], objective=f,
                                   constraint_violation=violation,
                                   elapsed_s=time.perf_counter() - start)))
@@ -232,9 +236,7 @@ def solve(prog: MathematicalProgram, s: SolverSettings, x0: np.ndarray,
     # back inside the program's bounds, as Drake's bounding boxes state them.
     x = np.clip(np.asarray(sol["x"]).ravel(), tr.lbx, tr.ubx)
     cost = float(sol["f"])
-    g = np.asarray(sol["g"]).ravel()
-    violation = float(np.max(np.maximum(lbg - g, 0.0) + np.maximum(g - ubg, 0.0),
-                             initial=0.0))
+    violation = _violation(sol["g"], lbg, ubg)
     result = _drake_result(prog, x, status, cost)
     return ProgramResult(result, solver="ipopt", status=f"{status.name} ({text})",
                          iterations=int(stats.get("iter_count", 0)), seconds=seconds,

@@ -275,45 +275,43 @@ class Transcription:
     def _interior_linear(self, what, lb, ub) -> None:
         """``add_interior_constraint`` of a linear ``what`` with fixed time steps: one
         sparse block of linear rows, in the knots' positions and velocities."""
-        fractions = tuple(self.interior_points or ())
-        if not fractions or self.interpolation != "first_order_hold":
+        axes = self._interior_axes()
+        if axes is None:
             return
-        from scipy.sparse import csc_matrix
-        m, mt, N = self.model, self.mt, self.options.knots
-        pos, vel = list(m.position), list(m.velocity)
-        d = len(pos)
+        pos, vel = axes
+        mt, N, d = self.mt, self.options.knots, len(pos)
         lb = np.atleast_1d(np.asarray(lb, float))
         ub = np.broadcast_to(np.asarray(ub, float), lb.shape)
         # what(p) = C p + f0, read off at the origin and the unit points
         f0 = np.array(what([0.0] * d), float)
         C = np.column_stack([np.array(what(list(np.eye(d)[i])), float) - f0
                              for i in range(d)])
-        variables, data, r_idx, c_idx, n_rows = [], [], [], [], 0
-        knot_columns: dict = {}  # knot -> the columns of its positions and velocities
-
-        def columns(k):
-            if k not in knot_columns:
-                z = mt.state(k)
-                knot_columns[k] = (len(variables), len(variables) + d)
-                variables.extend([z[i] for i in pos] + [z[i] for i in vel])
-            return knot_columns[k]
-
-        rr, cc = np.nonzero(C)
+        block = _SparseRows()
         for k in range(1, N - 1):
-            (p0, v0), (p1, v1) = columns(k), columns(k + 1)
-            hk = float(self.fixed_steps[k])
-            for s in fractions:
+            z0, z1, hk = mt.state(k), mt.state(k + 1), float(self.fixed_steps[k])
+            knots = ([z0[i] for i in pos], [z0[i] for i in vel], [z1[i] for i in pos],
+                     [z1[i] for i in vel])
+            for s in self.interior_points:
                 h00, h10, h01, h11 = self._hermite(s)
-                for first, weight in ((p0, h00), (v0, h10 * hk), (p1, h01), (v1, h11 * hk)):
-                    r_idx += list(n_rows + rr)
-                    c_idx += list(first + cc)
-                    data += list(weight * C[rr, cc])
-                n_rows += len(f0)
-        if n_rows:
-            A = csc_matrix((data, (r_idx, c_idx)), shape=(n_rows, len(variables)))
-            reps = n_rows // len(f0)
-            self.prog.AddLinearConstraint(A, np.tile(lb - f0, reps), np.tile(ub - f0, reps),
-                                          np.array(variables))
+                weights = (h00, h10 * hk, h01, h11 * hk)
+                for r in range(len(f0)):  # row r of C at p(s), over the four groups
+                    block.row([v for group in knots for v, c in zip(group, C[r]) if c],
+                              [w * c for w in weights for c in C[r] if c],
+                              lb[r] - f0[r], ub[r] - f0[r])
+        block.add_to(self.prog)
+
+    def _interior_axes(self):
+        """The (positions, velocities) state indices the interior points are made of, or
+        None where there are none (no interior points, or not the collocation's cubic);
+        refused where they are scaled (the Hermite is written in SI states)."""
+        if not self.interior_points or self.interpolation != "first_order_hold":
+            return None
+        pos, vel = list(self.model.position), list(self.model.velocity)
+        scale = self.state_scale()
+        if any(scale[i] != 1.0 for i in pos + vel):
+            raise InputError("interior path constraints need unscaled positions and "
+                             "velocities")
+        return pos, vel
 
     @staticmethod
     def _hermite(s: float) -> tuple:
@@ -327,14 +325,11 @@ class Transcription:
         if self._interior is not None:
             return self._interior
         self._interior = []
-        if not self.interior_points or self.interpolation != "first_order_hold":
+        axes = self._interior_axes()
+        if axes is None:
             return self._interior
-        m, mt, prog, N = self.model, self.mt, self.prog, self.options.knots
-        pos, vel = list(m.position), list(m.velocity)
-        scale = self.state_scale()
-        if any(scale[i] != 1.0 for i in pos + vel):
-            raise InputError("interior path constraints need unscaled positions and "
-                             "velocities")
+        pos, vel = axes
+        mt, prog, N = self.mt, self.prog, self.options.knots
         fixed, d, S = self.fixed_steps, len(pos), len(self.interior_points)
         for k in range(1, N - 1):  # not in the first interval: its start is given (as
             # the knots' "path" leaves out the start), maybe already inside a clearance
@@ -402,35 +397,21 @@ class Transcription:
         time steps are fixed; otherwise quadratic in (h_k, x_i, u_j), as Drake's
         QuadraticConstraint (evaluated in C++)."""
         mt, prog, fixed_h, coef = self.mt, self.prog, self.fixed_steps, list(coefficients)
-        n, scale = len(self.state_names), self.state_scale()  # SI -> scaled, per state
+        # SI -> scaled by ``state_scale`` (the rows repeat states, which scaled_values does
+        # not take; its division and this product differ in the last bit, and scenario 3's
+        # solve follows that bit: left as measured)
+        n, scale = len(self.state_names), self.state_scale()
         per = [scale[i] if i < n else 1.0 / E_REF for _, i, _ in rows]
         lows = np.asarray(lb, float) * per
         highs = np.asarray(ub, float) * per
         if fixed_h is not None:  # linear: all rows as one sparse block (one binding: a
             # binding per interval cost a 31-knot re-plan 4 ms in pydrake's conversions)
-            from scipy.sparse import csc_matrix
-            columns: dict = {}  # the variable's (kind, knot, index) -> its column
-            variables, data, r_idx, c_idx = [], [], [], []
-
-            def column(kind, k, idx):
-                key = (kind, k, idx)
-                if key not in columns:
-                    columns[key] = len(variables)
-                    variables.append((mt.state(k) if kind == "x" else mt.input(k))[idx])
-                return columns[key]
-
-            c = len(coef)
-            for r, (k, i, j) in enumerate(rows):
-                w0, a0, a1 = column("x", k, i), column("u", k, j), column("u", k + 1, j)
-                for q, (p0, p1) in enumerate(coef):
-                    row = r * c + q
-                    r_idx += [row, row, row]
-                    c_idx += [w0, a0, a1]
-                    data += [1.0, fixed_h[k] * p0, fixed_h[k] * p1]
-            if rows:
-                A = csc_matrix((data, (r_idx, c_idx)), shape=(c * len(rows), len(variables)))
-                prog.AddLinearConstraint(A, np.repeat(lows, c), np.repeat(highs, c),
-                                         np.array(variables))
+            block = _SparseRows()
+            for (k, i, j), lo, hi in zip(rows, lows, highs):
+                w0, a0, a1 = mt.state(k)[i], mt.input(k)[j], mt.input(k + 1)[j]
+                for p0, p1 in coef:
+                    block.row([w0, a0, a1], [1.0, fixed_h[k] * p0, fixed_h[k] * p1], lo, hi)
+            block.add_to(prog)
             return
         for (k, i, j), lo, hi in zip(rows, lows, highs):
             w0, a0, a1 = mt.state(k)[i], mt.input(k)[j], mt.input(k + 1)[j]
@@ -603,6 +584,39 @@ class Transcription:
         """Knot values in SI units as a (not yet verified) :class:`~drake_energy.Result`
         (``costates``: with the collocation's costates, from the multipliers)."""
         return _extract.extract(self, result, costates)
+
+
+class _SparseRows:
+    """Linear rows lb <= sum coef * variable <= ub gathered into one sparse
+    LinearConstraint (each variable one column, however many rows use it): one binding
+    where one per row or per interval cost a 31-knot re-plan milliseconds in pydrake's
+    conversions."""
+
+    def __init__(self):
+        self.columns: dict = {}  # variable id -> column
+        self.variables, self.data, self.rows, self.cols = [], [], [], []
+        self.lb, self.ub = [], []
+
+    def row(self, variables, coefficients, lb: float, ub: float) -> None:
+        r = len(self.lb)
+        for v, c in zip(variables, coefficients):
+            col = self.columns.setdefault(v.get_id(), len(self.variables))
+            if col == len(self.variables):
+                self.variables.append(v)
+            self.rows.append(r)
+            self.cols.append(col)
+            self.data.append(float(c))
+        self.lb.append(float(lb))
+        self.ub.append(float(ub))
+
+    def add_to(self, prog) -> None:
+        if not self.lb:
+            return
+        from scipy.sparse import csc_matrix
+        A = csc_matrix((self.data, (self.rows, self.cols)),
+                       shape=(len(self.lb), len(self.variables)))
+        prog.AddLinearConstraint(A, np.array(self.lb), np.array(self.ub),
+                                 np.array(self.variables))
 
 
 def _expressions(values) -> tuple:

@@ -2,6 +2,8 @@
 below, so nothing reaches back up the chain, and the verification imports no solver."""
 
 import ast
+import importlib
+import sys
 from pathlib import Path
 
 import pytest
@@ -223,3 +225,27 @@ def test_every_folder_says_what_it_may_import(folder):
     doc = ast.get_docstring(ast.parse((PACKAGE / folder / "__init__.py").read_text())) or ""
     first = doc.split("\n\n")[0]
     assert f"layer {LAYER[folder]}" in first, (folder, first)
+
+
+def _problem_path():
+    folder = str(PACKAGE.parent / "benchmarks")
+    if folder not in sys.path:
+        sys.path.insert(0, folder)
+    return importlib.import_module("problem_path")
+
+
+def test_the_problems_way_down_is_narrower_than_at_issue_39():
+    """benchmarks/problem_path.py follows the problem from ``solve()`` down: at the commit
+    issue 39 was filed against (8dfb92b) it passed 52 functions with 66 value returns; a
+    change that widens the way again past that fails here."""
+    m = _problem_path().measure(PACKAGE.parent)
+    assert m["stops"] < 52 and m["value_returns"] < 66, m
+
+
+def test_the_problem_path_walk_follows_a_call():
+    """The walk itself: a function that hands the problem on is followed, one that does not
+    is not (so the counts above can move)."""
+    names = _problem_path().measure(PACKAGE.parent)["names"]
+    assert "pipeline/planner.py:Planner.solve" in names
+    assert "problems/routing.py:route" in names  # reached through the guesses
+    assert not any(n.startswith("problems/routing.py:_search") for n in names)  # a query

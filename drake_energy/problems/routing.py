@@ -12,6 +12,8 @@ guess (:func:`drake_energy.transcription.guesses.routed_guess`).
 from __future__ import annotations
 
 import itertools
+from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -33,6 +35,35 @@ def _margin(terms, P: np.ndarray, margin: float) -> np.ndarray:
 SIDES = ("left", "right", "over", "under")
 
 
+@dataclass(frozen=True, eq=False)
+class _Query:
+    """What a route needs of a problem, read once at the module's doors (:func:`route`,
+    :func:`route_sides`, :func:`candidate_routes`): the world, the ends [m], the clearance
+    [m] and the model (the world's terms are built from them when a search needs them);
+    the search below sees only this."""
+
+    world: object
+    start: np.ndarray
+    goal: np.ndarray
+    clearance: float
+    model: object
+
+    @classmethod
+    def of(cls, problem) -> _Query:
+        from .world import clearance_of
+        return cls(problem.world, np.asarray(problem.start, float),
+                   np.asarray(problem.goal, float), clearance_of(problem), problem.model)
+
+    @cached_property
+    def terms(self) -> list:
+        return self.world.terms_for(self.model, self.clearance)
+
+    @property
+    def key(self) -> tuple:
+        return (id(self.world), tuple(map(float, self.start)), tuple(map(float, self.goal)),
+                self.clearance, self.model.name)
+
+
 class _Sided:
     """A wall of the route's own (no term of the problem): for each forced obstacle, the
     plane through its centre across the flight (start to goal), :data:`WALL_M` thick, is
@@ -42,10 +73,9 @@ class _Sided:
 
     name = "sides"
 
-    def __init__(self, problem, force: dict, thick: float):
-        start, goal = np.asarray(problem.start, float), np.asarray(problem.goal, float)
-        self.d = (goal - start) / max(np.linalg.norm(goal - start), 1e-9)
-        self.walls = [(problem.world.obstacles[j], side) for j, side in sorted(force.items())]
+    def __init__(self, q: _Query, force: dict, thick: float):
+        self.d = (q.goal - q.start) / max(np.linalg.norm(q.goal - q.start), 1e-9)
+        self.walls = [(q.world.obstacles[j], side) for j, side in sorted(force.items())]
         self.thick = thick
 
     def margins(self, P: np.ndarray) -> np.ndarray:
@@ -72,10 +102,8 @@ def _side_names(sep: np.ndarray, d: np.ndarray) -> np.ndarray:
                     np.where(b > 0, "over", "under"))
 
 
-def _sided(problem, force: dict) -> _Sided:
-    lo, hi = _extent(problem, np.asarray(problem.start, float), np.asarray(problem.goal, float))
-    h = _cell(lo, hi)
-    return _Sided(problem, force, WALL_CELLS * h)
+def _sided(q: _Query, force: dict) -> _Sided:
+    return _Sided(q, force, WALL_CELLS * _cell(*_extent(q)))
 
 
 WALL_CELLS = 2.5  # a forced side's wall is this many grid cells thick (none slips through)
@@ -105,25 +133,26 @@ _ROUTES = LRU(16)
 def route(problem, margin: float = ROUTE_MARGIN) -> list:
     """Corners [m] of a collision-free polyline from the problem's start to its goal (none
     when the straight line is clear); InputError when no route exists on the grid."""
-    key = (id(problem.world), tuple(map(float, problem.start)),
-           tuple(map(float, problem.goal)), _clearance(problem), float(margin),
-           problem.model.name)
-    (_, corners), _ = _ROUTES.get(key, lambda: (problem.world, _search(problem, margin)))
+    return _route(_Query.of(problem), margin)
+
+
+def _route(q: _Query, margin: float) -> list:
+    (_, corners), _ = _ROUTES.get((*q.key, float(margin)),
+                                  lambda: (q.world, _search(q, margin)))
     return [np.array(c) for c in corners]
 
 
-def _search(problem, margin: float, force: dict | None = None) -> list:
+def _search(q: _Query, margin: float, force: dict | None = None) -> list:
     """:func:`route` without its memory: the grid search (``force``: {obstacle index:
     side}, the sides the route must pass those obstacles on; see :func:`_sided`)."""
-    terms = world_terms(problem)
-    start, goal = np.asarray(problem.start, float), np.asarray(problem.goal, float)
-    if not problem.world.obstacles or (not force and segment_clear(terms, start, goal, margin)):
+    terms, start, goal = q.terms, q.start, q.goal
+    if not q.world.obstacles or (not force and segment_clear(terms, start, goal, margin)):
         return []
     if force:
-        terms = terms + [_sided(problem, force)]
+        terms = terms + [_sided(q, force)]
     best, score = None, np.inf
     for i, m in enumerate((margin, margin / 3, 0.0)):  # a narrow gap needs a smaller margin
-        path = _grid_path(problem, terms, start, goal, m)
+        path = _grid_path(q, terms, m)
         if path is not None:
             path = _shorten(terms, path, m)
             length = float(np.sum(np.linalg.norm(np.diff(path, axis=0), axis=1)))
@@ -132,25 +161,20 @@ def _search(problem, margin: float, force: dict | None = None) -> list:
     if best is not None:
         return best[1:-1]
     raise InputError("no collision-free route from the start to the goal keeps the "
-                     f"clearance ({_clearance(problem):g} m) from the obstacles: the goal is "
+                     f"clearance ({q.clearance:g} m) from the obstacles: the goal is "
                      "walled off (move an obstacle, lower --clearance or widen --geofence)")
 
 
-def _clearance(problem) -> float:
-    from .world import clearance_of
-    return clearance_of(problem)
-
-
-def _extent(problem, start, goal) -> tuple[np.ndarray, np.ndarray]:
+def _extent(q: _Query) -> tuple[np.ndarray, np.ndarray]:
     """The box the grid covers [m]: start, goal and every obstacle with room around it,
     inside the geofence and above the floor."""
-    c = _clearance(problem) + 1.0
-    pts = [start, goal]
-    for o in problem.world.obstacles:
+    c = q.clearance + 1.0
+    pts = [q.start, q.goal]
+    for o in q.world.obstacles:
         r = o.enclosing_radius
         pts += [np.asarray(o.centre) - r - c, np.asarray(o.centre) + r + c]
     lo, hi = np.min(pts, axis=0) - c, np.max(pts, axis=0) + c
-    w = problem.world
+    w = q.world
     if w.geofence is not None:
         g = np.asarray(w.geofence).reshape(-1, 2)
         lo, hi = np.maximum(lo, g[:, 0]), np.minimum(hi, g[:, 1])
@@ -170,25 +194,22 @@ def _cell(lo, hi) -> float:
 _GRIDS = LRU(4)
 
 
-def _grid(problem, terms, start, goal):
+def _grid(q: _Query):
     """The grid: its shape, cells (M, dim) [m], cell size [m], and each cell's least margin
     to the obstacles (their clearance kept) and to the other world terms [m]."""
-    key = (id(problem.world), tuple(map(float, start)), tuple(map(float, goal)),
-           _clearance(problem), problem.model.name)
-    (_, grid), _ = _GRIDS.get(key, lambda: (problem.world,
-                                            _make_grid(problem, terms, start, goal)))
+    (_, grid), _ = _GRIDS.get(q.key, lambda: (q.world, _make_grid(q)))
     return grid
 
 
-def _make_grid(problem, terms, start, goal):
-    lo, hi = _extent(problem, start, goal)
-    dim = len(start)
+def _make_grid(q: _Query):
+    lo, hi = _extent(q)
+    dim = len(q.start)
     h = _cell(lo, hi)
     shape = tuple(int(np.ceil((hi[i] - lo[i]) / h)) + 1 for i in range(dim))
     axes = [lo[i] + h * np.arange(shape[i]) for i in range(dim)]
     cells = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, dim)
     inf = np.full(len(cells), np.inf)
-    world = [t for t in terms if t.name != "sides"]
+    world = q.terms
     obstacles = np.min([t.margins(cells).min(axis=1) for t in world if t.name == "obstacles"]
                        or [inf], axis=0)
     others = np.min([t.margins(cells).min(axis=1) for t in world if t.name != "obstacles"]
@@ -196,12 +217,14 @@ def _make_grid(problem, terms, start, goal):
     return shape, cells, h, obstacles, others
 
 
-def _grid_path(problem, terms, start, goal, margin: float):
-    """The shortest path (points [m]) over free grid cells, or None."""
+def _grid_path(q: _Query, terms, margin: float):
+    """The shortest path (points [m]) over free grid cells, or None (``terms``: the world's
+    and the forced sides' walls)."""
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import dijkstra
+    start, goal = q.start, q.goal
     dim = len(start)
-    shape, cells, h, obstacles, others = _grid(problem, terms, start, goal)
+    shape, cells, h, obstacles, others = _grid(q)
     free = (obstacles - margin >= 0.0) & (others >= 0.0)
     for t in terms:
         if t.name == "sides":  # a forced side's wall (the same for every margin)
@@ -265,14 +288,17 @@ NEAR_M = 1.0  # an obstacle the route passes within this of its clearance [m] is
 def route_sides(problem, corners) -> list:
     """Which way round each obstacle the polyline start -> corners -> goal goes
     (:func:`~drake_energy.problems.world.passing_sides`)."""
+    return _route_sides(_Query.of(problem), corners)
+
+
+def _route_sides(q: _Query, corners) -> list:
     from .world import passing_sides
-    P = _polyline(problem, corners)
-    return passing_sides(P, problem.world.obstacles, problem.start, problem.goal)
+    return passing_sides(_polyline(q, corners), q.world.obstacles, q.start, q.goal)
 
 
-def _polyline(problem, corners, step: float = 0.05) -> np.ndarray:
+def _polyline(q: _Query, corners, step: float = 0.05) -> np.ndarray:
     """The route's points [m] every ``step`` [m] or less."""
-    pts = np.array([problem.start, *corners, problem.goal], float)
+    pts = np.array([q.start, *corners, q.goal], float)
     out = [pts[:1]]
     for a, b in zip(pts[:-1], pts[1:]):
         n = max(2, int(np.ceil(np.linalg.norm(b - a) / step)) + 1)
@@ -280,8 +306,8 @@ def _polyline(problem, corners, step: float = 0.05) -> np.ndarray:
     return np.concatenate(out)
 
 
-def _length(problem, corners) -> float:
-    pts = np.array([problem.start, *corners, problem.goal], float)
+def _length(q: _Query, corners) -> float:
+    pts = np.array([q.start, *corners, q.goal], float)
     return float(np.sum(np.linalg.norm(np.diff(pts, axis=0), axis=1)))
 
 
@@ -296,59 +322,58 @@ def candidate_routes(problem, n: int, margin: float = ROUTE_MARGIN) -> list[dict
     sides differ from every route kept; the shortest of them first (ties: by the sides'
     names), but a mirror image of a route before it (:func:`_mirrors`, ``mirror_of``) after
     the others, so the same world gives the same list."""
-    first = route(problem, margin)
-    sides = route_sides(problem, first)
+    q = _Query.of(problem)
+    first = _route(q, margin)
+    sides = _route_sides(q, first)
     out = [dict(corners=[list(map(float, c)) for c in first], sides=sides,
-                length_m=_length(problem, first), forced=None, mirror_of=None)]
-    obstacles = problem.world.obstacles
+                length_m=_length(q, first), forced=None, mirror_of=None)]
+    obstacles = q.world.obstacles
     if n <= 1 or not obstacles:
         return out
-    P = _polyline(problem, first)
-    c = _clearance(problem)
-    near = [j for j, o in enumerate(obstacles) if o.distance(P).min() - c <= NEAR_M]
-    choices = ("over", "under") if len(problem.start) == 2 else SIDES
+    P = _polyline(q, first)
+    near = [j for j, o in enumerate(obstacles) if o.distance(P).min() - q.clearance <= NEAR_M]
+    choices = ("over", "under") if len(q.start) == 2 else SIDES
     seen, alternatives = {tuple(sides)}, []
     for j in near:
         for side in choices:
             if side == sides[j]:
                 continue
             try:
-                corners = _search(problem, margin, {j: side})
+                corners = _search(q, margin, {j: side})
             except InputError:  # no route round that side (under a pole in the floor)
                 continue
-            got = route_sides(problem, corners)
+            got = _route_sides(q, corners)
             if got[j] != side or tuple(got) in seen:
                 continue
             seen.add(tuple(got))
             alternatives.append(dict(corners=[list(map(float, c)) for c in corners],
-                                     sides=got, length_m=_length(problem, corners),
+                                     sides=got, length_m=_length(q, corners),
                                      forced=f"{side} of obstacle {j + 1}"))
     kept = [out[0]]
     for a in sorted(alternatives, key=lambda a: (round(a["length_m"], 9), " ".join(a["sides"]))):
         a["mirror_of"] = next((k + 1 for k, b in enumerate(kept)
-                               if _mirrors(problem, a["corners"], b["corners"])), None)
+                               if _mirrors(q, a["corners"], b["corners"])), None)
         kept.append(a)
     rest = sorted(kept[1:], key=lambda a: a["mirror_of"] is not None)  # stable: by length
     return out + rest[:n - 1]
 
 
-def _mirrors(problem, a, b) -> bool:
+def _mirrors(q: _Query, a, b) -> bool:
     """Whether route ``a`` is route ``b`` reflected in the vertical plane through the start
     and the goal (to within two grid cells): in a world symmetric about that plane the two
     cost the same but for the rotors' spins (the poles: 0.09 %), so a mirror is solved
     last.  Planar routes have no mirror."""
-    if len(problem.start) != 3:
+    if len(q.start) != 3:
         return False
-    s, g = np.asarray(problem.start, float), np.asarray(problem.goal, float)
+    s, g = q.start, q.goal
     d = (g - s) / max(np.linalg.norm(g - s), 1e-9)
     left = np.cross([0.0, 0.0, 1.0], d)
     if np.linalg.norm(left) < 1e-9:
         return False
     left /= np.linalg.norm(left)
-    A, B = _polyline(problem, a), _polyline(problem, b)
+    A, B = _polyline(q, a), _polyline(q, b)
     A = A - 2 * np.outer((A - s) @ left, left)
-    lo, hi = _extent(problem, s, g)
-    tol = 2 * _cell(lo, hi)
+    tol = 2 * _cell(*_extent(q))
 
     def one_way(P, Q):
         return max(np.linalg.norm(Q - p, axis=1).min() for p in P[::4])

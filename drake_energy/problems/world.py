@@ -82,7 +82,11 @@ class World:
     def terms(self, problem) -> list:
         """The world's terms for ``problem``, in its model's positions, keeping its
         clearance (:func:`clearance_of`)."""
-        model, clearance, out = problem.model, clearance_of(problem), []
+        return self.terms_for(problem.model, clearance_of(problem))
+
+    def terms_for(self, model, clearance: float) -> list:
+        """The world's terms in ``model``'s positions, keeping ``clearance`` [m]."""
+        out = []
         if self.floor is not None:
             out.append(Floor(model, self.floor))
         if self.geofence is not None:

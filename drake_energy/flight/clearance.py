@@ -34,7 +34,8 @@ def _airborne(P: np.ndarray, floor: float) -> np.ndarray:
 
 def flown_clearance(problem: dict, vehicle, model, t, x, tol: float = WORLD_TOL_M) -> dict:
     """Report fields of the flown path ``x`` (N, n_x) at times ``t`` (N,) in the world of
-    ``problem`` (a result's problem dict; no world or an empty one: {}).  The floor counts
+    ``problem`` (a result's problem dict, or that problem read back; no world or an empty
+    one: {}).  The floor counts
     while airborne (:func:`_airborne`); the sink on the ground at take-off and landing is
     reported as ``flown_floor_sink_on_ground_m``.  Per term
     ``flown_<term>_min_margin_m``, ``flown_<term>_closest`` (label) and
@@ -43,9 +44,14 @@ def flown_clearance(problem: dict, vehicle, model, t, x, tol: float = WORLD_TOL_
     ``flown_required_clearance_m``; ``flown_world_kept`` and ``flown_world_breach`` (one
     line, or None).  ``vehicle``: the planned one (its radius sets the default
     clearance)."""
-    if not problem.get("world") or World.from_dict(problem["world"]).is_empty:
-        return {}
-    planned = Problem.from_dict(problem, vehicle=vehicle)  # the world's terms need it
+    if not isinstance(problem, dict):  # read back already (a Problem or a PlanarProblem)
+        planned = problem
+        if planned.world.is_empty:
+            return {}
+    else:
+        if not problem.get("world") or World.from_dict(problem["world"]).is_empty:
+            return {}
+        planned = Problem.from_dict(problem, vehicle=vehicle)  # the world's terms need it
     world = planned.world
     t, P = np.asarray(t, float), np.asarray(x, float)[:, list(model.position)]
     fields, breaches = {}, []

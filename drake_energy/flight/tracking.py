@@ -70,6 +70,16 @@ def planned_vehicle(result: Result, vehicle=None):
     preset), or ``vehicle`` (a preset name, a file path or a vehicle), each with the
     result's mass, rotor-speed limit, drag and wind; its rotor-acceleration limit is the
     problem's."""
+    return _planned(planned_problem(result, vehicle))
+
+
+def _planned(problem: Problem):
+    return problem.vehicle.with_limits(max_rotor_accel=problem.rotor_accel_limit)
+
+
+def planned_problem(result: Result, vehicle=None) -> Problem:
+    """The problem a result was planned for, read back once (:meth:`Problem.from_dict`)
+    with its vehicle as :func:`planned_vehicle` chooses it."""
     p = result.problem
     if vehicle is None and not p.get("vehicle_params"):  # written before the vehicle by value
         vehicle = p.get("vehicle") or result.vehicle
@@ -80,8 +90,7 @@ def planned_vehicle(result: Result, vehicle=None):
             raise InputError(f"{e}; this result was planned for "
                              f"'{p.get('vehicle') or result.vehicle}': pass its vehicle file "
                              "with --vehicle") from None
-    problem = Problem.from_dict(p, None if vehicle is None else described_vehicle(p, vehicle))
-    return problem.vehicle.with_limits(max_rotor_accel=problem.rotor_accel_limit)
+    return Problem.from_dict(p, None if vehicle is None else described_vehicle(p, vehicle))
 
 
 def _plan(result: Result, model, hold: float = 0.0):
@@ -226,7 +235,8 @@ def track(result: Result, disturbance: Disturbance = Disturbance(), *, vehicle=N
     if not result.success and result.solver_converged is False:
         raise InputError("this result did not converge; there is no optimum to track")
     start = time.perf_counter()
-    planned = planned_vehicle(result, vehicle)
+    problem = planned_problem(result, vehicle)  # read back once: the vehicle and the world
+    planned = _planned(problem)
     model = model_of(planned)
     X, _ = _plan(result, model)  # refuses results without the model's states (OCP-II)
     flown = disturbance.flown(planned).with_limits(w_max=w_max,
@@ -247,7 +257,7 @@ def track(result: Result, disturbance: Disturbance = Disturbance(), *, vehicle=N
                   max(2, int(round(t_max * rate_hz)) + 1), disturbance=disturbance,
                   accel=flown.max_rotor_accel, accuracy=accuracy,
                   until=system.end_time if controller == "mpc" else None)
-    flight = _report(result, X, (model, planned, flown), disturbance, log,
+    flight = _report(result, problem, X, (model, planned, flown), disturbance, log,
                      time.perf_counter() - start, end_tol, tube)
     flight.extra["controller"] = controller
     if controller == "mpc":
@@ -271,8 +281,9 @@ def _measure_to_plan_in_force(flight: Result, mpc, model) -> None:
     e["tracking_error_reference"] = "the plan in force (the adopted re-plan)"
 
 
-def _report(result, X, vehicles, disturbance, log, seconds, end_tol, tube=TUBE_M):
-    """The flown flight as a Result with the tracking report; ``X`` the planned states,
+def _report(result, problem, X, vehicles, disturbance, log, seconds, end_tol, tube=TUBE_M):
+    """The flown flight as a Result with the tracking report; ``problem`` the plan's (read
+    back), ``X`` the planned states,
     ``vehicles`` (model, planned, flown), ``log`` the harness's time series."""
     model, planned, flown = vehicles
     ts, x, energy, u, cmds = log.t, log.x, log.energy, log.applied, log.command
@@ -297,7 +308,7 @@ def _report(result, X, vehicles, disturbance, log, seconds, end_tol, tube=TUBE_M
         plan_riding_limit_share=limit_share(result, flown.w_max, flown.max_rotor_accel),
         disturbance=dataclasses.asdict(disturbance), flown_mass_kg=float(flown.m),
         tracking_error_m=tracking.tolist(), planned=result.to_dict())
-    report.update(flown_clearance(result.problem, planned, model, ts, x))
+    report.update(flown_clearance(problem, planned, model, ts, x))
     dense = np.linspace(X.start_time(), X.end_time(), max(2001, 20 * len(result.t)))
     report.update(flown_tube(X.vector_values(dense)[pos].T, ts, x[:, pos], tube))
     breach = "; ".join(b for b in (report.get("flown_world_breach"),

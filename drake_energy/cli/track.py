@@ -20,6 +20,28 @@ DESCRIPTION = ("Track the planned trajectory with a time-varying LQR (the Riccat
                "tracks the latest plan.")
 
 
+# the re-plans' numeric options: flag, type, metavar, help (after "--controller mpc: ")
+REPLAN_OPTIONS = (
+    ("--replan-period", float, "S", "seconds of flight between re-plans (default 0.5)"),
+    ("--replan-knots", int, "N", "knots of each re-plan (default 31)"),
+    ("--replan-budget", float, "S",
+     "the delay a re-plan may take [s] (default and at most: the period), in simulated time "
+     "unless --replan-clock wall; a re-plan is adopted iff it converged within it, and flown "
+     "from its delay on; else the last plan is kept, counted"),
+    ("--replan-latency", float, "S",
+     "simulated clock: a re-plan's fixed delay [s] (default 0.025)"),
+    ("--replan-iteration-cost", float, "S",
+     "simulated clock: delay per IPOPT iteration [s] (default 0.005)"),
+    ("--replan-margin", float, "M",
+     "each re-plan keeps the floor, geofence walls and obstacles' clearance this much further "
+     "than the plan [m] (default 0.02: room for the tracking; the flight is checked against "
+     "the plan's own world)"),
+    ("--replan-rti", int, "N",
+     "real-time iterations: at most N IPOPT iterations per re-plan, its last iterate adopted "
+     "when it keeps every constraint (default: solve each re-plan to its tolerance)"),
+)
+
+
 def add_arguments(p) -> None:
     """The ``track`` command's arguments."""
     p.add_argument("result", help="result JSON written by solve --out")
@@ -34,35 +56,13 @@ def add_arguments(p) -> None:
                    help="tvlqr: track the plan; mpc: re-plan the rest of the flight from the "
                         "measured state every --replan-period s (minimum energy to the plan's "
                         "end time, warm-started, one built solver) and track the latest plan")
-    p.add_argument("--replan-period", type=float, metavar="S",
-                   help="--controller mpc: seconds of flight between re-plans (default 0.5)")
-    p.add_argument("--replan-knots", type=int, metavar="N",
-                   help="--controller mpc: knots of each re-plan (default 31)")
-    p.add_argument("--replan-budget", type=float, metavar="S",
-                   help="--controller mpc: the delay a re-plan may take [s] (default and at "
-                        "most: the period), in simulated time unless --replan-clock wall; a "
-                        "re-plan is adopted iff it converged within it, and flown from its "
-                        "delay on; else the last plan is kept, counted")
+    for flag, kind, metavar, text in REPLAN_OPTIONS:
+        p.add_argument(flag, type=kind, metavar=metavar, help="--controller mpc: " + text)
     p.add_argument("--replan-clock", choices=("simulated", "wall"),
                    help="--controller mpc: a re-plan's delay is simulated (default: "
                         "--replan-latency + iterations x --replan-iteration-cost, the same "
                         "flight on any machine) or its measured wall time (real-time use; "
                         "the flight then depends on the machine's load)")
-    p.add_argument("--replan-latency", type=float, metavar="S",
-                   help="--controller mpc, simulated clock: a re-plan's fixed delay [s] "
-                        "(default 0.025)")
-    p.add_argument("--replan-iteration-cost", type=float, metavar="S",
-                   help="--controller mpc, simulated clock: delay per IPOPT iteration [s] "
-                        "(default 0.005)")
-    p.add_argument("--replan-margin", type=float, metavar="M",
-                   help="--controller mpc: each re-plan keeps the floor, geofence walls and "
-                        "obstacles' clearance this much further than the plan [m] (default "
-                        "0.02: room for the tracking; the flight is checked against the "
-                        "plan's own world)")
-    p.add_argument("--replan-rti", type=int, metavar="N",
-                   help="--controller mpc: real-time iterations: at most N IPOPT iterations "
-                        "per re-plan, its last iterate adopted when it keeps every constraint "
-                        "(default: solve each re-plan to its tolerance)")
     p.add_argument("--estimate-wind", action="store_true",
                    help="--controller mpc: estimate a constant wind from the last period's "
                         "acceleration residual and re-plan in it (3D; the vehicle's reference "

@@ -43,6 +43,7 @@ class RouteJob:
     corners: tuple
     screen: bool = False  # the cheap unverified solve on SCREEN_KNOTS knots
     progress: object = None  # the solver's per-iteration hook (only in the calling process)
+    deadline: float | None = None  # the command's --time-limit end, time.monotonic()'s clock
 
 
 def run_route_job(job: RouteJob) -> dict:
@@ -53,6 +54,8 @@ def run_route_job(job: RouteJob) -> dict:
     if job.screen:
         options = replace(options, knots=SCREEN_KNOTS, max_knots=SCREEN_KNOTS, mesh=None,
                           coarse_knots=0)
+    if job.deadline is not None:  # what is left of the command's wall budget, here
+        options = replace(options, time_limit_s=max(job.deadline - time.monotonic(), 1e-3))
     try:
         r = Planner(job.problem, options, tolerances=job.tolerances,
                     progress=job.progress).solve(verify=not job.screen)
@@ -68,13 +71,21 @@ def solve_routes(problem, options, *, routes: int, tolerances=None, workers: int
     listed in ``extra["route_candidates"]`` and the choice in ``extra["route_choice"]``.
     ``routes = 1``, a flight with waypoints or without obstacles: one
     :func:`~drake_energy.pipeline.solve`, as ever (with ``progress``, the solver's
-    per-iteration hook: the candidates' solves in other processes have none)."""
+    per-iteration hook: the candidates' solves in other processes have none).
+
+    The options' budgets are the whole choice's: ``time_limit_s`` ends every candidate's
+    solves at the same moment (the screens and the solves on the asked mesh alike), and
+    ``iteration_budget`` is shared out (each screen an equal part, then the candidates
+    solved on the asked mesh equal parts of what the screens left), so that the choice
+    spends no more in all; ``extra["iterations_total"]`` is what it spent."""
+    from ..core.session import Budget
     from ..pipeline import solve
     from ..problems.routing import candidate_routes
     from .sweep import parallel_map
     if not isinstance(routes, int) or isinstance(routes, bool) or routes < 1:
         raise InputError(f"--routes must be an integer >= 1, got {routes!r}")
     start = time.perf_counter()
+    budget = Budget(options.iteration_budget, options.time_limit_s)
     # waypoints fix the guess's path (and often the sides): one solve, as without obstacles
     found = candidate_routes(problem, routes) if problem.world.obstacles and not problem.via \
         else []
@@ -87,16 +98,20 @@ def solve_routes(problem, options, *, routes: int, tolerances=None, workers: int
         return result
     if workers is not None and workers < 1:
         raise InputError(f"--workers must be >= 1, got {workers}")
-    jobs = [RouteJob(problem, options, tolerances,
-                     tuple(tuple(c) for c in cand["corners"])) for cand in found]
+    jobs = [RouteJob(problem, options, tolerances, tuple(tuple(c) for c in cand["corners"]),
+                     deadline=budget.deadline) for cand in found]
     n_workers = workers or min(len(jobs), _cpus())
     screens = [None] * len(jobs)
     if options.knots > SCREEN_KNOTS:
         with stage(f"screening {len(jobs)} candidate routes on {SCREEN_KNOTS} knots"):
             screens = [_result_of(row) for row in parallel_map(
-                run_route_job, [replace(j, screen=True) for j in jobs], workers=n_workers,
+                run_route_job, [replace(j, screen=True, options=_share(budget, j.options,
+                                                                       len(jobs)))
+                                for j in jobs], workers=n_workers,
                 dask_scheduler=dask_scheduler)]
+        budget.spend(sum(_spent(r) for r in screens))
     full = sorted(_screened(screens))
+    jobs = [replace(j, options=_share(budget, j.options, len(full))) for j in jobs]
     rows: list = [dict(error=None)] * len(jobs)
     if any(r is not None for r in screens):
         note("screened on {} knots: {}; solving {} on {} knots".format(
@@ -127,6 +142,13 @@ def solve_routes(problem, options, *, routes: int, tolerances=None, workers: int
     if best is None:
         raise InputError(next(row["error"] for row in rows if row.get("error")) or
                          "no candidate route was solved")
+    budget.spend(sum(_spent(r) for r in results))
+    best.extra.update(iterations_total=budget.spent, solves=sum(
+        r.extra.get("solves", 1) for r in (*screens, *results) if r is not None))
+    if budget.iterations is not None:
+        best.extra["iteration_budget"] = budget.iterations
+    if budget.reached is not None and not best.success:
+        best.extra["budget_reached"] = budget.reached
     best.extra["route_candidates"] = entries
     best.extra["route_choice"] = dict(candidates=len(found), chosen=chosen + 1,
                                       wall_time_s=float(time.perf_counter() - start),
@@ -134,6 +156,20 @@ def solve_routes(problem, options, *, routes: int, tolerances=None, workers: int
                                       screen_knots=SCREEN_KNOTS, screen_margin=SCREEN_MARGIN,
                                       solved=len(full))
     return best
+
+
+def _share(budget, options, parts: int):
+    """``options`` with an equal part of what is left of ``budget``'s iterations (None: no
+    total)."""
+    left = budget.remaining_iterations()
+    return options if left is None else replace(options, iteration_budget=left // parts)
+
+
+def _spent(r) -> int:
+    """The iterations a candidate's session spent in all (0: no result)."""
+    if r is None:
+        return 0
+    return int(r.extra.get("iterations_total", r.iterations or 0))
 
 
 def _result_of(row: dict):

@@ -38,14 +38,15 @@ def build_problem(args):
             raise InputError("--attitude quaternion flies in still air without drag; "
                              "leave out --drag and --wind")
         vehicle = with_quaternion(vehicle)
-    if args.max_iter < 1:
+    if args.max_iter is not None and args.max_iter < 1:
         raise InputError(f"--max-iter must be a positive integer, got {args.max_iter}")
     if args.time_limit is not None and not args.time_limit > 0:
         raise InputError(f"--time-limit must be a positive number of seconds, got "
                          f"{args.time_limit}")
     chosen = chosen_method(args)
     options = SolveOptions(knots=args.knots, method=chosen.transcription, solver=args.solver,
-                           max_iterations=args.max_iter, time_limit_s=args.time_limit,
+                           max_iterations=args.max_iter or SolveOptions.max_iterations,
+                           iteration_budget=args.max_iter, time_limit_s=args.time_limit,
                            print_level=5 if args.verbose else 0,
                            max_knots=max(args.knots, DEFAULT_MAX_KNOTS) if
                            args.max_knots is None else args.max_knots)

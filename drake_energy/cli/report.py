@@ -17,9 +17,13 @@ def summary(result) -> str:
         f"{result.solver_status}, {_iterations(result)}{_passes_note(result)}, "
         f"{result.solve_time_s:.2f} s ({result.knots} knots, {result.method})",
     ]
-    if result.stopped_by_time:
+    if result.stopped_by_time or result.extra.get("budget_reached") == "time":
         lines.append("stopped by time the wall-clock budget (--time-limit) ended the solve before "
                      "it converged: this outcome is the machine's load, not the problem's")
+    if result.extra.get("budget_reached") == "iterations":
+        n, k = result.extra["iterations_total"], result.extra.get("solves", 1)
+        lines.append(f"limit reached  the iteration cap (--max-iter) is spent: {n} iterations "
+                     f"over {k} solve{'s' if k != 1 else ''}, before a verified result")
     mesh = result.extra.get("mesh_history")
     if mesh:
         lines.append(
@@ -210,10 +214,18 @@ def route_lines(result) -> list:
 
 
 def _iterations(result) -> str:
-    """"N iterations", or what the solver did not say (SNOPT reports none)."""
+    """"N iterations", or what the solver did not say (SNOPT reports none); under a cap
+    (--max-iter, --time-limit) with the total over every solve of the command when it
+    ran more than this one."""
     if result.iterations is None:
         return "iterations not reported by the solver"
-    return f"{result.iterations} iterations"
+    extra = getattr(result, "extra", None) or {}
+    total, solves = extra.get("iterations_total"), extra.get("solves", 1)
+    capped = "iteration_budget" in extra or extra.get("budget_reached")
+    if total is None or not capped or (solves <= 1 and total == result.iterations):
+        return f"{result.iterations} iterations"
+    return (f"{result.iterations} iterations ({total} in all over {solves} "
+            f"solve{'s' if solves != 1 else ''})")
 
 
 COSTATE_TOL = 0.05  # collocation costates vs the RK4 adjoint, relative (2 % at 401 knots)

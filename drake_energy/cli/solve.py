@@ -194,10 +194,15 @@ def _add_studies(p) -> None:
 
 def _add_run(p) -> None:
     """The solver's caps and log, and the result file."""
-    p.add_argument("--max-iter", type=int, default=3000,
-                   help="cap on the solver's iterations per solve")
+    p.add_argument("--max-iter", type=int, metavar="N",
+                   help="cap on the solver's iterations in all: every solve the command "
+                        "runs (retries, coarse meshes, refinement, candidate routes) "
+                        "spends from the N (default: 3000 per solve, no total)")
     p.add_argument("--time-limit", type=float, metavar="S",
-                   help="cap on the wall time of each solve [s] (default: none)")
+                   help="the command's wall-time budget [s]: every solve it runs "
+                        "(retries, coarse meshes, refinement, screens, candidate routes) "
+                        "gets what is left of it; a result it stops is not a success "
+                        "(default: none, results never depend on the clock)")
     p.add_argument("--verbose", action="store_true",
                    help="print the program's units (the scaling) and stream the solver's "
                         "iteration log (IPOPT's) to stderr")
@@ -407,7 +412,10 @@ def _why_failed(problem, result) -> str:
     checks = result.verification.get("checks", {})
     if result.extra.get("interrupted"):
         why = "interrupted (Ctrl-C): the last iterate is kept, unverified"
-    elif result.stopped_by_time:
+    elif result.extra.get("budget_reached") == "iterations":
+        why = (f"the iteration limit was reached (--max-iter): {_spent(result)} (status "
+               f"{result.solver_status}); raise --max-iter or drop it")
+    elif result.stopped_by_time or result.extra.get("budget_reached") == "time":
         why = (f"stopped by time: the wall-clock budget --time-limit ended the solve before it "
                f"converged (status {result.solver_status}); raise --time-limit or drop it")
     elif converged and checks.get("motor_voltage") is False:
@@ -429,6 +437,12 @@ def _why_failed(problem, result) -> str:
         why += (f"; the energy budget {problem.time.energy_J:g} J may be infeasible for "
                 "this goal (try --free-time to see the least energy it needs)")
     return why
+
+
+def _spent(result) -> str:
+    """"N iterations over K solves": what the command's solves spent in all."""
+    n, k = result.extra.get("iterations_total", result.iterations), result.extra.get("solves", 1)
+    return f"{n} iterations over {k} solve{'s' if k != 1 else ''}"
 
 
 def _out_of_reach(problem, result) -> str:

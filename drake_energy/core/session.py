@@ -1,4 +1,4 @@
-"""A planning session's cancel token, and the registry of the tokens running in the process.
+"""A planning session's cancel token and its budget, and the registry of the running tokens.
 
 A :class:`CancelToken` belongs to one session (a planner and the solves it runs): its
 :meth:`~CancelToken.cancel` stops that session's running IPOPT after its current iteration
@@ -9,7 +9,9 @@ line's one process-wide action: Ctrl-C cancels every token running (:func:`cance
 from __future__ import annotations
 
 import threading
+import time
 from contextlib import contextmanager
+from dataclasses import replace
 
 _RUNNING: dict = {}  # token -> how many runs of it are under way (the registry)
 _LOCK = threading.Lock()
@@ -92,3 +94,57 @@ def solving() -> bool:
 def interrupted() -> bool:
     """Whether a running token that interrupts was cancelled (see :class:`CancelToken`)."""
     return any(t.interrupts and t.cancelled for t in running())
+
+
+class Budget:
+    """What a session may spend over all its solves (retries, coarse meshes, the ladder,
+    the mesh refinement, nested solves): ``iterations`` solver iterations in all (None: no
+    total, only each solve's own cap) and ``seconds`` of wall time from the budget's
+    creation (None: none; the user's ``--time-limit``, the only clock a result may depend
+    on).  ``deadline``: the end on ``time.monotonic()``'s clock instead of ``seconds`` (a
+    route candidate's worker shares its command's end: the clock is the host's, the same
+    in every process).  :meth:`limit` caps a solve's options at what is left;
+    :meth:`spend` counts a solve's iterations; :attr:`reached` names the budget spent."""
+
+    def __init__(self, iterations: int | None = None, seconds: float | None = None, *,
+                 deadline: float | None = None):
+        self.iterations = iterations
+        self.deadline = (deadline if deadline is not None else
+                         None if seconds is None else time.monotonic() + float(seconds))
+        self.spent, self.solves = 0, 0
+        self.each: list = []  # each solve's iterations, in the order they ran
+        self._lock = threading.Lock()
+
+    def remaining_iterations(self) -> int | None:
+        return None if self.iterations is None else max(0, self.iterations - self.spent)
+
+    def remaining_s(self) -> float | None:
+        return None if self.deadline is None else max(0.0, self.deadline - time.monotonic())
+
+    @property
+    def reached(self) -> str | None:
+        """"iterations" or "time" once that budget is spent, else None."""
+        if self.remaining_iterations() == 0:
+            return "iterations"
+        if self.remaining_s() == 0.0:
+            return "time"
+        return None
+
+    def limit(self, options):
+        """``options`` (a SolveOptions) with its iteration cap and wall time at most what is
+        left (a spent budget: 0 iterations, 1 ms, so that the solver returns its start
+        with the limit's status)."""
+        changes = {}
+        n = self.remaining_iterations()
+        if n is not None and n < options.max_iterations:
+            changes["max_iterations"] = n
+        s = self.remaining_s()
+        if s is not None:
+            changes["time_limit_s"] = max(s, 1e-3)
+        return replace(options, **changes) if changes else options
+
+    def spend(self, iterations) -> None:
+        with self._lock:
+            self.spent += int(iterations or 0)
+            self.solves += 1
+            self.each.append(int(iterations or 0))

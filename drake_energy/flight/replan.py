@@ -30,6 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..core.errors import InputError
+from ..core.session import Budget
 from ..models import model_of
 from ..problems import PlanarProblem, Problem
 from ..problems.modes import described_mode
@@ -315,6 +316,8 @@ class Replanner:
         xs = xs[:, :problem.model.n_x]
         xs[0] = problem.x_start
         tr.set_initial_guess(ts, xs, us)
+        # each re-plan has the whole budget (its wall time, --replan-clock wall) to itself
+        self.planner.budget = Budget(None, options.time_limit_s)
         solved = self.planner.run(tr)
         plan = tr.extract(solved, costates=False)  # a re-plan's costates: not used
         seconds = time.perf_counter() - start

@@ -11,7 +11,7 @@ from dataclasses import replace
 import numpy as np
 
 from ..core.progress import stage
-from ..core.session import CancelToken
+from ..core.session import Budget, CancelToken
 from ..outputs.results import Result
 from ..problems import PlanarProblem, Problem
 from ..transcription import SolveOptions, cruise_mesh, waypoint_mesh
@@ -42,7 +42,11 @@ class Planner:
     program it had), ``solved`` (the last ``ProgramResult``, whose ``multipliers`` warm a
     next solve of the same structure), ``interior_points`` (fractions of every interval
     where the world's terms hold too; () none) and ``world_margin`` (how much more [m] they
-    keep; 0), the last two the ``Transcription``'s arguments.  :meth:`solve` runs the pipeline;
+    keep; 0), the last two the ``Transcription``'s arguments; ``budget`` (a
+    :class:`~drake_energy.core.session.Budget`: the iterations and wall time all the
+    session's solves share, from ``options.iteration_budget`` and ``options.time_limit_s``;
+    nested solves spend from it too; each :meth:`solve` of a planner made without one starts
+    a fresh one).  :meth:`solve` runs the pipeline;
     :meth:`run` solves one transcription in the session.  The built solvers are cached for
     the whole process (a built solver is a pure function of the program's structure and the
     options).
@@ -50,7 +54,8 @@ class Planner:
 
     def __init__(self, problem: Problem | PlanarProblem, options: SolveOptions | None = None,
                  *, method: str | None = None, tolerances: Tolerances | None = None,
-                 progress=None, warm: Result | None = None, token: CancelToken | None = None):
+                 progress=None, warm: Result | None = None, token: CancelToken | None = None,
+                 budget: Budget | None = None):
         if not isinstance(problem, (Problem, PlanarProblem)):
             raise TypeError(f"solve() takes a Problem or a PlanarProblem "
                             f"(drake_energy.problems), got {type(problem).__name__}")
@@ -69,6 +74,8 @@ class Planner:
         self.world_margin = 0.0
         self.solved = None
         self.token = token or CancelToken()
+        self.budget = budget or Budget(options.iteration_budget, options.time_limit_s)
+        self._shared_budget = budget is not None  # a nested solve spends its caller's
 
     def cancel(self) -> None:
         """Stop this planner's solves (the running one after its current iteration)."""
@@ -78,12 +85,20 @@ class Planner:
     def cancelled(self) -> bool:
         return self.token.cancelled
 
+    @property
+    def halted(self) -> bool:
+        """Cancelled, or the session's budget (iterations, wall time) spent: no more
+        solves."""
+        return self.token.cancelled or self.budget.reached is not None
+
     def run(self, tr):
         """Solve the transcription ``tr`` in this session (its token, progress and warm
         multipliers); a ``ProgramResult``."""
+        tr.options = self.budget.limit(tr.options)  # at most what the session has left
         with self.token.running():
             self.solved = tr.solve(cancel=self.token, progress=self.progress,
                                    warm=self.multipliers)
+            self.budget.spend(self.solved.iterations)
             return self.solved
 
     def nested(self, problem, options=None, *, guess: Result | None = None,
@@ -91,7 +106,7 @@ class Planner:
         """A solve that a step of this one needs (the fastest flight, the least energy),
         in this session: the same token and progress, its own warm start ``guess``."""
         return Planner(problem, options or self.options, progress=self.progress, warm=guess,
-                       token=self.token).solve(verify=verify)
+                       token=self.token, budget=self.budget).solve(verify=verify)
 
     def solve(self, problem: Problem | PlanarProblem | None = None, *,
               verify: bool = True) -> Result:
@@ -101,41 +116,61 @@ class Planner:
         mesh refinement.  Never raises on solver failure; bad input is InputError."""
         if problem is not None:
             self.problem = problem
-        problem, options = self.problem, self.options
+        if not self._shared_budget:  # the budget counts from here, for this solve only
+            self.budget = Budget(self.options.iteration_budget, self.options.time_limit_s)
         with self.token.running():
-            if not self.method.direct:
-                return self.method.run(self, problem, verify)
-            if options.mesh is None and problem.via:  # dense at the waypoints
-                options = on_mesh(options, options.knots,
-                                  waypoint_mesh(problem, options.knots)[0])
-            elif options.mesh is None and problem.time.cruise_guess:  # and on the ramps
-                options = on_mesh(options, options.knots, cruise_mesh(problem, options.knots))
-            before: dict = {}
-            least = self.feasibility(problem, options)
-            guess = self.warm
-            if guess is None and least is not None:
-                guess = least
-                before["coarse"] = _summary(least)
-            if guess is None:
-                guess = self.starting_guess(problem, options, before)
-            first = options
-            if not problem.regeneration:  # a failing 0.5 W solve falls back on the eps steps
-                first = capped(options, NO_REGEN_FIRST)
-            result = _solve_with_rotor_bounds(self, problem, first, guess, before)
-            check_battery(problem, result)
-            result.solve_time_s += sum(step["solve_time_s"] for step in _steps(before))
-            result.extra.update(before)
-            if self.cancelled:  # e.g. Ctrl-C: the last iterate, unverified
-                result.extra["interrupted"] = True
-                result.success = False
-                return result
-            if verify:
-                verify_with_certificate(result, problem, self.tolerances)
-                if not problem.regeneration and not result.success and not self.cancelled:
-                    result, options = self._drawn_power_continuation(problem, options, guess,
-                                                                     result)
-                result = _refine(self, problem, options, result, self.tolerances)
+            return self._spent(self._solve(verify))
+
+    def _spent(self, result: Result) -> Result:
+        """``result`` with what the session spent over all its solves (``extra``:
+        ``iterations_total``, ``solves``, ``iterations_each``) and, when it is not a
+        success, the budget it used up (``budget_reached``: "iterations" or "time")."""
+        b = self.budget
+        if b.solves:
+            result.extra.update(iterations_total=b.spent, solves=b.solves,
+                                iterations_each=list(b.each))
+        if b.iterations is not None:
+            result.extra["iteration_budget"] = b.iterations
+        if (b.reached is not None and not result.success
+                and not result.extra.get("interrupted")):  # a verified result stays one
+            result.extra["budget_reached"] = b.reached
+        return result
+
+    def _solve(self, verify: bool) -> Result:
+        problem, options = self.problem, self.options
+        if not self.method.direct:
+            return self.method.run(self, problem, verify)
+        if options.mesh is None and problem.via:  # dense at the waypoints
+            options = on_mesh(options, options.knots,
+                              waypoint_mesh(problem, options.knots)[0])
+        elif options.mesh is None and problem.time.cruise_guess:  # and on the ramps
+            options = on_mesh(options, options.knots, cruise_mesh(problem, options.knots))
+        before: dict = {}
+        least = self.feasibility(problem, options)
+        guess = self.warm
+        if guess is None and least is not None:
+            guess = least
+            before["coarse"] = _summary(least)
+        if guess is None:
+            guess = self.starting_guess(problem, options, before)
+        first = options
+        if not problem.regeneration:  # a failing 0.5 W solve falls back on the eps steps
+            first = capped(options, NO_REGEN_FIRST)
+        result = _solve_with_rotor_bounds(self, problem, first, guess, before)
+        check_battery(problem, result)
+        result.solve_time_s += sum(step["solve_time_s"] for step in _steps(before))
+        result.extra.update(before)
+        if self.cancelled:  # e.g. Ctrl-C: the last iterate, unverified
+            result.extra["interrupted"] = True
+            result.success = False
             return result
+        if verify:
+            verify_with_certificate(result, problem, self.tolerances)
+            if not problem.regeneration and not result.success and not self.halted:
+                result, options = self._drawn_power_continuation(problem, options, guess,
+                                                                 result)
+            result = _refine(self, problem, options, result, self.tolerances)
+        return result
 
     def refine(self, result: Result, problem: Problem | PlanarProblem | None = None) -> Result:
         """Mesh refinement of ``result`` (verified: ``result.verification`` filled) from its
@@ -192,7 +227,7 @@ class Planner:
             # then up a ladder of meshes (each interval halved) while the next is well
             # below the fine one (DESIGN.md, "the mesh ladder")
             knots = 2 * coarse_knots - 1
-            while coarse is not None and knots < options.knots - 14 and not self.cancelled:
+            while coarse is not None and knots < options.knots - 14 and not self.halted:
                 finer = _solve_once(self, problem, on_mesh(options, knots), coarse, ())
                 before.setdefault("ladder", []).append(_summary(finer))
                 coarse = finer if finer.solver_converged else coarse
@@ -200,7 +235,7 @@ class Planner:
             if coarse is not None:
                 return coarse
         first = problem.time.continuation(problem)  # e.g. a soft free end: from fixed time
-        if first is not None and not self.cancelled:
+        if first is not None and not self.halted:
             start = _solve_once(self, first, options, None, ())
             before["fixed_time_start"] = _summary(start)
             if start.solver_converged:
@@ -221,7 +256,7 @@ class Planner:
                 r = _solve_with_rotor_bounds(self, problem, step_options, start, {})
             steps.append(dict(_summary(r), drawn_power_eps_W=eps,
                               converged=r.solver_converged))
-            if not r.solver_converged or self.cancelled:
+            if not r.solver_converged or self.halted:
                 break
             verify_with_certificate(r, problem, self.tolerances)
             start = r

@@ -36,7 +36,7 @@ def _refine(planner, problem, options, result: Result, tol) -> Result:
     tolerance, split those intervals and solve again in ``planner``'s session, warm from the
     last solution."""
     history = [_mesh_row(result)]
-    while (not result.success and result.solver_converged and not planner.cancelled
+    while (not result.success and result.solver_converged and not planner.halted
            and _mesh_can_mend(result.verification)
            and result.input_interpolation.linear):
         ratios = result.verification["interval_refine_ratio"]

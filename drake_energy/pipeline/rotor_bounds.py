@@ -108,7 +108,7 @@ def _solve_with_rotor_bounds(planner, problem, options, guess, before: dict) -> 
     if net and problem.time.short_first_try:  # see MIN_TIME_FIRST
         first = capped(options, MIN_TIME_FIRST)
     result = _solve_once(planner, problem, first, guess, pairs)
-    if (net and not result.solver_converged and not planner.cancelled
+    if (net and not result.solver_converged and not planner.halted
             and "WallTime" not in result.solver_status):  # a safety net: the guess missed it
         note(f"not converged after {result.iterations} iterations ({result.solver_status}): "
              f"solving again with the objective scaled by {LIMIT_OBJECTIVE_SCALE:g}")
@@ -117,13 +117,13 @@ def _solve_with_rotor_bounds(planner, problem, options, guess, before: dict) -> 
         if retry.solver_converged:
             before["unscaled"] = _summary(result)
             result, options, scaled = retry, alternative, True
-        elif first is not options and not planner.cancelled:  # neither: the full budget
+        elif first is not options and not planner.halted:  # neither: the full budget
             result = _solve_once(planner, problem, options, guess, pairs)
     if scaled:
         result.extra["objective_scale"] = LIMIT_OBJECTIVE_SCALE
     margin = BETWEEN_KNOTS_MARGIN * problem.vehicle.w_max
     passes = []
-    while (not planner.cancelled and problem.rotor_bounds_between_knots
+    while (not planner.halted and problem.rotor_bounds_between_knots
            and result.input_interpolation.linear and result.solver_converged
            and len(passes) < 3
            and result.extra["rotor_speed_overshoot_between_knots_rad_s"] > 0.1):

@@ -58,7 +58,9 @@ class SolveOptions:
     coarse_knots: int = 0
     plant: str = "symbolic"  # "symbolic": SymbolicVectorSystem of scaled_rhs; "leaf": ScaledFlight
     print_level: int = 0
-    time_limit_s: float | None = None  # wall time per solve [s]
+    time_limit_s: float | None = None  # wall time of a session, all its solves [s]
+    iteration_budget: int | None = None  # iterations over all a session's solves (None:
+    # max_iterations per solve, no total); see core.session.Budget
     solver_options: tuple = ()  # extra (name, value) pairs passed to the solver
     drawn_eps: float | None = None  # smoothing of max(0, e*i) without regeneration [W]
     # (None: dynamics.DRAWN_POWER_EPS_W; pipeline.solve lowers it in steps when needed)

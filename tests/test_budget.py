@@ -1,0 +1,82 @@
+"""The user's caps are the command's (issue 40's trial): --max-iter caps the iterations of
+every solve a command runs together (retries, coarse meshes, refinement, candidate routes),
+and --time-limit is the command's wall budget, each solve getting what is left of it.  No
+test here depends on the clock: the wall budgets used are already spent (a deadline in the
+past) or impossible to meet (1 ns)."""
+
+import time
+
+import pytest
+
+from drake_energy.apps import scenarios
+from drake_energy.cli import main
+from drake_energy.core.session import Budget
+from drake_energy.pipeline import Planner
+from drake_energy.transcription import SolveOptions
+
+pytestmark = pytest.mark.fast
+
+
+def test_a_budget_caps_each_solve_at_what_is_left():
+    b = Budget(10)
+    o = SolveOptions(knots=11)
+    assert b.limit(o).max_iterations == 10 and b.reached is None
+    b.spend(7)
+    assert b.limit(o).max_iterations == 3 and b.remaining_iterations() == 3
+    b.spend(3)
+    assert b.reached == "iterations" and b.limit(o).max_iterations == 0
+    assert Budget().limit(o) is o  # no budget: the options as they are
+    late = Budget(seconds=5.0, deadline=time.monotonic() - 1.0)  # spent already
+    assert late.reached == "time" and late.limit(o).time_limit_s == pytest.approx(1e-3)
+
+
+def test_the_iterations_of_every_solve_count_against_one_cap():
+    """A coarse start, the asked mesh, a refinement (three solves): the total is all their
+    iterations; a cap two below it stops the last solve two short (the solves before it
+    as without a cap), the total at the cap, not a success."""
+    problem = scenarios.scenario1()
+    free = Planner(problem, SolveOptions(knots=21, coarse_knots=11)).solve()
+    each = free.extra["iterations_each"]
+    assert free.success and len(each) == free.extra["solves"] >= 3
+    assert free.extra["iterations_total"] == sum(each) and "budget_reached" not in free.extra
+    assert [row["iterations"] for row in free.extra["mesh_history"]] == each[-2:]
+    cap = sum(each) - 2
+    capped = Planner(problem, SolveOptions(knots=21, coarse_knots=11,
+                                           iteration_budget=cap)).solve()
+    assert capped.extra["iterations_each"] == each[:-1] + [each[-1] - 2]
+    assert capped.extra["iterations_total"] == cap
+    assert capped.extra["budget_reached"] == "iterations" and not capped.success
+    assert "Maximum_Iterations_Exceeded" in capped.solver_status
+
+
+def test_max_iter_is_the_commands_total_and_says_the_limit_was_reached(capsys):
+    """--max-iter 3 once retried with the objective scaled and printed "3 iterations" for
+    6 spent; now the retry has nothing left, and the limit is said (exit 1)."""
+    assert main(["solve", "--knots", "21", "--max-iter", "3"]) == 1
+    out, err = capsys.readouterr()
+    assert "solving again with the objective scaled" not in err
+    assert "limit reached  the iteration cap (--max-iter) is spent: 3 iterations over 1 " \
+           "solve" in out
+    assert err.strip().splitlines()[-1].startswith(
+        "drake-energy: error: the iteration limit was reached (--max-iter): 3 iterations "
+        "over 1 solve (status kIterationLimit")
+
+
+def test_help_says_the_caps_are_the_commands(capsys):
+    with pytest.raises(SystemExit):
+        main(["solve", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert "--time-limit S the command's wall-time budget [s]: every solve it runs" in text
+    assert "cap on the solver's iterations in all" in text
+
+
+def test_a_route_candidate_gets_what_is_left_of_the_commands_time():
+    """A candidate's job carries the command's end (the host's monotonic clock, the same in
+    every worker process): dispatched after it, its solve stops at once, by time."""
+    from drake_energy.apps.routes import RouteJob, run_route_job
+    from drake_energy.outputs.results import Result
+    job = RouteJob(scenarios.scenario1(), SolveOptions(knots=21), None, (), screen=True,
+                   deadline=time.monotonic() - 1.0)
+    r = Result.from_dict(run_route_job(job)["result"])
+    assert "WallTime" in r.solver_status and not r.solver_converged
+    assert r.extra["budget_reached"] == "time"

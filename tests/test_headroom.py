@@ -15,7 +15,7 @@ from drake_energy.apps import scenarios
 from drake_energy.cli import main
 from drake_energy.core.errors import InputError
 from drake_energy.flight.replan import Replanner
-from drake_energy.flight.tracking import (SUGGESTED_HEADROOM_PCT, limit_warning,
+from drake_energy.flight.tracking import (RIDES_SHARE, SUGGESTED_HEADROOM_PCT, limit_warning,
                                           planned_vehicle, track)
 from drake_energy.pipeline import solve
 from drake_energy.problems import FixedEnergy, Problem
@@ -108,7 +108,9 @@ def test_track_warns_before_flying_a_plan_that_rides_its_limits(hops, tmp_path, 
     line = limit_warning(riding)
     assert line is not None and line.startswith("the plan rides its rotor limit for ")
     share = float(line.split(" for ")[1].split(" %")[0])
-    assert share > 50.0 and line.endswith(f"re-plan with --headroom {SUGGESTED_HEADROOM_PCT}")
+    # all its rotors at w_max for a fifth of the flight (tracking.THRUST_MARGIN): 25 %
+    assert 20.0 < share < 30.0
+    assert line.endswith(f"re-plan with --headroom {SUGGESTED_HEADROOM_PCT}")
     assert limit_warning(kept) is None  # 10 % below the limits the flight flies with
     path = tmp_path / "riding.json"
     riding.save(path)
@@ -121,6 +123,34 @@ def test_track_warns_before_flying_a_plan_that_rides_its_limits(hops, tmp_path, 
     kept.save(path)
     assert main(["track", str(path)]) == 0
     assert "warning:" not in capsys.readouterr().err
+
+
+def test_the_warning_counts_the_thrust_left_not_one_rotor_or_the_rate_bound(hops):
+    """Issue 40: a plan with one rotor at w_max all along and every input at the
+    acceleration bound (as the README's poles plan: 93 % and 66 % of its flight, flown by
+    the MPC to 4.9 cm) keeps thrust to add with the other rotors: no warning; with every
+    rotor at w_max it has none: the warning, with the share."""
+    from drake_energy.flight.tracking import THRUST_MARGIN, limit_share
+    _, kept = hops
+    v = planned_vehicle(kept)
+    r = copy.deepcopy(kept)
+    rotors = [r.state_names.index(f"w{i}") for i in range(1, 5)]
+    one = copy.deepcopy(r)
+    one.x[:, rotors[0]] = v.w_max
+    one.xdot[:, rotors[0]] = 0.0
+    one.u[:] = 1000.0 * np.sign(one.u + 1e-12)  # every input at the bound
+    assert limit_warning(one) is None and limit_share(one, v.w_max) == 0.0
+    every = copy.deepcopy(r)
+    every.x[:, rotors] = v.w_max
+    every.xdot[:, rotors] = 0.0
+    line = limit_warning(every)
+    assert line == (f"the plan rides its rotor limit for 100 % of the flight (its rotors can "
+                    f"add less than {100 * THRUST_MARGIN:.0f} % of their full thrust, every "
+                    "one within ~2 % of w_max): the controller has no authority left; its "
+                    "--headroom 10 does not leave it below the flown limits; re-plan with "
+                    "more")
+    # against a higher flown w_max the same rotors have thrust to add: no warning
+    assert limit_warning(every, w_max=1.1 * v.w_max) is None
 
 
 def test_a_plan_with_headroom_is_flown_where_the_riding_one_fails(hops):
@@ -137,7 +167,7 @@ def test_a_plan_with_headroom_is_flown_where_the_riding_one_fails(hops):
         assert e["plan_riding_limit_share"] == 0.0
         bad = track(riding, controller=controller)
         assert not bad.success and bad.extra["terminal_error_m"] > 0.1
-        assert bad.extra["plan_riding_limit_share"] > 0.5
+        assert bad.extra["plan_riding_limit_share"] > RIDES_SHARE
 
 
 @pytest.mark.slow

@@ -114,53 +114,63 @@ def _plan(result: Result, model, hold: float = 0.0):
 
 CONTROLLERS = ("tvlqr", "mpc")  # track(controller=...): see track
 
-# A plan rides its rotor limits where some rotor's speed is within NEAR_LIMIT of the flown
-# w_max, or some rotor's |acceleration| within NEAR_LIMIT of the flown acceleration bound:
-# a correction there needs more than the rotors give.  A plan that does so for more than
-# RIDES_SHARE of its flight's time (uniform samples of its interpolants) is said to leave
-# the controller no authority, before the flight (:func:`limit_warning`).  The headroom it
-# suggests is twice the least round value that made morbidi2016's scenario 3 flyable by
-# TVLQR and the MPC within the 1 m tube (5 %, where the MPC used 0.6 m of it; with 10 %,
-# 0.46 m: docs/how-to/closed-loop.md has the measurements).
-NEAR_LIMIT = 0.02  # of the limit [-]
-RIDES_SHARE = 0.5  # of the flight's time [-]
+# A plan rides its rotor limits where its rotors together can add less than THRUST_MARGIN
+# of their full thrust (thrust ~ w^2: 1 - sum w_i^2 / (n w_max^2) against the flown w_max),
+# the margin left when every rotor is within NEAR_LIMIT of w_max: there the collective
+# thrust cannot grow and every torque correction costs thrust, so a controller has nothing
+# to correct with, and the errors that build up there stay.  A plan that does so for more
+# than RIDES_SHARE of its flight's time (uniform samples of its interpolants) is said to
+# leave the controller no authority, before the flight (:func:`limit_warning`).  Measured
+# (issue 40; Phantom 2, nominal TVLQR flights), the share and the flown end error: the
+# README's poles plan (free time, --max-rotor-accel 1000) 5.5 %, 1.3 cm (the MPC 2.4 cm);
+# the 6 kJ hop of tests/test_headroom.py 25 %, 11 cm; scenario 3 (22 kJ) 77 %, 127 m; with
+# --headroom 10 0 %, 0.5 cm.  Not counted: one to three rotors at w_max (the poles plan
+# has one at it for 93 % of its flight, the others keep a median 15 % of the full thrust
+# to add), and the acceleration bound (66 % of it): a rate bound delays a correction by
+# the change it needs over the bound (0.1 s for a tenth of w_max at 1000 rad/s^2), it does
+# not forbid it.  The headroom suggested is twice the least round value that made
+# scenario 3 flyable by TVLQR and the MPC within the 1 m tube (5 %, where the MPC used
+# 0.6 m of it; with 10 %, 0.46 m: docs/how-to/closed-loop.md has the measurements).
+NEAR_LIMIT = 0.02  # of w_max [-]
+THRUST_MARGIN = 1.0 - (1.0 - NEAR_LIMIT) ** 2  # of the full thrust [-], ~0.04
+RIDES_SHARE = 0.1  # of the flight's time [-], between the 5.5 % and the 25 % above
 SUGGESTED_HEADROOM_PCT = 10
 
 
-def limit_share(result: Result, w_max: float, accel: float | None,
-                samples: int = 2001) -> float:
-    """The share [-] of ``result``'s flight time at which it rides a rotor limit: some rotor
-    within :data:`NEAR_LIMIT` of ``w_max`` [rad/s] or of ``accel`` [rad/s^2] (None: no
-    acceleration bound), on ``samples`` uniform samples of its interpolants."""
+def limit_share(result: Result, w_max: float, samples: int = 2001) -> float:
+    """The share [-] of ``result``'s flight time at which it rides its rotor limit: its
+    rotors together can add less than :data:`THRUST_MARGIN` of their full thrust at
+    ``w_max`` [rad/s], on ``samples`` uniform samples of its interpolants."""
     model = model_of(planned_vehicle(result))
     t = np.linspace(float(result.t[0]), float(result.t[-1]), samples)
-    x, u = result.sample(t)
-    near = np.any(x[:, model.rotors] >= (1.0 - NEAR_LIMIT) * w_max, axis=1)
-    if accel is not None and u.shape[1] == model.n_u:
-        near |= np.any(np.abs(u) >= (1.0 - NEAR_LIMIT) * accel, axis=1)
-    return float(np.mean(near))
+    x, _ = result.sample(t)
+    w = np.minimum(x[:, model.rotors], w_max)
+    spare = 1.0 - np.sum(w ** 2, axis=1) / (w.shape[1] * w_max ** 2)
+    return float(np.mean(spare < THRUST_MARGIN))
 
 
 def limit_warning(result: Result, vehicle=None, w_max: float | None = None,
                   max_rotor_accel: float | None = None) -> str | None:
-    """The line ``track`` says before flying a plan that rides its rotor limits for more
-    than :data:`RIDES_SHARE` of the flight (:func:`limit_share`, against the flown limits:
-    ``w_max`` [rad/s] and ``max_rotor_accel`` [rad/s^2], default the plan's vehicle's),
-    else None."""
+    """The line ``track`` says before flying a plan that rides its rotor limit for more
+    than :data:`RIDES_SHARE` of the flight (:func:`limit_share`, against the flown limit
+    ``w_max`` [rad/s], default the plan's vehicle's; ``max_rotor_accel``, the flown
+    acceleration bound, is a rate and does not count: see :data:`THRUST_MARGIN`), else
+    None."""
     flown = planned_vehicle(result, vehicle).with_limits(w_max=w_max,
                                                          max_rotor_accel=max_rotor_accel)
     if list(result.state_names[:model_of(flown).n_x]) != list(model_of(flown).state_names):
         return None  # no rotor states (OCP-II): track refuses it with its reason
-    share = limit_share(result, flown.w_max, flown.max_rotor_accel)
+    share = limit_share(result, flown.w_max)
     if share <= RIDES_SHARE:
         return None
     has = float((result.problem or {}).get("headroom") or 0.0)
     advice = (f"re-plan with --headroom {SUGGESTED_HEADROOM_PCT}" if not has else
               f"its --headroom {100 * has:g} does not leave it below the flown limits; "
               "re-plan with more")
-    return (f"the plan rides its rotor limit for {100 * share:.0f} % of the flight (within "
-            f"{100 * NEAR_LIMIT:g} % of w_max or of the acceleration bound): the controller "
-            f"has no authority left; {advice}")
+    return (f"the plan rides its rotor limit for {100 * share:.0f} % of the flight (its "
+            f"rotors can add less than {100 * THRUST_MARGIN:.0f} % of their full thrust, "
+            f"every one within ~{100 * NEAR_LIMIT:g} % of w_max): the controller has no "
+            f"authority left; {advice}")
 
 _GAINS = LRU(8)  # (plan, vehicle, weights) -> Gains, per process
 
@@ -294,7 +304,7 @@ def _report(result, X, vehicles, disturbance, log, seconds, end_tol, tube=TUBE_M
         time_at_rotor_limit_s=float(np.sum(dt[limited])),
         max_rotor_speed_rad_s=float(x[:, model.rotors].max()),
         plan_at_rotor_limit_fraction=at_limit,
-        plan_riding_limit_share=limit_share(result, flown.w_max, flown.max_rotor_accel),
+        plan_riding_limit_share=limit_share(result, flown.w_max),
         disturbance=dataclasses.asdict(disturbance), flown_mass_kg=float(flown.m),
         tracking_error_m=tracking.tolist(), planned=result.to_dict())
     report.update(flown_clearance(result.problem, planned, model, ts, x))

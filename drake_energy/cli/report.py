@@ -9,7 +9,7 @@ def summary(result) -> str:
     v = result.verification
     lines = [
         f"vehicle        {result.vehicle}   problem {result.problem.get('kind')}   "
-        f"goal {result.problem.get('goal')} m",
+        f"goal {_goal(result.problem.get('goal'))} m",
         f"energy         {result.energy_J:.2f} J  ({result.energy_J / 1e3:.4f} kJ)"
         + _avionics_note(result),
         f"end time       {result.tf_s:.4f} s",
@@ -68,10 +68,31 @@ def summary(result) -> str:
     if result.objective_J is not None and result.problem.get("terminal_weight"):
         lines.insert(2, f"objective      {result.objective_J:.4f} J (energy + terminal "
                         f"penalty, alpha = {result.problem['terminal_weight']:g})")
+    lines[2:2] = _objective_lines(result)
     if result.battery:
         lines += _battery_lines(result.battery)
     lines.append(f"success        {result.success}")
     return "\n".join(lines)
+
+
+def _goal(goal):
+    """The goal [m] to the millimetre (a max-range flight's end is computed: 3421.0734...),
+    as a list, as the result holds it."""
+    if goal is None:
+        return None
+    return [round(float(c), 3) + 0.0 for c in goal]  # + 0.0: no "-0.0"
+
+
+def _objective_lines(result) -> list:
+    """What was minimised when it is not the motors' energy (``--minimize battery-charge``):
+    the energy line above is then the flight's, not the objective."""
+    plan = result.problem.get("battery") or {}
+    if plan.get("objective") != "battery-charge":
+        return []
+    charge = (result.battery or {}).get("charge_drawn_As")
+    return ["minimised      the charge drawn from the pack (--minimize battery-charge)"
+            + (f", {charge:.1f} A s" if charge is not None else "")
+            + "; the energy above is that flight's, not the objective"]
 
 
 def _avionics_note(result) -> str:

@@ -216,7 +216,7 @@ class Sphere(Shape):
         return sum(x * x for x in d) - (self.radius + c) ** 2
 
     def label(self) -> str:
-        return f"sphere at {_fmt(self.centre)} r {self.radius:g}"
+        return f"sphere at {_fmt(self.centre)} r {_mm(self.radius)}"
 
     @classmethod
     def from_numbers(cls, v, dim):
@@ -320,7 +320,7 @@ class Box(Shape):
         return (_outside_distance(excess, eps) + _smooth_neg(deepest, eps) - c - delta)
 
     def label(self) -> str:
-        yaw = f" yaw {self.yaw:g}" if self.yaw else ""
+        yaw = f" yaw {_mm(self.yaw)}" if self.yaw else ""
         return f"box at {_fmt(self.centre)} size {_fmt(self.size)}{yaw}"
 
     @classmethod
@@ -433,8 +433,8 @@ class Cylinder(Shape):
         return _outside_distance(excess, eps) + _smooth_neg(inside, eps) - c - delta
 
     def label(self) -> str:
-        return (f"cylinder at ({self.x:g}, {self.y:g}) r {self.radius:g} z "
-                f"{self.zmin:g}..{self.zmax:g}")
+        return (f"cylinder at ({_mm(self.x)}, {_mm(self.y)}) r {_mm(self.radius)} z "
+                f"{_mm(self.zmin)}..{_mm(self.zmax)}")
 
     @classmethod
     def from_table(cls, number, vector):
@@ -513,8 +513,14 @@ def _smooth_max(a, b):
     return (a + b + ((a - b) * (a - b) + SMOOTHING_M**2) ** 0.5) / 2
 
 
+def _mm(c: float) -> str:
+    """A length [m] (or an angle [rad]) in a label: to the millimetre (a slider's or a
+    fit's 2.345678 reads 2.346), no trailing zeros, no "-0"."""
+    return f"{round(float(c), 3) + 0.0:g}"
+
+
 def _fmt(v) -> str:
-    return "(" + ", ".join(f"{c:g}" for c in v) + ")"
+    return "(" + ", ".join(_mm(c) for c in v) + ")"
 
 
 def _in_world(c) -> list:

@@ -239,7 +239,10 @@ class Replanner:
         self.latest_end = self.planned.time.latest_end(self.tf)  # [s]
         self.lower, self.upper = self.planned.state_lower_upper()
         self.world = self.planned.world
-        self.planner = Planner(self.planned, self.options())
+        # no session budget: each re-plan's own cap (its iterations, or its wall time with
+        # --replan-clock wall) is in its options, the same for every re-plan, so that the
+        # flight keeps one built solver
+        self.planner = Planner(self.planned, self.options(), budget=Budget())
 
     def _problem(self, mode, x, vehicle, world):
         """The plan's problem from the state ``x`` (n_x, SI) with the time mode ``mode``."""
@@ -316,8 +319,6 @@ class Replanner:
         xs = xs[:, :problem.model.n_x]
         xs[0] = problem.x_start
         tr.set_initial_guess(ts, xs, us)
-        # each re-plan has the whole budget (its wall time, --replan-clock wall) to itself
-        self.planner.budget = Budget(None, options.time_limit_s)
         solved = self.planner.run(tr)
         plan = tr.extract(solved, costates=False)  # a re-plan's costates: not used
         seconds = time.perf_counter() - start

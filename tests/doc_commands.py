@@ -180,7 +180,7 @@ def run(command: Command, cwd: Path, timeout: float = 1800) -> subprocess.Comple
             else:
                 if proc.poll() is None:
                     raise subprocess.TimeoutExpired(argv, timeout)
-            proc.wait(timeout=60)
+            proc.wait(timeout=300)  # a hang guard: the page's command quits on Ctrl-C
         finally:
             if proc.poll() is None:
                 proc.kill()

@@ -224,7 +224,7 @@ heavy = [m for m in ("pydrake", "casadi", "matplotlib") if m in sys.modules]
 print(json.dumps(dict(codes=codes, heavy=heavy)))
 """
     out = subprocess.run([sys.executable, "-c", script], cwd=ROOT, capture_output=True,
-                         text=True, timeout=120)
+                         text=True, timeout=300)
     assert out.returncode == 0, out.stderr
     report = json.loads(out.stdout.splitlines()[-1])
     assert report["heavy"] == [], report
@@ -236,10 +236,10 @@ def test_python_m_drake_energy_is_the_command():
     """`python -m drake_energy` failed with "No module named drake_energy.__main__" (issue
     29, item 8); it is `drake-energy`."""
     out = subprocess.run([sys.executable, "-m", "drake_energy", "--version"], cwd=ROOT,
-                         capture_output=True, text=True, timeout=120)
+                         capture_output=True, text=True, timeout=300)
     assert out.returncode == 0 and out.stdout.startswith("drake-energy "), out.stderr
     out = subprocess.run([sys.executable, "-m", "drake_energy", "solve", "--knots", "0"],
-                         cwd=ROOT, capture_output=True, text=True, timeout=120)
+                         cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert out.returncode == 2 and "knots (--knots) must be an integer" in out.stderr
 
 
@@ -370,7 +370,7 @@ heavy = [m for m in ("pydrake", "casadi", "matplotlib", "scipy") if m in sys.mod
 print(json.dumps(dict(codes=codes, heavy=heavy)))
 """
     out = subprocess.run([sys.executable, "-c", script], cwd=ROOT, capture_output=True,
-                         text=True, timeout=120)
+                         text=True, timeout=300)
     assert out.returncode == 0, out.stderr
     report = json.loads(out.stdout.splitlines()[-1])
     assert report["heavy"] == [] and report["codes"] == [2] * len(cases), report

@@ -111,7 +111,7 @@ def test_a_files_command_leaves_no_variable_for_later_child_processes(tmp_path, 
         assert (tmp_path / "figs" / "r_path.png").stat().st_size > 20_000
         assert dict(os.environ) == environ
         child = subprocess.run([sys.executable, "-c", "import os; print(os.environ.get("
-                                "'MPLBACKEND'))"], capture_output=True, text=True, timeout=60)
+                                "'MPLBACKEND'))"], capture_output=True, text=True, timeout=300)
         assert child.stdout.strip() == str(before)
 
 
@@ -167,7 +167,7 @@ def test_ctrl_c_stops_the_solve_keeps_the_last_iterate_and_exits_130(tmp_path):
         first = proc.stderr.readline()
     assert "solving: iteration" in first, first
     proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=60)  # a hang guard, not a timing assertion
+    _, err = proc.communicate(timeout=300)  # a hang guard, not a timing assertion
     assert proc.returncode == 130, err
     assert "Traceback" not in err and "interrupted" in err
     assert err.count("interrupted") == 1, err  # said once, with what was kept

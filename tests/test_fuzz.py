@@ -218,7 +218,7 @@ def test_a_handful_of_generated_command_lines_in_a_real_process(files, examples)
     def whole(argv):  # (in the scratch folder: plot's default --out is ".")
         out = subprocess.run([sys.executable, "-m", "drake_energy.cli", *argv],
                              cwd=files["dir"], env=env, capture_output=True, text=True,
-                             timeout=120)
+                             timeout=300)
         assert out.returncode in (0, 1, 2), (argv, out.returncode, out.stderr)
         assert "Traceback" not in out.stderr, (argv, out.stderr)
         if out.returncode == 2:

@@ -4,7 +4,8 @@ loaded), during a solve, during a tracked flight and a sweep, every press ends w
 first 1.3 s gave a traceback, two "ImportError: initialization failed" and exit 1).
 
 The press goes to the process group, as a terminal's Ctrl-C does (a sweep's workers too).
-No timing is asserted; the hang bound is communicate's timeout."""
+No timing is asserted; the hang bound (``press``'s ``hang``, minutes: the imports alone
+take tens of seconds with two CPU-bound jobs beside them on two cores) ends a stuck run."""
 
 import os
 import signal
@@ -28,7 +29,7 @@ def _maps(pid: int) -> str:
         return ""
 
 
-def press(argv, moment, *, hang=60):
+def press(argv, moment, *, hang=300):
     """Run ``drake-energy argv``, press Ctrl-C when ``moment(pid, stderr so far)`` is true,
     return (exit code, stderr)."""
     proc = subprocess.Popen([sys.executable, "-m", "drake_energy.cli", *argv], cwd=ROOT,

@@ -52,7 +52,7 @@ def _screenshot(html, out, virtual_ms, fragment=""):
                     f"--user-data-dir={out.parent / ('profile%d' % virtual_ms)}",
                     "--window-size=900,600", f"--virtual-time-budget={virtual_ms}",
                     f"--screenshot={out}", html.as_uri() + fragment],
-                   check=True, capture_output=True, timeout=180)
+                   check=True, capture_output=True, timeout=600)
     from PIL import Image
     return np.asarray(Image.open(out).convert("RGB")).astype(int)
 
@@ -120,7 +120,7 @@ def test_ctrl_c_during_playback_exits_130_without_a_traceback(page):
     line = proc.stdout.readline()  # "MeshCat: http://... (open it; playing ...)"
     assert line.startswith("MeshCat:"), line
     proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=30)
+    _, err = proc.communicate(timeout=300)  # a hang guard (minutes: a loaded machine)
     assert proc.returncode == 130 and "Traceback" not in err, err
 
 
@@ -169,7 +169,7 @@ def test_the_page_shows_time_energy_rotor_speeds_and_labels_start_and_goal(page)
                           "--no-first-run", f"--user-data-dir={d / 'dom-profile'}",
                           "--window-size=900,600", "--virtual-time-budget=6000", "--dump-dom",
                           html.as_uri() + "#t=3.5"], capture_output=True, text=True,
-                         timeout=180).stdout
+                         timeout=600).stdout
     readout = re.search(r'id="drake-energy-readout"[^>]*>([^<]*)<', dom).group(1)
     t, e = re.match(r"t (\d+\.\d+) s\s+E (-?\d+) J\s+w( \d+){4} rad/s", readout).groups()[:2]
     r = Result.load(d / "r.json")
@@ -236,7 +236,7 @@ def test_an_mpc_page_read_out_follows_the_flight_past_the_first_replan(mpc_fligh
                           "--no-first-run", f"--user-data-dir={tmp_path / 'profile'}",
                           "--window-size=900,600", "--virtual-time-budget=6000", "--dump-dom",
                           html.as_uri() + f"#t={moment}"], capture_output=True, text=True,
-                         timeout=180).stdout
+                         timeout=600).stdout
     readout = re.search(r'id="drake-energy-readout"[^>]*>(.*?)</div>', dom).group(1)
     times = [float(t) for t in re.findall(r"t (\d+\.\d+) s", readout)]
     assert len(times) == 2 and times == pytest.approx([moment] * 2, abs=0.01), readout

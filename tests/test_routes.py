@@ -129,7 +129,7 @@ def test_cli_lists_the_candidates_and_refuses_bad_input(tmp_path):
     assert "routes         2 candidates" in run.stdout and "chosen" in run.stdout
     saved = json.loads(out.read_text())
     assert len(saved["route_candidates"]) == 2 and saved["route_choice"]["candidates"] == 2
-    bad = subprocess.run(cmd + ["--routes", "0"], capture_output=True, text=True, timeout=120)
+    bad = subprocess.run(cmd + ["--routes", "0"], capture_output=True, text=True, timeout=300)
     assert bad.returncode == 2
     assert message_lines(bad.stderr) == [
         "drake-energy: error: --routes must be an integer >= 1, got 0"]

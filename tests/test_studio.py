@@ -14,6 +14,11 @@ from drake_energy.cli import main
 from drake_energy.outputs.results import Result
 from drake_energy.apps.scenarios import scenario1
 
+# Hang guards only (no timing is asserted): a studio's solve and a browser's round trip take
+# several times their quiet time with two CPU-bound jobs beside them on two cores (load 12
+# measured during issue 40's trial), so the bounds are minutes, not the seconds they need.
+HANG_S = 300.0
+HANG_MS = int(1000 * HANG_S)
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 try:
     import playwright.sync_api  # noqa: F401
@@ -222,7 +227,7 @@ def test_ctrl_c_stops_the_studio_with_130(tmp_path):
     line = proc.stdout.readline()
     assert line.startswith("studio: http://localhost:"), line
     proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=60)
+    _, err = proc.communicate(timeout=HANG_S)  # a hang guard, not a timing assertion
     assert proc.returncode == 130 and "Traceback" not in err, err
 
 
@@ -255,9 +260,9 @@ def test_the_page_in_chromium_moves_a_slider_solves_saves(tmp_path):
                                         args=BROWSER_ARGS + ["--window-size=1280,800"])
             page = browser.new_page(viewport={"width": 1280, "height": 800})
             page.goto(url)
-            page.wait_for_function("() => document.body.dataset.energy", timeout=60000)
+            page.wait_for_function("() => document.body.dataset.energy", timeout=HANG_MS)
             page.wait_for_function("() => viewer.scene_tree.find(['studio', 'path', "
-                                   "'<object>']).object.geometry", timeout=60000)
+                                   "'<object>']).object.geometry", timeout=HANG_MS)
             before, energy0 = _path(page), s.result.energy_J
             assert f"energy {energy0:.1f} J in 20.00 s" in _readout(page)
             page.click(".dg .close-button")  # Open Controls
@@ -265,7 +270,7 @@ def test_the_page_in_chromium_moves_a_slider_solves_saves(tmp_path):
             other = browser.new_page()
             other.goto(url)
             other.wait_for_function(f"() => document.body.dataset.energy == '{energy0}'",
-                                    timeout=60000)  # the same studio, the same read-out
+                                    timeout=HANG_MS)  # the same studio, the same read-out
             other.close()
             # Move the end-time slider as a person does (its number box), wait for the path
             box = page.locator("li.cr.number", has=page.locator(
@@ -273,12 +278,12 @@ def test_the_page_in_chromium_moves_a_slider_solves_saves(tmp_path):
             box.fill("14")
             box.press("Enter")
             page.wait_for_function(f"() => document.body.dataset.energy != '{energy0}'",
-                                   timeout=60000)
+                                   timeout=HANG_MS)
             page.wait_for_function("""(before) => {
                 const a = viewer.scene_tree.find(["studio", "path", "<object>"]).object
                     .geometry.attributes.position.array;
                 return a.some((v, i) => Math.abs(v - before[i]) > 1e-3); }""",
-                                   arg=before, timeout=60000)  # the path message arrived
+                                   arg=before, timeout=HANG_MS)  # the path message arrived
             after = _path(page)
             r = s.result
             assert r.tf_s == pytest.approx(14.0) and r.energy_J < 0.8 * energy0
@@ -287,29 +292,29 @@ def test_the_page_in_chromium_moves_a_slider_solves_saves(tmp_path):
             assert np.abs(np.subtract(after, before)).max() > 1e-3
             page.wait_for_function("() => document.getElementById('studio-readout')"
                                    ".innerText.includes('verification: verified')",
-                                   timeout=60000)
+                                   timeout=HANG_MS)
             assert f"energy {r.energy_J:.1f} J in 14.00 s" in _readout(page)
             # An obstacle across the path: the read-out gives the least clearance
             page.locator("li.cr.function", has=page.locator(
                 ".property-name", has_text="add obstacle")).click()
             page.wait_for_function("() => document.getElementById('studio-readout')"
-                                   ".innerText.includes('least clearance')", timeout=60000)
+                                   ".innerText.includes('least clearance')", timeout=HANG_MS)
             # The solve button (verified, mesh refined), then save; first the studio is idle
             page.wait_for_function("() => !document.getElementById('studio-busy').innerText"
                                    " && /verification: (verified|NOT)/.test(document."
                                    "getElementById('studio-readout').innerText)",
-                                   timeout=120000)
+                                   timeout=HANG_MS)
             revision = page.evaluate("() => document.body.dataset.revision")
             page.locator("li.cr.function", has=page.locator(
                 ".property-name", has_text="solve (verified")).click()
             page.wait_for_function(f"() => document.body.dataset.revision != '{revision}'"
                                    " && !document.getElementById('studio-busy').innerText",
-                                   timeout=120000)
+                                   timeout=HANG_MS)
             assert "verification: verified" in _readout(page)
             page.locator("li.cr.function", has=page.locator(
                 ".property-name", has_text="save flight")).click()
             page.wait_for_function("() => document.getElementById('studio-saved')"
-                                   ".innerText.includes('saved')", timeout=60000)
+                                   ".innerText.includes('saved')", timeout=HANG_MS)
             page.evaluate("() => window.scrollTo(0, 0)")  # a click may have scrolled
             page.wait_for_timeout(500)
             shot = tmp_path / "studio.png"
@@ -347,23 +352,23 @@ def test_close_cancels_only_the_studios_own_solve(tmp_path, monkeypatch):
 
     def held_run(tr):  # the studio's first solve waits, in its thread, for the close
         solving.set()
-        assert token._cancelled.wait(120)
+        assert token._cancelled.wait(HANG_S)
         return run(tr)
     s._planner.run = held_run
 
     def hold(stats):  # the other planner, at its first iteration, waits for the close
         if stats["iteration"] == 1:
             other_started.set()
-            assert closed.wait(120)
+            assert closed.wait(HANG_S)
         return False
     other = Planner(scenario1(), options, progress=hold)
     out = {}
     thread = threading.Thread(target=lambda: out.update(result=other.solve()))
     try:
         s.show()
-        assert solving.wait(120)
+        assert solving.wait(HANG_S)
         thread.start()
-        assert other_started.wait(120)
+        assert other_started.wait(HANG_S)
     finally:
         s.close()
         closed.set()

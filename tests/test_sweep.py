@@ -79,7 +79,7 @@ def test_ctrl_c_keeps_the_rows_a_sweep_has(tmp_path):
         assert ch, seen
         seen += ch
     proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=60)
+    _, err = proc.communicate(timeout=300)  # a hang guard (minutes: a loaded machine)
     assert proc.returncode == 130, err
     assert "Traceback" not in err
     rows = read_csv(out)

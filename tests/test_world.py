@@ -220,7 +220,7 @@ def test_cli_world_flags_refuse_bad_input_in_one_line():
                           (["--goal", "4", "5", "-6"], "below the floor"),
                           (["--scene", "nosuch"], "no such file")):
         run = subprocess.run([sys.executable, "-m", "drake_energy.cli", "solve", *args],
-                             capture_output=True, text=True, timeout=120)
+                             capture_output=True, text=True, timeout=300)
         assert run.returncode == 2 and message in run.stderr, (args, run.stderr)
         assert len(message_lines(run.stderr)) == 1
 

@@ -378,6 +378,14 @@ def _budget_line(problem, options, result) -> str:
     spent = result.verification.get("energy_resimulated_J", result.energy_J)
     line = (f"budget         {problem.time.energy_J:g} J spent exactly, as morbidi2016 eq. (12) "
             f"asks (re-simulated {spent:.1f} J)")
+    if options.time_limit_s is not None:  # the command's wall budget went to the flight
+        return line
+    if options.iteration_budget is not None:  # the fastest flight spends what is left
+        from dataclasses import replace
+        left = options.iteration_budget - result.extra.get("iterations_total", 0)
+        if left <= 0:
+            return line
+        options = replace(options, iteration_budget=left)
     fastest = minimum_time(problem, options)
     if fastest.solver_converged and fastest.energy_J < problem.time.energy_J:
         line += (f"; the fastest flight (--min-time) takes {fastest.tf_s:.2f} s on "

@@ -131,3 +131,40 @@ def test_ctrl_c_before_a_result_exists_says_nothing_was_written(tmp_path, monkey
     assert err.strip() == (f"drake-energy: interrupted (no result yet: nothing written to "
                            f"--out {out})")
     assert not out.exists()
+
+
+PROBE = '''
+import ctypes
+import sys
+
+import drake_energy.cli.app as app
+from drake_energy.cli import main
+
+
+def run(argv, main_thread):  # a press while C code runs Python source (PyRun_String)
+    f = ctypes.pythonapi.PyRun_String
+    f.restype = ctypes.py_object
+    f.argtypes = [ctypes.c_char_p, ctypes.c_int, ctypes.py_object, ctypes.py_object]
+    f(b"import signal; signal.raise_signal(signal.SIGINT)", 257, {}, {})  # Py_file_input
+    return 0
+
+
+app.run = run
+sys.exit(main())
+'''
+
+
+def test_an_interrupt_through_c_code_running_python_still_exits_130(tmp_path):
+    """Issue 40: 3 of 30 presses in replay's first second printed "interrupted" and died
+    by the signal (-2): the KeyboardInterrupt had passed through PyRun_String (pybind11's
+    py::exec), which sets CPython's _Py_UnhandledKeyboardInterrupt, and ``python -m``
+    re-raises SIGINT at exit when it is set.  Deterministic here: the press is raised inside
+    PyRun_String; ``main`` clears the flag it handled."""
+    (tmp_path / "probe").mkdir()
+    (tmp_path / "probe" / "__init__.py").write_text("")
+    (tmp_path / "probe" / "__main__.py").write_text(PROBE)
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(
+        [str(tmp_path), str(ROOT), os.environ.get("PYTHONPATH", "")]))
+    out = subprocess.run([sys.executable, "-m", "probe", "solve"], cwd=tmp_path, env=env,
+                         capture_output=True, text=True, timeout=300)
+    assert_interrupted(out.returncode, out.stderr)

@@ -8,7 +8,7 @@ import sys
 import threading
 
 from ..core.session import CancelToken
-from .signals import _NOTE, _PRESSED, _STOPPING, INTERRUPTED, _interrupt_now, one_line
+from .signals import _NOTE, _PRESSED, _STOPPING, INTERRUPTED, _interrupt_now, handled, one_line
 
 
 def main(argv=None) -> int:
@@ -48,6 +48,8 @@ def main(argv=None) -> int:
             # the program ends after main (argv None): further presses are ignored, so
             # none lands in the interpreter's shutdown; a caller in Python gets its own back
             signal.signal(signal.SIGINT, signal.SIG_IGN if argv is None else previous)
+        if _PRESSED.is_set():  # the interrupt ends here, with 130: not by the signal
+            handled()
 
 
 def _interrupted() -> int:

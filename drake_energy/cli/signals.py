@@ -70,6 +70,21 @@ def _on_interrupt(signum, frame):
           file=sys.stderr, flush=True)
 
 
+def handled() -> None:
+    """Tell CPython that the interrupt was handled.  A KeyboardInterrupt that passed
+    through C code running Python source (``PyRun_String``: pybind11's ``py::exec``, as an
+    extension module's initialisation may run) sets CPython's
+    ``_Py_UnhandledKeyboardInterrupt``, which is never cleared; under ``python -m`` the
+    process then ends by re-raising SIGINT on itself after ``main`` returned 130: it
+    printed "interrupted" and died by the signal (exit -2; issue 40, 3 of 30 presses in the
+    first second of ``replay``).  Cleared here; nothing where the flag does not exist."""
+    try:
+        import ctypes
+        ctypes.c_int.in_dll(ctypes.pythonapi, "_Py_UnhandledKeyboardInterrupt").value = 0
+    except (ImportError, AttributeError, ValueError, OSError):
+        pass
+
+
 def one_line(text: str) -> str:
     """``text`` on one line: a message quotes what the user gave, which may hold line
     breaks (a file's string field)."""

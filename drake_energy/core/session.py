@@ -11,7 +11,6 @@ from __future__ import annotations
 import threading
 import time
 from contextlib import contextmanager
-from dataclasses import replace
 
 _RUNNING: dict = {}  # token -> how many runs of it are under way (the registry)
 _LOCK = threading.Lock()
@@ -134,6 +133,8 @@ class Budget:
         """``options`` (a SolveOptions) with its iteration cap and wall time at most what is
         left (a spent budget: 0 iterations, 1 ms, so that the solver returns its start
         with the limit's status)."""
+        from dataclasses import replace  # here: the command line imports this module
+        # before its Ctrl-C handler is installed, so it stays light (dataclasses: 26 ms)
         changes = {}
         n = self.remaining_iterations()
         if n is not None and n < options.max_iterations:

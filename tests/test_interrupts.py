@@ -168,3 +168,62 @@ def test_an_interrupt_through_c_code_running_python_still_exits_130(tmp_path):
     out = subprocess.run([sys.executable, "-m", "probe", "solve"], cwd=tmp_path, env=env,
                          capture_output=True, text=True, timeout=300)
     assert_interrupted(out.returncode, out.stderr)
+
+
+def _swallowed_press():
+    """What Ctrl-C does when C code swallows the KeyboardInterrupt it raised: the press is
+    recorded and the tokens cancelled, and the command's Python code goes on."""
+    from drake_energy.cli import signals
+    from drake_energy.core import session
+    signals._PRESSED.set()
+    session.cancel_all()
+
+
+class _Meshcat:
+    def web_url(self):
+        return "http://localhost:0"
+
+
+@pytest.mark.fast
+@pytest.mark.parametrize("where", ["imports", "playback"])
+def test_a_press_that_c_code_swallowed_still_ends_replay(where, tmp_path, monkeypatch, capsys):
+    """Issue 40: presses in replay's first second (pydrake's imports) were lost: the flight
+    played, then the page was served until a second press.  Swallowed during the imports
+    (before start_meshcat returns), the playback's stage raises it; swallowed during the
+    playback (C++), the wait for Ctrl-C ends on it; either way 130."""
+    from drake_energy.cli import main
+    import drake_energy.outputs.replay as replay
+
+    def start():
+        if where == "imports":
+            _swallowed_press()
+        return _Meshcat()
+
+    played = []
+
+    def play(*args, **kwargs):
+        played.append(where)
+        _swallowed_press()
+
+    monkeypatch.setattr(replay, "start_meshcat", start)
+    monkeypatch.setattr(replay, "replay", play)
+    served = []  # the wait for Ctrl-C's sleeps (without the fix: forever; ended at 25)
+    sleep = time.sleep
+
+    def counted(seconds):
+        if threading.current_thread() is not threading.main_thread():  # the heartbeat's
+            return sleep(seconds)
+        served.append(seconds)
+        if len(served) >= 25:
+            raise KeyboardInterrupt
+        sleep(min(seconds, 0.01))
+    plan = tmp_path / "r.json"
+    assert main(["solve", "--goal", "1", "1", "1", "--tf", "4", "--knots", "11", "--out",
+                 str(plan)]) == 0
+    capsys.readouterr()
+    monkeypatch.setattr(time, "sleep", counted)
+    assert main(["replay", str(plan)]) == 130
+    err = capsys.readouterr().err
+    assert err.count("drake-energy: interrupted") == 1 and "Traceback" not in err, err
+    assert played == ([] if where == "imports" else ["playback"])  # not after the press
+    assert len(served) < 25  # the wait ended on the press, not on a second one

@@ -40,17 +40,21 @@ def run(args) -> int:
         write_html(rs, args.html, spin_scale=args.spin_scale)
         print(f"wrote {args.html} ({tf:.2f} s of flight; open it in any browser)")
         return 0
+    from ..core.progress import stage
+    from .signals import pressed
     meshcat = start_meshcat()
     print(f"MeshCat: {meshcat.web_url()}  (open it; playing {tf:.2f} s in real time)",
           flush=True)
-    replay(rs, meshcat=meshcat, realtime=True, spin_scale=args.spin_scale)
+    # a stage: a press that C code swallowed during the imports (pydrake's) is raised here
+    with stage("playing the flight in real time"):
+        replay(rs, meshcat=meshcat, realtime=True, spin_scale=args.spin_scale)
     if not args.no_wait:
         import time
         print("replay recorded; use the page's Animation controls to play it again. "
               "Ctrl-C to quit.")
         try:
-            while True:
-                time.sleep(1.0)
+            while not pressed():  # also a press the playback's C++ swallowed
+                time.sleep(0.2)
         except KeyboardInterrupt:
             pass
     return 0

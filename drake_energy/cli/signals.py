@@ -70,6 +70,13 @@ def _on_interrupt(signum, frame):
           file=sys.stderr, flush=True)
 
 
+def pressed() -> bool:
+    """Whether Ctrl-C was pressed in this command: a loop that serves until Ctrl-C waits on
+    this too, since C code may swallow the KeyboardInterrupt (an extension module's import,
+    a C++ simulation) and the press would be lost."""
+    return _PRESSED.is_set()
+
+
 def handled() -> None:
     """Tell CPython that the interrupt was handled.  A KeyboardInterrupt that passed
     through C code running Python source (``PyRun_String``: pybind11's ``py::exec``, as an

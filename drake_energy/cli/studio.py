@@ -67,8 +67,9 @@ def run(args) -> int:
                     port=args.port)
     url = studio.show()
     print(f"studio: {url}  (open it; Ctrl-C to quit)", flush=True)
+    from .signals import pressed
     try:
-        while True:
+        while not pressed():  # also a press that C code swallowed (see signals.pressed)
             time.sleep(0.5)
     finally:
         studio.close()

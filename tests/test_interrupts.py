@@ -4,7 +4,8 @@ loaded), during a solve, during a tracked flight and a sweep, every press ends w
 first 1.3 s gave a traceback, two "ImportError: initialization failed" and exit 1).
 
 The press goes to the process group, as a terminal's Ctrl-C does (a sweep's workers too).
-No timing is asserted; the hang bound is communicate's timeout."""
+No timing is asserted; the hang bound (``press``'s ``hang``, minutes: the imports alone
+take tens of seconds with two CPU-bound jobs beside them on two cores) ends a stuck run."""
 
 import os
 import signal
@@ -28,7 +29,7 @@ def _maps(pid: int) -> str:
         return ""
 
 
-def press(argv, moment, *, hang=60):
+def press(argv, moment, *, hang=300):
     """Run ``drake-energy argv``, press Ctrl-C when ``moment(pid, stderr so far)`` is true,
     return (exit code, stderr)."""
     proc = subprocess.Popen([sys.executable, "-m", "drake_energy.cli", *argv], cwd=ROOT,
@@ -130,3 +131,99 @@ def test_ctrl_c_before_a_result_exists_says_nothing_was_written(tmp_path, monkey
     assert err.strip() == (f"drake-energy: interrupted (no result yet: nothing written to "
                            f"--out {out})")
     assert not out.exists()
+
+
+PROBE = '''
+import ctypes
+import sys
+
+import drake_energy.cli.app as app
+from drake_energy.cli import main
+
+
+def run(argv, main_thread):  # a press while C code runs Python source (PyRun_String)
+    f = ctypes.pythonapi.PyRun_String
+    f.restype = ctypes.py_object
+    f.argtypes = [ctypes.c_char_p, ctypes.c_int, ctypes.py_object, ctypes.py_object]
+    f(b"import signal; signal.raise_signal(signal.SIGINT)", 257, {}, {})  # Py_file_input
+    return 0
+
+
+app.run = run
+sys.exit(main())
+'''
+
+
+def test_an_interrupt_through_c_code_running_python_still_exits_130(tmp_path):
+    """Issue 40: 3 of 30 presses in replay's first second printed "interrupted" and died
+    by the signal (-2): the KeyboardInterrupt had passed through PyRun_String (pybind11's
+    py::exec), which sets CPython's _Py_UnhandledKeyboardInterrupt, and ``python -m``
+    re-raises SIGINT at exit when it is set.  Deterministic here: the press is raised inside
+    PyRun_String; ``main`` clears the flag it handled."""
+    (tmp_path / "probe").mkdir()
+    (tmp_path / "probe" / "__init__.py").write_text("")
+    (tmp_path / "probe" / "__main__.py").write_text(PROBE)
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(
+        [str(tmp_path), str(ROOT), os.environ.get("PYTHONPATH", "")]))
+    out = subprocess.run([sys.executable, "-m", "probe", "solve"], cwd=tmp_path, env=env,
+                         capture_output=True, text=True, timeout=300)
+    assert_interrupted(out.returncode, out.stderr)
+
+
+def _swallowed_press():
+    """What Ctrl-C does when C code swallows the KeyboardInterrupt it raised: the press is
+    recorded and the tokens cancelled, and the command's Python code goes on."""
+    from drake_energy.cli import signals
+    from drake_energy.core import session
+    signals._PRESSED.set()
+    session.cancel_all()
+
+
+class _Meshcat:
+    def web_url(self):
+        return "http://localhost:0"
+
+
+@pytest.mark.fast
+@pytest.mark.parametrize("where", ["imports", "playback"])
+def test_a_press_that_c_code_swallowed_still_ends_replay(where, tmp_path, monkeypatch, capsys):
+    """Issue 40: presses in replay's first second (pydrake's imports) were lost: the flight
+    played, then the page was served until a second press.  Swallowed during the imports
+    (before start_meshcat returns), the playback's stage raises it; swallowed during the
+    playback (C++), the wait for Ctrl-C ends on it; either way 130."""
+    from drake_energy.cli import main
+    import drake_energy.outputs.replay as replay
+
+    def start():
+        if where == "imports":
+            _swallowed_press()
+        return _Meshcat()
+
+    played = []
+
+    def play(*args, **kwargs):
+        played.append(where)
+        _swallowed_press()
+
+    monkeypatch.setattr(replay, "start_meshcat", start)
+    monkeypatch.setattr(replay, "replay", play)
+    served = []  # the wait for Ctrl-C's sleeps (without the fix: forever; ended at 25)
+    sleep = time.sleep
+
+    def counted(seconds):
+        if threading.current_thread() is not threading.main_thread():  # the heartbeat's
+            return sleep(seconds)
+        served.append(seconds)
+        if len(served) >= 25:
+            raise KeyboardInterrupt
+        sleep(min(seconds, 0.01))
+    plan = tmp_path / "r.json"
+    assert main(["solve", "--goal", "1", "1", "1", "--tf", "4", "--knots", "11", "--out",
+                 str(plan)]) == 0
+    capsys.readouterr()
+    monkeypatch.setattr(time, "sleep", counted)
+    assert main(["replay", str(plan)]) == 130
+    err = capsys.readouterr().err
+    assert err.count("drake-energy: interrupted") == 1 and "Traceback" not in err, err
+    assert played == ([] if where == "imports" else ["playback"])  # not after the press
+    assert len(served) < 25  # the wait ended on the press, not on a second one

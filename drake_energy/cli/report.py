@@ -9,7 +9,7 @@ def summary(result) -> str:
     v = result.verification
     lines = [
         f"vehicle        {result.vehicle}   problem {result.problem.get('kind')}   "
-        f"goal {result.problem.get('goal')} m",
+        f"goal {_goal(result.problem.get('goal'))} m",
         f"energy         {result.energy_J:.2f} J  ({result.energy_J / 1e3:.4f} kJ)"
         + _avionics_note(result),
         f"end time       {result.tf_s:.4f} s",
@@ -17,9 +17,13 @@ def summary(result) -> str:
         f"{result.solver_status}, {_iterations(result)}{_passes_note(result)}, "
         f"{result.solve_time_s:.2f} s ({result.knots} knots, {result.method})",
     ]
-    if result.stopped_by_time:
+    if result.stopped_by_time or result.extra.get("budget_reached") == "time":
         lines.append("stopped by time the wall-clock budget (--time-limit) ended the solve before "
                      "it converged: this outcome is the machine's load, not the problem's")
+    if result.extra.get("budget_reached") == "iterations":
+        n, k = result.extra["iterations_total"], result.extra.get("solves", 1)
+        lines.append(f"limit reached  the iteration cap (--max-iter) is spent: {n} iterations "
+                     f"over {k} solve{'s' if k != 1 else ''}, before a verified result")
     mesh = result.extra.get("mesh_history")
     if mesh:
         lines.append(
@@ -64,10 +68,31 @@ def summary(result) -> str:
     if result.objective_J is not None and result.problem.get("terminal_weight"):
         lines.insert(2, f"objective      {result.objective_J:.4f} J (energy + terminal "
                         f"penalty, alpha = {result.problem['terminal_weight']:g})")
+    lines[2:2] = _objective_lines(result)
     if result.battery:
         lines += _battery_lines(result.battery)
     lines.append(f"success        {result.success}")
     return "\n".join(lines)
+
+
+def _goal(goal):
+    """The goal [m] to the millimetre (a max-range flight's end is computed: 3421.0734...),
+    as a list, as the result holds it."""
+    if goal is None:
+        return None
+    return [round(float(c), 3) + 0.0 for c in goal]  # + 0.0: no "-0.0"
+
+
+def _objective_lines(result) -> list:
+    """What was minimised when it is not the motors' energy (``--minimize battery-charge``):
+    the energy line above is then the flight's, not the objective."""
+    plan = result.problem.get("battery") or {}
+    if plan.get("objective") != "battery-charge":
+        return []
+    charge = (result.battery or {}).get("charge_drawn_As")
+    return ["minimised      the charge drawn from the pack (--minimize battery-charge)"
+            + (f", {charge:.1f} A s" if charge is not None else "")
+            + "; the energy above is that flight's, not the objective"]
 
 
 def _avionics_note(result) -> str:
@@ -210,10 +235,18 @@ def route_lines(result) -> list:
 
 
 def _iterations(result) -> str:
-    """"N iterations", or what the solver did not say (SNOPT reports none)."""
+    """"N iterations", or what the solver did not say (SNOPT reports none); under a cap
+    (--max-iter, --time-limit) with the total over every solve of the command when it
+    ran more than this one."""
     if result.iterations is None:
         return "iterations not reported by the solver"
-    return f"{result.iterations} iterations"
+    extra = getattr(result, "extra", None) or {}
+    total, solves = extra.get("iterations_total"), extra.get("solves", 1)
+    capped = "iteration_budget" in extra or extra.get("budget_reached")
+    if total is None or not capped or (solves <= 1 and total == result.iterations):
+        return f"{result.iterations} iterations"
+    return (f"{result.iterations} iterations ({total} in all over {solves} "
+            f"solve{'s' if solves != 1 else ''})")
 
 
 COSTATE_TOL = 0.05  # collocation costates vs the RK4 adjoint, relative (2 % at 401 knots)

@@ -30,6 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..core.errors import InputError
+from ..core.session import Budget
 from ..models import model_of
 from ..problems import PlanarProblem, Problem
 from ..problems.modes import described_mode
@@ -238,7 +239,10 @@ class Replanner:
         self.latest_end = self.planned.time.latest_end(self.tf)  # [s]
         self.lower, self.upper = self.planned.state_lower_upper()
         self.world = self.planned.world
-        self.planner = Planner(self.planned, self.options())
+        # no session budget: each re-plan's own cap (its iterations, or its wall time with
+        # --replan-clock wall) is in its options, the same for every re-plan, so that the
+        # flight keeps one built solver
+        self.planner = Planner(self.planned, self.options(), budget=Budget())
 
     def _problem(self, mode, x, vehicle, world):
         """The plan's problem from the state ``x`` (n_x, SI) with the time mode ``mode``."""

@@ -42,6 +42,7 @@ def test_nominal_mpc_flies_scenario1_like_tvlqr(scenario1_file):
     # the 101-knot plan by centimetres; the vehicle follows it to a fraction of a mm)
     assert e["max_tracking_error_m"] < 1e-3 < e["max_distance_from_original_plan_m"]
     assert 0 < e["replan_solve_time_median_s"] <= e["replan_solve_time_max_s"]
+    assert 0 < e["replan_cpu_time_median_s"]
     assert len(e["replanned_paths"]) == e["replans"]
     # each re-plan ends at the goal at the plan's end time
     for p in e["replanned_paths"]:
@@ -186,6 +187,26 @@ def test_a_replan_from_below_the_floor_plans_back_up(scenario1_file):
     out = rp.replan(0.5, x, r, 0.0)
     assert out.ok, out.why
     assert min(np.asarray(out.plan.x)[:, 4]) >= -0.041
+
+
+def test_the_replans_of_a_flight_hold_one_scaling_and_walk_the_dynamics_once(scenario1_file):
+    """A re-plan's horizon shrinks, and the units from the problem (its energy unit: the
+    hover energy of a mean interval) would change every plant constant with it: the re-plans
+    of one flight hold the first one's units, so the second re-plan walks no expression
+    (its dynamics and rows are looked up by their numbers) and its CPU time is reported."""
+    from drake_energy.solvers import expressions
+    r, _ = scenario1_file
+    rp = Replanner(r, planned_vehicle(r))
+    first = rp.replan(0.0, r.x[0, :16], r, 0.0)
+    units = rp.scaling
+    assert first.ok and units is not None and units.time_s == pytest.approx(r.tf_s)
+    walked = len(expressions._WALKED)
+    x = r.sample([4.0])[0][0][:16]
+    later = rp.replan(4.0, x, first.plan, 0.0)
+    assert later.ok and rp.scaling is units
+    assert len(expressions._WALKED) == walked
+    assert 0 < later.cpu_seconds and 0 < later.seconds
+    assert later.plan.t[-1] == pytest.approx(r.tf_s - 4.0)
 
 
 @pytest.mark.fast

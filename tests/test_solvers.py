@@ -200,3 +200,27 @@ def test_a_warm_start_needs_the_same_structure():
     assert b.energy_J == pytest.approx(a.energy_J, rel=1e-6)
     other, c = run(25, cold.multipliers)
     assert not other.warm and c.solver_converged
+
+
+def test_a_warm_solve_reuses_the_nlp_its_cold_solve_assembled():
+    """A warm start's IPOPT options build another solver, on the NLP (and its derivative
+    functions) the cold solve of the same structure assembled: the same numbers as a warm
+    solve on a freshly assembled NLP, to the last bit."""
+    from drake_energy.solvers import ipopt
+    p = scenarios.scenario1()
+
+    def run(warm=None):
+        tr = Transcription(p, SolveOptions(knots=21))
+        tr.set_initial_guess(*p.model.flat_guess(p, p.tf_guess()))
+        return tr.solve(warm=warm)
+
+    solvers.clear_cache()
+    cold = run()
+    warm = run(cold.multipliers)
+    assert warm.warm and not warm.cached  # another solver (its options) ...
+    assert len(ipopt._BUILT) == 2 and len(ipopt._NLPS) == 1  # ... on the one NLP
+    solvers.clear_cache()
+    fresh = run(cold.multipliers)
+    assert len(ipopt._NLPS) == 1 and fresh.iterations == warm.iterations
+    assert fresh.get_optimal_cost() == warm.get_optimal_cost()
+    assert np.array_equal(fresh.multipliers[1], warm.multipliers[1])

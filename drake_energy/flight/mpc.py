@@ -157,11 +157,12 @@ class Mpc(Tvlqr):
                                     self.wind if s.estimate_wind else None)
         why = ""
         if out.ok:  # the adoption's checks are part of the re-plan (and of its time)
-            start = time.perf_counter()
+            start, cpu = time.perf_counter(), time.process_time()
             why = cuts_world(out.plan, self.result.problem, self.vehicle, self.model)
             if not why and self.replanner.planned.time.replans_in_tube:
                 why = leaves_tube(out.plan, self.path, self.tube, self.model)
             out.seconds += time.perf_counter() - start
+            out.cpu_seconds += time.process_time() - cpu
         out.delay_s = s.delay_s(out.iterations, out.seconds)
         out.ok, out.why = adopted(out, s)
         if out.ok and why:
@@ -221,6 +222,7 @@ class Mpc(Tvlqr):
         estimate [m/s] and each adopted plan's knot positions (the replay's ghosts)."""
         s = self.settings
         times = np.array([r.seconds for r in self.replans]) if self.replans else np.zeros(0)
+        cpus = np.array([r.cpu_seconds for r in self.replans]) if self.replans else np.zeros(0)
         delays = np.array([r.delay_s for r in self.replans]) if self.replans else np.zeros(0)
         iters = [r.iterations for r in self.replans if r.iterations is not None]
         adopted_ = [r for r in self.replans if r.adopted_at is not None]
@@ -249,6 +251,7 @@ class Mpc(Tvlqr):
             replan_delay_max_s=float(delays.max()) if len(delays) else 0.0,
             replan_solve_time_median_s=float(np.median(times)) if len(times) else 0.0,
             replan_solve_time_max_s=float(times.max()) if len(times) else 0.0,
+            replan_cpu_time_median_s=float(np.median(cpus)) if len(cpus) else 0.0,
             replan_iterations_median=float(np.median(iters)) if iters else 0.0,
             replan_build_s=float(self.build_seconds),
             replan_failure_reasons=sorted({r.why for r in discarded}),

@@ -209,8 +209,10 @@ class Replan:
     IPOPT's ``iterations``, the wall ``seconds`` of the whole re-plan (its problem,
     transcription, translation, IPOPT and extraction; in :class:`~.mpc.Mpc` also the
     adoption's world and tube checks), ``why`` it was not adopted, its ``delay_s`` [s]
-    (:meth:`ReplanSettings.delay_s`) and the flight time it was flown from (``adopted_at``
-    [s], None if not adopted)."""
+    (:meth:`ReplanSettings.delay_s`), the flight time it was flown from (``adopted_at``
+    [s], None if not adopted) and the process's CPU time over the same span as ``seconds``
+    (``cpu_seconds`` [s]: on a machine shared by other processes the wall time waits for a
+    core, the CPU time does not)."""
 
     t: float
     plan: Result | None
@@ -220,6 +222,7 @@ class Replan:
     why: str = ""
     delay_s: float = 0.0
     adopted_at: float | None = None
+    cpu_seconds: float = 0.0
 
 
 class Replanner:
@@ -239,6 +242,7 @@ class Replanner:
         self.lower, self.upper = self.planned.state_lower_upper()
         self.world = self.planned.world
         self.planner = Planner(self.planned, self.options())
+        self.scaling = None  # the re-plans' units: the first re-plan's (see replan)
 
     def _problem(self, mode, x, vehicle, world):
         """The plan's problem from the state ``x`` (n_x, SI) with the time mode ``mode``."""
@@ -299,17 +303,19 @@ class Replanner:
         plan starting at flight time ``previous_t0`` [s]); never raises for a failed
         solve or a state the problem refuses (the Replan says why).  ``ok``: converged
         (whether it is adopted is the controller's rule, :func:`.mpc.adopted`)."""
-        start = time.perf_counter()
+        start, cpu = time.perf_counter(), time.process_time()
         end = previous_t0 + float(previous.t[-1])
         try:
             problem = self.problem(t, x, wind, end, self.energy_left(t, previous, previous_t0))
         except InputError as e:
-            return Replan(t, None, False, None, time.perf_counter() - start, str(e))
+            return Replan(t, None, False, None, time.perf_counter() - start, str(e),
+                          cpu_seconds=time.process_time() - cpu)
         options = self.planner.options
         horizon = end - t  # the guess: the rest of the current plan
         tr = Transcription(problem, options, between_knots="all",
                            interior_points=INTERIOR_POINTS,
-                           world_margin=self.settings.world_margin_m)
+                           world_margin=self.settings.world_margin_m, scaling=self.scaling)
+        self.scaling = tr.scaling
         ts = np.linspace(0.0, horizon, 4 * options.knots)
         xs, us = previous.sample(ts + (t - previous_t0))
         xs = xs[:, :problem.model.n_x]
@@ -317,7 +323,7 @@ class Replanner:
         tr.set_initial_guess(ts, xs, us)
         solved = self.planner.run(tr)
         plan = tr.extract(solved, costates=False)  # a re-plan's costates: not used
-        seconds = time.perf_counter() - start
+        seconds, cpu = time.perf_counter() - start, time.process_time() - cpu
         ok = bool(plan.solver_converged)
         if ok and self.settings.warm_multipliers:  # the next re-plan starts from them
             self.planner.multipliers = solved.multipliers
@@ -330,4 +336,4 @@ class Replanner:
             else:
                 why = (f"not feasible after {plan.iterations} real-time iterations: a row "
                        f"violated by {violation:.3g} > {RTI_FEASIBILITY:g}")
-        return Replan(t, plan, ok, plan.iterations, seconds, why)
+        return Replan(t, plan, ok, plan.iterations, seconds, why, cpu_seconds=cpu)

@@ -360,7 +360,8 @@ def summary(r: Result) -> str:
         f"re-plan wall   median {1e3 * e['replan_solve_time_median_s']:.0f} ms, max "
         f"{1e3 * e['replan_solve_time_max_s']:.0f} ms (measured, "
         + ("the adoption's clock" if e["replan_clock"] == "wall" else "no effect on the flight")
-        + f"); solver built in {e['replan_build_s']:.2f} s"] if mpc else []
+        + f"); CPU median {1e3 * e.get('replan_cpu_time_median_s', 0.0):.0f} ms; solver "
+        f"built in {e['replan_build_s']:.2f} s"] if mpc else []
     if mpc and not e["replans"]:
         replans.append("hint           no re-plan: the flight is shorter than --replan-period "
                        "plus the last second, which is never re-planned")

@@ -25,6 +25,11 @@ from .translation import _Translation
 # (structure, IPOPT options) -> (solver, box, lock); a solver in use by one thread (its lock
 # held) is not shared: another thread builds its own for that solve
 _BUILT = LRU(16)
+# structure -> the assembled NLP and its derivative functions (translation.build_nlp), shared
+# by the solvers of one structure with different IPOPT options (a warm start's options, a
+# re-plan's): assembling is most of a build (poles scene: 0.25 of 0.28 s), nlpsol the rest.
+# CasADi functions are immutable and their evaluation is thread-safe, so solvers may share them
+_NLPS = LRU(16)
 
 _STATUS = {
     "Solve_Succeeded": SolutionResult.kSolutionFound,
@@ -57,6 +62,7 @@ def _stdout_to_stderr(on: bool):
 def clear_cache() -> None:
     """Forget the built solvers (the next solve of every structure builds again)."""
     _BUILT.clear()
+    _NLPS.clear()
 
 
 # IPOPT's warm start (a re-plan from the last one's multipliers): the given point and
@@ -173,11 +179,15 @@ def _watcher(cancel, progress, lbg, ubg):
     return watch
 
 
-def _build(tr: _Translation, options: dict):
+def _build(tr: _Translation, options: dict, structure: tuple | None = None):
     """A new nlpsol for ``tr`` with IPOPT's ``options``: ``(solver, box, lock)``, ``box[0]``
-    the per-iteration function, ``lock`` held while a solve uses it."""
+    the per-iteration function, ``lock`` held while a solve uses it; with ``structure`` (its
+    key) the NLP assembled for that structure before is reused (:data:`_NLPS`)."""
     import casadi as ca
-    nlp, derivatives = tr.build_nlp()
+    if structure is None:
+        nlp, derivatives = tr.build_nlp()
+    else:
+        (nlp, derivatives), _ = _NLPS.get(structure, tr.build_nlp)
     opts = dict(options, **derivatives)
     box = [None]
     callback = _iteration_callback(tr.n, nlp["g"].size1(), nlp["p"].size1(), box)
@@ -190,7 +200,7 @@ def _built_solver(tr: _Translation, options: dict, structure: tuple):
     """The built solver for ``structure`` and IPOPT's ``options``, its lock acquired: from
     the cache, or built (and cached); returns ``(solver, box, lock, cached)``."""
     key = (structure, tuple(sorted(options.items())))
-    entry, cached = _BUILT.get(key, lambda: _build(tr, options))
+    entry, cached = _BUILT.get(key, lambda: _build(tr, options, structure))
     if not entry[2].acquire(blocking=False):  # another thread solves with it now
         entry, cached = _build(tr, options), False
         entry[2].acquire()

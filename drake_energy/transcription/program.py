@@ -51,20 +51,23 @@ class Transcription:
     """
 
     def __init__(self, problem: Problem, options: SolveOptions, *, between_knots=None,
-                 interior_points=(), world_margin: float = 0.0):
+                 interior_points=(), world_margin: float = 0.0, scaling=None):
         """``between_knots``: (interval, rotor) pairs whose rotor-speed bounds must hold inside
         the interval, not only at its knots, or "all" (None: at the knots only).
         ``interior_points``: fractions of every interval (in (0, 1)) where the world's
         terms hold too (``grid="interior"``; a re-plan's coarse mesh).
         ``world_margin`` [m]: the world's terms keep this much more than the problem asks
-        (a re-plan's room for the tracking; the verification measures the problem's)."""
+        (a re-plan's room for the tracking; the verification measures the problem's).
+        ``scaling``: the program's units (None: :func:`~.scaling.scaling_for` the problem);
+        the re-plans of one flight hold one, so their plants and programs carry the same
+        numbers and the solvers' walks of them are looked up, not redone."""
         self.problem, self.options, self.between_knots = problem, options, between_knots
         self.interior_points = tuple(float(s) for s in interior_points)
         self.world_margin = float(world_margin)
         self.drawn_eps = (dyn.DRAWN_POWER_EPS_W if options.drawn_eps is None
                           else float(options.drawn_eps))
         self.model = problem.model
-        self.scaling = scaling_for(problem, options.knots)
+        self.scaling = scaling_for(problem, options.knots) if scaling is None else scaling
         self.w_ref = self.scaling.rotor_speed_rad_s
         self.energy_unit = self.scaling.energy_J  # [J] per unit of the energy state
         self.plant = self._make_plant()

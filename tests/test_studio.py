@@ -457,3 +457,30 @@ def test_the_readout_says_verified_only_with_every_check():
     out = readout(flight, state)
     assert out["verified"] and "verification: verified" in out["lines"]
     assert any("within the check's tolerance" in line for line in out["lines"])
+
+
+def test_a_slider_solve_holds_the_units_of_the_flight_it_starts_from():
+    """A free end time's guess follows the goal, and the energy unit (transcription.scaling)
+    follows that guess: a slider solve warm from the shown flight holds that flight's units,
+    so its plant's numbers are the same and its dynamics are not walked again; the solve
+    button's full solve has its problem's own units."""
+    import dataclasses
+    from drake_energy.apps.studio.work import Work
+    from drake_energy.problems.modes import FreeTime
+    from drake_energy.solvers import expressions
+    from drake_energy.transcription import SolveOptions
+    from drake_energy.transcription.scaling import scaling_for
+    base = dataclasses.replace(scenario1(), time=FreeTime(5.0, 30.0))
+    work = Work(base, SolveOptions(knots=21), news=lambda: False)
+    first = work.solve(base, None)
+    units = work.planner.solved_scaling
+    assert first.solver_converged and units == scaling_for(base, 21)
+    moved = dataclasses.replace(base, goal=(4.5, 5.0, 6.0))
+    assert scaling_for(moved, 21).energy_J != units.energy_J  # its own would differ
+    walked = len(expressions._WALKED)
+    second = work.solve(moved, first)
+    assert second.solver_converged and work.planner.solved_scaling is units
+    assert len(expressions._WALKED) == walked
+    assert second.x[-1, [0, 2, 4]] == pytest.approx([4.5, 5.0, 6.0], abs=1e-6)
+    full = work.solve(moved, second, full=True)  # (its mesh may be refined)
+    assert work.planner.solved_scaling == scaling_for(moved, len(full.t))

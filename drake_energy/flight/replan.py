@@ -41,9 +41,11 @@ from ..transcription import SolveOptions, Transcription
 # where a re-plan keeps the world inside each interval too (fractions of the interval): a
 # 31-knot mesh's intervals are long, and its path cut a pole's clearance between knots
 INTERIOR_POINTS = (0.25, 0.5, 0.75)
-# extra IPOPT options of every re-plan (MUMPS's AMD ordering, ("mumps_pivot_order", 0),
-# halved a sphere re-plan's IPOPT time, but lost the courtyard's flight in wind: not set)
-SOLVER_OPTIONS = ()
+# extra IPOPT options of every re-plan: MUMPS without its scalings (solvers.ipopt; a
+# scenario-1 re-plan's IPOPT CPU 23 -> 17 ms, the same iterations).  (MUMPS's AMD ordering,
+# ("mumps_pivot_order", 0), halved a sphere re-plan's IPOPT time, but lost the courtyard's
+# flight in wind: not set)
+SOLVER_OPTIONS = (("mumps_permuting_scaling", 0), ("mumps_scaling", 0))
 # a real-time-iteration re-plan's iterate is adopted if no constraint row (dynamics, rotor
 # bounds, the world's rows with their margin) is violated by more than this (scaled units:
 # metres, rotor speeds / hover speed)

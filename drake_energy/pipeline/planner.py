@@ -42,7 +42,9 @@ class Planner:
     program it had), ``solved`` (the last ``ProgramResult``, whose ``multipliers`` warm a
     next solve of the same structure), ``interior_points`` (fractions of every interval
     where the world's terms hold too; () none) and ``world_margin`` (how much more [m] they
-    keep; 0), the last two the ``Transcription``'s arguments.  :meth:`solve` runs the pipeline;
+    keep; 0), the last two the ``Transcription``'s arguments, and ``scaling`` (the units its
+    transcriptions hold, a ``Scaling``; None: each its problem's own, ``scaling_for``) with
+    ``solved_scaling`` (the units of the last solve).  :meth:`solve` runs the pipeline;
     :meth:`run` solves one transcription in the session.  The built solvers are cached for
     the whole process (a built solver is a pure function of the program's structure and the
     options).
@@ -67,7 +69,8 @@ class Planner:
         self.between_knots: dict | None = None
         self.interior_points: tuple = ()
         self.world_margin = 0.0
-        self.solved = None
+        self.scaling = None
+        self.solved, self.solved_scaling = None, None
         self.token = token or CancelToken()
 
     def cancel(self) -> None:
@@ -84,6 +87,7 @@ class Planner:
         with self.token.running():
             self.solved = tr.solve(cancel=self.token, progress=self.progress,
                                    warm=self.multipliers)
+            self.solved_scaling = getattr(tr, "scaling", None)
             return self.solved
 
     def nested(self, problem, options=None, *, guess: Result | None = None,

@@ -36,7 +36,8 @@ def _solve_once(planner, problem, options, guess, between_knots) -> Result:
     with stage(f"building the program ({options.knots} knots) and its starting guess"):
         tr = Transcription(problem, options, between_knots=sorted(between_knots),
                            interior_points=planner.interior_points,
-                           world_margin=planner.world_margin)
+                           world_margin=planner.world_margin,
+                           scaling=getattr(planner, "scaling", None))
         corners = None
         if guess is not None:
             tr.set_initial_guess(*interpolate_result(guess))

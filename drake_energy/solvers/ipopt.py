@@ -65,6 +65,11 @@ def clear_cache() -> None:
     _NLPS.clear()
 
 
+# MUMPS without its scalings (the permuting one computed in every analysis, the row and
+# column one in every factorization): on the programs of warm solves and re-plans, already
+# scaled (transcription.scaling), the same iterations to 1e-13 for a fifth less of IPOPT's
+# CPU time (DESIGN.md, "Measurements")
+MUMPS_UNSCALED = (("ipopt.mumps_permuting_scaling", 0), ("ipopt.mumps_scaling", 0))
 # IPOPT's warm start (a re-plan from the last one's multipliers): the given point and
 # multipliers, pushed little off their bounds, a barrier near the converged one's, and the
 # probing oracle for the barrier (cheaper per iteration than the default quality function,
@@ -72,7 +77,7 @@ def clear_cache() -> None:
 WARM_OPTIONS = (("ipopt.warm_start_init_point", "yes"), ("ipopt.warm_start_bound_push", 1e-6),
                 ("ipopt.warm_start_slack_bound_push", 1e-6),
                 ("ipopt.warm_start_mult_bound_push", 1e-6), ("ipopt.mu_init", 1e-5),
-                ("ipopt.mu_oracle", "probing"))
+                ("ipopt.mu_oracle", "probing")) + MUMPS_UNSCALED
 
 
 def _ipopt_options(s, warm: bool = False) -> dict:

@@ -46,7 +46,10 @@ class Work:
         self.planner.interior_points = INTERIOR_POINTS
         self.planner.progress = self._progress
         self._stopped = False
-        self._multipliers = (None, None)  # (a result, its program's multipliers)
+        # (a result, its program's multipliers, its units): a slider solve warm from that
+        # result holds its units too, so that the plant's numbers (the energy unit follows a
+        # free end time's guess, which follows the goal) and their walked dynamics are kept
+        self._multipliers = (None, None, None)
         self._vehicles = {base.vehicle.name: base.vehicle}
 
     def problem(self, request: Controls) -> Problem:
@@ -91,15 +94,18 @@ class Work:
         planner.world_margin = WORLD_MARGIN * clearance_of(problem)  # [m]
         planner.options = self.options if full else self.mesh_of(warm)
         planner.warm = warm
-        mine, multipliers = self._multipliers
-        planner.multipliers = multipliers if mine is warm and warm is not None else None
+        mine, multipliers, units = self._multipliers
+        ours = mine is warm and warm is not None
+        planner.multipliers = multipliers if ours else None
+        planner.scaling = units if ours and not full else None
         r = self._run(lambda: planner.solve(problem, verify=full))
         if not r.solver_converged and warm is not None:
-            planner.warm, planner.multipliers = None, None
+            planner.warm, planner.multipliers, planner.scaling = None, None, None
             planner.options = self.options
             r = self._run(lambda: planner.solve(problem, verify=full))
+        planner.scaling = None
         if r.solver_converged and planner.solved is not None:
-            self._multipliers = (r, planner.solved.multipliers)
+            self._multipliers = (r, planner.solved.multipliers, planner.solved_scaling)
         return r
 
     def verify(self, result: Result, problem: Problem) -> dict:
@@ -122,6 +128,7 @@ class Work:
         self.planner.world_margin = WORLD_MARGIN * clearance_of(problem)
         out = self._run(lambda: self.planner.refine(result, problem))
         if out is not result and out.solver_converged and self.planner.solved is not None:
-            self._multipliers = (out, self.planner.solved.multipliers)
+            self._multipliers = (out, self.planner.solved.multipliers,
+                                 self.planner.solved_scaling)
         return out
 

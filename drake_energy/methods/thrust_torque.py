@@ -82,7 +82,7 @@ class ThrustTorqueTranscription(Transcription):
         return np.ones(12)
 
     def add_input_bounds(self, k: int):
-        b, v = theorem1_bounds(self.problem.vehicle), self.mt.input(k)
+        b, v = theorem1_bounds(self.problem.vehicle), self.knot_input(k)
         lo = np.array([b.T[0], b.tau_phi[0], b.tau_theta[0], b.tau_psi[0]]) / self.scales
         hi = np.array([b.T[1], b.tau_phi[1], b.tau_theta[1], b.tau_psi[1]]) / self.scales
         self.prog.AddBoundingBoxConstraint(lo, hi, v)

@@ -95,8 +95,8 @@ class _Layout:
         values = []
         if with_power:
             variables += (([] if self.fixed else [mt.time_step(k)[0]])
-                          + list(mt.state(k)[m.rotors]) + list(mt.input(k))
-                          + ([] if self.zoh else list(mt.input(k + 1))))
+                          + list(tr.knot_state(k)[m.rotors]) + list(tr.knot_input(k))
+                          + ([] if self.zoh else list(tr.knot_input(k + 1))))
             values = [tr.fixed_steps[k]] if self.fixed else []
         template.add(tr.prog, variables, values, lb, ub)
 
@@ -215,10 +215,9 @@ def place_min_voltage(tr, L: _Layout, vmin: float, problem) -> None:
     currents = L.knot_current = prog.NewContinuousVariables(N, "pack_current_knot")
     i0 = float(dyn.pack_current(b, b.soc0, electrical_power_hover(problem)))
     prog.SetInitialGuess(currents, np.full(N, i0 / L.i_ref))
-    mt = tr.mt
     for k in range(N):
         variables = ([currents[k], L.soc[k]] + ([L.v_rc[k]] if b.has_rc else [])
-                     + list(mt.state(k)[m.rotors]) + list(mt.input(k)))
+                     + list(tr.knot_state(k)[m.rotors]) + list(tr.knot_input(k)))
         knot.add(prog, variables, [], [0.0, 0.0], [0.0, np.inf])
 
 

@@ -47,7 +47,7 @@ def running_cost(tr, g):
     polynomial of degree > 2 into a PolynomialCost, which has no symbolic form for the
     exact-Hessian backend."""
     mt, prog, N = tr.mt, tr.prog, tr.options.knots
-    gk = [g(mt.input(k)) for k in range(N)]
+    gk = [g(tr.knot_input(k)) for k in range(N)]
     for i in range(N - 1):
         if isinstance(mt, DirectCollocation):
             term = mt.time_step(i)[0] / 2 * (gk[i] + gk[i + 1])
@@ -92,9 +92,9 @@ def drawn_energy(tr):
     prog.AddBoundingBoxConstraint(0.0, np.inf, tr.drawn)
     h_fixed = tr.fixed_steps
     for k in range(N - 1):
-        inputs = list(mt.input(k)) + ([] if a1 is a0 else list(mt.input(k + 1)))
+        inputs = list(tr.knot_input(k)) + ([] if a1 is a0 else list(tr.knot_input(k + 1)))
         variables = ([tr.drawn[k]] + ([] if fixed else [mt.time_step(k)[0]])
-                     + list(mt.state(k)[m.rotors]) + inputs)
+                     + list(tr.knot_state(k)[m.rotors]) + inputs)
         tr.templates[0].add(prog, variables, [h_fixed[k]] if fixed else [], 0.0, 0.0)
     tr.energy_final = sum(tr.drawn[k] for k in range(N - 1))
     return tr.energy_final

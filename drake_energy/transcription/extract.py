@@ -20,8 +20,8 @@ def extract(tr, result, costates: bool = True) -> Result:
         t = mt.GetSampleTimes(result.drake)
     else:
         t = np.linspace(0.0, tr.problem.time.fixed_tf, N)
-    Z = np.column_stack([result.GetSolution(mt.state(k)) for k in range(N)]).T
-    V = np.column_stack([result.GetSolution(mt.input(k)) for k in range(N)]).T
+    Z = np.column_stack([result.GetSolution(tr.knot_state(k)) for k in range(N)]).T
+    V = np.column_stack([result.GetSolution(tr.knot_input(k)) for k in range(N)]).T
     n = len(tr.state_names)
     x, u = tr.unscale(Z[:, :n], V)
     energy = Z[:, n] * tr.energy_unit

@@ -24,7 +24,7 @@ def knot_constraint(tr, what, lb, ub=np.inf, *, knots="all", states=None,
     returning a list of expressions, one per entry of ``lb`` / ``ub``,
     placed as one template (the exact-Hessian backend walks it once).
     """
-    ks, prog, mt = tr.knots(knots), tr.prog, tr.mt
+    ks, prog = tr.knots(knots), tr.prog
     if not callable(what):
         idx = list(what)
         if idx and all(isinstance(i, str) for i in idx):
@@ -34,7 +34,7 @@ def knot_constraint(tr, what, lb, ub=np.inf, *, knots="all", states=None,
             return
         lo, hi = tr.scaled_values(idx, lb), tr.scaled_values(idx, ub)
         for k in ks:
-            prog.AddBoundingBoxConstraint(lo, hi, mt.state(k)[idx])
+            prog.AddBoundingBoxConstraint(lo, hi, tr.knot_state(k)[idx])
         return
     n = len(tr.state_names)
     states = list(range(n) if states is None else states)
@@ -47,7 +47,7 @@ def knot_constraint(tr, what, lb, ub=np.inf, *, knots="all", states=None,
     template = Template(tuple(P), (), expressions(what(x)))
     tr.templates.append(template)
     for k in ks:
-        z = mt.state(k)
+        z = tr.knot_state(k)
         template.add(prog, [z[i] for i in states], [], lb, ub)
 
 
@@ -99,7 +99,7 @@ def interior_linear(tr, what, lb, ub) -> None:
     if axes is None:
         return
     pos, vel = axes
-    mt, N, d = tr.mt, tr.options.knots, len(pos)
+    N, d = tr.options.knots, len(pos)
     lb = np.atleast_1d(np.asarray(lb, float))
     ub = np.broadcast_to(np.asarray(ub, float), lb.shape)
     # what(p) = C p + f0, read off at the origin and the unit points
@@ -108,7 +108,7 @@ def interior_linear(tr, what, lb, ub) -> None:
                          for i in range(d)])
     block = SparseRows()
     for k in range(1, N - 1):
-        z0, z1, hk = mt.state(k), mt.state(k + 1), float(tr.fixed_steps[k])
+        z0, z1, hk = tr.knot_state(k), tr.knot_state(k + 1), float(tr.fixed_steps[k])
         knots = ([z0[i] for i in pos], [z0[i] for i in vel], [z1[i] for i in pos],
                  [z1[i] for i in vel])
         for s in tr.interior_points:
@@ -155,7 +155,7 @@ def interior_positions(tr) -> list:
     fixed, d, S = tr.fixed_steps, len(pos), len(tr.interior_points)
     for k in range(1, N - 1):  # not in the first interval: its start is given (as
         # the knots' "path" leaves out the start), maybe already inside a clearance
-        z0, z1 = mt.state(k), mt.state(k + 1)
+        z0, z1 = tr.knot_state(k), tr.knot_state(k + 1)
         h = None if fixed is not None else mt.time_step(k)[0]
         qs = [prog.NewContinuousVariables(d, f"interior_{k}_{s:g}")
               for s in tr.interior_points]
@@ -195,8 +195,8 @@ def guess_interior(tr) -> None:
     m, mt, prog = tr.model, tr.mt, tr.prog
     pos, vel = list(m.position), list(m.velocity)
     for k, s, q in tr._interior:
-        z0 = prog.GetInitialGuess(mt.state(k))
-        z1 = prog.GetInitialGuess(mt.state(k + 1))
+        z0 = prog.GetInitialGuess(tr.knot_state(k))
+        z1 = prog.GetInitialGuess(tr.knot_state(k + 1))
         h = (float(tr.fixed_steps[k]) if tr.fixed_steps is not None
              else float(prog.GetInitialGuess(mt.time_step(k)[0])))
         h00, h10, h01, h11 = hermite(s)
@@ -223,13 +223,13 @@ def interval_bound(tr, rows, coefficients, lb, ub) -> None:
         # pydrake converts once, not once per interval)
         block = SparseRows()
         for (k, i, j), lo, hi in zip(rows, lows, highs):
-            w0, a0, a1 = mt.state(k)[i], mt.input(k)[j], mt.input(k + 1)[j]
+            w0, a0, a1 = tr.knot_state(k)[i], tr.knot_input(k)[j], tr.knot_input(k + 1)[j]
             for p0, p1 in coef:
                 block.row([w0, a0, a1], [1.0, fixed_h[k] * p0, fixed_h[k] * p1], lo, hi)
         block.add_to(prog)
         return
     for (k, i, j), lo, hi in zip(rows, lows, highs):
-        w0, a0, a1 = mt.state(k)[i], mt.input(k)[j], mt.input(k + 1)[j]
+        w0, a0, a1 = tr.knot_state(k)[i], tr.knot_input(k)[j], tr.knot_input(k + 1)[j]
         h = mt.time_step(k)[0]
         b = np.array([0.0, 1.0, 0.0, 0.0])
         for p0, p1 in coef:

@@ -82,6 +82,7 @@ class Transcription:
         self.interpolation = options.direct.interpolation
         self.mt = steps.program(self, N, fr)
         self.prog = self.mt.prog()
+        self._knot_variables: dict = {}  # (kind, knot) -> its variables (knot_state)
         self.drawn, self.templates, self.extensions, self.extra_states = None, [], {}, {}
         self._interior = None  # the interior points' positions (placement)
         n = len(self.state_names)
@@ -127,8 +128,25 @@ class Transcription:
         amax = self.problem.accel_bound
         if amax is not None:
             self.prog.AddBoundingBoxConstraint(-amax / self.w_ref, amax / self.w_ref,
-                                               self.mt.input(k))
+                                               self.knot_input(k))
 
+
+    def knot_state(self, k: int) -> np.ndarray:
+        """The (scaled) state variables at knot ``k``, ``mt.state(k)``, made once: pydrake
+        builds a new array on every call, and a 31-knot re-plan asked ~530 times.
+        Read-only (shared by every row that uses them)."""
+        return self._knot(("x", k), self.mt.state)
+
+    def knot_input(self, k: int) -> np.ndarray:
+        """The (scaled) input variables at knot ``k``, ``mt.input(k)``, made once."""
+        return self._knot(("u", k), self.mt.input)
+
+    def _knot(self, key, make) -> np.ndarray:
+        v = self._knot_variables.get(key)
+        if v is None:
+            v = self._knot_variables[key] = make(key[1])
+            v.flags.writeable = False
+        return v
 
     def _guess_power(self, x, u) -> np.ndarray:
         """Electrical power [W] of SI guess samples (M, n), (M, m)."""

@@ -42,7 +42,9 @@ class Planner:
     program it had), ``solved`` (the last ``ProgramResult``, whose ``multipliers`` warm a
     next solve of the same structure), ``interior_points`` (fractions of every interval
     where the world's terms hold too; () none) and ``world_margin`` (how much more [m] they
-    keep; 0), the last two the ``Transcription``'s arguments; ``budget`` (a
+    keep; 0), the last two the ``Transcription``'s arguments; ``scaling`` (the units its
+    transcriptions hold, a ``Scaling``; None: each its problem's own, ``scaling_for``) with
+    ``solved_scaling`` (the units of the last solve); ``budget`` (a
     :class:`~drake_energy.core.session.Budget`: the iterations and wall time all the
     session's solves share, from ``options.iteration_budget`` and ``options.time_limit_s``;
     nested solves spend from it too; each :meth:`solve` of a planner made without one starts
@@ -72,7 +74,8 @@ class Planner:
         self.between_knots: dict | None = None
         self.interior_points: tuple = ()
         self.world_margin = 0.0
-        self.solved = None
+        self.scaling = None
+        self.solved, self.solved_scaling = None, None
         self.token = token or CancelToken()
         self.budget = budget or Budget(options.iteration_budget, options.time_limit_s)
         self._shared_budget = budget is not None  # a nested solve spends its caller's
@@ -99,6 +102,7 @@ class Planner:
             self.solved = tr.solve(cancel=self.token, progress=self.progress,
                                    warm=self.multipliers)
             self.budget.spend(self.solved.iterations)
+            self.solved_scaling = getattr(tr, "scaling", None)
             return self.solved
 
     def nested(self, problem, options=None, *, guess: Result | None = None,

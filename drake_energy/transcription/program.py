@@ -51,20 +51,23 @@ class Transcription:
     """
 
     def __init__(self, problem: Problem, options: SolveOptions, *, between_knots=None,
-                 interior_points=(), world_margin: float = 0.0):
+                 interior_points=(), world_margin: float = 0.0, scaling=None):
         """``between_knots``: (interval, rotor) pairs whose rotor-speed bounds must hold inside
         the interval, not only at its knots, or "all" (None: at the knots only).
         ``interior_points``: fractions of every interval (in (0, 1)) where the world's
         terms hold too (``grid="interior"``; a re-plan's coarse mesh).
         ``world_margin`` [m]: the world's terms keep this much more than the problem asks
-        (a re-plan's room for the tracking; the verification measures the problem's)."""
+        (a re-plan's room for the tracking; the verification measures the problem's).
+        ``scaling``: the program's units (None: :func:`~.scaling.scaling_for` the problem);
+        the re-plans of one flight hold one, so their plants and programs carry the same
+        numbers and the solvers' walks of them are looked up, not redone."""
         self.problem, self.options, self.between_knots = problem, options, between_knots
         self.interior_points = tuple(float(s) for s in interior_points)
         self.world_margin = float(world_margin)
         self.drawn_eps = (dyn.DRAWN_POWER_EPS_W if options.drawn_eps is None
                           else float(options.drawn_eps))
         self.model = problem.model
-        self.scaling = scaling_for(problem, options.knots)
+        self.scaling = scaling_for(problem, options.knots) if scaling is None else scaling
         self.w_ref = self.scaling.rotor_speed_rad_s
         self.energy_unit = self.scaling.energy_J  # [J] per unit of the energy state
         self.plant = self._make_plant()
@@ -79,6 +82,7 @@ class Transcription:
         self.interpolation = options.direct.interpolation
         self.mt = steps.program(self, N, fr)
         self.prog = self.mt.prog()
+        self._knot_variables: dict = {}  # (kind, knot) -> its variables (knot_state)
         self.drawn, self.templates, self.extensions, self.extra_states = None, [], {}, {}
         self._interior = None  # the interior points' positions (placement)
         n = len(self.state_names)
@@ -124,8 +128,25 @@ class Transcription:
         amax = self.problem.accel_bound
         if amax is not None:
             self.prog.AddBoundingBoxConstraint(-amax / self.w_ref, amax / self.w_ref,
-                                               self.mt.input(k))
+                                               self.knot_input(k))
 
+
+    def knot_state(self, k: int) -> np.ndarray:
+        """The (scaled) state variables at knot ``k``, ``mt.state(k)``, made once: pydrake
+        builds a new array on every call, and a 31-knot re-plan asked ~530 times.
+        Read-only (shared by every row that uses them)."""
+        return self._knot(("x", k), self.mt.state)
+
+    def knot_input(self, k: int) -> np.ndarray:
+        """The (scaled) input variables at knot ``k``, ``mt.input(k)``, made once."""
+        return self._knot(("u", k), self.mt.input)
+
+    def _knot(self, key, make) -> np.ndarray:
+        v = self._knot_variables.get(key)
+        if v is None:
+            v = self._knot_variables[key] = make(key[1])
+            v.flags.writeable = False
+        return v
 
     def _guess_power(self, x, u) -> np.ndarray:
         """Electrical power [W] of SI guess samples (M, n), (M, m)."""

@@ -34,7 +34,7 @@ from drake_energy.pipeline.benchmark import solve_rk4  # noqa: E402
 from drake_energy.vehicles.files import get_vehicle  # noqa: E402
 from drake_energy.vehicles.rehberg import CRAZYFLIE20_REHBERG  # noqa: E402
 from drake_energy.problems.benchmark import PROBLEMS, REFERENCE_COSTS  # noqa: E402
-from drake_energy.transcription.rk4_guess import benchmark_guess, default_guess  # noqa: E402
+from drake_energy.transcription.rk4_guess import benchmark_guess, default_guesses  # noqa: E402
 from drake_energy.verification.rehberg import check  # noqa: E402
 
 FOUR = ("obstacle_flight", "recovery_flight", "flip", "loop")
@@ -45,21 +45,30 @@ def load() -> float:
 
 
 def default_runs(problem, repeat: int) -> dict:
-    """The package and the baseline from the default guess, ``repeat`` times each,
-    alternating (so that both see the same load)."""
-    guess = default_guess(problem)
-    ours, theirs = [], []
+    """The package and the baseline from the default starts (the flip's four structured
+    ones, else the one default guess), ``repeat`` times each, alternating (so that both
+    see the same load); with several starts, each side's time is the sum over them and
+    its result the cheapest that passes the test (iterations: the sum)."""
+    starts = [g for _, g in default_guesses(problem)]
+    ours, theirs, cpu = [], [], []
     for _ in range(repeat):
-        start = time.perf_counter()
+        start, c0 = time.perf_counter(), time.process_time()
         s = solve_rk4(problem)
         ours.append((time.perf_counter() - start, s))
-        b = baseline.solve(problem, guess)
-        b["success"] = check(problem, b["x"], b["u"])["success"] and b["status"] in (
-            "Solve_Succeeded", "Solved_To_Acceptable_Level")
-        theirs.append(b)
+        cpu.append(time.process_time() - c0)
+        runs = []
+        for guess in starts:
+            b = baseline.solve(problem, guess)
+            b["success"] = check(problem, b["x"], b["u"])["success"] and b["status"] in (
+                "Solve_Succeeded", "Solved_To_Acceptable_Level")
+            runs.append(b)
+        best = min(runs, key=lambda b: (not b["success"], b["cost"]))
+        theirs.append(dict(best, wall_s=sum(b["wall_s"] for b in runs),
+                           iterations=sum(b["iterations"] for b in runs)))
     s = ours[0][1]
-    return dict(cost=s.cost, iterations=s.iterations, success=s.checks["success"],
-                wall=statistics.median(w for w, _ in ours),
+    its = sum(st["iterations"] for st in s.starts) if s.starts else s.iterations
+    return dict(cost=s.cost, iterations=its, success=s.checks["success"],
+                wall=statistics.median(w for w, _ in ours), cpu=statistics.median(cpu),
                 base_cost=theirs[0]["cost"], base_iterations=theirs[0]["iterations"],
                 base_success=theirs[0]["success"],
                 base_wall=statistics.median(b["wall_s"] for b in theirs))
@@ -123,7 +132,8 @@ def main(argv=None) -> int:
         p = PROBLEMS[name]
         d = default_runs(p, args.repeat)
         print(f"{name}: default guess cost {d['cost']:.9f} it {d['iterations']} "
-              f"success {d['success']} wall {d['wall']:.2f} s | CasADi formulation "
+              f"success {d['success']} wall {d['wall']:.2f} s (cpu {d['cpu']:.2f} s) | "
+              f"CasADi formulation "
               f"{d['base_cost']:.9f} it {d['base_iterations']} success {d['base_success']}"
               f" wall {d['base_wall']:.2f} s | load {load():.1f}", flush=True)
         n = noisy_runs(p, args.runs) if args.runs else None

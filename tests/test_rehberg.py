@@ -105,6 +105,45 @@ def test_the_checker_and_the_program_integrate_alike_and_a_guess_fails():
 
 
 @pytest.mark.fast
+def test_the_flip_guesses_carry_the_extra_turn_the_raw_goal_sign_needs():
+    """Each structured flip guess passes the via and the goal with their raw signs, stays
+    on the unit sphere, moves continuously (no sign jump between steps) and turns by two
+    full turns in all (a flip and a yaw: the quaternion path from 1 back to +1 through a
+    half turn); the other problems get the one default guess."""
+    from drake_energy.transcription.rk4_guess import default_guesses, flip_guesses
+    p = PROBLEMS["flip"]
+    guesses = flip_guesses(p)
+    assert len(guesses) == 4
+    for name, (x, u) in guesses:
+        q = x[:, 6:10]
+        assert np.allclose(q[50], [0, 1, 0, 0], atol=1e-12), name
+        assert np.allclose(q[[0, -1]], [1, 0, 0, 0], atol=1e-12), name
+        assert np.abs(np.linalg.norm(q, axis=1) - 1).max() < 1e-12
+        dots = np.sum(q[1:] * q[:-1], axis=1)
+        assert dots.min() > 0.5, name  # no sign jump: each step turns by < 120 degrees
+        angle = np.sum(2 * np.arccos(np.clip(dots, -1, 1)))
+        assert angle >= 4 * np.pi - 1e-6, name  # at least the two full turns
+        assert u.shape == (99, 4)
+    for name in ("obstacle_flight", "recovery_flight", "loop", "simple_flight"):
+        assert flip_guesses(PROBLEMS[name]) == []
+        assert [n for n, _ in default_guesses(PROBLEMS[name])] == ["default"]
+
+
+@pytest.mark.slow
+def test_the_flip_from_the_default_starts_is_at_or_below_the_casadi_reference():
+    """The flip from the package's structured starts: the best passes the benchmark's test
+    on the independent re-integration, at or below the published CasADi cost of the same
+    discretisation; every start is reported."""
+    from drake_energy.pipeline.benchmark import solve_rk4
+    s = solve_rk4(PROBLEMS["flip"])
+    report = checker.check(PROBLEMS["flip"], s.x, s.u)
+    assert report["success"], report["failed"]
+    assert len(s.starts) == 4 and all(st["success"] for st in s.starts)
+    assert s.cost == min(st["cost"] for st in s.starts)
+    assert s.cost <= REFERENCE_COSTS["flip"]["CASADI"] + 1e-9
+
+
+@pytest.mark.fast
 def test_reproduce_refuses_an_unknown_benchmark_problem(capsys):
     assert main(["reproduce", "rehberg2023", "--out", "x", "--only", "barrel_roll"]) == 2
     assert "barrel_roll" in capsys.readouterr().err

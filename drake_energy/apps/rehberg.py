@@ -57,8 +57,12 @@ def table(solutions) -> list[str]:
                 d = s.cost - r
                 cells += [f"{r:.6f}", f"{d:+.2e}" + (" (below)" if d <= 0 else "")]
         ok = "yes" if s.checks.get("success") else "NO: " + "; ".join(s.checks["failed"])
+        its = str(s.iterations)
+        if s.starts:  # several starts: the chosen one's iterations and all of them
+            its += (f" (best of {len(s.starts)} starts; "
+                    f"{sum(st['iterations'] for st in s.starts)} in all)")
         lines.append(f"| {s.problem.name} | {ok} | {s.cost:.9f} | {' | '.join(cells)} | "
-                     f"{s.iterations} | {s.wall_seconds:.2f} |")
+                     f"{its} | {s.wall_seconds:.2f} |")
     return lines
 
 
@@ -74,7 +78,7 @@ NOTES = [
     "re-integration, so a cost below KOMO's is of a different discrete problem.  "
     "simple_flight's published solutions are of an older 30-step setup: no reference.",
     "Wall time: this machine, one solve after the other, from the package's default guess "
-    "(measured, not a result).",
+    "(the flip: its four structured starts, all counted; measured, not a result).",
 ]
 
 

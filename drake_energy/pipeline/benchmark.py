@@ -5,9 +5,12 @@ then the benchmark's own success test re-implemented independently
 
 from __future__ import annotations
 
+import dataclasses
+
 from ..core.errors import InputError
 from ..problems.benchmark import BenchmarkProblem
 from ..transcription.rk4 import BenchmarkSolution, solve_benchmark
+from ..transcription.rk4_guess import default_guesses
 from ..verification.rehberg import check
 
 
@@ -15,11 +18,34 @@ def solve_rk4(problem: BenchmarkProblem, guess=None, settings=None,
               guess_name: str | None = None) -> BenchmarkSolution:
     """Solve ``problem`` (from ``guess``: (x, u), default the package's) and check it:
     ``solution.checks`` is the success test's report, ``checks["success"]`` its verdict
-    (False too when IPOPT did not converge)."""
+    (False too when IPOPT did not converge).
+
+    The package's default is :func:`~drake_energy.transcription.rk4_guess.default_guesses`:
+    where it gives several starts (a flip), each is solved and checked, and the solution is
+    the cheapest that passes the test (else the cheapest); its ``starts`` lists them all,
+    its times are the sums over them, ``iterations`` the chosen start's."""
     if not isinstance(problem, BenchmarkProblem):
         raise InputError("the rk4 method solves the Rehberg et al. 2023 benchmark's problems "
                          "(drake-energy reproduce rehberg2023); use --method collocation")
-    s = solve_benchmark(problem, guess, settings, guess_name)
+    if guess is not None:
+        return _checked(solve_benchmark(problem, guess, settings, guess_name))
+    starts = default_guesses(problem)
+    if len(starts) == 1:
+        return _checked(solve_benchmark(problem, starts[0][1], settings, "default"))
+    solved = [_checked(solve_benchmark(problem, g, settings, f"default ({name})"))
+              for name, g in starts]
+    best = min(solved, key=lambda s: (not s.checks["success"], s.cost))
+    return dataclasses.replace(
+        best, solve_seconds=sum(s.solve_seconds for s in solved),
+        build_seconds=sum(s.build_seconds for s in solved),
+        starts=[dict(guess=s.guess, cost=s.cost, iterations=s.iterations,
+                     success=bool(s.checks["success"]), wall_seconds=s.wall_seconds)
+                for s in solved])
+
+
+def _checked(s: BenchmarkSolution) -> BenchmarkSolution:
+    """``s`` with the benchmark's success test's report in ``s.checks``."""
+    problem = s.problem
     s.checks = check(problem, s.x, s.u)
     if not s.converged:
         s.checks["failed"].append(f"solver: {s.status}")

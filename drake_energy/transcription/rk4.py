@@ -64,6 +64,8 @@ class BenchmarkSolution:
     build_seconds: float
     guess: str = "default"
     checks: dict = field(default_factory=dict)
+    starts: list = field(default_factory=list)  # each start's guess, cost, iterations,
+    # success and wall time [s] when several were solved (pipeline.benchmark.solve_rk4)
 
     @property
     def wall_seconds(self) -> float:
@@ -78,7 +80,8 @@ class BenchmarkSolution:
                     t=self.t.tolist(), x=self.x.tolist(), u=self.u.tolist(), cost=self.cost,
                     status=self.status, converged=self.converged,
                     iterations=self.iterations, solve_seconds=self.solve_seconds,
-                    build_seconds=self.build_seconds, guess=self.guess, checks=self.checks)
+                    build_seconds=self.build_seconds, guess=self.guess, checks=self.checks,
+                    starts=self.starts)
 
 
 class RK4Program:

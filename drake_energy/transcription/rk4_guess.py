@@ -35,13 +35,13 @@ def _vias(problem: BenchmarkProblem, states: tuple):
     return ks + [problem.steps - 1], vs + [np.asarray(problem.xf)[sl]]
 
 
-def default_guess(problem: BenchmarkProblem):
+def default_guess(problem: BenchmarkProblem, perturb: bool = True):
     """The package's guess: positions piecewise linear (in step) through the position vias,
     velocities their central differences, attitudes slerped through the quaternion vias
     (raw signs), zero body rates, every rotor at hover; plus, for a via attitude more than
     90 degrees from its neighbours, a small deterministic perturbation of the attitudes
     (seed 0, 0.01 of the benchmark's ranges) that breaks the yaw symmetry IPOPT otherwise
-    spends ~2000 iterations on."""
+    spends ~2000 iterations on (not with ``perturb`` False)."""
     N, dt = problem.steps, problem.dt
     k = np.arange(N)
     x = np.zeros((N, len(STATE_NAMES)))
@@ -53,13 +53,76 @@ def default_guess(problem: BenchmarkProblem):
     for a, b, qa, qb in zip(ks[:-1], ks[1:], vs[:-1], vs[1:]):
         x[a:b + 1, _Q] = slerp(qa, qb, (k[a:b + 1] - a) / (b - a))
     turns = any(abs(float(qa @ qb)) < np.sqrt(0.5) for qa, qb in zip(vs[:-1], vs[1:]))
-    if turns:
+    if turns and perturb:
         rng = np.random.default_rng(0)
         x[1:-1, _Q] += 0.01 * rng.standard_normal((N - 2, 4))
         x[1:-1, _Q] /= np.linalg.norm(x[1:-1, _Q], axis=1, keepdims=True)
     x[0], x[-1] = problem.x0, problem.xf
     u = np.full((N - 1, 4), problem.vehicle.f_hover)
     return x, u
+
+
+def qmul(a, b) -> np.ndarray:
+    """The Hamilton product a b of quaternions (w, x, y, z)."""
+    a1, b1, c1, d1 = a
+    a2, b2, c2, d2 = b
+    return np.array([a1 * a2 - b1 * b2 - c1 * c2 - d1 * d2, a1 * b2 + b1 * a2 + c1 * d2 - d1 * c2,
+                     a1 * c2 - b1 * d2 + c1 * a2 + d1 * b2, a1 * d2 + b1 * c2 - c1 * b2 + d1 * a2])
+
+
+def _turn(axis, angle) -> np.ndarray:
+    """The quaternion of a rotation by ``angle`` [rad] about the unit ``axis``."""
+    return np.concatenate([[np.cos(angle / 2)], np.sin(angle / 2) * np.asarray(axis, float)])
+
+
+def _ramp(k, a, b) -> np.ndarray:
+    """0 before step ``a``, 1 after ``b``, a half cosine between (rate zero at both ends)."""
+    s = np.clip((np.asarray(k, float) - a) / max(b - a, 1e-12), 0.0, 1.0)
+    return 0.5 - 0.5 * np.cos(np.pi * s)
+
+
+FLIP_HALF_STEPS = (5, 10, 15, 20)  # the flip's half-durations tried [steps]
+
+
+def flip_guesses(problem: BenchmarkProblem) -> list:
+    """Structured guesses for a flip: an attitude via a half turn about a horizontal axis
+    from the attitude before it, with the same raw attitude after it (the benchmark's flip:
+    1 -> +(0, 1, 0, 0) -> 1).  A flip that goes on through its via ends at -q (a full turn
+    is -1 in quaternions), and the goal's raw sign forbids it; so each guess adds the other
+    full turn as a yaw, half before the flip and half after: q_k = F(theta_k) Z(psi_k) q_a,
+    F a turn about the horizontal axis h with F(pi) Z(pi) q_a = the via, theta 0 -> 2 pi
+    over the steps v -/+ w, psi 0 -> pi before, pi -> 2 pi after, each a half cosine.  One
+    guess per half-width w in :data:`FLIP_HALF_STEPS` (steps, at most the steps on either
+    side of the via): the flip has many local optima within 0.2 % of each other, and which
+    one IPOPT reaches from a guess is erratic in w (docs/how-to/benchmark.md), so several
+    are solved and the best kept (``pipeline.benchmark.solve_rk4``).  Positions, velocities
+    and forces as :func:`default_guess`, zero rates.  [] for any other problem."""
+    ks, vs = _vias(problem, QUATERNION)
+    if len(ks) != 3:
+        return []
+    (a, v, b), (qa, qv, qb) = ks, [np.asarray(q, float) for q in vs]
+    r = qmul(qv, qa * [1, -1, -1, -1])  # the world-frame turn from q_a to the via
+    if not (np.allclose(qa, qb, atol=1e-9) and abs(r[0]) < 1e-9 and abs(r[3]) < 1e-9):
+        return []
+    h = qmul(r, [0.0, 0.0, 0.0, -1.0])[1:]  # F(pi) = r Z(pi)^-1, a half turn about h
+    base, u = default_guess(problem, perturb=False)
+    k = np.arange(problem.steps)
+    out = []
+    for w in sorted({min(n, v - a - 1, b - v - 1) for n in FLIP_HALF_STEPS}):
+        theta = 2 * np.pi * _ramp(k, v - w, v + w)
+        psi = np.pi * (_ramp(k, a, v - w) + _ramp(k, v + w, b))
+        x = base.copy()
+        x[:, _Q] = [qmul(_turn(h, th), qmul(_turn((0, 0, 1), ps), qa))
+                    for th, ps in zip(theta, psi)]
+        x[0], x[-1] = problem.x0, problem.xf
+        out.append((f"flip over steps {v - w}..{v + w}", (x, u.copy())))
+    return out
+
+
+def default_guesses(problem: BenchmarkProblem) -> list:
+    """The package's starts for ``problem``, (name, (x, u)) each: :func:`flip_guesses` for
+    a flip, else the one :func:`default_guess`."""
+    return flip_guesses(problem) or [("default", default_guess(problem))]
 
 
 def benchmark_guess(problem: BenchmarkProblem, rng: np.random.Generator, noise=None):

@@ -9,6 +9,7 @@ it: each problem solved by the package (method ``rk4``) from its default guess, 
     python benchmarks/bench_rehberg.py --only flip --runs 5  # one problem, fewer runs
     python benchmarks/bench_rehberg.py --runs 0              # default guess and timing only
     python benchmarks/bench_rehberg.py --bldc crazyflie21    # beyond: the BLDC energy optimum
+    python benchmarks/bench_rehberg.py --bldc phantom2 --length 16 --only flip  # Froude x16
 
 Wall times are medians of ``--repeat`` solves (build included: the program, its
 translation and the solver's derivatives), with the load average printed beside them:
@@ -90,7 +91,7 @@ def noisy_runs(problem, runs: int) -> dict:
                 median_iterations=statistics.median(iters), median_wall=statistics.median(walls))
 
 
-def bldc(vehicle_name: str, names) -> int:
+def bldc(vehicle_name: str, names, length: float = 1.0) -> int:
     """Each maneuver's two optima on the vehicle: the benchmark's sum of squared forces
     (its RK4 optimum, the forces scaled by the masses and flown by the vehicle's rotors)
     and the package's electrical energy (verified by the replay), each measured by both
@@ -99,7 +100,7 @@ def bldc(vehicle_name: str, names) -> int:
     rows = []
     for name in names:
         start = time.perf_counter()
-        r, s = bldc_maneuver(name, v)
+        r, s = bldc_maneuver(name, v, length=length)
         rows.append((name, s, r, time.perf_counter() - start))
         print(f"{name}: energy optimum {r.energy_J:.3f} J, success {r.success} "
               f"({r.solver_status}, {r.iterations} it, {rows[-1][3]:.1f} s)", flush=True)
@@ -123,9 +124,11 @@ def main(argv=None) -> int:
     ap.add_argument("--repeat", type=int, default=3, help="default-guess solves to time")
     ap.add_argument("--bldc", metavar="VEHICLE", help="instead: the maneuvers on a 3D "
                     "preset with its BLDC motor (apps.rehberg.BLDC_MANEUVERS), both objectives")
+    ap.add_argument("--length", type=float, default=1.0, help="with --bldc: the maneuvers "
+                    "Froude-scaled by this length factor (apps.rehberg.scaled)")
     args = ap.parse_args(argv)
     if args.bldc:
-        return bldc(args.bldc, [n for n in args.only if n in BLDC_MANEUVERS])
+        return bldc(args.bldc, [n for n in args.only if n in BLDC_MANEUVERS], args.length)
     print(f"load average at the start: {load():.1f} (2 cores)", flush=True)
     rows = []
     for name in args.only:

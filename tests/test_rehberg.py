@@ -214,3 +214,26 @@ def test_scenario_1_on_the_full_rigid_body_is_within_half_a_percent_of_the_paper
     assert abs(r.energy_J - paper) / paper < 0.005
     q = r.x[:, [r.state_names.index(n) for n in ("qw", "qx", "qy", "qz")]]
     assert np.abs(np.linalg.norm(q, axis=1) - 1).max() < 1e-6
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("vehicle, length", [("crazyflie21", 1.0), ("phantom2", 16.0)])
+def test_the_crazyflie_and_the_phantom_2_flip_with_the_bldc_motor_verified(vehicle, length):
+    """The benchmark's flip (Froude-scaled by 16 for the Phantom 2: 22.4 m in 10.69 s)
+    with rotor speeds as states and the BLDC electrical energy as the objective: the
+    package's verification (the replay's energy, the defects, the bounds, the via) passes,
+    the body is upside down at the via's knot and upright at both ends, and no rotor turns
+    backwards.  (``python benchmarks/bench_rehberg.py --bldc VEHICLE [--length 16] --only
+    flip`` prints it beside the sum-of-squares optimum.)"""
+    from drake_energy.apps.rehberg import bldc_maneuver
+    r, s = bldc_maneuver("flip", get_vehicle(vehicle), length=length)
+    assert s.checks["success"]
+    assert r.success and r.verification["passed"], r.verification.get("warnings")
+    assert r.problem["model"] == "quaternion"
+    q = r.x[:, [r.state_names.index(n) for n in ("qw", "qx", "qy", "qz")]]
+    up = np.array([quaternion.rotate(qk, (0.0, 0.0, 1.0))[2] for qk in q])
+    assert up[50] < -0.999 and up[0] > 0.999 and up[-1] > 0.999
+    assert r.verification["via_50_error"] < 1e-3
+    assert r.verification["min_rotor_speed_rad_s"] > -1e-3
+    assert r.tf_s == pytest.approx(0.99 * 2.7 * np.sqrt(length))
+    assert r.energy_J > 0 and r.verification["energy_rel_error"] < 0.002

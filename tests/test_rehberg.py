@@ -178,6 +178,20 @@ def test_the_loop_solves_below_the_casadi_reference_and_passes_the_benchmarks_te
     assert len(pairs) == 99
     assert max(np.abs(o - dr).max() for o, dr in pairs) < 1e-12
     assert "| loop | yes |" in (tmp_path / "report.md").read_text()
+    # The same solution as a package Result: it reads back, names the quaternion model
+    # (the replay draws it), holds the forces in N and no energy, and says it passed.
+    from drake_energy.models import find_model
+    from drake_energy.outputs.exports import units
+    from drake_energy.outputs.replay import pose_trajectory
+    from drake_energy.outputs.results import Result
+    r = Result.load(tmp_path / "loop.result.json")
+    assert r.success and r.problem["kind"] == "rehberg2023" and r.method == "rk4"
+    assert find_model(r).name == "quaternion"
+    assert np.array_equal(r.x[:, :13], x) and np.array_equal(r.u[:-1], u)
+    assert r.extra["cost_N2"] == pytest.approx(cost, rel=1e-12) and r.energy_J == 0.0
+    assert units(r)["f1"] == "N"
+    pose = pose_trajectory(r)
+    assert np.allclose(pose.value(r.t[20]).ravel()[:3], [1.0, 1.0, 1.5], atol=1e-3)  # sampled
 
 
 @pytest.mark.fast

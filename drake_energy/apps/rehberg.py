@@ -13,7 +13,7 @@ import numpy as np
 from ..core.errors import InputError
 from ..core.progress import stage
 from ..pipeline.benchmark import solve_rk4
-from ..problems.benchmark import PROBLEMS, REFERENCE_COSTS, STATE_NAMES
+from ..problems.benchmark import INPUT_NAMES, PROBLEMS, REFERENCE_COSTS, STATE_NAMES
 
 STATE_INDEX = {n: i for i, n in enumerate(STATE_NAMES)}
 
@@ -82,13 +82,40 @@ NOTES = [
 ]
 
 
+def as_result(solution):
+    """A benchmark solution as a package Result (``drake-energy plot``, ``replay`` and
+    ``export`` read it): the 13 states at the step times, the forces f1..f4 [N] held over
+    each step (the last repeated at the last state), the problem's description with the
+    quaternion model named (the replay draws its attitude; no rotor speeds, so no spin).
+    The benchmark's vehicle has no motor model, so no energy: the column energy_J is
+    zero and ``cost_N2`` holds the benchmark's cost; ``success`` is its test's verdict."""
+    from ..core.interpolation import ZERO_ORDER_HOLD
+    from ..outputs.results import Result
+    s = solution
+    u = np.vstack([s.u, s.u[-1]])
+    return Result.of_trajectory(
+        t=s.t, state_names=STATE_NAMES, x=s.x, energy=np.zeros(len(s.t)),
+        input_names=INPUT_NAMES, u=u, interpolation=ZERO_ORDER_HOLD,
+        success=bool(s.checks.get("success")), solver="ipopt", solver_status=s.status,
+        iterations=s.iterations, solve_time_s=s.solve_seconds,
+        vehicle=s.problem.vehicle.name, knots=s.problem.steps, method="rk4",
+        solver_name="IPOPT (CasADi, exact Hessian)", solver_converged=s.converged,
+        problem=dict(s.problem.describe(), model="quaternion", vehicle=s.problem.vehicle.name),
+        verification=dict(s.checks, passed=bool(s.checks.get("success"))),
+        extra=dict(cost_N2=s.cost, guess=s.guess, starts=s.starts,
+                   energy_note="the benchmark's vehicle has no motor model: no energy; "
+                               "cost_N2 is its cost, the sum of the squared rotor forces"))
+
+
 def reproduce_rehberg2023(out, only=None, progress: bool = True) -> Path:
-    """Solve, write ``out/<problem>.json`` and ``out/report.md``; return the report."""
+    """Solve, write ``out/<problem>.json`` (the benchmark's form), ``out/<problem>.result.json``
+    (a package Result: :func:`as_result`) and ``out/report.md``; return the report."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     solutions = solve_all(only, progress)
     for s in solutions:
         (out / f"{s.problem.name}.json").write_text(json.dumps(s.to_dict(), indent=1) + "\n")
+        as_result(s).save(out / f"{s.problem.name}.result.json")
     figures = _figures(solutions, out)
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     lines = ["# Rehberg et al. 2023 (arXiv 2304.14062): the field's benchmark", "",

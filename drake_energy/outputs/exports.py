@@ -45,8 +45,8 @@ SPEED_TYPE_GROUND = 1
 
 def units(result: Result) -> dict:
     """Name -> SI unit of every column of a dense export of ``result``: its model's states
-    and inputs (an OCP-II result's thrust and torques from that formulation), time, energy
-    and power."""
+    and inputs (an OCP-II result's thrust and torques from that formulation, a benchmark
+    result's rotor forces), time, energy and power."""
     from ..models import find_model
     table = {}
     model = find_model(result)
@@ -56,6 +56,9 @@ def units(result: Result) -> dict:
     if tuple(result.input_names) == names:  # the OCP-II's inputs, not the model's
         from ..models.quadrotor3d import THRUST_TORQUE_INPUT_UNITS as units_
         table.update(zip(names, units_))
+    from ..models.quaternion import BENCHMARK_INPUT_NAMES
+    if tuple(result.input_names) == BENCHMARK_INPUT_NAMES:  # a Rehberg 2023 benchmark result
+        table.update((n, "N") for n in BENCHMARK_INPUT_NAMES)  # its rotor forces
     table.update(DENSE_UNITS)
     return table
 

@@ -199,8 +199,9 @@ class Result:
 register(Result)
 
 # problem kinds a result may hold besides the time modes' (problems.modes): a closed-loop
-# flight of the sliding-mode baseline
-OTHER_KINDS = ("closed_loop_baseline",)
+# flight of the sliding-mode baseline, a Rehberg et al. 2023 benchmark problem
+# (problems.benchmark.BenchmarkProblem.kind)
+OTHER_KINDS = ("closed_loop_baseline", "rehberg2023")
 
 
 def problem_kinds() -> tuple:

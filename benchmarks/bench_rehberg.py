@@ -9,6 +9,7 @@ it: each problem solved by the package (method ``rk4``) from its default guess, 
     python benchmarks/bench_rehberg.py --only flip --runs 5  # one problem, fewer runs
     python benchmarks/bench_rehberg.py --runs 0              # default guess and timing only
     python benchmarks/bench_rehberg.py --bldc crazyflie21    # beyond: the BLDC energy optimum
+    python benchmarks/bench_rehberg.py --bldc phantom2 --length 16 --only flip  # Froude x16
 
 Wall times are medians of ``--repeat`` solves (build included: the program, its
 translation and the solver's derivatives), with the load average printed beside them:
@@ -34,7 +35,7 @@ from drake_energy.pipeline.benchmark import solve_rk4  # noqa: E402
 from drake_energy.vehicles.files import get_vehicle  # noqa: E402
 from drake_energy.vehicles.rehberg import CRAZYFLIE20_REHBERG  # noqa: E402
 from drake_energy.problems.benchmark import PROBLEMS, REFERENCE_COSTS  # noqa: E402
-from drake_energy.transcription.rk4_guess import benchmark_guess, default_guess  # noqa: E402
+from drake_energy.transcription.rk4_guess import benchmark_guess, default_guesses  # noqa: E402
 from drake_energy.verification.rehberg import check  # noqa: E402
 
 FOUR = ("obstacle_flight", "recovery_flight", "flip", "loop")
@@ -45,21 +46,30 @@ def load() -> float:
 
 
 def default_runs(problem, repeat: int) -> dict:
-    """The package and the baseline from the default guess, ``repeat`` times each,
-    alternating (so that both see the same load)."""
-    guess = default_guess(problem)
-    ours, theirs = [], []
+    """The package and the baseline from the default starts (the flip's four structured
+    ones, else the one default guess), ``repeat`` times each, alternating (so that both
+    see the same load); with several starts, each side's time is the sum over them and
+    its result the cheapest that passes the test (iterations: the sum)."""
+    starts = [g for _, g in default_guesses(problem)]
+    ours, theirs, cpu = [], [], []
     for _ in range(repeat):
-        start = time.perf_counter()
+        start, c0 = time.perf_counter(), time.process_time()
         s = solve_rk4(problem)
         ours.append((time.perf_counter() - start, s))
-        b = baseline.solve(problem, guess)
-        b["success"] = check(problem, b["x"], b["u"])["success"] and b["status"] in (
-            "Solve_Succeeded", "Solved_To_Acceptable_Level")
-        theirs.append(b)
+        cpu.append(time.process_time() - c0)
+        runs = []
+        for guess in starts:
+            b = baseline.solve(problem, guess)
+            b["success"] = check(problem, b["x"], b["u"])["success"] and b["status"] in (
+                "Solve_Succeeded", "Solved_To_Acceptable_Level")
+            runs.append(b)
+        best = min(runs, key=lambda b: (not b["success"], b["cost"]))
+        theirs.append(dict(best, wall_s=sum(b["wall_s"] for b in runs),
+                           iterations=sum(b["iterations"] for b in runs)))
     s = ours[0][1]
-    return dict(cost=s.cost, iterations=s.iterations, success=s.checks["success"],
-                wall=statistics.median(w for w, _ in ours),
+    its = sum(st["iterations"] for st in s.starts) if s.starts else s.iterations
+    return dict(cost=s.cost, iterations=its, success=s.checks["success"],
+                wall=statistics.median(w for w, _ in ours), cpu=statistics.median(cpu),
                 base_cost=theirs[0]["cost"], base_iterations=theirs[0]["iterations"],
                 base_success=theirs[0]["success"],
                 base_wall=statistics.median(b["wall_s"] for b in theirs))
@@ -81,7 +91,7 @@ def noisy_runs(problem, runs: int) -> dict:
                 median_iterations=statistics.median(iters), median_wall=statistics.median(walls))
 
 
-def bldc(vehicle_name: str, names) -> int:
+def bldc(vehicle_name: str, names, length: float = 1.0) -> int:
     """Each maneuver's two optima on the vehicle: the benchmark's sum of squared forces
     (its RK4 optimum, the forces scaled by the masses and flown by the vehicle's rotors)
     and the package's electrical energy (verified by the replay), each measured by both
@@ -90,7 +100,7 @@ def bldc(vehicle_name: str, names) -> int:
     rows = []
     for name in names:
         start = time.perf_counter()
-        r, s = bldc_maneuver(name, v)
+        r, s = bldc_maneuver(name, v, length=length)
         rows.append((name, s, r, time.perf_counter() - start))
         print(f"{name}: energy optimum {r.energy_J:.3f} J, success {r.success} "
               f"({r.solver_status}, {r.iterations} it, {rows[-1][3]:.1f} s)", flush=True)
@@ -114,16 +124,19 @@ def main(argv=None) -> int:
     ap.add_argument("--repeat", type=int, default=3, help="default-guess solves to time")
     ap.add_argument("--bldc", metavar="VEHICLE", help="instead: the maneuvers on a 3D "
                     "preset with its BLDC motor (apps.rehberg.BLDC_MANEUVERS), both objectives")
+    ap.add_argument("--length", type=float, default=1.0, help="with --bldc: the maneuvers "
+                    "Froude-scaled by this length factor (apps.rehberg.scaled)")
     args = ap.parse_args(argv)
     if args.bldc:
-        return bldc(args.bldc, [n for n in args.only if n in BLDC_MANEUVERS])
+        return bldc(args.bldc, [n for n in args.only if n in BLDC_MANEUVERS], args.length)
     print(f"load average at the start: {load():.1f} (2 cores)", flush=True)
     rows = []
     for name in args.only:
         p = PROBLEMS[name]
         d = default_runs(p, args.repeat)
         print(f"{name}: default guess cost {d['cost']:.9f} it {d['iterations']} "
-              f"success {d['success']} wall {d['wall']:.2f} s | CasADi formulation "
+              f"success {d['success']} wall {d['wall']:.2f} s (cpu {d['cpu']:.2f} s) | "
+              f"CasADi formulation "
               f"{d['base_cost']:.9f} it {d['base_iterations']} success {d['base_success']}"
               f" wall {d['base_wall']:.2f} s | load {load():.1f}", flush=True)
         n = noisy_runs(p, args.runs) if args.runs else None

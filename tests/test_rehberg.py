@@ -105,6 +105,45 @@ def test_the_checker_and_the_program_integrate_alike_and_a_guess_fails():
 
 
 @pytest.mark.fast
+def test_the_flip_guesses_carry_the_extra_turn_the_raw_goal_sign_needs():
+    """Each structured flip guess passes the via and the goal with their raw signs, stays
+    on the unit sphere, moves continuously (no sign jump between steps) and turns by two
+    full turns in all (a flip and a yaw: the quaternion path from 1 back to +1 through a
+    half turn); the other problems get the one default guess."""
+    from drake_energy.transcription.rk4_guess import default_guesses, flip_guesses
+    p = PROBLEMS["flip"]
+    guesses = flip_guesses(p)
+    assert len(guesses) == 4
+    for name, (x, u) in guesses:
+        q = x[:, 6:10]
+        assert np.allclose(q[50], [0, 1, 0, 0], atol=1e-12), name
+        assert np.allclose(q[[0, -1]], [1, 0, 0, 0], atol=1e-12), name
+        assert np.abs(np.linalg.norm(q, axis=1) - 1).max() < 1e-12
+        dots = np.sum(q[1:] * q[:-1], axis=1)
+        assert dots.min() > 0.5, name  # no sign jump: each step turns by < 120 degrees
+        angle = np.sum(2 * np.arccos(np.clip(dots, -1, 1)))
+        assert angle >= 4 * np.pi - 1e-6, name  # at least the two full turns
+        assert u.shape == (99, 4)
+    for name in ("obstacle_flight", "recovery_flight", "loop", "simple_flight"):
+        assert flip_guesses(PROBLEMS[name]) == []
+        assert [n for n, _ in default_guesses(PROBLEMS[name])] == ["default"]
+
+
+@pytest.mark.slow
+def test_the_flip_from_the_default_starts_is_at_or_below_the_casadi_reference():
+    """The flip from the package's structured starts: the best passes the benchmark's test
+    on the independent re-integration, at or below the published CasADi cost of the same
+    discretisation; every start is reported."""
+    from drake_energy.pipeline.benchmark import solve_rk4
+    s = solve_rk4(PROBLEMS["flip"])
+    report = checker.check(PROBLEMS["flip"], s.x, s.u)
+    assert report["success"], report["failed"]
+    assert len(s.starts) == 4 and all(st["success"] for st in s.starts)
+    assert s.cost == min(st["cost"] for st in s.starts)
+    assert s.cost <= REFERENCE_COSTS["flip"]["CASADI"] + 1e-9
+
+
+@pytest.mark.fast
 def test_reproduce_refuses_an_unknown_benchmark_problem(capsys):
     assert main(["reproduce", "rehberg2023", "--out", "x", "--only", "barrel_roll"]) == 2
     assert "barrel_roll" in capsys.readouterr().err
@@ -139,6 +178,20 @@ def test_the_loop_solves_below_the_casadi_reference_and_passes_the_benchmarks_te
     assert len(pairs) == 99
     assert max(np.abs(o - dr).max() for o, dr in pairs) < 1e-12
     assert "| loop | yes |" in (tmp_path / "report.md").read_text()
+    # The same solution as a package Result: it reads back, names the quaternion model
+    # (the replay draws it), holds the forces in N and no energy, and says it passed.
+    from drake_energy.models import find_model
+    from drake_energy.outputs.exports import units
+    from drake_energy.outputs.replay import pose_trajectory
+    from drake_energy.outputs.results import Result
+    r = Result.load(tmp_path / "loop.result.json")
+    assert r.success and r.problem["kind"] == "rehberg2023" and r.method == "rk4"
+    assert find_model(r).name == "quaternion"
+    assert np.array_equal(r.x[:, :13], x) and np.array_equal(r.u[:-1], u)
+    assert r.extra["cost_N2"] == pytest.approx(cost, rel=1e-12) and r.energy_J == 0.0
+    assert units(r)["f1"] == "N"
+    pose = pose_trajectory(r)
+    assert np.allclose(pose.value(r.t[20]).ravel()[:3], [1.0, 1.0, 1.5], atol=1e-3)  # sampled
 
 
 @pytest.mark.fast
@@ -175,3 +228,26 @@ def test_scenario_1_on_the_full_rigid_body_is_within_half_a_percent_of_the_paper
     assert abs(r.energy_J - paper) / paper < 0.005
     q = r.x[:, [r.state_names.index(n) for n in ("qw", "qx", "qy", "qz")]]
     assert np.abs(np.linalg.norm(q, axis=1) - 1).max() < 1e-6
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("vehicle, length", [("crazyflie21", 1.0), ("phantom2", 16.0)])
+def test_the_crazyflie_and_the_phantom_2_flip_with_the_bldc_motor_verified(vehicle, length):
+    """The benchmark's flip (Froude-scaled by 16 for the Phantom 2: 22.4 m in 10.69 s)
+    with rotor speeds as states and the BLDC electrical energy as the objective: the
+    package's verification (the replay's energy, the defects, the bounds, the via) passes,
+    the body is upside down at the via's knot and upright at both ends, and no rotor turns
+    backwards.  (``python benchmarks/bench_rehberg.py --bldc VEHICLE [--length 16] --only
+    flip`` prints it beside the sum-of-squares optimum.)"""
+    from drake_energy.apps.rehberg import bldc_maneuver
+    r, s = bldc_maneuver("flip", get_vehicle(vehicle), length=length)
+    assert s.checks["success"]
+    assert r.success and r.verification["passed"], r.verification.get("warnings")
+    assert r.problem["model"] == "quaternion"
+    q = r.x[:, [r.state_names.index(n) for n in ("qw", "qx", "qy", "qz")]]
+    up = np.array([quaternion.rotate(qk, (0.0, 0.0, 1.0))[2] for qk in q])
+    assert up[50] < -0.999 and up[0] > 0.999 and up[-1] > 0.999
+    assert r.verification["via_50_error"] < 1e-3
+    assert r.verification["min_rotor_speed_rad_s"] > -1e-3
+    assert r.tf_s == pytest.approx(0.99 * 2.7 * np.sqrt(length))
+    assert r.energy_J > 0 and r.verification["energy_rel_error"] < 0.002

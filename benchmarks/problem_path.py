@@ -2,13 +2,15 @@
 through, in how many modules, with how many value returns.
 
 A static walk of the package's source (no import, no solve): start at
-``pipeline/solve.py:solve`` with its ``problem`` parameter; in each function reached, every
-call that passes the tracked name (or ``self.problem`` inside a method reached from a
-constructor) as an argument is followed to the function it names (a call ``Cls.f(...)``
-to ``Cls``'s own ``f``, a class call to its ``__init__`` and then its ``solve``; a bare
-name preferably to ``pipeline/`` or ``methods/``, never to ``cli/``, ``apps/`` or
-``flight/``). A *stop* is each function reached; its *value returns* are its ``return``
-statements that return a value. Fewer stops and returns: a narrower way down.
+``pipeline/solve.py:solve`` with its ``problem`` parameter; in each function reached,
+every call that passes the tracked name (or ``self.problem`` inside a method reached from
+a constructor) as an argument is followed to the function it names (a method's call
+``self.f(...)`` that passes no problem to its class's ``f``, which holds ``self.problem``
+too; a call ``Cls.f(...)`` to ``Cls``'s own ``f``, a class call to its ``__init__`` and
+then its ``solve``; a bare name preferably to ``pipeline/`` or ``methods/``, never to
+``cli/``, ``apps/`` or ``flight/``). A *stop* is each function reached; its *value
+returns* are its ``return`` statements that return a value. Fewer stops and returns: a
+narrower way down.
 
     python3 benchmarks/problem_path.py [REPO] [--list]
 
@@ -84,6 +86,11 @@ def walk(root: Path) -> list:
             name = fn.attr if isinstance(fn, ast.Attribute) else getattr(fn, "id", None)
             hits = [i for i, a in enumerate(node.args) if holds(a)]
             kws = [k.arg for k in node.keywords if holds(k.value)]
+            if pname == "self.problem" and not (hits or kws) and isinstance(
+                    fn, ast.Attribute) and getattr(fn.value, "id", None) == "self":
+                for d in defs.get(fn.attr, []):  # the object holds the problem
+                    if d[2] == cls and d[0] == mod:
+                        visit(*d, "self.problem")
             if name is None or not (hits or kws):
                 continue
             if isinstance(fn, ast.Attribute) and isinstance(fn.value, ast.Name) \

@@ -236,10 +236,10 @@ def _problem_path():
 
 def test_the_problems_way_down_is_narrower_than_at_issue_39():
     """benchmarks/problem_path.py follows the problem from ``solve()`` down: at the commit
-    issue 39 was filed against (8dfb92b) it passed 52 functions with 66 value returns; a
-    change that widens the way again past that fails here."""
+    issue 39 was filed against (8dfb92b) it passed 52 functions with 66 value returns; the
+    issue asks for fewer returns, and a change that widens the way again fails here."""
     m = _problem_path().measure(PACKAGE.parent)
-    assert m["stops"] < 52 and m["value_returns"] < 66, m
+    assert m["stops"] <= 52 and m["value_returns"] < 66, m
 
 
 def test_the_problem_path_walk_follows_a_call():

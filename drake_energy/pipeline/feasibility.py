@@ -130,7 +130,8 @@ def _check_budget(problem: Problem, options: SolveOptions, minimum_energy):
     budget, t = problem.time.energy_J, problem.time
     pack = getattr(problem.vehicle, "battery", None)
     if pack is not None and budget > pack.energy_J:
-        raise InputError(f"the energy budget {budget:g} J is more than {battery_words(problem)}")
+        raise InputError(f"the energy budget {budget:g} J is more than "
+                         f"{battery_words(problem.vehicle)}")
     most = most_power_W(problem) * t.tf_max if problem.accel_bound is not None else np.inf
     if budget > most:
         raise InputError(
@@ -144,11 +145,11 @@ def _check_budget(problem: Problem, options: SolveOptions, minimum_energy):
             f"tf = {least.tf_s:.2f} s); the energy budget is {budget:g} J")
 
 
-def battery_words(problem) -> str:
-    """What the vehicle's battery holds, in words: "the battery of 'phantom2' holds:
+def battery_words(vehicle) -> str:
+    """What ``vehicle``'s battery holds, in words: "the battery of 'phantom2' holds:
     207792 J (11.1 V x 18720 A s)"."""
-    pack = problem.vehicle.battery
-    return (f"the battery of '{problem.vehicle.name}' holds: {pack.energy_J:.0f} J "
+    pack = vehicle.battery
+    return (f"the battery of '{vehicle.name}' holds: {pack.energy_J:.0f} J "
             f"({pack.voltage:g} V x {pack.C:g} A s)")
 
 
@@ -160,7 +161,8 @@ def check_battery(problem, result) -> None:
         return  # (an energy budget's or the fastest flight's energy is not its least)
     if result.energy_J > pack.energy_J:
         raise InputError(f"this flight needs at least {result.energy_J:.0f} J (its least "
-                         f"energy in {result.tf_s:.2f} s), more than {battery_words(problem)}")
+                         f"energy in {result.tf_s:.2f} s), more than "
+                         f"{battery_words(problem.vehicle)}")
 
 
 def check_reserve(problem, options: SolveOptions, solve) -> Result | None:

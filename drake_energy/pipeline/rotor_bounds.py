@@ -148,7 +148,7 @@ def intervals_near_rotor_bounds(result: Result, problem: Problem, margin: float)
     bounds inside the interval, with their neighbouring intervals."""
     lo, hi = problem.state_lower_upper()
     r = problem.model.rotors
-    top, bottom = interval_extrema(result, problem)
+    top, bottom = interval_extrema(result, problem.model.rotors)
     near = (top > hi[r] - margin) | (bottom < lo[r] + margin)
     ks, js = np.nonzero(near)
     K = len(result.t) - 1

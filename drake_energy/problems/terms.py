@@ -150,7 +150,7 @@ class Bounds(Term):
         p, r = self.problem, flight.model.rotors
         top = max(float(np.max(flight.sim["x"][:, r])), float(np.max(flight.dense_x[:, r])))
         if flight.result.input_interpolation.linear:
-            top = max(top, float(np.max(interval_extrema(flight.result, p)[0])))
+            top = max(top, float(np.max(interval_extrema(flight.result, p.model.rotors)[0])))
         a = float(np.max(np.abs(flight.sim["u"])))
         limit, bound = p.rotor_accel_limit, p.accel_bound
         over = max(top - p.w_max_plan, 0.0 if bound is None else a - bound, 0.0)
@@ -305,13 +305,14 @@ def term_from_dict(d: dict):
     return build(find(name, Term, "problem term"), d, "problem term", skip=("type", "term"))
 
 
-def interval_extrema(result, problem):
-    """Largest and smallest rotor speed [rad/s] inside each interval, (N-1, n_u) each.
+def interval_extrema(result, rotors):
+    """Largest and smallest rotor speed [rad/s] inside each interval, (N-1, n_u) each
+    (``rotors``: the rotor speeds' state indices, the model's ``rotors``).
 
     Exact for a first-order-hold input: in each interval w is a quadratic whose extremum is
     where the interpolated acceleration crosses zero.
     """
-    r = problem.model.rotors
+    r = rotors
     w, a, h = result.x[:-1, r], result.u, np.diff(result.t)[:, None]
     a0, a1 = a[:-1], a[1:]
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -327,5 +328,5 @@ def rotor_speed_overshoot(result, problem) -> float:
         return 0.0
     lo, hi = problem.state_lower_upper()
     r = problem.model.rotors
-    top, bottom = interval_extrema(result, problem)
+    top, bottom = interval_extrema(result, r)
     return float(max(np.max(top - hi[r]), np.max(lo[r] - bottom), 0.0))

@@ -10,6 +10,7 @@ it: each problem solved by the package (method ``rk4``) from its default guess, 
     python benchmarks/bench_rehberg.py --runs 0              # default guess and timing only
     python benchmarks/bench_rehberg.py --bldc crazyflie21    # beyond: the BLDC energy optimum
     python benchmarks/bench_rehberg.py --bldc phantom2 --length 16 --only flip  # Froude x16
+    python benchmarks/bench_rehberg.py --bldc crazyflie21 --only flip --figures docs
 
 Wall times are medians of ``--repeat`` solves (build included: the program, its
 translation and the solver's derivatives), with the load average printed beside them:
@@ -91,7 +92,7 @@ def noisy_runs(problem, runs: int) -> dict:
                 median_iterations=statistics.median(iters), median_wall=statistics.median(walls))
 
 
-def bldc(vehicle_name: str, names, length: float = 1.0) -> int:
+def bldc(vehicle_name: str, names, length: float = 1.0, figures: str | None = None) -> int:
     """Each maneuver's two optima on the vehicle: the benchmark's sum of squared forces
     (its RK4 optimum, the forces scaled by the masses and flown by the vehicle's rotors)
     and the package's electrical energy (verified by the replay), each measured by both
@@ -104,6 +105,9 @@ def bldc(vehicle_name: str, names, length: float = 1.0) -> int:
         rows.append((name, s, r, time.perf_counter() - start))
         print(f"{name}: energy optimum {r.energy_J:.3f} J, success {r.success} "
               f"({r.solver_status}, {r.iterations} it, {rows[-1][3]:.1f} s)", flush=True)
+        if figures:
+            _figure(r, f"{vehicle_name} {name}, BLDC: {r.energy_J:.3f} J "
+                    f"(verified: {r.success})", Path(figures) / f"{name}_{vehicle_name}.png")
     print(f"\n{vehicle_name} (the sum-of-squares optimum's forces scaled by m / "
           f"{CRAZYFLIE20_REHBERG.m} kg)\n")
     print("| maneuver | sum f^2 optimum: sum f^2 [N^2] | its electrical energy [J] | "
@@ -117,6 +121,21 @@ def bldc(vehicle_name: str, names, length: float = 1.0) -> int:
     return 0
 
 
+def _figure(result, title: str, path: Path) -> None:
+    """The flight in 3D with its thrust axis (blue upright, red upside down)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from drake_energy.outputs.attitude_plots import plot_attitude_path
+    q = result.x[:, [result.state_names.index(n) for n in ("qw", "qx", "qy", "qz")]]
+    fig = plot_attitude_path(result.x[:, :3], q, every=3, length=0.15, title=title)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    print(f"wrote {path}")
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--only", nargs="+", choices=list(PROBLEMS), default=list(FOUR))
@@ -126,9 +145,12 @@ def main(argv=None) -> int:
                     "preset with its BLDC motor (apps.rehberg.BLDC_MANEUVERS), both objectives")
     ap.add_argument("--length", type=float, default=1.0, help="with --bldc: the maneuvers "
                     "Froude-scaled by this length factor (apps.rehberg.scaled)")
+    ap.add_argument("--figures", metavar="DIR", help="with --bldc: draw each flight in 3D "
+                    "(DIR/<maneuver>_<vehicle>.png)")
     args = ap.parse_args(argv)
     if args.bldc:
-        return bldc(args.bldc, [n for n in args.only if n in BLDC_MANEUVERS], args.length)
+        return bldc(args.bldc, [n for n in args.only if n in BLDC_MANEUVERS], args.length,
+                    args.figures)
     print(f"load average at the start: {load():.1f} (2 cores)", flush=True)
     rows = []
     for name in args.only:

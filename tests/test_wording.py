@@ -47,3 +47,16 @@ def test_a_minimum_charge_solve_says_so(capsys):
     drawn = [s for s in lines if s.startswith("battery ")][0]
     charge = said[0].split("battery-charge), ")[1].split(" A s")[0]
     assert len(said) == 1 and f"({charge} A s drawn)" in drawn
+
+
+@pytest.mark.fast
+def test_the_studios_added_obstacle_sits_on_the_centimetre():
+    import numpy as np
+
+    from drake_energy.apps.scenarios import scenario1
+    from drake_energy.apps.studio.controls import Controls, with_press
+    base = scenario1()
+    path = np.array([[0.0, 1.23456789, 4.0], [0.0, 2.3456789, 5.0], [0.0, -0.0012, 6.0]])
+    c = with_press(Controls.of(base, "phantom2"), "add", ["phantom2"], path=path)
+    assert c.obstacles[-1].centre == (1.23, 2.35, 0.0)
+    assert c.obstacles[-1].label() == "sphere at (1.23, 2.35, 0) r 0.5"

@@ -149,7 +149,9 @@ def with_press(c: Controls, key: str, vehicles: list, path=None, start=None) -> 
             raise InputError(f"at most {MAX_OBSTACLES} obstacles")
         centre = (path[:, path.shape[1] // 2] if path is not None
                   else 0.5 * (np.asarray(c.goal) + np.asarray(start)))
-        o = Sphere(tuple(float(v) for v in centre), 0.5)
+        # to the centimetre, as the obstacle sliders (step 0.05 m) give it: the read-out
+        # names it (a path's midpoint is 2.3456789 m)
+        o = Sphere(tuple(round(float(v), 2) + 0.0 for v in centre), 0.5)
         return dataclasses.replace(c, obstacles=c.obstacles + (o,), selected=len(c.obstacles))
     if key == "remove" and c.obstacles:
         k = min(c.selected, len(c.obstacles) - 1)

@@ -224,3 +224,25 @@ def test_a_warm_solve_reuses_the_nlp_its_cold_solve_assembled():
     assert len(ipopt._NLPS) == 1 and fresh.iterations == warm.iterations
     assert fresh.get_optimal_cost() == warm.get_optimal_cost()
     assert np.array_equal(fresh.multipliers[1], warm.multipliers[1])
+
+
+def test_the_progress_stats_compute_the_constraint_violation_when_read():
+    """A progress hook gets every iteration's stats; the constraint violation (a pass over
+    every row) is computed when the hook reads it, by key or by get, and is IPOPT's: large
+    at the start of a cold solve, within the tolerance at its end."""
+    p = scenarios.scenario1()
+    seen = []
+
+    def hook(stats):
+        unread = "constraint_violation" not in stats
+        seen.append((stats["iteration"], unread, stats.get("constraint_violation"),
+                     stats["constraint_violation"]))
+        return False
+
+    tr = Transcription(p, SolveOptions(knots=21))
+    tr.set_initial_guess(*p.model.flat_guess(p, p.tf_guess()))
+    out = tr.solve(progress=hook)
+    assert out.is_success() and len(seen) == out.iterations + 1
+    assert all(unread and by_get == by_key >= 0 for _, unread, by_get, by_key in seen)
+    assert [i for i, *_ in seen] == list(range(1, len(seen) + 1))
+    assert seen[0][3] > 1e-3 and seen[-1][3] <= 1e-8

@@ -162,10 +162,31 @@ def _violation(g, lbg, ubg) -> float:
     return float(np.max(np.maximum(lbg - g, 0.0) + np.maximum(g - ubg, 0.0), initial=0.0))
 
 
+class _Stats(dict):
+    """One iteration's progress: ``iteration``, ``objective``, ``elapsed_s`` [s] and
+    ``constraint_violation`` (the largest row violation), the last computed when first read
+    (``stats["constraint_violation"]`` or ``stats.get``): a pass over every row that the
+    hooks which only look for news (the studio's: every iteration) or print every few
+    seconds (the CLI's) mostly do not need."""
+
+    def __init__(self, violation, **known):
+        super().__init__(**known)
+        self._violation = violation
+
+    def __missing__(self, key):
+        if key != "constraint_violation":
+            raise KeyError(key)
+        value = self[key] = self._violation()
+        return value
+
+    def get(self, key, default=None):
+        return self[key] if key in self or key == "constraint_violation" else default
+
+
 def _watcher(cancel, progress, lbg, ubg):
     """The per-iteration function: stop when the token ``cancel`` is cancelled, report
-    progress (iteration, objective, largest constraint violation, elapsed time [s]) to
-    ``progress(stats)``, which may also return True to stop."""
+    progress (:class:`_Stats`: iteration, objective, largest constraint violation, elapsed
+    time [s]) to ``progress(stats)``, which may also return True to stop."""
     start = time.perf_counter()
     count = [0]
     lbg, ubg = np.asarray(lbg, float), np.asarray(ubg, float)
@@ -176,10 +197,8 @@ def _watcher(cancel, progress, lbg, ubg):
             return True
         if progress is None:
             return False
-        violation = _violation(g, lbg, ubg)
-        return bool(progress(dict(iteration=count[0], objective=f,
-                                  constraint_violation=violation,
-                                  elapsed_s=time.perf_counter() - start)))
+        return bool(progress(_Stats(lambda: _violation(g, lbg, ubg), iteration=count[0],
+                                    objective=f, elapsed_s=time.perf_counter() - start)))
 
     return watch
 

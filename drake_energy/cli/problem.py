@@ -49,6 +49,7 @@ def build_problem(args):
                            print_level=5 if args.verbose else 0,
                            max_knots=max(args.knots, DEFAULT_MAX_KNOTS) if
                            args.max_knots is None else args.max_knots)
+    chosen.check_power_model(vehicle)  # a method that prices only the static power
     if chosen.formulation:  # formulations that fit only some models: models.require
         require(vehicle, chosen.formulation, chosen.option)
     if model_of(vehicle).dimension == 2:

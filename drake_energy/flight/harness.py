@@ -26,7 +26,7 @@ from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import LogVectorOutput
 
-from ..models import model_of
+from ..models import aero, model_of
 from ..vehicles.params import Disturbance
 from ..models.systems import (build_disturbed_flight_diagram, build_flight_diagram,
                               disturbance_wind,
@@ -67,7 +67,9 @@ def fly(controller: LeafSystem, vehicle, x0, tf: float, samples: int, *,
     if disturbance is None:
         flight, parts = build_flight_diagram(vehicle)
         accel_input = "rotor_accel"
-    elif plant == "symbolic":
+    elif plant == "symbolic" and not aero.flies_forward(vehicle):
+        # (a forward-flight vehicle flies the LeafSystems: its unrolled inflow iteration as
+        # one Drake Expression costs seconds per evaluation, models/aero.py)
         flight, parts = symbolic_disturbed_flight(
             vehicle, wind=disturbance_wind(disturbance, tf), accel=accel)
         accel_input = "rotor_accel_command"

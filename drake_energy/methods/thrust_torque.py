@@ -18,10 +18,11 @@ from pydrake.symbolic import Expression, MakeVectorContinuousVariable
 from pydrake.systems.primitives import SymbolicVectorSystem
 from pydrake.trajectories import PiecewisePolynomial
 
+from ..models import aero
 from ..models import dynamics as dyn
 from ..core.errors import InputError
 from ..models import require
-from ..models.quadrotor3d import THRUST_TORQUE_INPUT_NAMES, THRUST_TORQUE_INPUT_UNITS
+from ..models.quadrotor3d import MODEL, THRUST_TORQUE_INPUT_NAMES, THRUST_TORQUE_INPUT_UNITS
 from ..vehicles.params import Vehicle, theorem1_bounds
 from ..problems import FreeTime, Problem
 from ..outputs.results import Result
@@ -46,7 +47,12 @@ def scaled_rhs(z, v, vehicle: Vehicle, scales, energy_J: float):
     w = [(q + _EPS) ** 0.5 for q in squares]
     body = dyn.rigid_body_rhs(z[:12], V[0], V[1], V[2], V[3], w[0] - w[1] + w[2] - w[3],
                               vehicle)
-    power = dyn.total_power(w, [0.0] * 4, vehicle.energy)  # eq. (9): no acceleration term
+    if aero.flies_forward(vehicle) and vehicle.forward_flight.CdA > 0:
+        # the quadratic drag the forward-flight power prices, as quadrotor3d.rhs adds it
+        ax, ay, az = aero.drag_acceleration(z, vehicle)
+        body[1], body[3], body[5] = body[1] + ax, body[3] + ay, body[5] + az
+    # eq. (9): no acceleration term; the vehicle's power model at the body and the rotors
+    power = aero.vehicle_power(list(z[:12]) + w, [0.0] * 4, vehicle, MODEL)
     return np.array(body + [power / energy_J])
 
 
@@ -92,7 +98,8 @@ class ThrustTorqueTranscription(Transcription):
     def _guess_power(self, x, u) -> np.ndarray:
         squares = dyn.allocation_inverse(self.problem.vehicle) @ np.asarray(u, float).T
         w = np.sqrt(np.clip(squares, 0.0, None))
-        return dyn.total_power(w, np.zeros_like(w), self.problem.vehicle.energy)
+        return aero.samples_power(self.problem.vehicle, np.column_stack(
+            [np.asarray(x, float)[:, :12], w.T]), np.zeros_like(w.T))
 
     def set_initial_guess_from_flatness(self):
         """The flatness guess of the 16-state model, mapped to thrust and torques."""
@@ -102,19 +109,28 @@ class ThrustTorqueTranscription(Transcription):
         self.set_initial_guess(t, x[:, :12], V)
 
 
-def recover_rotors(t, V, vehicle: Vehicle, samples: int = 2001) -> dict:
+def recover_rotors(t, V, vehicle: Vehicle, samples: int = 2001, x=None) -> dict:
     """Rotor speeds from eq. (2) and accelerations by differentiation, on a dense grid.
 
     The input is first-order hold between knots, as the collocation meant it.  Returns the
     grid, speeds, accelerations and the energy re-evaluated with the full model (the c7 a^2
-    term included) [J].
+    term included) [J]: the vehicle's power model (``aero.samples_power``), at the 12
+    rigid-body states ``x`` (knots, linear in between; needed by the forward-flight model,
+    which reads the airspeed and attitude).
     """
     ts = np.linspace(t[0], t[-1], samples)
     Vs = PiecewisePolynomial.FirstOrderHold(t, np.asarray(V).T).vector_values(ts)
     squares = dyn.allocation_inverse(vehicle) @ Vs
     w = np.sqrt(np.clip(squares, 0.0, None))
     a = np.gradient(w, ts, axis=1)
-    power = dyn.total_power(w, a, vehicle.energy)
+    if x is None:
+        if aero.flies_forward(vehicle):
+            raise InputError("the forward-flight power reads the airspeed and attitude: "
+                             "recover_rotors needs the states x")
+        body = np.zeros((len(ts), 12))
+    else:
+        body = np.column_stack([np.interp(ts, t, c) for c in np.asarray(x, float)[:, :12].T])
+    power = aero.samples_power(vehicle, np.column_stack([body, w.T]), a.T)
     energy = float(dyn.cumulative_trapezoid(power, ts)[-1])
     return dict(t=ts, w=w.T, a=a.T, energy_full_model_J=energy,
                 min_square=float(squares.min()))
@@ -142,7 +158,7 @@ def solve_thrust_torque(problem: Problem, options: SolveOptions | None = None, *
     tr.set_initial_guess_from_flatness()
     result = tr.extract(tr.solve(cancel=cancel, progress=progress))
     v, accel_bound = problem.vehicle, problem.accel_bound
-    rec = recover_rotors(result.t, result.u, v)
+    rec = recover_rotors(result.t, result.u, v, x=result.x)
     w_knots = np.sqrt(np.clip(dyn.allocation_inverse(v) @ result.u.T, 0.0, None)).T
     result.problem = dict(result.problem, inputs="thrust-torque")
     result.extra.update(

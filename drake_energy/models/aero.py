@@ -49,6 +49,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import dynamics as dyn
+from .base import model_of
 from ..vehicles.params import ForwardFlight
 
 NEWTON_STEPS = 8  # unrolled Newton steps of Glauert's inflow: residual < 2e-9 for Z >= -1.5
@@ -202,12 +203,45 @@ def flies_forward(vehicle) -> bool:
     return getattr(vehicle, "power_model", "static") == "forward-flight"
 
 
-def vehicle_power(x, a, vehicle, model):
+def vehicle_power(x, a, vehicle, model, *, drawn: bool = False, eps: float | None = None):
     """The vehicle's battery power [W] at SI state ``x`` and rotor accelerations ``a`` of
-    ``model``: the forward-flight model's (:func:`rotor_state_power`) or, static, the motors'
-    eq. (7) and the avionics (``dynamics.total_power``).  Every energy of a plan and of its
-    replay calls this (the transcription's energy state, ``systems.flight_power``)."""
+    ``model``, the avionics' draw included once: the forward-flight model's
+    (:func:`rotor_state_power`, whose drive does not regenerate, so ``drawn`` changes
+    nothing) or, static, the motors' eq. (7) (``dynamics.total_power``; with ``drawn`` each
+    motor's part where positive, smoothed over ``eps`` [W], ``dynamics.drawn_power``).
+    Every energy of a plan, its replay and its battery calls this: the transcription's
+    energy state (``plant.scaled_rhs``), the pack's load (``transcription.battery``,
+    ``problems.battery.electrical_power``), ``systems.flight_power``, the flight Diagram's
+    meter and the thrust-torque method's.  Scalar-generic: with numpy arrays (one per state
+    and input) it prices many samples at once."""
     if flies_forward(vehicle):
         return rotor_state_power(x, a, vehicle)
     w = [x[model.rotors.start + j] for j in range(model.n_u)]
+    if drawn:
+        return dyn.drawn_power(w, a, vehicle.energy,
+                               dyn.DRAWN_POWER_EPS_W if eps is None else eps)
     return dyn.total_power(w, a, vehicle.energy)
+
+
+def samples_power(vehicle, x, u, *, drawn: bool = False, eps: float | None = None):
+    """:func:`vehicle_power` of SI samples ``x`` (M, n_x) and ``u`` (M, n_u) [W] (M)."""
+    x, u = np.asarray(x, float), np.asarray(u, float)
+    return np.asarray(vehicle_power(list(x.T), list(u.T), vehicle, model_of(vehicle),
+                                    drawn=drawn, eps=eps), float) * np.ones(len(x))
+
+
+def hover_state(vehicle):
+    """The SI state of hover at the origin, at rest, every rotor at the boundary hover
+    speed (``vehicle.hover_speed``), and the zero rotor accelerations."""
+    m = model_of(vehicle)
+    x = [0.0] * m.n_x
+    for j in range(m.n_u):
+        x[m.rotors.start + j] = vehicle.hover_speed
+    return x, [0.0] * m.n_u
+
+
+def hover_power(vehicle) -> float:
+    """The vehicle's battery power in hover [W], avionics included: :func:`vehicle_power`
+    at :func:`hover_state` (static: ``dynamics.hover_power``, eq. (7) at the hover speed)."""
+    x, a = hover_state(vehicle)
+    return float(vehicle_power(x, a, vehicle, model_of(vehicle)))

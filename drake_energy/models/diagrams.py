@@ -30,16 +30,11 @@ def build_flight_diagram(vehicle: Vehicle, *, input_trajectory=None,
     ``battery`` (or ``None``) to the subsystems, and ``source`` to the trajectory source.
     Without ``input_trajectory`` the diagram exports ``rotor_accel`` as its input port.
     """
-    if battery is not None and vehicle.motor is None:
+    if battery is not None and vehicle.motor is None and not aero.flies_forward(vehicle):
         from ..core.errors import InputError
         raise InputError(f"vehicle '{vehicle.name}' has no motor constants, so its battery "
                          "current (and the KiBaM model) cannot be computed")
     forward = aero.flies_forward(vehicle)
-    if battery is not None and forward:
-        from ..core.errors import InputError
-        raise InputError(f"vehicle '{vehicle.name}' flies with the forward-flight power model, "
-                         "which gives no motor current: the KiBaM battery needs the static "
-                         "model (--power-model static)")
     builder = DiagramBuilder()
     quad = builder.AddNamedSystem("quadrotor", rigid_body_system(model_of(vehicle))[None](vehicle))
     # With motor constants the energy is e*i of eqs. (1)-(3); without, the c1..c9 polynomial;
@@ -70,25 +65,23 @@ def build_flight_diagram(vehicle: Vehicle, *, input_trajectory=None,
         builder.ConnectToSame(quad.get_input_port(0), motors.GetInputPort("rotor_accel"))
     kibam = circuit = None
     if battery is not None:
-        kibam = builder.AddNamedSystem("battery", KiBaMBattery(battery))
-        total = builder.AddNamedSystem("discharge_current",
-                                       MatrixGain(np.ones((1, vehicle.n_rotors))))
-        builder.Connect(motors.GetOutputPort("current"), total.get_input_port(0))
-        builder.Connect(total.get_output_port(0), kibam.get_input_port(0))
-        builder.ExportOutput(kibam.get_output_port(0), "charge")
-        # Beside the KiBaM: the equivalent circuit, loaded by the motors' power (drawn,
-        # without regeneration) plus the avionics' constant draw.
+        # The equivalent circuit, loaded by the motors' power output (drawn, without
+        # regeneration; the avionics' constant draw is in it, aero.vehicle_power).
         circuit = builder.AddNamedSystem("circuit", EquivalentCircuit(battery))
         load = motors.GetOutputPort("drawn_power" if drawn else "power")
-        avionics = float(getattr(vehicle, "avionics_power", 0.0) or 0.0)
-        if avionics:
-            from pydrake.systems.primitives import Adder, ConstantVectorSource
-            add = builder.AddNamedSystem("load", Adder(2, 1))
-            const = builder.AddNamedSystem("avionics", ConstantVectorSource([avionics]))
-            builder.Connect(load, add.get_input_port(0))
-            builder.Connect(const.get_output_port(0), add.get_input_port(1))
-            load = add.get_output_port(0)
         builder.Connect(load, circuit.get_input_port(0))
+        # Beside it the KiBaM, discharged by the motors' currents (eqs. 1-3) or, with the
+        # forward-flight model (no motor currents), by the circuit's pack current, which
+        # delivers that model's power at the terminals.
+        kibam = builder.AddNamedSystem("battery", KiBaMBattery(battery))
+        if forward:
+            builder.Connect(circuit.GetOutputPort("current"), kibam.get_input_port(0))
+        else:
+            total = builder.AddNamedSystem("discharge_current",
+                                           MatrixGain(np.ones((1, vehicle.n_rotors))))
+            builder.Connect(motors.GetOutputPort("current"), total.get_input_port(0))
+            builder.Connect(total.get_output_port(0), kibam.get_input_port(0))
+        builder.ExportOutput(kibam.get_output_port(0), "charge")
         builder.ExportOutput(circuit.GetOutputPort("state"), "pack_state")
         builder.ExportOutput(circuit.GetOutputPort("terminal_voltage"), "terminal_voltage")
         builder.ExportOutput(circuit.GetOutputPort("current"), "pack_current")
@@ -210,8 +203,12 @@ def build_disturbed_flight_diagram(vehicle: Vehicle, *, wind=None, accel: float 
     quad = builder.AddNamedSystem("flown_quadrotor", FlownQuadrotor(vehicle))
     limits = builder.AddNamedSystem("rotor_limits", RotorLimits(vehicle.n_rotors, vehicle.w_max,
                                                                 accel))
-    motors = builder.AddNamedSystem(
-        "motors", BldcMotors(vehicle) if vehicle.motor is not None else RotorPower(vehicle))
+    forward = aero.flies_forward(vehicle)
+    if forward:  # the forward-flight power at the body's airspeed in the flown wind
+        motors = builder.AddNamedSystem("motors", ForwardFlightPower(vehicle, True))
+    else:
+        motors = builder.AddNamedSystem(
+            "motors", BldcMotors(vehicle) if vehicle.motor is not None else RotorPower(vehicle))
     meter = builder.AddNamedSystem("energy_meter", EnergyMeter())
     still = np.asarray(getattr(vehicle, "wind", (0.0, 0.0, 0.0)), float)  # planar: no wind
     air = builder.AddNamedSystem("wind", TrajectorySource(wind) if wind is not None
@@ -220,7 +217,11 @@ def build_disturbed_flight_diagram(vehicle: Vehicle, *, wind=None, accel: float 
     builder.Connect(quad.GetOutputPort("rotor_speed"), limits.GetInputPort("rotor_speed"))
     builder.Connect(limits.get_output_port(0), quad.GetInputPort("rotor_accel"))
     builder.Connect(limits.get_output_port(0), motors.GetInputPort("rotor_accel"))
-    builder.Connect(quad.GetOutputPort("rotor_speed"), motors.GetInputPort("rotor_speed"))
+    if forward:
+        builder.Connect(quad.GetOutputPort("state"), motors.GetInputPort("state"))
+        builder.Connect(air.get_output_port(0), motors.GetInputPort("wind"))
+    else:
+        builder.Connect(quad.GetOutputPort("rotor_speed"), motors.GetInputPort("rotor_speed"))
     builder.Connect(motors.GetOutputPort("power"), meter.get_input_port(0))
     builder.ExportInput(limits.GetInputPort("command"), "rotor_accel_command")
     builder.ExportOutput(quad.GetOutputPort("state"), "state")
@@ -238,15 +239,13 @@ def symbolic_disturbed_flight(vehicle: Vehicle, *, wind=None, accel: float | Non
     LeafSystems).  Input ``rotor_accel_command`` (n_u); outputs ``state`` (n_x) and
     ``energy`` [J].  The wind [m/s, world] (a trajectory, or None: the vehicle's constant
     wind) enters through the drag, which is linear in it: f(x, a, w) = f(x, a, 0) +
-    sum_i w_i (f(x, a, e_i) - f(x, a, 0)).  The applied accelerations are not an output
-    (they would feed the command through to the state port): :func:`limit_rotor_accel`
+    sum_i w_i (f(x, a, e_i) - f(x, a, 0)); the forward-flight model's drag and power, not
+    linear in it, take the wind's symbols in their airspeed (that plant is slow to
+    evaluate: ``harness.fly`` flies the LeafSystems instead).  The applied accelerations are
+    not an output (they would feed the command through to the state port):
+    :func:`limit_rotor_accel`
     gives them from the command and the rotor speeds.  Returns ``(diagram, parts)``, ``parts``
     with ``quad`` (its state: [x, energy])."""
-    if aero.flies_forward(vehicle):
-        from ..core.errors import InputError
-        raise InputError("a disturbed flight (track) takes the wind as linear in the drag; "
-                         "the forward-flight model's quadratic drag and power are not: fly "
-                         "it with --power-model static")
     from pydrake.symbolic import Expression, MakeVectorContinuousVariable, if_then_else
     from pydrake.symbolic import max as smax, min as smin
     from pydrake.systems.primitives import (ConstantVectorSource, Demultiplexer,
@@ -265,9 +264,15 @@ def symbolic_disturbed_flight(vehicle: Vehicle, *, wind=None, accel: float | Non
         up = smin(smax((vehicle.w_max - speeds[j]) / margin, 0.0), 1.0)
         down = smin(smax(speeds[j] / margin, 0.0), 1.0)
         a.append(if_then_else(c > 0, c * up, c * down))
-    f = list(m.rhs(x, a, dataclasses.replace(vehicle, wind=(0.0, 0.0, 0.0))
-                   if hasattr(vehicle, "wind") else vehicle))  # planar: its drag, still air
-    if hasattr(vehicle, "wind"):
+    if aero.flies_forward(vehicle):
+        # the forward-flight model's drag and power are not linear in the wind: the wind's
+        # symbols enter the same equations (the body's airspeed v - wind) exactly
+        air_vehicle = dataclasses.replace(vehicle, wind=tuple(Expression(w) for w in wv))
+        f = list(m.rhs(x, a, air_vehicle)) + [flight_power(x, a, air_vehicle)]
+    else:
+        f = list(m.rhs(x, a, dataclasses.replace(vehicle, wind=(0.0, 0.0, 0.0))
+                       if hasattr(vehicle, "wind") else vehicle))  # planar: its drag, still air
+    if hasattr(vehicle, "wind") and not aero.flies_forward(vehicle):
         # elementwise, not numpy object arrays: numpy reads the FPU's invalid flag after
         # the loop, which Drake's expression simplification may leave set (a spurious
         # RuntimeWarning)
@@ -276,7 +281,7 @@ def symbolic_disturbed_flight(vehicle: Vehicle, *, wind=None, accel: float | Non
             unit = dataclasses.replace(vehicle, wind=tuple(float(k == i) for k in range(3)))
             fi = m.rhs(x, a, unit)
             f = [fk + Expression(wv[i]) * (fik - f0k) for fk, fik, f0k in zip(f, fi, f0)]
-    dynamics = f + [flight_power(x, a, vehicle)]
+    dynamics = f if aero.flies_forward(vehicle) else f + [flight_power(x, a, vehicle)]
     builder = DiagramBuilder()
     quad = builder.AddNamedSystem("flown_flight", SymbolicVectorSystem(
         state=z, input=list(cv) + list(wv), dynamics=dynamics, output=z))

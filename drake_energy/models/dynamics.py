@@ -17,12 +17,16 @@ from ..vehicles.params import OCV_KNEE, Battery, EnergyCoefficients, MotorParams
 
 
 def sin(v):
-    """sin for float, AutoDiffXd and Expression alike."""
+    """sin for float, AutoDiffXd and Expression alike (and numpy's float arrays)."""
+    if isinstance(v, np.ndarray) and v.dtype != object:
+        return np.sin(v)
     return drake_math.sin(v)
 
 
 def cos(v):
-    """cos for float, AutoDiffXd and Expression alike."""
+    """cos for float, AutoDiffXd and Expression alike (and numpy's float arrays)."""
+    if isinstance(v, np.ndarray) and v.dtype != object:
+        return np.cos(v)
     return drake_math.cos(v)
 
 

@@ -10,6 +10,7 @@ back to defaults.
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import inspect
 import re
 import sys
@@ -231,32 +232,42 @@ def ForwardFlightPower_(T):
         momentum theory at each rotor's thrust and the body's airspeed, through the drive,
         with the avionics), direct feedthrough.
 
-        Inputs ``state`` (the model's n_x) and ``rotor_accel`` [rad/s^2]; outputs ``power``
-        and ``drawn_power`` [W], the same (the model's drive does not regenerate).
+        Inputs ``state`` (the model's n_x) and ``rotor_accel`` [rad/s^2] and, with
+        ``wind``, the air's velocity ``wind`` [m/s, world] (else the vehicle's constant
+        wind); outputs ``power`` and ``drawn_power`` [W], the same (the model's drive does
+        not regenerate).
         """
 
-        def _construct(self, vehicle: Vehicle, converter=None):
+        def _construct(self, vehicle: Vehicle, wind: bool = False, converter=None):
             LeafSystem_[T].__init__(self, converter)
             self.vehicle = vehicle
             self.model = model_of(vehicle)
+            self.wind = bool(wind)
             state = self.DeclareVectorInputPort("state", self.model.n_x)
             accel = self.DeclareVectorInputPort("rotor_accel", vehicle.n_rotors)
             # the feedthrough declared: Drake would otherwise find it by tracing the output
             # symbolically, which the unrolled inflow iteration makes take minutes
             inputs = {self.input_port_ticket(state.get_index()),
                       self.input_port_ticket(accel.get_index())}
+            if self.wind:
+                air = self.DeclareVectorInputPort("wind", 3)
+                inputs.add(self.input_port_ticket(air.get_index()))
             self.DeclareVectorOutputPort("power", 1, self._calc_power,
                                          prerequisites_of_calc=inputs)
             self.DeclareVectorOutputPort("drawn_power", 1, self._calc_power,
                                          prerequisites_of_calc=inputs)
 
         def _construct_copy(self, other, converter=None):
-            Impl._construct(self, other.vehicle, converter=converter)
+            Impl._construct(self, other.vehicle, other.wind, converter=converter)
 
         def _calc_power(self, context, output):
             x = self.get_input_port(0).Eval(context)
             a = self.get_input_port(1).Eval(context)
-            output.SetFromVector([aero.vehicle_power(x, a, self.vehicle, self.model)])
+            vehicle = self.vehicle
+            if self.wind:
+                vehicle = dataclasses.replace(vehicle, wind=tuple(
+                    self.get_input_port(2).Eval(context)))
+            output.SetFromVector([aero.vehicle_power(x, a, vehicle, self.model)])
 
     return Impl
 

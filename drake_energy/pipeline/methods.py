@@ -23,7 +23,8 @@ class Method:
     every model flies it) and ``option`` the command-line flag that chose it (for the
     refusal); ``rotor_states``, whether its flights hold the rotor speeds as states (the
     battery, --no-regen and the least knot count need them; without, the rotors are
-    recovered after the solve)."""
+    recovered after the solve); ``static_only``, why it cannot price a forward-flight
+    vehicle's power (empty: it prices every vehicle's, through ``aero.vehicle_power``)."""
 
     name: str
     title: str
@@ -32,10 +33,18 @@ class Method:
     formulation: str | None = None
     option: str = ""
     rotor_states: bool = True
+    static_only: str = ""
 
     def __post_init__(self):
         if not self.option:
             object.__setattr__(self, "option", f"--method {self.name}")
+
+    def check_power_model(self, vehicle) -> None:
+        """Refuse (one line, why) a forward-flight vehicle if the method cannot price it."""
+        if self.static_only and getattr(vehicle, "power_model", "static") != "static":
+            raise InputError(f"{self.option} cannot fly vehicle '{vehicle.name}' with the "
+                             f"forward-flight power model: {self.static_only}; fly it with "
+                             "--method collocation, or its static model")
 
     @property
     def direct(self) -> bool:
@@ -49,6 +58,7 @@ def _indirect(planner, problem, verify=True):
     verified to the planner's tolerances."""
     from ..methods.indirect import solve_indirect
     from ..verification.verify import verify_result
+    METHODS["indirect"].check_power_model(problem.vehicle)
     result = solve_indirect(problem, planner.options.method_options, verify=False,
                             cancel=planner.token)
     if verify:
@@ -75,7 +85,9 @@ METHODS = {m.name: m for m in (
     Method("transcription", "explicit Euler, zero-order-hold input (Drake's "
            "DirectTranscription; fixed time)", None, transcription="transcription"),
     Method("indirect", "morbidi2021's indirect projected gradient, Algorithm 1 (planar)",
-           _indirect, formulation="indirect"),
+           _indirect, formulation="indirect",
+           static_only="its costates are closed forms of the static power polynomial "
+                       "(morbidi2021 eqs. 8-18), which the airspeed-dependent power is not"),
     Method("thrust-torque", "ganchaudhuri OCP-II: thrust and torques as inputs (free time)",
            _thrust_torque, formulation="thrust-torque", option="--inputs thrust-torque",
            rotor_states=False),

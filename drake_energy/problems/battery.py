@@ -155,8 +155,10 @@ def _check_hover_voltage(problem, soc: float, when: str) -> None:
 
 
 def electrical_power_hover(problem) -> float:
-    """The pack's load at hover [W]: the motors' hover power + the avionics."""
-    return dyn.hover_power(problem.vehicle) + avionics_W(problem.vehicle)
+    """The pack's load at hover [W]: the vehicle's power in hover, the avionics included
+    once (``aero.hover_power``: the forward-flight model's, or the motors' eq. (7))."""
+    from ..models import aero
+    return aero.hover_power(problem.vehicle)
 
 
 def avionics_W(vehicle) -> float:
@@ -186,8 +188,11 @@ def electrical_power(vehicle, x, u, *, regeneration: bool = True,
     """The pack's load [W] at states ``x`` (M, n_x) and rotor accelerations ``u`` (M, n_u):
     the motors' e*i (eqs. 1-3 where the motor constants are known and ``motor_model``;
     else the c1..c9 polynomial), per motor only where positive without ``regeneration``,
-    plus the avionics."""
-    from ..models import model_of
+    plus the avionics; a forward-flight vehicle's power model (``aero.samples_power``,
+    whose drive does not regenerate) at the whole state."""
+    from ..models import aero, model_of
+    if aero.flies_forward(vehicle):
+        return aero.samples_power(vehicle, x, u)
     r = model_of(vehicle).rotors
     w, a = np.asarray(x, float)[:, r].T, np.asarray(u, float).T
     if vehicle.motor is not None and motor_model:

@@ -9,9 +9,10 @@ from __future__ import annotations
 import numpy as np
 from pydrake.symbolic import Expression, Variable
 
+from ..models import aero
 from ..models import dynamics as dyn
 from ..vehicles.params import Battery
-from ..problems.battery import GAUSS_NODES, avionics_W, electrical_power_hover
+from ..problems.battery import GAUSS_NODES, electrical_power_hover
 from ..solvers import Template
 
 
@@ -19,18 +20,31 @@ def _expressions(values) -> tuple:
     return tuple(e if isinstance(e, Expression) else Expression(e) for e in values)
 
 
-def _load(tr, w, a, vehicle, regeneration: bool):
-    """The pack's load [W] at rotor speeds ``w``, accelerations ``a`` [SI] (symbolic)."""
-    p = (dyn.total_power(w, a, vehicle.energy) if regeneration
-         else dyn.drawn_power(w, a, vehicle.energy, tr.drawn_eps))
-    return p + avionics_W(vehicle)
+def _load(tr, x, a, vehicle, regeneration: bool):
+    """The pack's load [W] at the SI state ``x`` and rotor accelerations ``a`` (symbolic):
+    the vehicle's power, avionics included once (``aero.vehicle_power``; the static model
+    reads only the rotor speeds of ``x``)."""
+    return aero.vehicle_power(x, a, vehicle, tr.model, drawn=not regeneration,
+                              eps=tr.drawn_eps)
+
+
+def _rotor_state(tr, w):
+    """An SI state (symbolic) whose rotor speeds are ``w`` and whose rigid body is zero:
+    all the static model's power reads."""
+    x = [0.0] * tr.model.n_x
+    for j, wj in enumerate(w):
+        x[tr.model.rotors.start + j] = wj
+    return x
 
 
 class _Layout:
     """The battery's variables in a transcription: the state of charge ``soc`` (N), the RC
     voltage ``v_rc`` (N, or None without the pair), the pack current ``current`` (N-1,
     GAUSS_NODES) at the Gauss-Legendre nodes of each interval (at c_q in [0, 1]), and the
-    rows that tie them: at each node the current is the load's, implicitly,
+    rows that tie them: at each node the current is the load's (a forward-flight vehicle's
+    load is the interval's mean power, (E_k+1 - E_k) / h of the plan's energy state: its
+    power reads the airspeed and attitude, which the nodes do not hold, and so the pack
+    pays exactly the energy the plan prices), implicitly,
     I (V_oc(s) - r - R I) = P (no square root: the solver sees a polynomial), with
     V_oc(s) - r - 2 R I >= 0 choosing the low root (the pack's most power); per interval
     s_k+1 = s_k - h/C sum w_q I_q and r_k+1 = r_k + h sum w_q (I_q / C1 - r_q / (R1 C1)).
@@ -58,16 +72,21 @@ class _Layout:
         self.w0 = [V(f"w{j}") for j in range(m.n_u)]
         self.a0 = [V(f"a{j}") for j in range(m.n_u)]
         self.a1 = self.a0 if self.zoh else [V(f"b{j}") for j in range(m.n_u)]
+        self.forward = aero.flies_forward(problem.vehicle)
+        self.E0, self.E1 = V("E0"), V("E1")  # forward flight: the energy state at the knots
         self.tr, self.problem = tr, problem
         self.knot_current = None  # the knots' currents, with a least voltage
 
     def load(self, c: float):
         """The pack's load [W] at node c of the interval (symbolic)."""
         h, w_ref, n_u = self.h, self.tr.w_ref, len(self.w0)
+        if self.forward:
+            return (self.E1 - self.E0) * self.tr.energy_unit / h
         a = [(self.a0[j] + (self.a1[j] - self.a0[j]) * c) * w_ref for j in range(n_u)]
         w = [(self.w0[j] + h * (self.a0[j] * c + (self.a1[j] - self.a0[j]) * c * c / 2))
              * w_ref for j in range(n_u)]
-        return _load(self.tr, w, a, self.problem.vehicle, self.problem.regeneration)
+        return _load(self.tr, _rotor_state(self.tr, w), a, self.problem.vehicle,
+                     self.problem.regeneration)
 
     def open(self, c: float):
         """V_oc(s) - v_rc [V] at node c of the interval."""
@@ -79,10 +98,17 @@ class _Layout:
         """Node q's current [A]."""
         return self.i_ref * self.I[q]
 
+    def power_slots(self) -> list:
+        """The symbols of the interval's load: its step (a variable unless fixed) and the
+        rotor speed and accelerations or, forward flight, the energy state at its knots."""
+        h = [] if self.fixed else [self.h]
+        if self.forward:
+            return h + [self.E0, self.E1]
+        return h + self.w0 + self.a0 + ([] if self.zoh else self.a1)
+
     def slots(self, with_power: bool = True) -> list:
         return (self.I + [self.s0, self.s1] + ([self.r0, self.r1] if self.rc else [])
-                + (([] if self.fixed else [self.h]) + self.w0 + self.a0
-                   + ([] if self.zoh else self.a1) if with_power else []))
+                + (self.power_slots() if with_power else []))
 
     def parameters(self, with_power: bool = True) -> tuple:
         return (self.h,) if self.fixed and with_power else ()
@@ -94,9 +120,13 @@ class _Layout:
                      + ([self.v_rc[k], self.v_rc[k + 1]] if self.rc else []))
         values = []
         if with_power:
-            variables += (([] if self.fixed else [mt.time_step(k)[0]])
-                          + list(mt.state(k)[m.rotors]) + list(mt.input(k))
-                          + ([] if self.zoh else list(mt.input(k + 1))))
+            variables += [] if self.fixed else [mt.time_step(k)[0]]
+            if self.forward:
+                n = len(tr.state_names)  # the energy state, last in the plant's
+                variables += [mt.state(k)[n], mt.state(k + 1)[n]]
+            else:
+                variables += (list(mt.state(k)[m.rotors]) + list(mt.input(k))
+                              + ([] if self.zoh else list(mt.input(k + 1))))
             values = [tr.fixed_steps[k]] if self.fixed else []
         template.add(tr.prog, variables, values, lb, ub)
 
@@ -200,16 +230,22 @@ def place_min_voltage(tr, L: _Layout, vmin: float, problem) -> None:
     tr.templates.append(inside)
     for k in range(N - 1):
         L.add(tr, inside, k, [0.0] * GAUSS_NODES, [np.inf] * GAUSS_NODES, with_power=False)
-    # At the knots: a current of the load of w_k, a_k, and its voltage.
+    # At the knots: a current of the load of x_k (its rotor speeds w_k; forward flight: the
+    # whole state), a_k, and its voltage.
     I, s, r = Variable("kI"), Variable("ks"), Variable("kr")
-    w = [Variable(f"kw{j}") for j in range(m.n_u)]
+    states = (list(range(m.n_x)) if L.forward
+              else list(range(m.n_x))[m.rotors])  # the knot's states the load reads
+    z = [Variable(f"kz{i}") for i in states]
     a = [Variable(f"ka{j}") for j in range(m.n_u)]
-    load = _load(tr, [x * tr.w_ref for x in w], [x * tr.w_ref for x in a],
-                 problem.vehicle, problem.regeneration)
+    rotors = set(range(m.n_x)[m.rotors])
+    x = _rotor_state(tr, [0.0] * m.n_u)
+    for i, zi in zip(states, z):  # the plant's scaled state to SI (rotor speeds / w_ref)
+        x[i] = zi * tr.w_ref if i in rotors else zi
+    load = _load(tr, x, [v * tr.w_ref for v in a], problem.vehicle, problem.regeneration)
     amps = L.i_ref * I
     v = dyn.battery_ocv(b, s) - (r if b.has_rc else 0.0) - b.R_internal * amps
     p_ref = max(electrical_power_hover(problem), 1.0)
-    knot = Template(tuple([I, s] + ([r] if b.has_rc else []) + w + a), (), _expressions(
+    knot = Template(tuple([I, s] + ([r] if b.has_rc else []) + z + a), (), _expressions(
         [(amps * v - load) / p_ref, (v - vmin) / b.voltage]))
     tr.templates.append(knot)
     currents = L.knot_current = prog.NewContinuousVariables(N, "pack_current_knot")
@@ -218,7 +254,7 @@ def place_min_voltage(tr, L: _Layout, vmin: float, problem) -> None:
     mt = tr.mt
     for k in range(N):
         variables = ([currents[k], L.soc[k]] + ([L.v_rc[k]] if b.has_rc else [])
-                     + list(mt.state(k)[m.rotors]) + list(mt.input(k)))
+                     + [mt.state(k)[i] for i in states] + list(mt.input(k)))
         knot.add(prog, variables, [], [0.0, 0.0], [0.0, np.inf])
 
 

@@ -9,6 +9,7 @@ from pydrake.planning import DirectCollocation
 from pydrake.solvers import ExpressionCost
 from pydrake.symbolic import Expression, Variable
 
+from ..models import aero
 from ..models import dynamics as dyn
 from ..solvers import Template
 
@@ -67,6 +68,12 @@ def drawn_energy(tr):
     ``energy_final``, the expression of the total (in ``energy_unit``)."""
     mt, prog, m = tr.mt, tr.prog, tr.model
     N, energy = tr.options.knots, tr.problem.vehicle.energy
+    if aero.flies_forward(tr.problem.vehicle):
+        # The forward-flight drive does not regenerate (its softplus is in
+        # aero.vehicle_power), so the energy state, the collocation's integral of that one
+        # power, is already the drawn energy; the quadrature below prices the rotor speeds
+        # alone, which the forward-flight power (airspeed, attitude) is not a function of.
+        return tr.energy_final
     nodes, weights = np.polynomial.legendre.leggauss(8)
     nodes, weights = 0.5 * (nodes + 1.0), 0.5 * weights  # on [0, 1]
     fixed = tr.fixed_steps is not None

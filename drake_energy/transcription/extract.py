@@ -30,6 +30,10 @@ def extract(tr, result, costates: bool = True) -> Result:
         net = dict(energy_net_J=float(energy[-1]), drawn_power_eps_W=tr.drawn_eps)
         drawn = np.asarray(result.GetSolution(tr.drawn), float)
         energy = np.concatenate([[0.0], np.cumsum(drawn)]) * tr.energy_unit
+    elif not getattr(tr.problem, "regeneration", True):
+        # a forward-flight drive, which does not regenerate: its energy state is the drawn
+        # energy and its net energy (costs.drawn_energy)
+        net = dict(energy_net_J=float(energy[-1]))
     xdot = (knot_rates(tr, Z, V, x, u) if isinstance(mt, DirectCollocation)
             and np.all(np.isfinite(Z)) else None)
     cost = float(result.get_optimal_cost())

@@ -14,6 +14,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from ..models import aero
 from ..models import dynamics as dyn
 from ..core.errors import InputError
 from ..problems import Problem
@@ -128,8 +129,9 @@ class Transcription:
 
 
     def _guess_power(self, x, u) -> np.ndarray:
-        """Electrical power [W] of SI guess samples (M, n), (M, m)."""
-        return dyn.total_power(x[:, self.model.rotors].T, u.T, self.problem.vehicle.energy)
+        """Electrical power [W] of SI guess samples (M, n), (M, m): the vehicle's power
+        model (``aero.samples_power``)."""
+        return aero.samples_power(self.problem.vehicle, x, u)
 
     # -- the placement vocabulary: what terms and time modes build with ------------------
     def knots(self, where="all") -> list:

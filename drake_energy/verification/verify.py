@@ -17,7 +17,7 @@ from pydrake.systems.primitives import TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
 from ..models.dynamics import cumulative_trapezoid
-from ..models import linearise, model_of
+from ..models import aero, linearise, model_of
 from ..vehicles.params import Battery, Vehicle
 from ..problems import Problem
 from ..outputs.results import Result
@@ -69,12 +69,15 @@ def simulate(result: Result, vehicle: Vehicle, *, battery: Battery | None = None
     """Replay ``result``'s input from its initial state; dense samples of the flight.
 
     ``plant``: "symbolic" (:func:`~drake_energy.models.systems.symbolic_flight`, C++) or "leaf"
-    (the LeafSystem Diagram of ``build_flight_diagram``; always with a battery).
+    (the LeafSystem Diagram of ``build_flight_diagram``; always with a battery or the
+    forward-flight power).
     Returns arrays ``t`` (M), ``x`` (M, n_x), ``energy_J`` (M, net e*i), ``power_W`` (M),
     with ``drawn`` ``drawn_energy_J`` (M, each motor's e*i where positive) and, with a
     battery, ``charge_As`` (M, 2).
     """
-    if battery is not None or plant == "leaf":
+    # A forward-flight vehicle replays on the LeafSystems: its unrolled inflow iteration
+    # as one Drake Expression costs seconds per evaluation (models/aero.py)
+    if battery is not None or plant == "leaf" or aero.flies_forward(vehicle):
         return _simulate_diagram(result, vehicle, battery, samples, accuracy, drawn)
     n = model_of(vehicle).n_x
     traj, flight, simulator = _symbolic_replay(result, vehicle, accuracy, drawn)

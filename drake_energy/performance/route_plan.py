@@ -57,10 +57,12 @@ class Mission:
 
     @property
     def energy_J(self) -> float:
+        """The mission's energy [J]."""
         return float(sum(p["energy_J"] for p in self.phases.values()))
 
     @property
     def duration_s(self) -> float:
+        """The mission's duration [s]."""
         return float(sum(p["duration_s"] for p in self.phases.values()))
 
 

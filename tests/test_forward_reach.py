@@ -70,11 +70,11 @@ def test_the_static_packs_load_counts_the_avionics_once(name):
 
 @pytest.mark.fast
 def test_the_plans_pack_is_loaded_by_the_plans_own_power():
-    """The transcription's battery rows of a forward-flight vehicle: inside an interval the
-    load is its mean power from the energy state, (E_k+1 - E_k) / h (the energy the plan
-    prices); at a knot (the least voltage) the load is aero's power at the knot's state
-    (``_load``, which the knot template traces).  (A whole transcription of the
-    forward-flight model takes minutes to build: models/aero.py.)"""
+    """The transcription's battery rows of a forward-flight vehicle: inside an interval and
+    at its knot (the least voltage) the load is the interval's mean power from the energy
+    state, (E_k+1 - E_k) / h (the energy the plan prices); the rows' load function ``_load``
+    is aero's power.  (A whole transcription of the forward-flight model takes minutes to
+    build: models/aero.py.)"""
     from types import SimpleNamespace
 
     from drake_energy.transcription import battery as tb
@@ -96,6 +96,69 @@ def test_the_plans_pack_is_loaded_by_the_plans_own_power():
     w = x[0, 12:] * 0.05 + 2000.0
     static = float(tb._load(tr, tb._rotor_state(tr, list(w)), list(u[0]), cf, True))
     assert static == pytest.approx(float(dyn.total_power(w, u[0], cf.energy)), rel=1e-12)
+
+
+def _template_with(tr, name):
+    (t,) = [t for t in tr.templates if name in {v.get_name() for v in t.variables}]
+    return t
+
+
+def _evaluate(template, values: dict, row: int = 0) -> float:
+    env = {v: values.get(v.get_name(), 0.0) for v in template.variables + template.parameters}
+    return float(template.expressions[row].Evaluate(env))
+
+
+class _Program:
+    """The parts of a transcription the battery's rows use, on a real MathematicalProgram
+    (a whole forward-flight transcription takes minutes to build: models/aero.py)."""
+
+    def __init__(self, problem, N=4):
+        from types import SimpleNamespace
+
+        from pydrake.solvers import MathematicalProgram
+        self.problem, self.model = problem, model_of(problem.vehicle)
+        self.prog, self.templates = MathematicalProgram(), []
+        self.options = SimpleNamespace(knots=N)
+        self.fixed_steps = None
+        self.interpolation = SimpleNamespace(held=False)
+        self.state_names = list(self.model.state_names)
+        self.w_ref, self.energy_unit, self.drawn_eps = problem.vehicle.hover_speed, 471.0, 0.5
+        n, m = self.model.n_x, self.model.n_u
+        X = self.prog.NewContinuousVariables(n + 1, N, "x")
+        U = self.prog.NewContinuousVariables(m, N, "u")
+        H = self.prog.NewContinuousVariables(1, N - 1, "h")
+        self.mt = SimpleNamespace(state=lambda k: X[:, k], input=lambda k: U[:, k],
+                                  time_step=lambda k: H[:, k])
+        self.X, self.H = X, H
+
+    def add_states(self, name, lb=-np.inf, ub=np.inf):
+        return self.prog.NewContinuousVariables(self.options.knots, name)
+
+
+@pytest.mark.fast
+def test_the_least_voltage_rows_load_the_knots_interval_mean_power():
+    from drake_energy import FixedTime, Problem
+    from drake_energy.problems.battery import BatteryPlan, electrical_power_hover
+    from drake_energy.transcription import battery as tb
+    v = _m100()
+    problem = Problem(v, (2.0, 0.0, 1.0), time=FixedTime(2.0),
+                      battery=BatteryPlan(min_voltage_V=18.0))
+    tr = _Program(problem)
+    layout = tb._Layout(tr, v.battery, problem)
+    tb.place_min_voltage(tr, layout, 18.0, problem)
+    knot = _template_with(tr, "kI")
+    p_ref = max(electrical_power_hover(problem), 1.0)
+    row = _evaluate(knot, dict(E0=3.0, E1=5.5, h=0.4))
+    assert -row * p_ref == pytest.approx((5.5 - 3.0) * 471.0 / 0.4, rel=REL)
+    # each knot's binding holds its interval's step and energy states (the last: the one
+    # before it)
+    n = len(tr.state_names)
+    bound = [{v.get_id() for v in b.variables()} for b in tr.prog.GetAllConstraints()
+             if b.evaluator().num_constraints() == 2]
+    assert len(bound) == 4
+    for k, ids in enumerate(bound):
+        j = min(k, 2)
+        assert {tr.X[n, j].get_id(), tr.X[n, j + 1].get_id(), tr.H[0, j].get_id()} <= ids
 
 
 @pytest.mark.fast

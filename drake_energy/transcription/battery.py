@@ -230,32 +230,42 @@ def place_min_voltage(tr, L: _Layout, vmin: float, problem) -> None:
     tr.templates.append(inside)
     for k in range(N - 1):
         L.add(tr, inside, k, [0.0] * GAUSS_NODES, [np.inf] * GAUSS_NODES, with_power=False)
-    # At the knots: a current of the load of x_k (its rotor speeds w_k; forward flight: the
-    # whole state), a_k, and its voltage.
+    # At the knots: a current of the load of w_k, a_k (forward flight: the mean power of the
+    # knot's interval, the last knot's the one before it, as inside the intervals: aero's
+    # power traced into one Drake Expression is exponential in its unrolled inflow steps,
+    # models/aero.py), and its voltage.
     I, s, r = Variable("kI"), Variable("ks"), Variable("kr")
-    states = (list(range(m.n_x)) if L.forward
-              else list(range(m.n_x))[m.rotors])  # the knot's states the load reads
-    z = [Variable(f"kz{i}") for i in states]
-    a = [Variable(f"ka{j}") for j in range(m.n_u)]
-    rotors = set(range(m.n_x)[m.rotors])
-    x = _rotor_state(tr, [0.0] * m.n_u)
-    for i, zi in zip(states, z):  # the plant's scaled state to SI (rotor speeds / w_ref)
-        x[i] = zi * tr.w_ref if i in rotors else zi
-    load = _load(tr, x, [v * tr.w_ref for v in a], problem.vehicle, problem.regeneration)
+    if L.forward:
+        power = L.power_slots()
+        load = (L.E1 - L.E0) * tr.energy_unit / L.h
+    else:
+        w = [Variable(f"kw{j}") for j in range(m.n_u)]
+        a = [Variable(f"ka{j}") for j in range(m.n_u)]
+        power = w + a
+        load = _load(tr, _rotor_state(tr, [x * tr.w_ref for x in w]),
+                     [x * tr.w_ref for x in a], problem.vehicle, problem.regeneration)
     amps = L.i_ref * I
     v = dyn.battery_ocv(b, s) - (r if b.has_rc else 0.0) - b.R_internal * amps
     p_ref = max(electrical_power_hover(problem), 1.0)
-    knot = Template(tuple([I, s] + ([r] if b.has_rc else []) + z + a), (), _expressions(
-        [(amps * v - load) / p_ref, (v - vmin) / b.voltage]))
+    knot = Template(tuple([I, s] + ([r] if b.has_rc else []) + power),
+                    L.parameters() if L.forward else (), _expressions(
+                        [(amps * v - load) / p_ref, (v - vmin) / b.voltage]))
     tr.templates.append(knot)
     currents = L.knot_current = prog.NewContinuousVariables(N, "pack_current_knot")
     i0 = float(dyn.pack_current(b, b.soc0, electrical_power_hover(problem)))
     prog.SetInitialGuess(currents, np.full(N, i0 / L.i_ref))
-    mt = tr.mt
+    mt, n = tr.mt, len(tr.state_names)
     for k in range(N):
-        variables = ([currents[k], L.soc[k]] + ([L.v_rc[k]] if b.has_rc else [])
-                     + [mt.state(k)[i] for i in states] + list(mt.input(k)))
-        knot.add(prog, variables, [], [0.0, 0.0], [0.0, np.inf])
+        variables = [currents[k], L.soc[k]] + ([L.v_rc[k]] if b.has_rc else [])
+        values = []
+        if L.forward:
+            j = min(k, N - 2)  # the knot's interval
+            variables += (([] if L.fixed else [mt.time_step(j)[0]])
+                          + [mt.state(j)[n], mt.state(j + 1)[n]])
+            values = [tr.fixed_steps[j]] if L.fixed else []
+        else:
+            variables += list(mt.state(k)[m.rotors]) + list(mt.input(k))
+        knot.add(prog, variables, values, [0.0, 0.0], [0.0, np.inf])
 
 
 def place_charge_objective(tr, L: _Layout) -> None:

@@ -130,6 +130,7 @@ class _Program:
         self.mt = SimpleNamespace(state=lambda k: X[:, k], input=lambda k: U[:, k],
                                   time_step=lambda k: H[:, k])
         self.X, self.H = X, H
+        self.knot_state, self.knot_input = self.mt.state, self.mt.input
 
     def add_states(self, name, lb=-np.inf, ub=np.inf):
         return self.prog.NewContinuousVariables(self.options.knots, name)

@@ -4,8 +4,8 @@ The fixed-time Phantom 2 flight below spun rotor 4 at w_max for a while; IPOPT c
 inertia of the Lagrangian every iteration (delta_w 1e-2..1e2, while the objective's curvature
 in kJ is 1e-5..3e-3) and crawled: at 101 knots 3000 iterations (228 s) without converging,
 600 within the limit below (measured before the fix; 81 knots took 78 + 148 iterations, 51
-and 61 knots converged).  Solved with the objective scaled (pipeline.rotor_bounds), it
-takes 12 + 13 iterations at 101 knots (0.7 s in IPOPT).
+and 61 knots converged).  Solved with the objective scaled (pipeline.rotor_bounds, N - 1
+times its unit), it takes 12 + 13 iterations at 101 knots (0.7 s in IPOPT).
 """
 
 from dataclasses import replace
@@ -15,7 +15,7 @@ import pytest
 
 from drake_energy import SolveOptions, solve
 from drake_energy.apps import scenarios
-from drake_energy.pipeline.rotor_bounds import LIMIT_OBJECTIVE_SCALE, rides_rotor_limit
+from drake_energy.pipeline.rotor_bounds import limit_objective_scale, rides_rotor_limit
 from drake_energy.problems import FixedTime, FreeTime, Problem
 from drake_energy.vehicles.files import get_vehicle
 
@@ -45,7 +45,7 @@ def test_only_fixed_time_3d_flights_at_the_limit_are_solved_scaled():
 def test_a_fixed_time_flight_riding_the_rotor_limit_converges_in_few_iterations(p, energy):
     r = solve(p, SolveOptions(knots=101, max_iterations=300))
     assert r.success, r.solver_status  # before: 600 iterations here, not converged
-    assert r.extra["objective_scale"] == LIMIT_OBJECTIVE_SCALE
+    assert r.extra["objective_scale"] == limit_objective_scale(r.knots)
     assert "unscaled" not in r.extra  # scaled from the start, not after a failure
     total = r.iterations + sum(s["iterations"] for s in r.extra.get("passes", []))
     assert total <= 60, total  # 12 + 13 each
@@ -65,7 +65,7 @@ def test_a_fixed_time_flight_the_guess_misses_is_solved_scaled_after_a_failure(m
     r = solve(_riding(), SolveOptions(knots=101, max_iterations=30))
     assert r.success, r.solver_status
     assert r.extra["unscaled"]["iterations"] == 30
-    assert r.extra["objective_scale"] == LIMIT_OBJECTIVE_SCALE
+    assert r.extra["objective_scale"] == limit_objective_scale(r.knots)
 
 
 def test_a_flight_near_its_minimum_time_starts_from_31_knots():
@@ -94,5 +94,5 @@ def test_a_fastest_flight_that_crawls_is_solved_again_scaled(monkeypatch):
     r = minimum_time(p)
     assert r.solver_converged, r.solver_status
     assert r.extra["unscaled"]["iterations"] == 30
-    assert r.extra["objective_scale"] == LIMIT_OBJECTIVE_SCALE
+    assert r.extra["objective_scale"] == limit_objective_scale(r.knots)
     assert r.tf_s == pytest.approx(4.9602, abs=1e-3)

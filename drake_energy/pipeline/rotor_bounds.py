@@ -1,8 +1,8 @@
 """Rotor-speed bounds between knots: solve, and while the optimum overshoots a bound inside
 an interval, bound the intervals near it there too and solve again.
 
-A fixed-time 3D flight that rides the rotor-speed limit is solved with IPOPT's objective
-scaled by :data:`LIMIT_OBJECTIVE_SCALE` (see :func:`rides_rotor_limit`)."""
+A fixed-time 3D flight that rides the rotor-speed limit is solved with its objective scaled
+by :func:`limit_objective_scale` (see :func:`rides_rotor_limit`)."""
 
 from __future__ import annotations
 
@@ -18,21 +18,29 @@ from .steps import _solve_once, _summary, capped
 
 BETWEEN_KNOTS_MARGIN = 0.02  # of w_max: intervals this close to a rotor bound get bounded
 
-# Issue 19 item 7.  The objective is the energy in kJ, almost all of it the hover's: on a
-# fixed-time Phantom 2 flight the optimizer can change it by ~0.03 kJ in all, and the reduced
-# Hessian's eigenvalues were 1e-5..3e-3 (the softest direction the yaw profile).  Riding
-# the rotor-speed limit makes the Lagrangian nonconvex near it (thrust grows as w^2), so IPOPT
-# corrects the inertia every iteration with delta_w 1e-2..1e2, far above that curvature, and
-# crawls (steps 1e-6, dual infeasibility stuck at 7e-5): 3000 iterations, 228 s, no
-# convergence.  With the objective scaled by 100 the same flight converged in 12 iterations
-# (8660.729 J); mu_strategy monotone (403 iterations, acceptable), mu_min, mu_oracle,
-# perturb_always_cd, first_hessian_perturbation and no floor did not fix it.  Only these
-# flights get the scaling: it moved planar flights at their minimum time (morbidi2021 case 2
-# to a worse local optimum) and changes the last digits of flights that converge anyway.
-# Their between-knot passes also leave out the redundant middle Bernstein row
-# (RotorBoundsBetweenKnots.control_points: 416 -> 32 iterations on a flight at 1.1x its
-# minimum time).
-LIMIT_OBJECTIVE_SCALE = 100.0
+
+def limit_objective_scale(knots: int) -> float:
+    """How many times its unit the objective of a flight riding the rotor limit weighs on
+    ``knots`` knots: the intervals, N - 1 (the energy then counts in P_h T / (N - 1)^2, the
+    hover energy of one interval shared among the intervals).
+
+    Issue 19 item 7.  The energy a fixed-time flight can change is a sliver of its hover
+    share, and riding the rotor-speed limit makes the Lagrangian nonconvex near it (thrust
+    grows as w^2): IPOPT corrects the inertia every iteration with delta_w far above the
+    reduced Hessian's curvature and crawls (at 101 knots, the energy in one interval's hover
+    energy, the yawing flight of tests/test_limits.py took 295 iterations, 600+ unscaled
+    with the middle between-knot row).  The objective weighed more converges; measured on
+    the three flights of tests/test_limits.py (DESIGN.md, "Measurements behind the design"),
+    any weight from 10 to 3000 at 101 knots (9-16 iterations) and from 1 to 1000 at 31 knots
+    (8-18): the weight needed grows with the mesh, and N - 1 sits inside both ranges, with
+    no figure of one vehicle in it.  Only these flights are weighed so: it moved planar
+    flights at their minimum time (morbidi2021 case 2 to a worse local optimum) and changes
+    the last digits of flights that converge anyway.  Their between-knot passes also leave
+    out the redundant middle Bernstein row (RotorBoundsBetweenKnots.control_points: 416 ->
+    32 iterations on a flight at 1.1x its minimum time)."""
+    return float(max(int(knots) - 1, 1))
+
+
 LIMIT_GUESS_FRACTION = 0.95  # a guess whose rotor speeds reach this fraction of w_max rides it
 # Such flights at more than 45 knots start from their optimum on this many knots (unless the
 # options ask for a coarse start): near their minimum time a fine solve from the flatness
@@ -40,7 +48,7 @@ LIMIT_GUESS_FRACTION = 0.95  # a guess whose rotor speeds reach this fraction of
 # fine one (DESIGN.md, "Measurements behind the design").
 LIMIT_COARSE_KNOTS = 31
 # A 3D fastest flight first gets this many iterations unscaled, then (not converged) the
-# objective scaled by LIMIT_OBJECTIVE_SCALE: scaling helps the heavy climbs that stall
+# objective scaled (limit_objective_scale): scaling helps the heavy climbs that stall
 # unscaled and slows the flights that converge unscaled, so only a stalled solve is scaled.
 MIN_TIME_FIRST = 200
 
@@ -67,13 +75,13 @@ def rides_rotor_limit(problem, guess, route=None) -> bool:
 
 
 def _scaled(options):
-    """``options`` with IPOPT's objective scaled by :data:`LIMIT_OBJECTIVE_SCALE` (unless the
-    caller set a scaling of their own)."""
+    """``options`` with the objective scaled by :func:`limit_objective_scale` (IPOPT only,
+    unless the caller set a scaling of their own)."""
     names = {k.split(".")[-1] for k, _ in options.solver_options}
-    if "obj_scaling_factor" in names or options.solver != "ipopt":
+    if ("obj_scaling_factor" in names or options.objective_scale != 1.0
+            or options.solver != "ipopt"):
         return options
-    return replace(options, solver_options=tuple(options.solver_options)
-                   + (("obj_scaling_factor", LIMIT_OBJECTIVE_SCALE),))
+    return replace(options, objective_scale=limit_objective_scale(options.knots))
 
 
 def _solve_with_rotor_bounds(planner, problem, options, guess, before: dict) -> Result:
@@ -83,7 +91,7 @@ def _solve_with_rotor_bounds(planner, problem, options, guess, before: dict) -> 
     solve again from the same guess, at most three more times (not from the overshooting
     optimum, which sits on the wrong side of the new rows).  A fixed-time 3D flight riding the rotor
     limit (:func:`rides_rotor_limit`) is solved with the objective scaled
-    (:data:`LIMIT_OBJECTIVE_SCALE`); another fixed-time 3D flight whose solve does not
+    (:func:`limit_objective_scale`); another fixed-time 3D flight whose solve does not
     converge, or a 3D fastest flight not converged after :data:`MIN_TIME_FIRST`
     iterations, is solved once more so."""
     scaled = rides_rotor_limit(problem, guess, options.route)
@@ -111,8 +119,9 @@ def _solve_with_rotor_bounds(planner, problem, options, guess, before: dict) -> 
     if (net and not result.solver_converged and not planner.cancelled
             and "WallTime" not in result.solver_status):  # a safety net: the guess missed it
         note(f"not converged after {result.iterations} iterations ({result.solver_status}): "
-             f"solving again with the objective scaled by {LIMIT_OBJECTIVE_SCALE:g}")
-        with stage(f"solving again with the objective scaled by {LIMIT_OBJECTIVE_SCALE:g}"):
+             f"solving again with the objective scaled by {alternative.objective_scale:g}")
+        with stage(f"solving again with the objective scaled by "
+                   f"{alternative.objective_scale:g}"):
             retry = _solve_once(planner, problem, alternative, guess, pairs)
         if retry.solver_converged:
             before["unscaled"] = _summary(result)
@@ -120,7 +129,7 @@ def _solve_with_rotor_bounds(planner, problem, options, guess, before: dict) -> 
         elif first is not options and not planner.cancelled:  # neither: the full budget
             result = _solve_once(planner, problem, options, guess, pairs)
     if scaled:
-        result.extra["objective_scale"] = LIMIT_OBJECTIVE_SCALE
+        result.extra["objective_scale"] = options.objective_scale
     margin = BETWEEN_KNOTS_MARGIN * problem.vehicle.w_max
     passes = []
     while (not planner.cancelled and problem.rotor_bounds_between_knots
@@ -134,7 +143,7 @@ def _solve_with_rotor_bounds(planner, problem, options, guess, before: dict) -> 
         with stage(f"rotor speeds bounded between knots too, pass {len(passes)}"):
             result = _solve_once(planner, problem, options, guess, pairs)
         if scaled:
-            result.extra["objective_scale"] = LIMIT_OBJECTIVE_SCALE
+            result.extra["objective_scale"] = options.objective_scale
     if passes:
         before["passes"] = passes
     if carried is not None:

@@ -177,8 +177,8 @@ class RotorBoundsBetweenKnots(Term):
 
     The middle point is the mean of the other two (w(1/2) = (P1 + P3) / 2), so it adds no
     bound; where a rotor rides w_max all three rows and the knot bounds are active at once,
-    linearly dependent.  A solve with its objective scaled (``obj_scaling_factor``, which
-    :mod:`~drake_energy.pipeline.rotor_bounds` sets for fixed-time flights at the rotor
+    linearly dependent.  A solve with its objective scaled (``SolveOptions.objective_scale``,
+    which :mod:`~drake_energy.pipeline.rotor_bounds` sets for fixed-time flights at the rotor
     limit) leaves it out (:attr:`RIDING_POINTS`); the other solves keep all three rows
     (DESIGN.md, "Measurements behind the design", says why).
     """
@@ -189,8 +189,8 @@ class RotorBoundsBetweenKnots(Term):
     @classmethod
     def control_points(cls, options) -> tuple:
         """The (p0, p1) rows for a solve with ``options`` (see the class docstring)."""
-        names = {k.split(".")[-1] for k, _ in options.solver_options}
-        return cls.RIDING_POINTS if "obj_scaling_factor" in names else INNER_CONTROL_POINTS
+        return (cls.RIDING_POINTS if options.objective_scale != 1.0
+                else INNER_CONTROL_POINTS)
 
     def add_to(self, tr) -> None:
         """The inner control points' rows at each (interval, rotor) pair of

@@ -88,6 +88,8 @@ def _ipopt_options(s, warm: bool = False) -> dict:
         o["ipopt.mu_init"] = s.mu_init
     if s.time_limit_s is not None:
         o["ipopt.max_wall_time"] = float(s.time_limit_s)
+    if getattr(s, "objective_scale", 1.0) != 1.0:  # (the options' own, else a caller's)
+        o["ipopt.obj_scaling_factor"] = float(s.objective_scale)
     for k, v in s.solver_options:
         o[k if "." in k else "ipopt." + k] = v
     if warm:

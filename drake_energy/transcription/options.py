@@ -69,6 +69,9 @@ class SolveOptions:
     method_options: object = field(default=None, compare=False)  # see the docstring
     route: tuple | None = None  # corners [m] the starting guess flies through, round the
     # obstacles (None: problems.routing.route, the shortest; () the straight line)
+    objective_scale: float = 1.0  # the solver weighs the objective this many times its
+    # unit (IPOPT: obj_scaling_factor); pipeline.rotor_bounds sets it for flights that ride
+    # the rotor limit (rotor_bounds.limit_objective_scale)
 
     def __post_init__(self):
         if not isinstance(self.knots, int) or isinstance(self.knots, bool):
@@ -90,6 +93,9 @@ class SolveOptions:
             if len(m) != self.knots - 1 or not np.all(m > 0) or abs(m.sum() - 1) > 1e-9:
                 raise InputError(f"the mesh must be {self.knots - 1} positive fractions of tf "
                                  "summing to 1")
+        if not (np.isfinite(self.objective_scale) and self.objective_scale > 0):
+            raise InputError(f"objective_scale must be a positive number, got "
+                             f"{self.objective_scale!r}")
         if not isinstance(self.max_knots, int) or self.max_knots < 2:
             raise InputError(f"max_knots (--max-knots) must be an integer >= 2, got "
                              f"{self.max_knots!r}")

@@ -65,7 +65,8 @@ def test_every_rebuilt_binding_equals_drakes_eval(case):
     options = {k: v for k, v in kw.items() if k != "between_knots"}
     tr = Transcription(make(), SolveOptions(knots=7, **options),
                        between_knots=kw.get("between_knots"))
-    dyn = solvers.Dynamics.of(tr.mt, tr.plant, tr.context)
+    dyn = tr.dynamics()  # the solver's rows: collocation defects scaled by the interval
+    assert dyn.row_scale is None or set(dyn.row_scale) == {tr.scaling.interval_s}
     rng = np.random.default_rng(1)
     kinds = set()
     for _ in range(3):

@@ -51,22 +51,41 @@ class Dynamics:
     DirectCollocation's Hermite-Simpson defects, else one step of ``time_step`` [s] per
     interval, the input held: explicit Euler (DirectTranscription of a continuous plant) or,
     with ``rk4``, one classic RK4 step (:mod:`drake_energy.transcription.rk4`); ``system``
-    and ``context`` are what the transcription was given."""
+    and ``context`` are what the transcription was given.
+
+    ``row_scale`` (collocation only; one factor per state, None: all 1): the solver's
+    defect rows are Drake's times these factors.  Drake's Hermite-Simpson defect is a rate
+    (state units per second); the transcription passes its mean interval [s], which makes
+    each row the state's mismatch over one interval, in the state's own (scaled) units, as
+    the Euler and RK4 rows already are.  The same equations, rows in other units: values
+    and multipliers are reported in Drake's (:meth:`unscaled_rows`)."""
 
     collocation: bool
     system: object
     context: object
     time_step: float | None = None
     rk4: bool = False  # (not collocation) one RK4 step per interval, not explicit Euler
+    row_scale: tuple | None = None  # collocation: the defect rows' factors, one per state
 
     @staticmethod
-    def of(trajectory_program, system, context) -> "Dynamics":
-        """The dynamics of a ``DirectCollocation`` or ``DirectTranscription``."""
+    def of(trajectory_program, system, context, row_scale=None) -> "Dynamics":
+        """The dynamics of a ``DirectCollocation`` (its defect rows scaled by
+        ``row_scale``, one factor per state) or ``DirectTranscription``."""
         from pydrake.planning import DirectCollocation
         if isinstance(trajectory_program, DirectCollocation):
-            return Dynamics(True, system, context)
+            return Dynamics(True, system, context,
+                            row_scale=None if row_scale is None
+                            else tuple(float(s) for s in row_scale))
         return Dynamics(False, system, context,
                         float(trajectory_program.fixed_time_step()))
+
+    def row_factors(self, n: int) -> np.ndarray:
+        """The factors of one interval's ``n`` defect rows (all 1 when unscaled)."""
+        if self.row_scale is None:
+            return np.ones(n)
+        if len(self.row_scale) != n:
+            raise ValueError(f"row_scale has {len(self.row_scale)} factors for {n} states")
+        return np.asarray(self.row_scale, float)
 
 
 _WALKED = LRU(256)  # printed expressions -> walked (a pure function of the key)
@@ -93,11 +112,16 @@ def _walked(key, walk):
 
 def defect_function(d: Dynamics):
     """One interval's defect as an SX function ``F(binding variables, constants)``, exactly
-    Drake's formula (see :mod:`.translation`); returns ``(structure key, F, constants)``."""
+    Drake's formula (see :mod:`.translation`), collocation rows times ``d.row_scale`` (the
+    factors are the last constants, so programs that differ only in them share one built
+    solver); returns ``(structure key, F, constants)``."""
     xv, uv, xdot = symbolic_dynamics(d.system, d.context)
     key = _printed(xdot, xv, uv)
-    return _walked(key and (d.collocation, d.rk4, d.time_step) + key,
-                   lambda: _defect_function(d, xv, uv, xdot))
+    skey, F, values = _walked(key and (d.collocation, d.rk4, d.time_step) + key,
+                              lambda: _defect_function(d, xv, uv, xdot))
+    if d.collocation:
+        values = list(values) + d.row_factors(len(xv)).tolist()
+    return skey, F, values
 
 
 def _defect_function(d: Dynamics, xv, uv, xdot):
@@ -117,7 +141,9 @@ def _defect_function(d: Dynamics, xv, uv, xdot):
         xdot0, xdot1 = f(x0, u0, c), f(x1, u1, c)
         xcol = 0.5 * (x0 + x1) + h / 8 * (xdot0 - xdot1)
         xdotcol = -1.5 * (x0 - x1) / h - 0.25 * (xdot0 + xdot1)
-        defect = xdotcol - f(xcol, 0.5 * (u0 + u1), c)
+        rows = ca.SX.sym("rows", n)  # the rows' factors (Dynamics.row_scale)
+        defect = (xdotcol - f(xcol, 0.5 * (u0 + u1), c)) * rows
+        c = ca.vertcat(c, rows)
         args = ca.vertcat(h, x0, x1, u0, u1)  # Drake's binding order
     elif d.rk4:
         # One classic RK4 step per interval, the input held: next - RK4(x, u, h), h fixed

@@ -153,13 +153,14 @@ def _violation(g, lbg, ubg) -> float:
     return float(np.max(np.maximum(lbg - g, 0.0) + np.maximum(g - ubg, 0.0), initial=0.0))
 
 
-def _watcher(cancel, progress, lbg, ubg):
+def _watcher(cancel, progress, lbg, ubg, unscaled=lambda g: g):
     """The per-iteration function: stop when the token ``cancel`` is cancelled, report
-    progress (iteration, objective, largest constraint violation, elapsed time [s]) to
-    ``progress(stats)``, which may also return True to stop."""
+    progress (iteration, objective, largest constraint violation in Drake's units, elapsed
+    time [s]) to ``progress(stats)``, which may also return True to stop (``unscaled``:
+    g in Drake's units, :meth:`~.translation._Translation.unscaled_rows`)."""
     start = time.perf_counter()
     count = [0]
-    lbg, ubg = np.asarray(lbg, float), np.asarray(ubg, float)
+    lbg, ubg = unscaled(np.asarray(lbg, float)), unscaled(np.asarray(ubg, float))
 
     def watch(x, f, g):
         count[0] += 1
@@ -167,7 +168,7 @@ def _watcher(cancel, progress, lbg, ubg):
             return True
         if progress is None:
             return False
-        violation = _violation(g, lbg, ubg)
+        violation = _violation(unscaled(g), lbg, ubg)
         return bool(progress(dict(iteration=count[0], objective=f,
                                   constraint_violation=violation,
                                   elapsed_s=time.perf_counter() - start)))
@@ -211,7 +212,7 @@ def solve(prog: MathematicalProgram, s, x0: np.ndarray, dynamics: Dynamics | Non
                                               structure)
     try:
         lbg, ubg = tr.g_bounds()
-        box[0] = _watcher(cancel, progress, lbg, ubg)
+        box[0] = _watcher(cancel, progress, lbg, ubg, tr.unscaled_rows)
         p = tr.parameters()
         build_seconds = time.perf_counter() - start
         t0 = time.perf_counter()
@@ -235,7 +236,8 @@ def solve(prog: MathematicalProgram, s, x0: np.ndarray, dynamics: Dynamics | Non
     # back inside the program's bounds, as Drake's bounding boxes state them.
     x = np.clip(np.asarray(sol["x"]).ravel(), tr.lbx, tr.ubx)
     cost = float(sol["f"])
-    violation = _violation(sol["g"], lbg, ubg)
+    violation = _violation(tr.unscaled_rows(sol["g"]), tr.unscaled_rows(lbg),
+                           tr.unscaled_rows(ubg))
     result = _drake_result(prog, x, status, cost)
     return ProgramResult(result, solver="ipopt", status=f"{status.name} ({text})",
                          iterations=int(stats.get("iter_count", 0)), seconds=seconds,
@@ -264,7 +266,7 @@ def translated_values(prog: MathematicalProgram, x: np.ndarray, *,
     and debugging: every rebuilt constraint must equal Drake's to round-off.
     """
     tr, g = _translated_function(prog, dynamics, templates, "g")
-    values = np.asarray(g(np.asarray(x, float), tr.parameters())).ravel()
+    values = tr.unscaled_rows(g(np.asarray(x, float), tr.parameters()))
     offsets = tr.g_offsets()
     out = []
     for b in prog.GetAllConstraints():

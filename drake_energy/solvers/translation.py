@@ -12,7 +12,8 @@ exact Hessian of the Lagrangian included:
   bindings of one shape share one CasADi function, ``map``-ped over them;
 * the dynamic constraints, rebuilt from the plant's own symbolic dynamics (``ToSymbolic()``)
   with Drake's formulas: the Hermite-Simpson defect of ``DirectCollocationConstraint``
-  (direct_collocation.cc) and the explicit-Euler defect of ``DirectTranscription``'s
+  (direct_collocation.cc), its rows times ``Dynamics.row_scale`` (values and multipliers
+  given back in Drake's units), and the explicit-Euler defect of ``DirectTranscription``'s
   constraint, one function ``map``-ped over the intervals.
 
 Any other binding type is refused with its name (:class:`UnsupportedBinding`); nothing is
@@ -73,6 +74,7 @@ class _Translation:
         self.keep = []  # evaluators referenced by key (their Python identity must live)
         self.dynamics = dynamics
         self._dyn = None  # (group key, _Group) of the dynamic constraints
+        self._dyn_factors = None  # their rows' factors (Dynamics.row_scale), per interval
         self._templates = {i: (t, inst) for t in templates for i, inst in t.instances.items()}
         self._template_functions: dict = {}  # id(template) -> its group's key
         for b in prog.GetAllCosts():
@@ -217,6 +219,8 @@ class _Translation:
         if self._dyn is None:  # the plant's constants, shared by every interval
             key, F, values = defect_function(d)
             self._dyn = (_Key(key), _Group(F, F.size1_out(0), shared=values))
+            if d.collocation:
+                self._dyn_factors = d.row_factors(F.size1_out(0))
         key, group = self._dyn
         expected = group.function.size1_in(0)
         if len(idx) != expected:
@@ -241,7 +245,10 @@ class _Translation:
         def cat(parts):
             return np.concatenate(parts) if parts else np.zeros(0)
 
-        return cat(lb), cat(ub)
+        if self._dyn_factors is None:
+            return cat(lb), cat(ub)
+        factors = self.row_factors()  # the scaled rows' bounds (Drake's are 0) scale too
+        return cat(lb) * factors, cat(ub) * factors
 
     def structure_key(self) -> tuple:
         groups = tuple((k, len(g.indices), np.asarray(g.indices, int).tobytes())
@@ -277,11 +284,33 @@ class _Translation:
         start = (self.g_offsets() if offsets is None else offsets)[gkey] + member * k
         return slice(start, start + k)
 
+    def row_factors(self) -> np.ndarray:
+        """Each row of g over the same row of Drake's constraints: 1, except the dynamic
+        rows scaled by ``Dynamics.row_scale``."""
+        offsets = self.g_offsets()
+        factors = np.ones(self.con_rows.m + sum(
+            len(g.indices) * g.n_out for g in self.con_groups.values()))
+        if self._dyn_factors is not None and self._dyn[0] in self.con_groups:
+            key = self._dyn[0]
+            members = len(self.con_groups[key].indices)
+            start = offsets[key]
+            factors[start:start + members * len(self._dyn_factors)] = np.tile(
+                self._dyn_factors, members)
+        return factors
+
+    def unscaled_rows(self, g) -> np.ndarray:
+        """Values of g (or its bounds) in Drake's units: the scaled dynamic rows undone."""
+        g = np.asarray(g, float).ravel()
+        return g if self._dyn_factors is None else g / self.row_factors()
+
     def duals(self, lam_g, lam_x):
         """GetDualSolution(binding) from IPOPT's multipliers: Drake's dual is
-        d(cost)/d(bound) = -lambda for CasADi's Lagrangian f + lambda' g."""
+        d(cost)/d(bound) = -lambda for CasADi's Lagrangian f + lambda' g (a row scaled by
+        s has the multiplier lambda / s: multiplied back)."""
         offsets = self.g_offsets()
         lam_g, lam_x = np.asarray(lam_g).ravel(), np.asarray(lam_x).ravel()
+        if self._dyn_factors is not None:
+            lam_g = lam_g * self.row_factors()
 
         def lookup(binding):
             rows = self.rows(binding, offsets)

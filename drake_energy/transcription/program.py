@@ -261,10 +261,18 @@ class Transcription:
     def solve(self, *, cancel=None, progress=None, warm=None):
         """Run the solver; a :class:`~drake_energy.solvers.ProgramResult` (``cancel``,
         ``progress``, ``warm``: the session's, see :class:`~drake_energy.solvers.Backend`)."""
-        return solve_program(self.prog, self.options,
-                             dynamics=Dynamics.of(self.mt, self.plant, self.context),
+        return solve_program(self.prog, self.options, dynamics=self.dynamics(),
                              templates=self.templates, cancel=cancel, progress=progress,
                              warm=warm)
+
+    def dynamics(self) -> Dynamics:
+        """How the solver rebuilds the dynamic constraints: collocation defects (a rate,
+        state units per second) times the mean interval ``scaling.interval_s``, so that
+        each row is the state's mismatch over one interval, in the state's units, whatever
+        the flight's time and the mesh (the Euler rows already are)."""
+        n = self.context.num_continuous_states()
+        return Dynamics.of(self.mt, self.plant, self.context,
+                           row_scale=[self.scaling.interval_s] * n)
 
     def extract(self, result, costates: bool = True):
         """Knot values in SI units as a (not yet verified) :class:`~drake_energy.Result`

@@ -17,6 +17,11 @@ vehicle: each is a figure of the problem (the vehicle's hover, the flight's time
 * positions, velocities, angles and body rates, and the time steps, in SI units: the
   interior points' Hermite rows and the terms' placement are written in them, and on the
   vehicles measured (27 g to 3 kg) they were not what slowed the solves.
+* the collocation rows (Drake's Hermite-Simpson defects, a rate: state units per second)
+  times the mean interval, each the state's mismatch over one interval in its own units
+  (``Transcription.dynamics``): a 27 g vehicle's body-rate rows, 435 rad/s^2 per hover
+  speed of rotor difference, no longer trip IPOPT's gradient-based row scaling, which
+  weighed them down (DESIGN.md, "Measurements behind the design").
 
 Light on purpose (no pydrake): the CLI and the benchmarks read it before any solve.
 """
@@ -46,6 +51,7 @@ class Scaling:
                                               f"{self.hover_power_W:.6g} W x an interval "
                                               f"{self.interval_s:.6g} s)"),
                 ("time", f"{self.time_s:.6g} s, intervals {self.interval_s:.6g} s (SI)"),
+                ("collocation rows", f"state units per {self.interval_s:.6g} s (an interval)"),
                 ("length", f"{self.length_m:.6g} m (positions and velocities in SI)")]
 
     def to_dict(self) -> dict:

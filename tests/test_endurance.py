@@ -255,6 +255,44 @@ def test_max_range_flies_farther_than_nothing_and_no_farther_than_steady_flight(
     assert rep["range_replay_m"] == pytest.approx(rep["range_m"], abs=5.0)
 
 
+def test_the_full_pack_farthest_flight_converges_within_an_iteration_budget():
+    """The Phantom 2's farthest flight on its whole pack (a 128 s cruise at its top speed)
+    on 31 knots converges within 300 IPOPT iterations (102 measured).  Its cruise guess is
+    on a mesh dense on the ramps; when the guess's knots were sampled at even times on that
+    mesh (90 m of position defects at the start) it ran to the 3000-iteration limit."""
+    from drake_energy import SolveOptions, solve
+    from drake_energy.problems import max_range_problem
+    p = max_range_problem(get_vehicle("phantom2"))
+    r = solve(p, SolveOptions(knots=31, max_knots=31, max_iterations=300), verify=False)
+    assert r.solver_converged, (r.solver_status, r.iterations)
+    assert r.energy_J == pytest.approx(p.time.energy_J, rel=1e-6)  # the whole budget
+    steady = endurance(p.vehicle)
+    along = float(r.x[-1, 0])
+    assert 0.9 * steady.best_range_m < along < steady.best_range_m  # ramps cost a little
+
+
+@fast
+def test_a_guess_on_an_uneven_mesh_puts_each_knot_at_its_own_time():
+    """The cruise mesh is dense on the ramps; each knot's guessed state is the guess at
+    that knot's time (Drake's SetInitialTrajectory alone samples even times)."""
+    from dataclasses import replace
+    from drake_energy.problems import max_range_problem
+    from drake_energy.transcription import (SolveOptions, Transcription, cruise_guess,
+                                            cruise_mesh)
+    p = max_range_problem(get_vehicle("phantom2"))
+    mesh = cruise_mesh(p, 11)
+    assert np.ptp(mesh) > 0.01  # uneven
+    tr = Transcription(p, replace(SolveOptions(knots=11), mesh=mesh))
+    tf = p.tf_guess()
+    t, x, _ = cruise_guess(p, tf)
+    tr.set_initial_guess(t, x, _)
+    times = tf * np.concatenate([[0.0], np.cumsum(mesh)])
+    got = np.array([tr.prog.GetInitialGuess(tr.mt.state(k))[0] for k in range(11)])
+    np.testing.assert_allclose(got, np.interp(times, t, x[:, 0]), atol=1e-6 * tf * 30)
+    h = [tr.prog.GetInitialGuess(tr.mt.time_step(k)[0]) for k in range(10)]
+    np.testing.assert_allclose(h, tf * np.asarray(mesh), rtol=1e-12)
+
+
 @fast
 @pytest.mark.parametrize("args, message", [
     (["--max-range", "--goal", "1", "2", "3"], "--goal does not apply to --max-range"),

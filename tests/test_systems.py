@@ -120,6 +120,22 @@ def test_hovering_diagram_meters_hover_power():
     assert abs(state.z) < 1e-9 and abs(state.vz) < 1e-9
 
 
+@pytest.mark.fast
+def test_a_replay_that_uses_up_its_steps_is_a_failed_check(monkeypatch):
+    """The open-loop replay is bounded by integrator steps (not the clock): past the budget
+    the verification fails with one line saying where the replay got to."""
+    from drake_energy.pipeline import SolveOptions, solve
+    from drake_energy.verification import verify
+    p = scenarios.scenario1()
+    r = solve(p, SolveOptions(knots=31, max_knots=31), verify=False)
+    assert verify.verify_result(r, p)["passed"]
+    monkeypatch.setattr(verify, "REPLAY_STEPS_PER_POINT", 0.4)  # a tenth of what it needs
+    report = verify.verify_result(r, p)
+    assert not report["passed"] and not r.success and report["checks"] == {"replay": False}
+    assert "the open-loop replay diverged" in report["reason"]
+    assert "\n" not in report["reason"] and "of 20 s" in report["reason"]
+
+
 @pytest.mark.parametrize("vehicle_name, drawn", [("phantom2", False), ("phantom2", True),
                                                  ("q1", False),
                                                  ("planar-morbidi2021", True)])

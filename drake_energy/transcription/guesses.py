@@ -201,6 +201,15 @@ def set_guess(tr, t, x, u) -> None:
     tr.mt.SetInitialTrajectory(u_traj, x_traj)
     N = tr.options.knots
     h = (t[-1] - t[0]) * tr.fractions
+    if not isinstance(tr.mt, DirectTranscription) and np.ptp(tr.fractions) > 0:
+        # Drake's SetInitialTrajectory samples the knots at even times; on an uneven mesh
+        # (the cruise's ramps, the waypoints', a refined one) each knot takes the guess at
+        # its own time, or the guess's states and time steps disagree (the full-pack
+        # Phantom 2's cruise guess started 90 m of position defects from it).
+        times = t[0] + np.concatenate([[0.0], np.cumsum(h)])
+        for k in range(N):
+            tr.prog.SetInitialGuess(tr.mt.state(k), x_traj.value(times[k])[:, 0])
+            tr.prog.SetInitialGuess(tr.mt.input(k), u_traj.value(times[k])[:, 0])
     if tr.drawn is not None:  # the guess's drawn energy per interval
         drawn = dyn.cumulative_trapezoid(dyn.drawn_power(
             x[:, tr.model.rotors].T, np.asarray(u, float).T, tr.problem.vehicle.energy), t)

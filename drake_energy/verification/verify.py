@@ -12,7 +12,7 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
-from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.framework import DiagramBuilder, EventStatus
 from pydrake.systems.primitives import TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
@@ -45,12 +45,51 @@ def input_trajectory(result: Result) -> PiecewisePolynomial:
     return result.input_interpolation.trajectory(result.t, np.asarray(result.u, float).T)
 
 
-def _integrator(simulator, result: Result, accuracy: float) -> None:
+# The replay's budget: integrator steps per point, the output samples and the input's knots
+# (where the first-order hold's kinks shrink the steps) together.  A flown plan takes 1-1.5
+# per sample (scenario 1: 2001 steps for 2001 samples; the full-pack Phantom 2's farthest
+# flight 2754), 21 knots of random inputs of 3000 rad/s^2 about 20 per sample; the open-loop
+# replay of a diverged, unconverged path shrinks its steps without end (the full-pack
+# cruise's ran past 10 minutes), so it stops there.
+REPLAY_STEPS_PER_POINT = 50
+
+
+class ReplayDiverged(RuntimeError):
+    """The open-loop replay used up its integrator steps (:data:`REPLAY_STEPS_PER_POINT`)
+    before the end of the flight."""
+
+
+def _integrator(simulator, result: Result, accuracy: float, samples: int = 0) -> None:
+    """RK5 at ``accuracy``; with ``samples`` (the output's), the step budget of
+    :data:`REPLAY_STEPS_PER_POINT` (a monitor ends the simulation there; :func:`_advance`
+    raises ReplayDiverged)."""
     ResetIntegratorFromFlags(simulator, "runge_kutta5", max(result.tf_s / 200.0, 1e-3))
-    simulator.get_mutable_integrator().set_target_accuracy(accuracy)
+    integrator = simulator.get_mutable_integrator()
+    integrator.set_target_accuracy(accuracy)
+    if samples:
+        limit = REPLAY_STEPS_PER_POINT * (samples + len(result.t))
+        system = simulator.get_system()
+
+        def monitor(_context):
+            if integrator.get_num_steps_taken() > limit:
+                return EventStatus.ReachedTermination(system, "replay step budget")
+            return EventStatus.Succeeded()
+        simulator.set_monitor(monitor)
 
 
-def _symbolic_replay(result: Result, vehicle: Vehicle, accuracy: float, drawn: bool):
+def _advance(simulator, t: float, tf: float) -> None:
+    """``simulator.AdvanceTo(t)``; ReplayDiverged when its step budget ended it first."""
+    status = simulator.AdvanceTo(t)
+    if status.reason() == status.ReturnReason.kReachedTerminationCondition:
+        now = simulator.get_context().get_time()
+        steps = simulator.get_integrator().get_num_steps_taken()
+        raise ReplayDiverged(f"the open-loop replay diverged: {steps} integrator steps "
+                             f"({REPLAY_STEPS_PER_POINT} per sample and knot) took it only "
+                             f"to t = {now:.3g} s of {tf:.3g} s")
+
+
+def _symbolic_replay(result: Result, vehicle: Vehicle, accuracy: float, drawn: bool,
+                     samples: int = 0):
     """The result's input driving :func:`~drake_energy.models.systems.symbolic_flight` (the flight
     in C++) in an error-controlled RK5 simulator: (traj, flight, simulator)."""
     traj = input_trajectory(result)
@@ -59,7 +98,7 @@ def _symbolic_replay(result: Result, vehicle: Vehicle, accuracy: float, drawn: b
     source = builder.AddNamedSystem("rotor_accel_source", TrajectorySource(traj))
     builder.Connect(source.get_output_port(0), flight.get_input_port(0))
     simulator = Simulator(builder.Build())
-    _integrator(simulator, result, accuracy)
+    _integrator(simulator, result, accuracy, samples)
     return traj, flight, simulator
 
 
@@ -77,7 +116,7 @@ def simulate(result: Result, vehicle: Vehicle, *, battery: Battery | None = None
     if battery is not None or plant == "leaf":
         return _simulate_diagram(result, vehicle, battery, samples, accuracy, drawn)
     n = model_of(vehicle).n_x
-    traj, flight, simulator = _symbolic_replay(result, vehicle, accuracy, drawn)
+    traj, flight, simulator = _symbolic_replay(result, vehicle, accuracy, drawn, samples)
     context = flight.GetMyMutableContextFromRoot(simulator.get_mutable_context())
     context.SetContinuousState(np.concatenate([np.asarray(result.x[0, :n], float),
                                                np.zeros(1 + int(drawn))]))
@@ -85,7 +124,7 @@ def simulate(result: Result, vehicle: Vehicle, *, battery: Battery | None = None
     ts = np.linspace(result.t[0], result.t[-1], samples)
     Z = []
     for t in ts:
-        simulator.AdvanceTo(t)
+        _advance(simulator, t, ts[-1])
         Z.append(context.get_continuous_state_vector().CopyToVector())
     Z, U = np.array(Z), traj.vector_values(ts)
     out = dict(t=ts, x=Z[:, :n], energy_J=Z[:, n], u=U.T,
@@ -102,7 +141,7 @@ def _simulate_diagram(result, vehicle, battery, samples, accuracy, drawn) -> dic
     diagram, parts = build_flight_diagram(vehicle, input_trajectory=traj, battery=battery,
                                           drawn=drawn)
     simulator = Simulator(diagram)
-    _integrator(simulator, result, accuracy)
+    _integrator(simulator, result, accuracy, samples)
     context = simulator.get_mutable_context()
     quad_context = parts["quad"].GetMyMutableContextFromRoot(context)
     quad_context.SetContinuousState(np.asarray(result.x[0, :n], float))
@@ -121,7 +160,7 @@ def _simulate_diagram(result, vehicle, battery, samples, accuracy, drawn) -> dic
     volt_port = diagram.GetOutputPort("terminal_voltage") if battery is not None else None
     packs, volts = [], []
     for t in ts:
-        simulator.AdvanceTo(t)
+        _advance(simulator, t, ts[-1])
         xs.append(state_port.Eval(context).copy())
         es.append(energy_port.Eval(context)[0])
         if drawn_port is not None:
@@ -284,9 +323,15 @@ def verify_result(result: Result, problem: Problem, tol: Tolerances = Tolerances
         result.success = False
         return report
     m = problem.model
-    sim = simulate(result, problem.vehicle, accuracy=tol.integrator_accuracy,
-                   drawn=not problem.regeneration,
-                   samples=max(2001, DENSE_PER_INTERVAL * (len(result.t) - 1) + 1))
+    try:
+        sim = simulate(result, problem.vehicle, accuracy=tol.integrator_accuracy,
+                       drawn=not problem.regeneration,
+                       samples=max(2001, DENSE_PER_INTERVAL * (len(result.t) - 1) + 1))
+    except ReplayDiverged as e:
+        report = Report(reason=str(e), checks=dict(replay=False)).to_dict()
+        result.verification = report
+        result.success = False
+        return report
     imposed = np.isin(np.arange(m.n_x), problem.terminal_indices)
     # Only the states imposed at tf are compared (the planar problem leaves theta, w free).
     err = np.where(imposed, sim["x"][-1] - problem.x_goal, 0.0)  # the open-loop replay's end

@@ -257,7 +257,7 @@ def test_max_range_flies_farther_than_nothing_and_no_farther_than_steady_flight(
 
 def test_the_full_pack_farthest_flight_converges_within_an_iteration_budget():
     """The Phantom 2's farthest flight on its whole pack (a 128 s cruise at its top speed)
-    on 31 knots converges within 300 IPOPT iterations (102 measured).  Its cruise guess is
+    on 31 knots converges within 300 IPOPT iterations (34 measured).  Its cruise guess is
     on a mesh dense on the ramps; when the guess's knots were sampled at even times on that
     mesh (90 m of position defects at the start) it ran to the 3000-iteration limit."""
     from drake_energy import SolveOptions, solve

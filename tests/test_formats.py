@@ -58,10 +58,7 @@ def _problems(term_class):
         "free time": (Problem(v, near, FreeTime(1.0, 10.0)), None),
         "fixed energy": (scenarios.scenario3(), None),
         "minimum time": (Problem(v, near, MinimumTime()), None),
-        # a fifth of the pack: the full pack's 130 s cruise runs to IPOPT's limit on 31
-        # knots since the energy unit is the hover energy of one interval (issue 38); this
-        # one rides its rotor limit, so track flies it and fails (exit 1)
-        "max range": (max_range_problem(v, reserve_pct=80.0, world=World.empty()), None),
+        "max range": (max_range_problem(v, world=World.empty()), None),  # the whole pack
         "planar": (scenarios.planar_case(1), None),
         "thrust-torque": (scenarios.mission("M1"), "thrust-torque"),
         "world": (Problem(v, (4.0, 5.0, 6.0), FixedTime(8.0),
@@ -116,6 +113,9 @@ def test_the_problem_reads_back(written, name):
 # flew and missed a check), or one line refusing it.
 TRACK_REFUSED = {
     "thrust-torque": "no rotor states to track",  # OCP-II flies thrust and torques
+    # the Riccati equation of the gains does not integrate along a 2-minute cruise: an
+    # open problem of flight/lqr.py, said in one line
+    "max range": "the Riccati equation did not integrate",
 }
 
 

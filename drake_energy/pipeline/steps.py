@@ -29,6 +29,17 @@ def capped(options, iterations: int):
     return replace(options, max_iterations=iterations)
 
 
+def small_barrier(options, mu: float | None):
+    """``options`` with IPOPT's barrier started at ``mu`` and lowered monotonically (a time
+    mode's ``start_barrier``), unless ``mu`` is None, the solver is not the CasADi IPOPT or
+    the caller chose a barrier of their own."""
+    names = {str(k).split(".")[-1] for k, _ in options.solver_options}
+    if (mu is None or options.solver != "ipopt" or options.mu_init is not None
+            or options.mu_strategy != "adaptive" or names & {"mu_init", "mu_strategy"}):
+        return options
+    return replace(options, mu_strategy="monotone", mu_init=float(mu))
+
+
 def _solve_once(planner, problem, options, guess, between_knots) -> Result:
     """One transcription and solve in ``planner``'s session (``Planner.run``), from
     ``guess`` (a Result) or the flatness guess."""

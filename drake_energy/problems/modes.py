@@ -48,6 +48,10 @@ class _Mode:
     # MPC re-plans whose path leaves the flight's tube round the plan are discarded (a mode
     # whose optima are many: an energy budget's loops, flight.mpc.leaves_tube)
     replans_in_tube = False
+    # IPOPT's barrier started here and lowered monotonically (pipeline.steps.small_barrier),
+    # not IPOPT's adaptive start: for a mode whose guess is nearly feasible and whose
+    # objective is of order one with small gradients (None: IPOPT's default)
+    start_barrier: float | None = None
 
     @property
     def energy_budget_J(self) -> float | None:
@@ -319,6 +323,11 @@ class MaxRange(_Mode):
     bounds_every_interval = True  # it rides the rotor bounds, as the fastest flight does
     cruise_guess = True
     free_goal_states = ("x", "y")  # along the heading (and the cross-track by a row)
+    # The cruise guess is nearly feasible and the range's gradient is 1/D per metre: IPOPT's
+    # adaptive barrier (0.1 at the start) outweighed it and threw the guess away (the
+    # full-pack Phantom 2: 102 / 72 / 65 / 544 iterations at 31 / 41 / 61 / 101 knots);
+    # started at the warm start's barrier (solvers.ipopt.WARM_OPTIONS) 34 / 33 / 32 / 42
+    start_barrier = 1e-5
 
     def __post_init__(self):
         _check_positive("the energy budget", self.energy_J)

@@ -201,11 +201,16 @@ def set_guess(tr, t, x, u) -> None:
     tr.mt.SetInitialTrajectory(u_traj, x_traj)
     N = tr.options.knots
     h = (t[-1] - t[0]) * tr.fractions
-    if not isinstance(tr.mt, DirectTranscription) and np.ptp(tr.fractions) > 0:
-        # Drake's SetInitialTrajectory samples the knots at even times; on an uneven mesh
-        # (the cruise's ramps, the waypoints', a refined one) each knot takes the guess at
-        # its own time, or the guess's states and time steps disagree (the full-pack
-        # Phantom 2's cruise guess started 90 m of position defects from it).
+    if (tr.problem.time.cruise_guess and not isinstance(tr.mt, DirectTranscription)
+            and np.ptp(tr.fractions) > 0):
+        # Drake's SetInitialTrajectory samples the knots at even times; on the cruise's
+        # uneven mesh (and its refinements) each knot takes the guess at its own time, or
+        # the guess's states and time steps disagree (the full-pack Phantom 2's cruise
+        # guess started 90 m of position defects from it).  Other uneven meshes (the
+        # waypoints', a refined one) keep Drake's sampling for now: placed at their own
+        # times, the Phantom 2's --via 2 2 3 --via-time 5 --via-stop found an optimum that
+        # pulses the rotors between 0 and w_max (26178.53 J, verified, against 26243.52 J
+        # with rotors in 880-975 rad/s), cheaper than flying straight (DESIGN.md).
         times = t[0] + np.concatenate([[0.0], np.cumsum(h)])
         for k in range(N):
             tr.prog.SetInitialGuess(tr.mt.state(k), x_traj.value(times[k])[:, 0])

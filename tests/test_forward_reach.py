@@ -284,3 +284,22 @@ def test_the_indirect_method_refuses_a_forward_flight_vehicle_in_one_line(capsys
     assert main(["solve", "--vehicle", "m100", "--method", "indirect"]) == 2
     err = capsys.readouterr().err.strip()
     assert "costates" in err and "\n" not in err and "Traceback" not in err
+
+
+@pytest.mark.fast
+def test_a_plan_refuses_a_forward_flight_vehicle_in_one_line_before_building(capsys):
+    """The forward-flight inflow (Newton steps) as one Drake expression takes minutes per
+    knot to build (solve --vehicle m100 ran 25 min without a program): refused at once,
+    naming the static model as the way to plan; --power-model static plans it."""
+    from drake_energy.cli import main
+    from drake_energy.problems import FixedTime, Problem
+    from drake_energy.transcription import SolveOptions, Transcription
+    with pytest.raises(InputError, match="forward-flight model"):
+        Transcription(Problem(vehicle=_m100(), goal=(10.0, 0.0, 2.0), time=FixedTime(6.0)),
+                      SolveOptions(knots=5))
+    assert main(["solve", "--vehicle", "m100", "--goal", "10", "0", "2", "--tf", "6"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "--power-model static" in err and "\n" not in err and "Traceback" not in err
+    assert main(["solve", "--vehicle", "m100", "--power-model", "static", "--goal", "10",
+                 "0", "2", "--tf", "6", "--knots", "11", "--max-knots", "11"]) in (0, 1)
+    assert "static" not in capsys.readouterr().err

@@ -32,6 +32,8 @@ def build_problem(args):
     vehicle = get_vehicle(args.vehicle, mass=args.mass)
     if args.max_rotor_speed is not None:
         vehicle = vehicle.with_limits(w_max=args.max_rotor_speed)
+    if getattr(args, "power_model", None):
+        vehicle = vehicle.with_power_model(args.power_model)
     if getattr(args, "attitude", "euler") == "quaternion":  # the full rigid body
         from ..models.quaternion import with_quaternion
         if args.drag is not None or args.wind is not None:

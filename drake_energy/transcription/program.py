@@ -104,6 +104,13 @@ class Transcription:
 
     def _make_plant(self):
         v = self.problem.vehicle
+        if aero.flies_forward(v):
+            raise InputError(
+                f"vehicle '{v.name}' prices its power with the forward-flight model, which a "
+                "plan cannot use yet (its inflow, Newton steps in models/aero.py, makes the "
+                "symbolic program too large to build); plan with the static model "
+                "(solve --power-model static; Vehicle.with_power_model('static')) and price "
+                "flights with endurance or predict")
         return (symbolic_plant(v, self.scaling) if self.options.plant == "symbolic"
                 else ScaledFlight(v, self.scaling))
 

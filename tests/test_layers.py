@@ -249,3 +249,20 @@ def test_the_problem_path_walk_follows_a_call():
     assert "pipeline/planner.py:Planner.solve" in names
     assert "problems/routing.py:route" in names  # reached through the guesses
     assert not any(n.startswith("problems/routing.py:_search") for n in names)  # a query
+
+
+MODULE_LINES, CLASS_LINES = 600, 250  # issue 39's limits
+
+
+def test_no_module_over_600_lines_and_no_class_over_250():
+    """A module is a room one reads whole, a class one idea: the sizes issue 39 set."""
+    big = []
+    for path in sorted(PACKAGE.rglob("*.py")):
+        text = path.read_text()
+        if text.count("\n") > MODULE_LINES:
+            big.append(f"{path.relative_to(PACKAGE)}: {text.count(chr(10))} lines")
+        for node in ast.walk(ast.parse(text)):
+            if isinstance(node, ast.ClassDef) and node.end_lineno - node.lineno + 1 > CLASS_LINES:
+                big.append(f"{path.relative_to(PACKAGE)}:{node.name}: "
+                           f"{node.end_lineno - node.lineno + 1} lines")
+    assert not big, big

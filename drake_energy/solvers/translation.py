@@ -53,7 +53,52 @@ class _Key:
                                  and self.key == other.key)
 
 
-class _Translation:
+class _DrakeUnits:
+    """A translation's rows and multipliers back in Drake's units (its dynamic rows are
+    scaled by ``Dynamics.row_scale``; ``_dyn``, ``_dyn_factors``, ``con_rows``,
+    ``con_groups`` and the box owners are the translation's)."""
+
+    def row_factors(self) -> np.ndarray:
+        """Each row of g over the same row of Drake's constraints: 1, except the dynamic
+        rows scaled by ``Dynamics.row_scale``."""
+        offsets = self.g_offsets()
+        factors = np.ones(self.con_rows.m + sum(
+            len(g.indices) * g.n_out for g in self.con_groups.values()))
+        if self._dyn_factors is not None and self._dyn[0] in self.con_groups:
+            key = self._dyn[0]
+            members = len(self.con_groups[key].indices)
+            start = offsets[key]
+            factors[start:start + members * len(self._dyn_factors)] = np.tile(
+                self._dyn_factors, members)
+        return factors
+
+    def unscaled_rows(self, g) -> np.ndarray:
+        """Values of g (or its bounds) in Drake's units: the scaled dynamic rows undone."""
+        g = np.asarray(g, float).ravel()
+        return g if self._dyn_factors is None else g / self.row_factors()
+
+    def duals(self, lam_g, lam_x):
+        """GetDualSolution(binding) from IPOPT's multipliers: Drake's dual is
+        d(cost)/d(bound) = -lambda for CasADi's Lagrangian f + lambda' g (a row scaled by
+        s has the multiplier lambda / s: multiplied back)."""
+        offsets = self.g_offsets()
+        lam_g, lam_x = np.asarray(lam_g).ravel(), np.asarray(lam_x).ravel()
+        if self._dyn_factors is not None:
+            lam_g = lam_g * self.row_factors()
+
+        def lookup(binding):
+            rows = self.rows(binding, offsets)
+            if rows is not None:
+                return -lam_g[rows]
+            # A variable bounded by several boxes: the tightest bound owns the multiplier.
+            idx, lb, ub = self.box_owner[self.key_of(binding)]
+            owns = np.where(lam_x[idx] < 0, lb >= self.lbx[idx], ub <= self.ubx[idx])
+            return np.where(owns, -lam_x[idx], 0.0)
+
+        return lookup
+
+
+class _Translation(_DrakeUnits):
     """One program, translated: the structure key and the numbers of this instance."""
 
     def __init__(self, prog: MathematicalProgram, dynamics: Dynamics | None,
@@ -283,45 +328,6 @@ class _Translation:
         _, gkey, member, k = w
         start = (self.g_offsets() if offsets is None else offsets)[gkey] + member * k
         return slice(start, start + k)
-
-    def row_factors(self) -> np.ndarray:
-        """Each row of g over the same row of Drake's constraints: 1, except the dynamic
-        rows scaled by ``Dynamics.row_scale``."""
-        offsets = self.g_offsets()
-        factors = np.ones(self.con_rows.m + sum(
-            len(g.indices) * g.n_out for g in self.con_groups.values()))
-        if self._dyn_factors is not None and self._dyn[0] in self.con_groups:
-            key = self._dyn[0]
-            members = len(self.con_groups[key].indices)
-            start = offsets[key]
-            factors[start:start + members * len(self._dyn_factors)] = np.tile(
-                self._dyn_factors, members)
-        return factors
-
-    def unscaled_rows(self, g) -> np.ndarray:
-        """Values of g (or its bounds) in Drake's units: the scaled dynamic rows undone."""
-        g = np.asarray(g, float).ravel()
-        return g if self._dyn_factors is None else g / self.row_factors()
-
-    def duals(self, lam_g, lam_x):
-        """GetDualSolution(binding) from IPOPT's multipliers: Drake's dual is
-        d(cost)/d(bound) = -lambda for CasADi's Lagrangian f + lambda' g (a row scaled by
-        s has the multiplier lambda / s: multiplied back)."""
-        offsets = self.g_offsets()
-        lam_g, lam_x = np.asarray(lam_g).ravel(), np.asarray(lam_x).ravel()
-        if self._dyn_factors is not None:
-            lam_g = lam_g * self.row_factors()
-
-        def lookup(binding):
-            rows = self.rows(binding, offsets)
-            if rows is not None:
-                return -lam_g[rows]
-            # A variable bounded by several boxes: the tightest bound owns the multiplier.
-            idx, lb, ub = self.box_owner[self.key_of(binding)]
-            owns = np.where(lam_x[idx] < 0, lb >= self.lbx[idx], ub <= self.ubx[idx])
-            return np.where(owns, -lam_x[idx], 0.0)
-
-        return lookup
 
 
 def _no_symbolic_form(name: str, what: str, evaluator) -> UnsupportedBinding:

@@ -283,3 +283,35 @@ class SparseRows:
 
 def expressions(values) -> tuple:
     return tuple(e if isinstance(e, Expression) else Expression(e) for e in values)
+
+
+class OlderVerbs:
+    """``Transcription``'s placement verbs from before ``subject_to``: each one grid of it
+    (kept for the terms written against them, ``tests/test_new_term.py`` among them)."""
+
+    def add_knot_constraint(self, what, lb, ub=np.inf, *, knots="all", states=None,
+                            key="g") -> None:
+        self.subject_to(what, lb, ub, grid=knots, states=states, key=key)
+
+    def add_interior_constraint(self, what, lb, ub=np.inf, *, key="g",
+                                linear: bool = False) -> None:
+        self.subject_to(what, lb, ub, grid="interior", key=key, linear=linear)
+
+    def add_final_constraint(self, what, lb, ub) -> None:
+        self.subject_to(what, lb, ub, grid="final")
+
+    def add_interval_bound(self, rows, coefficients, lb, ub) -> None:
+        self.subject_to(rows, lb, ub, grid="intervals", coefficients=coefficients)
+
+    def add_time_constraint(self, knot: int, lb: float, ub: float) -> None:
+        self.subject_to("time", lb, ub, grid=knot)
+
+    def add_on_path(self, key: str, expressions) -> None:
+        """lb <= g(p) at the "path" knots for the position p [m], ``expressions(p)``
+        returning (g, lb)."""
+        dim = len(self.model.position)
+        lb = expressions([0.0] * dim)[1]
+        self.subject_to(lambda p: expressions(p)[0], lb, np.inf, grid="path",
+                        states=self.model.position, key=key)
+
+    # -- costs (:mod:`.costs`) ----------------------------------------------------------

@@ -20,6 +20,7 @@ from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.primitives import SymbolicVectorSystem
 from pydrake.systems.scalar_conversion import TemplateSystem
 
+from ..core.errors import InputError
 from ..models import aero
 from ..models import Model, model_of
 from ..vehicles.params import Vehicle
@@ -95,3 +96,15 @@ def scale_state(x, w_ref, model: Model):
     z = np.array(x, dtype=float, copy=True)
     z[..., model.rotors] /= w_ref
     return z
+
+
+def refuse_forward_flight(vehicle) -> None:
+    """Refuse (one line) to plan with the forward-flight power model: its inflow (Newton
+    steps in models/aero.py) as one Drake expression makes the program too large to build."""
+    if aero.flies_forward(vehicle):
+        raise InputError(
+            f"vehicle '{vehicle.name}' prices its power with the forward-flight model, which a "
+            "plan cannot use yet (its inflow, Newton steps in models/aero.py, makes the "
+            "symbolic program too large to build); plan with the static model "
+            "(solve --power-model static; Vehicle.with_power_model('static')) and price "
+            "flights with endurance or predict")

@@ -24,11 +24,11 @@ from . import extract as _extract
 from .extensions import extension_factory
 from .guesses import junction_knots, set_guess, waypoint_mesh
 from .options import SolveOptions
-from .plant import ScaledFlight, scale_state, symbolic_plant
+from .plant import ScaledFlight, refuse_forward_flight, scale_state, symbolic_plant
 from .scaling import scaling_for
 
 
-class Transcription:
+class Transcription(placement.OlderVerbs):
     """A Drake trajectory program for one problem; ``prog`` is its MathematicalProgram.
 
     The scaled plant carries the vehicle model's states plus the energy as its last state;
@@ -104,13 +104,7 @@ class Transcription:
 
     def _make_plant(self):
         v = self.problem.vehicle
-        if aero.flies_forward(v):
-            raise InputError(
-                f"vehicle '{v.name}' prices its power with the forward-flight model, which a "
-                "plan cannot use yet (its inflow, Newton steps in models/aero.py, makes the "
-                "symbolic program too large to build); plan with the static model "
-                "(solve --power-model static; Vehicle.with_power_model('static')) and price "
-                "flights with endurance or predict")
+        refuse_forward_flight(v)
         return (symbolic_plant(v, self.scaling) if self.options.plant == "symbolic"
                 else ScaledFlight(v, self.scaling))
 
@@ -238,32 +232,6 @@ class Transcription:
         return self.extensions[name]
 
     # The verbs before subject_to (kept for the terms written against them).
-    def add_knot_constraint(self, what, lb, ub=np.inf, *, knots="all", states=None,
-                            key="g") -> None:
-        self.subject_to(what, lb, ub, grid=knots, states=states, key=key)
-
-    def add_interior_constraint(self, what, lb, ub=np.inf, *, key="g",
-                                linear: bool = False) -> None:
-        self.subject_to(what, lb, ub, grid="interior", key=key, linear=linear)
-
-    def add_final_constraint(self, what, lb, ub) -> None:
-        self.subject_to(what, lb, ub, grid="final")
-
-    def add_interval_bound(self, rows, coefficients, lb, ub) -> None:
-        self.subject_to(rows, lb, ub, grid="intervals", coefficients=coefficients)
-
-    def add_time_constraint(self, knot: int, lb: float, ub: float) -> None:
-        self.subject_to("time", lb, ub, grid=knot)
-
-    def add_on_path(self, key: str, expressions) -> None:
-        """lb <= g(p) at the "path" knots for the position p [m], ``expressions(p)``
-        returning (g, lb)."""
-        dim = len(self.model.position)
-        lb = expressions([0.0] * dim)[1]
-        self.subject_to(lambda p: expressions(p)[0], lb, np.inf, grid="path",
-                        states=self.model.position, key=key)
-
-    # -- costs (:mod:`.costs`) ----------------------------------------------------------
     def add_final_cost(self, what="energy", target=None, weight=None, *, states=None) -> None:
         """"energy", a terminal penalty ``weight`` ||z(T) - z_T||^2 [J] on state indices
         ``what`` (scaled; ``target`` SI) or a function of the final SI states."""

@@ -49,7 +49,17 @@ def test_the_power_is_the_same_for_floats_symbols_and_casadi():
     ref = aero.motion_power(*args, ff, 4, v.g, 47.0)
     xs = [Variable(f"x{i}") for i in range(3)]
     sym = aero.motion_power(tuple(xs), *args[1:], ff, 4, v.g, 47.0)
-    assert sym.Evaluate(dict(zip(xs, args[0]))) == pytest.approx(ref, rel=1e-12)
+    # Drake's Expression holds the inflow as one opaque node (aero.inflow_node), which only
+    # the CasADi walk evaluates (the plan's path); Drake's own Evaluate refuses it
+    assert aero.has_inflow_node([sym])
+    with pytest.raises(RuntimeError, match="cannot be evaluated"):
+        sym.Evaluate(dict(zip(xs, args[0])))
+    from drake_energy.models.symbolic import Walker
+    sv = casadi.SX.sym("s", 3)
+    walker = Walker({x.get_id(): sv[i] for i, x in enumerate(xs)})
+    out = walker(sym)
+    walked = casadi.Function("w", [sv, walker.constants], [out])
+    assert float(walked(args[0], walker.values)) == pytest.approx(ref, rel=1e-12)
     sx = casadi.SX.sym("v", 3)
     f = casadi.Function("p", [sx], [aero.motion_power((sx[0], sx[1], sx[2]), *args[1:], ff,
                                                       4, v.g, 47.0)])

@@ -1,8 +1,9 @@
 """The forward-flight power (models/aero.py) reaches every user of the power: the pack's
 load in the plan (transcription/battery.py) and in the checks (problems/battery.py), the
 drawn energy, the flight Diagram's KiBaM and equivalent circuit, the disturbed flight of
-``track`` (the C++ plant and the LeafSystems), the thrust-torque method; the indirect
-method, which cannot, refuses in one line.  Each is checked against aero's own power to
+``track`` (the C++ plant and the LeafSystems), the thrust-torque method, a whole plan (the
+inflow one opaque Drake node that the CasADi walk unrolls); the indirect method, which
+cannot, refuses in one line.  Each is checked against aero's own power to
 1e-9 on samples, and the static model's numbers stay what they were."""
 
 from __future__ import annotations
@@ -73,8 +74,7 @@ def test_the_plans_pack_is_loaded_by_the_plans_own_power():
     """The transcription's battery rows of a forward-flight vehicle: inside an interval and
     at its knot (the least voltage) the load is the interval's mean power from the energy
     state, (E_k+1 - E_k) / h (the energy the plan prices); the rows' load function ``_load``
-    is aero's power.  (A whole transcription of the forward-flight model takes minutes to
-    build: models/aero.py.)"""
+    is aero's power."""
     from types import SimpleNamespace
 
     from drake_energy.transcription import battery as tb
@@ -109,8 +109,7 @@ def _evaluate(template, values: dict, row: int = 0) -> float:
 
 
 class _Program:
-    """The parts of a transcription the battery's rows use, on a real MathematicalProgram
-    (a whole forward-flight transcription takes minutes to build: models/aero.py)."""
+    """The parts of a transcription the battery's rows use, on a real MathematicalProgram."""
 
     def __init__(self, problem, N=4):
         from types import SimpleNamespace
@@ -287,19 +286,83 @@ def test_the_indirect_method_refuses_a_forward_flight_vehicle_in_one_line(capsys
 
 
 @pytest.mark.fast
-def test_a_plan_refuses_a_forward_flight_vehicle_in_one_line_before_building(capsys):
-    """The forward-flight inflow (Newton steps) as one Drake expression takes minutes per
-    knot to build (solve --vehicle m100 ran 25 min without a program): refused at once,
-    naming the static model as the way to plan; --power-model static plans it."""
-    from drake_energy.cli import main
+def test_the_inflow_is_one_opaque_drake_node_that_the_walker_unrolls_in_casadi():
+    """Glauert's inflow of Drake Expressions is one uninterpreted node (its Newton steps as
+    a Drake expression took seconds per knot to evaluate); the CasADi walk turns it back
+    into aero's Newton steps: the same numbers and exact derivatives as the floats'."""
+    import casadi as ca
+    from pydrake.symbolic import Expression, ExpressionKind, Variable
+
+    from drake_energy.models.symbolic import Walker
+    Z, X = Variable("Z"), Variable("X")
+    node = aero.glauert_inflow(Expression(Z) * 1.0, Expression(X) * Expression(X))
+    assert node.get_kind() == ExpressionKind.UninterpretedFunction
+    assert aero.has_inflow_node([node, 1.0]) and not aero.has_inflow_node([Expression(Z)])
+    z, x = ca.SX.sym("z"), ca.SX.sym("x")
+    w = Walker({Z.get_id(): z, X.get_id(): x})(node)
+    f = ca.Function("w", [z, x], [w, ca.jacobian(w, ca.vertcat(z, x))])
+    for Zv, Xv in [(0.0, 0.0), (0.8, 0.3), (-1.2, 0.1), (0.2, 2.5)]:
+        value, jac = (np.asarray(o, float).ravel() for o in f(Zv, Xv))
+        assert value[0] == pytest.approx(aero.glauert_inflow(Zv, Xv * Xv), rel=1e-14)
+        assert aero.glauert_residual(value[0], Zv, Xv * Xv) == pytest.approx(0.0, abs=1e-8)
+        d = 1e-6
+        fd = [(aero.glauert_inflow(Zv + d, Xv * Xv) - aero.glauert_inflow(Zv - d, Xv * Xv)),
+              (aero.glauert_inflow(Zv, (Xv + d) ** 2) - aero.glauert_inflow(Zv, (Xv - d) ** 2))]
+        assert jac == pytest.approx(np.array(fd) / (2 * d), rel=1e-6, abs=1e-8)
+
+
+@pytest.mark.fast
+def test_the_plants_walked_dynamics_are_the_float_dynamics():
+    """A forward-flight plan's plant (the LeafSystem: the node has no Drake derivative)
+    traced by ToSymbolic() and walked into CasADi (what the exact-Hessian backend's
+    defects integrate) gives the floats' right-hand side, energy rate included."""
+    import casadi as ca
+
+    from drake_energy.models.symbolic import walk_dynamics
     from drake_energy.problems import FixedTime, Problem
-    from drake_energy.transcription import SolveOptions, Transcription
-    with pytest.raises(InputError, match="forward-flight model"):
-        Transcription(Problem(vehicle=_m100(), goal=(10.0, 0.0, 2.0), time=FixedTime(6.0)),
-                      SolveOptions(knots=5))
-    assert main(["solve", "--vehicle", "m100", "--goal", "10", "0", "2", "--tf", "6"]) == 2
-    err = capsys.readouterr().err.strip()
-    assert "--power-model static" in err and "\n" not in err and "Traceback" not in err
+    from drake_energy.solvers.expressions import symbolic_dynamics
+    from drake_energy.transcription import ScaledFlight, scaled_rhs, scaling_for
+    v = _m100()
+    scaling = scaling_for(Problem(vehicle=v, goal=(10.0, 0.0, 2.0), time=FixedTime(6.0)), 11)
+    plant = ScaledFlight(v, scaling)
+    xv, uv, xdot = symbolic_dynamics(plant, plant.CreateDefaultContext())
+    assert aero.has_inflow_node(xdot)
+    xs, us, f, walker = walk_dynamics(xv, uv, xdot)
+    F = ca.Function("f", [xs, us, walker.constants], [f])
+    x, u = _samples()
+    w_ref = scaling.rotor_speed_rad_s
+    for xi, ui in zip(x, u):
+        z = np.append(xi, 0.0)
+        z[12:16] /= w_ref
+        want = scaled_rhs(z, ui / w_ref, v, scaling)
+        got = np.asarray(F(z, ui / w_ref, walker.values), float).ravel()
+        assert got == pytest.approx(np.asarray(want, float), rel=1e-12, abs=1e-12)
+
+
+def test_a_forward_flight_hop_is_planned_and_its_energy_is_aeros_on_the_replay():
+    """solve --vehicle m100 (10 m along, 2 m up in 6 s) builds at once (it built for 25 min
+    and more with the inflow's Newton steps as Drake Expressions), converges and verifies;
+    the plan's energy is aero's power integrated along the replayed flight."""
+    from drake_energy.cli import main
+    from drake_energy.pipeline.solve import solve
+    from drake_energy.problems import FixedTime, Problem
+    from drake_energy.transcription import SolveOptions
+    from drake_energy.verification.verify import simulate
+    v = _m100()
+    result = solve(Problem(vehicle=v, goal=(10.0, 0.0, 2.0), time=FixedTime(6.0)),
+                   SolveOptions(knots=21))
+    assert result.success and result.verification["passed"]
+    assert result.verification["energy_model"].startswith("forward-flight")
+    sim = simulate(result, v)
+    p = aero.samples_power(v, sim["x"], sim["u"])
+    dense = float(dyn.cumulative_trapezoid(p, sim["t"])[-1])
+    assert result.energy_J == pytest.approx(dense, rel=2e-3)
+    # at rest at both ends: no less than the least level-flight power for 6 s plus the
+    # climb's potential energy through the drive (the model creates no energy), and less
+    # than hovering 6 s and climbing at twice that price
+    least = float(np.min(aero.level_power(v, np.linspace(0.0, 15.0, 151))))
+    climb = v.m * v.g * 2.0 / v.forward_flight.eta
+    assert least * 6.0 + climb < result.energy_J < aero.hover_power(v) * 6.0 + 2.0 * climb
+    # the static model, still a flag away, plans another energy
     assert main(["solve", "--vehicle", "m100", "--power-model", "static", "--goal", "10",
                  "0", "2", "--tf", "6", "--knots", "11", "--max-knots", "11"]) in (0, 1)
-    assert "static" not in capsys.readouterr().err

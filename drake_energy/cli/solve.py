@@ -104,9 +104,9 @@ def _add_flight_model(p) -> None:
     p.add_argument("--wind", type=float, nargs=3, metavar=("VX", "VY", "VZ"),
                    help="3D: constant wind, world frame [m/s] (acts through --drag)")
     p.add_argument("--power-model", choices=["static", "forward-flight"], default=None,
-                   help="the power model (default: the vehicle file's power_model); a plan is "
-                        "made with the static one (eq. 7): a forward-flight vehicle is refused "
-                        "until its inflow is a decision of the program")
+                   help="the power model (default: the vehicle file's power_model): static "
+                        "(eq. 7 of the rotor speeds) or forward-flight (models/aero.py: "
+                        "momentum theory at the airspeed)")
     p.add_argument("--state-bound", nargs=3, action="append", default=[],
                    metavar=("NAME", "LO", "HI"), help="bound a state, e.g. vx -10 10 (SI)")
 

@@ -68,8 +68,8 @@ def fly(controller: LeafSystem, vehicle, x0, tf: float, samples: int, *,
         flight, parts = build_flight_diagram(vehicle)
         accel_input = "rotor_accel"
     elif plant == "symbolic" and not aero.flies_forward(vehicle):
-        # (a forward-flight vehicle flies the LeafSystems: its unrolled inflow iteration as
-        # one Drake Expression costs seconds per evaluation, models/aero.py)
+        # (a forward-flight vehicle flies the LeafSystems: its inflow is opaque in Drake's
+        # Expressions, aero.inflow_node, which Drake cannot evaluate)
         flight, parts = symbolic_disturbed_flight(
             vehicle, wind=disturbance_wind(disturbance, tf), accel=accel)
         accel_input = "rotor_accel_command"

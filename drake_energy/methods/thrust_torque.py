@@ -26,7 +26,7 @@ from ..models.quadrotor3d import MODEL, THRUST_TORQUE_INPUT_NAMES, THRUST_TORQUE
 from ..vehicles.params import Vehicle, theorem1_bounds
 from ..problems import FreeTime, Problem
 from ..outputs.results import Result
-from ..transcription import SolveOptions, Transcription
+from ..transcription import RhsSystem, SolveOptions, Transcription
 
 INPUT_NAMES, INPUT_UNITS = THRUST_TORQUE_INPUT_NAMES, THRUST_TORQUE_INPUT_UNITS
 _EPS = 100.0  # [rad^2/s^2]: w = sqrt(q + eps) keeps the cost smooth where a rotor stops (below)
@@ -71,6 +71,10 @@ class ThrustTorqueTranscription(Transcription):
 
     def _make_plant(self):
         self.scales = input_scales(self.problem.vehicle)
+        vehicle, energy_J = self.problem.vehicle, self.scaling.energy_J
+        if aero.flies_forward(vehicle):  # its inflow: opaque in Drake (aero.inflow_node)
+            scales = self.scales
+            return RhsSystem(lambda z, v: scaled_rhs(z, v, vehicle, scales, energy_J), 13, 4)
         z = MakeVectorContinuousVariable(13, "z")
         v = MakeVectorContinuousVariable(4, "v")
         f = scaled_rhs([Expression(s) for s in z], [Expression(s) for s in v],

@@ -3,9 +3,9 @@
 One module per model (``quadrotor3d``, ``planar``): state layout, dynamics, boundary states,
 flatness guess, replay pose and figure layout (:class:`~drake_energy.models.base.Model`).
 Beside them the physics every model shares: ``dynamics`` (the papers' equations,
-scalar-generic), ``aero`` (the forward-flight rotor power), ``symbolic`` (Drake
-``Expression`` -> CasADi, the walker) and ``systems`` (the LeafSystems of ``leaf_systems`` and
-the flight Diagrams of ``diagrams``, built from a model).
+scalar-generic), ``aero`` (the forward-flight rotor power; ``inflow``, its Glauert inflow),
+``symbolic`` (Drake ``Expression`` -> CasADi, the walker) and ``systems`` (the LeafSystems
+of ``leaf_systems`` and the flight Diagrams of ``diagrams``, built from a model).
 
 A vehicle names its model (``vehicle.model_name``); :func:`model_of` finds it, and
 :func:`require` refuses a formulation its model does not declare in ``supports``.  Every module
@@ -22,7 +22,8 @@ from .base import (FORMULATIONS, Model, find_model, get_model, linearisation, li
                    model_of, register, registered, require)
 
 # the shared machinery, not models
-_PHYSICS = {"aero", "base", "diagrams", "dynamics", "leaf_systems", "symbolic", "systems"}
+_PHYSICS = {"aero", "base", "diagrams", "dynamics", "inflow", "leaf_systems", "symbolic",
+            "systems"}
 
 for _info in pkgutil.iter_modules(__path__):
     if _info.name not in _PHYSICS:

@@ -47,12 +47,13 @@ descents slower than ~1.5 v_h (the windmill-brake state is not modelled).  SI un
 from __future__ import annotations
 
 import numpy as np
-
 from . import dynamics as dyn
+from .inflow import INFLOW_NODE, NEWTON_STEPS, glauert_inflow, has_inflow_node, inflow_node
 from .base import model_of
 from ..vehicles.params import ForwardFlight
 
-NEWTON_STEPS = 8  # unrolled Newton steps of Glauert's inflow: residual < 2e-9 for Z >= -1.5
+__all__ = ["INFLOW_NODE", "NEWTON_STEPS", "glauert_inflow", "has_inflow_node", "inflow_node"]
+
 X_VRS = 0.7  # edgewise speed (in v_h) at which the vortex-ring excess has halved [-]
 EPS_Z = 0.1  # smoothing of the climb/descent switch of the vortex-ring excess (in v_h) [-]
 EPS_V = 0.1  # smoothing of |v_a| in the drag, sqrt(v_a.v_a + EPS_V^2) [m/s]
@@ -63,17 +64,6 @@ THRUST_FLOOR = 1e-4  # share of T_ref added under v_h's root: finite at zero thr
 def sqrt(v):
     """sqrt for float, numpy, AutoDiffXd, Expression and CasADi alike."""
     return dyn._elementary("sqrt", v)
-
-
-def glauert_inflow(Z, X2, steps: int = NEWTON_STEPS):
-    """w = v_i / v_h, the positive root of w^2 (X^2 + (Z + w)^2) = 1 [-] for the axial
-    inflow Z = V_z / v_h and the squared edgewise inflow X2 = (V_xy / v_h)^2."""
-    w = -0.5 * Z + sqrt(0.25 * Z * Z + 1.0)
-    for _ in range(steps):
-        u = Z + w
-        q = X2 + u * u
-        w = w - (w * w * q - 1.0) / (2.0 * w * q + 2.0 * w * w * u)
-    return w
 
 
 def glauert_residual(w, Z, X2):

@@ -338,6 +338,10 @@ def symbolic_flight(vehicle: Vehicle, *, drawn: bool = False):
     callback per derivative (1 s for scenario 1's replay); tests check it against them."""
     from pydrake.symbolic import Expression, MakeVectorContinuousVariable
     from pydrake.systems.primitives import SymbolicVectorSystem
+    if aero.flies_forward(vehicle):
+        # its power holds Glauert's inflow, which Drake's Expressions keep opaque
+        # (aero.inflow_node): the same state, input and output, evaluated with floats
+        return FlightRhs(vehicle, drawn=drawn)
     m = model_of(vehicle)
     z = MakeVectorContinuousVariable(m.n_x + 1 + int(drawn), "z")
     a = MakeVectorContinuousVariable(m.n_u, "a")
@@ -347,3 +351,26 @@ def symbolic_flight(vehicle: Vehicle, *, drawn: bool = False):
         f.append(flight_power(x, u, vehicle, drawn=True))
     return SymbolicVectorSystem(state=z, input=a, dynamics=f,
                                 output=z)
+
+
+class FlightRhs(LeafSystem_[float]):
+    """:func:`symbolic_flight`'s system evaluated with floats (the same equations, state,
+    input and output): for a forward-flight vehicle, whose inflow Drake cannot evaluate
+    as an Expression (``aero.inflow_node``)."""
+
+    def __init__(self, vehicle: Vehicle, *, drawn: bool = False):
+        LeafSystem_[float].__init__(self)
+        self.vehicle, self.drawn, self.model = vehicle, drawn, model_of(vehicle)
+        n = self.model.n_x + 1 + int(drawn)
+        self.DeclareVectorInputPort("rotor_accel", self.model.n_u)
+        state = self.DeclareContinuousState(n)
+        self.DeclareStateOutputPort("state", state)
+
+    def DoCalcTimeDerivatives(self, context, derivatives):
+        m, v = self.model, self.vehicle
+        x = list(context.get_continuous_state_vector().CopyToVector()[:m.n_x])
+        a = list(self.get_input_port(0).Eval(context))
+        f = [float(fi) for fi in m.rhs(x, a, v)] + [float(flight_power(x, a, v))]
+        if self.drawn:
+            f.append(float(flight_power(x, a, v, drawn=True)))
+        derivatives.get_mutable_vector().SetFromVector(f)

@@ -7,6 +7,7 @@ from __future__ import annotations
 from pydrake.symbolic import Expression, ExpressionKind
 
 from ..core.errors import InputError
+from . import inflow
 
 
 class UnsupportedExpression(InputError):
@@ -104,6 +105,15 @@ class Walker:
             return getattr(ca, self._UNARY[kind])(self(args[0]))
         if kind in self._BINARY:
             return getattr(ca, self._BINARY[kind])(self(args[0]), self(args[1]))
+        if kind == ExpressionKind.UninterpretedFunction:
+            name, arguments = args
+            if name == inflow.INFLOW_NODE and len(arguments) == 2:
+                # Glauert's inflow, opaque in Drake (inflow.inflow_node): its Newton steps
+                # unrolled in CasADi's graph, which shares the repeated subtrees
+                key.append(("uf", name))
+                return inflow.glauert_inflow(self(arguments[0]), self(arguments[1]))
+            raise UnsupportedExpression(f"uninterpreted function {name} has no CasADi "
+                                        "counterpart here")
         raise UnsupportedExpression(f"expression node {kind.name} is not supported by the "
                                     f"exact-Hessian backend (in {str(e)[:80]})")
 

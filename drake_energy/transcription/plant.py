@@ -30,7 +30,7 @@ from .scaling import Scaling
 # read every frame's source and cost 0.75 s at import.
 _SCOPE = sys.modules[__name__]
 
-__all__ = ["ScaledFlight", "ScaledFlight_", "scale_state", "scaled_rhs",
+__all__ = ["RhsSystem", "RhsSystem_", "ScaledFlight", "ScaledFlight_", "scale_state", "scaled_rhs",
            "symbolic_plant"]
 
 
@@ -64,6 +64,33 @@ def ScaledFlight_(T):
 
 
 ScaledFlight = instantiate(ScaledFlight_)[None]
+
+
+@TemplateSystem.define("RhsSystem_", scope=_SCOPE)
+def RhsSystem_(T):
+    class Impl(LeafSystem_[T]):
+        """xdot = rhs(x, u) of any scalar-generic ``rhs`` (n_x states, n_u inputs) as a
+        LeafSystem: the plant of a formulation whose equations Drake's Expressions cannot
+        differentiate (a forward-flight vehicle's inflow, ``aero.inflow_node``)."""
+
+        def _construct(self, rhs, n_x: int, n_u: int, converter=None):
+            LeafSystem_[T].__init__(self, converter)
+            self.rhs, self.n_x, self.n_u = rhs, n_x, n_u
+            self.DeclareVectorInputPort("u", n_u)
+            self.DeclareContinuousState(n_x)
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, other.rhs, other.n_x, other.n_u, converter=converter)
+
+        def DoCalcTimeDerivatives(self, context, derivatives):
+            z = context.get_continuous_state_vector().CopyToVector()
+            v = self.get_input_port(0).Eval(context)
+            derivatives.get_mutable_vector().SetFromVector(np.array(list(self.rhs(z, v))))
+
+    return Impl
+
+
+RhsSystem = instantiate(RhsSystem_)[None]
 
 
 def scaled_rhs(z, v, vehicle: Vehicle, scaling: Scaling):

@@ -104,15 +104,13 @@ class Transcription:
 
     def _make_plant(self):
         v = self.problem.vehicle
-        if aero.flies_forward(v):
-            raise InputError(
-                f"vehicle '{v.name}' prices its power with the forward-flight model, which a "
-                "plan cannot use yet (its inflow, Newton steps in models/aero.py, makes the "
-                "symbolic program too large to build); plan with the static model "
-                "(solve --power-model static; Vehicle.with_power_model('static')) and price "
-                "flights with endurance or predict")
-        return (symbolic_plant(v, self.scaling) if self.options.plant == "symbolic"
-                else ScaledFlight(v, self.scaling))
+        # A forward-flight vehicle's plant is the LeafSystem: its inflow is one opaque node
+        # in Drake's Expressions (aero.inflow_node), which a SymbolicVectorSystem cannot
+        # differentiate; the exact-Hessian backend rebuilds the dynamics from ToSymbolic()
+        # and walks the node into CasADi (models.symbolic)
+        if self.options.plant == "symbolic" and not aero.flies_forward(v):
+            return symbolic_plant(v, self.scaling)
+        return ScaledFlight(v, self.scaling)
 
     def scale(self, x, u=None):
         """SI states (..., n) [and inputs] -> scaled ones (rotor speeds / w_ref)."""

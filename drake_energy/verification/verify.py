@@ -59,6 +59,10 @@ class ReplayDiverged(RuntimeError):
     before the end of the flight."""
 
 
+_FORWARD_MODEL = ("forward-flight power (models/aero.py: momentum theory at the airspeed, "
+                  "the drive's softplus, the acceleration terms c6..c9)")
+
+
 def _integrator(simulator, result: Result, accuracy: float, samples: int = 0) -> None:
     """RK5 at ``accuracy``; with ``samples`` (the output's), the step budget of
     :data:`REPLAY_STEPS_PER_POINT` (a monitor ends the simulation there; :func:`_advance`
@@ -114,8 +118,8 @@ def simulate(result: Result, vehicle: Vehicle, *, battery: Battery | None = None
     with ``drawn`` ``drawn_energy_J`` (M, each motor's e*i where positive) and, with a
     battery, ``charge_As`` (M, 2).
     """
-    # A forward-flight vehicle replays on the LeafSystems: its unrolled inflow iteration
-    # as one Drake Expression costs seconds per evaluation (models/aero.py)
+    # A forward-flight vehicle replays on the LeafSystems: its inflow is opaque in Drake's
+    # Expressions (aero.inflow_node), which Drake cannot evaluate
     if battery is not None or plant == "leaf" or aero.flies_forward(vehicle):
         return _simulate_diagram(result, vehicle, battery, samples, accuracy, drawn)
     n = model_of(vehicle).n_x
@@ -352,7 +356,8 @@ def verify_result(result: Result, problem: Problem, tol: Tolerances = Tolerances
     open_loop_meaningful = predicted_m <= tol.position_m
     report = dict(
         integrator="runge_kutta5", integrator_accuracy=tol.integrator_accuracy,
-        energy_model=("motor voltage x current, eqs. (1)-(3)" if problem.vehicle.motor
+        energy_model=(_FORWARD_MODEL if aero.flies_forward(problem.vehicle)
+                      else "motor voltage x current, eqs. (1)-(3)" if problem.vehicle.motor
                       else "c1..c9 power polynomial (vehicle has no motor constants)"),
         samples=len(sim["t"]),
         energy_optimizer_J=result.energy_J,

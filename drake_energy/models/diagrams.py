@@ -240,8 +240,9 @@ def symbolic_disturbed_flight(vehicle: Vehicle, *, wind=None, accel: float | Non
     ``energy`` [J].  The wind [m/s, world] (a trajectory, or None: the vehicle's constant
     wind) enters through the drag, which is linear in it: f(x, a, w) = f(x, a, 0) +
     sum_i w_i (f(x, a, e_i) - f(x, a, 0)); the forward-flight model's drag and power, not
-    linear in it, take the wind's symbols in their airspeed (that plant is slow to
-    evaluate: ``harness.fly`` flies the LeafSystems instead).  The applied accelerations are
+    linear in it, take the wind's symbols in their airspeed (its power holds the inflow's
+    opaque node, ``aero.inflow_node``, which Drake cannot evaluate: ``harness.fly`` flies
+    the LeafSystems instead).  The applied accelerations are
     not an output (they would feed the command through to the state port):
     :func:`limit_rotor_accel`
     gives them from the command and the rotor speeds.  Returns ``(diagram, parts)``, ``parts``

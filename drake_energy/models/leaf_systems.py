@@ -246,7 +246,7 @@ def ForwardFlightPower_(T):
             state = self.DeclareVectorInputPort("state", self.model.n_x)
             accel = self.DeclareVectorInputPort("rotor_accel", vehicle.n_rotors)
             # the feedthrough declared: Drake would otherwise find it by tracing the output
-            # symbolically, which the unrolled inflow iteration makes take minutes
+            # symbolically (and the inflow's node, aero.inflow_node, is opaque to it)
             inputs = {self.input_port_ticket(state.get_index()),
                       self.input_port_ticket(accel.get_index())}
             if self.wind:

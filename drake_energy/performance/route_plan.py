@@ -6,9 +6,9 @@ at a constant airspeed and a descent at a constant rate, each entered and left a
 acceleration (trapezoidal speed profiles, the phases one after another), priced by the
 forward-flight model's power of the motion (``aero.motion_power``, the function ``predict``
 prices a flown log with), and the three speeds chosen to spend the least energy
-(``scipy.optimize.minimize``, bounded).  It is not the collocation OCP of ``solve``: that
-would blend the phases (and so spend less), but a transcription of the forward-flight model
-takes minutes to build (models/aero.py's unrolled inflow in Drake's symbolic Expressions).
+(``scipy.optimize.minimize``, bounded).  It is not the collocation OCP of ``solve``, which
+would blend the phases (and so spend less) and now plans a forward-flight vehicle too (the
+inflow an opaque Drake node that the CasADi walk unrolls, models/inflow.py).
 
 The flown route (:func:`route_of`) is read from the log's motion alone: the height climbed
 above the take-off point and the horizontal path length flown while airborne.  Compute only;

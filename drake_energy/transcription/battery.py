@@ -232,8 +232,8 @@ def place_min_voltage(tr, L: _Layout, vmin: float, problem) -> None:
         L.add(tr, inside, k, [0.0] * GAUSS_NODES, [np.inf] * GAUSS_NODES, with_power=False)
     # At the knots: a current of the load of w_k, a_k (forward flight: the mean power of the
     # knot's interval, the last knot's the one before it, as inside the intervals: aero's
-    # power traced into one Drake Expression is exponential in its unrolled inflow steps,
-    # models/aero.py), and its voltage.
+    # power holds the inflow's opaque node, which Drake's ExpressionConstraint cannot
+    # differentiate, models/inflow.py), and its voltage.
     I, s, r = Variable("kI"), Variable("ks"), Variable("kr")
     if L.forward:
         power = L.power_slots()

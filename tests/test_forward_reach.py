@@ -347,6 +347,7 @@ def test_a_forward_flight_hop_is_planned_and_its_energy_is_aeros_on_the_replay()
     from drake_energy.pipeline.solve import solve
     from drake_energy.problems import FixedTime, Problem
     from drake_energy.transcription import SolveOptions
+    from drake_energy.transcription.guesses import interpolate_result
     from drake_energy.verification.verify import simulate
     v = _m100()
     result = solve(Problem(vehicle=v, goal=(10.0, 0.0, 2.0), time=FixedTime(6.0)),
@@ -356,7 +357,11 @@ def test_a_forward_flight_hop_is_planned_and_its_energy_is_aeros_on_the_replay()
     sim = simulate(result, v)
     p = aero.samples_power(v, sim["x"], sim["u"])
     dense = float(dyn.cumulative_trapezoid(p, sim["t"])[-1])
-    assert result.energy_J == pytest.approx(dense, rel=2e-3)
+    assert result.energy_J == pytest.approx(dense, rel=2e-3)  # the replay drifts 0.3 m
+    # on the plan's own path (its cubic states, its inputs) to the collocation's accuracy
+    t, x, u = interpolate_result(result, 4001)
+    own = float(dyn.cumulative_trapezoid(aero.samples_power(v, x, u), t)[-1])
+    assert result.energy_J == pytest.approx(own, rel=3e-4)
     # at rest at both ends: no less than the least level-flight power for 6 s plus the
     # climb's potential energy through the drive (the model creates no energy), and less
     # than hovering 6 s and climbing at twice that price

@@ -309,6 +309,16 @@ def test_the_inflow_is_one_opaque_drake_node_that_the_walker_unrolls_in_casadi()
         fd = [(aero.glauert_inflow(Zv + d, Xv * Xv) - aero.glauert_inflow(Zv - d, Xv * Xv)),
               (aero.glauert_inflow(Zv, (Xv + d) ** 2) - aero.glauert_inflow(Zv, (Xv - d) ** 2))]
         assert jac == pytest.approx(np.array(fd) / (2 * d), rel=1e-6, abs=1e-8)
+    # Drake cannot differentiate it: an expression constraint holding it is refused in one
+    # line (Drake's ExpressionConstraint differentiates when it is made)
+    from pydrake.solvers import MathematicalProgram
+
+    from drake_energy.solvers.expressions import Template
+    prog = MathematicalProgram()
+    with pytest.raises(InputError, match="inflow") as refused:
+        Template((Z, X), (), (node,)).add(prog, list(prog.NewContinuousVariables(2)), [],
+                                          [0.0], [1.0])
+    assert "\n" not in str(refused.value)
 
 
 @pytest.mark.fast

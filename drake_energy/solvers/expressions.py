@@ -10,7 +10,9 @@ import numpy as np
 from pydrake.solvers import ExpressionConstraint
 from pydrake.symbolic import Expression, MakeVectorContinuousVariable
 
+from ..core.errors import InputError
 from ..core.lru import LRU
+from ..models.inflow import INFLOW_NODE
 from ..models.symbolic import Walker, walk_dynamics
 
 
@@ -193,6 +195,20 @@ def _template_function(template: "Template"):
     return ("template", walker.structure(slots)), F, walker.values
 
 
+def _expression_constraint(expressions, lb, ub):
+    """Drake's ExpressionConstraint, which differentiates its expressions when made: one
+    holding the forward-flight inflow's opaque node (``models.inflow.inflow_node``), which
+    only the CasADi walk can differentiate, is refused in one line."""
+    try:
+        return ExpressionConstraint(expressions, lb, ub)
+    except RuntimeError as e:
+        if INFLOW_NODE not in str(e):
+            raise
+        raise InputError("a constraint holds the forward-flight power's inflow (an opaque node "
+                         "that Drake cannot differentiate): constrain the energy state "
+                         "instead, as the battery's rows do") from None
+
+
 @dataclass
 class Template:
     """Expression constraints made from one template: the same ``expressions`` in other
@@ -220,7 +236,7 @@ class Template:
         key = (values, lb.tobytes(), ub.tobytes())
         shared = self._shared.get(key)
         if shared is None:
-            constraint = ExpressionConstraint(np.array(self._substituted(values)), lb, ub)
+            constraint = _expression_constraint(np.array(self._substituted(values)), lb, ub)
             slot = {v.get_id(): i for i, v in enumerate(self.variables)}
             order = [slot[v.get_id()] for v in constraint.vars()]  # slot of each evaluator var
             if sorted(order) == list(range(len(self.variables))):
@@ -233,7 +249,7 @@ class Template:
             else:  # a variable dropped: this instance's own constraint, its variables kept
                 exprs = [e.Substitute(dict(zip(self.variables, map(Expression, variables))))
                          for e in constraint.expressions()]
-                own = ExpressionConstraint(np.array(exprs), lb, ub)
+                own = _expression_constraint(np.array(exprs), lb, ub)
                 binding = prog.AddConstraint(own, own.vars())
                 self.instances[id(own)] = ("own", tuple(variables), values)
                 self.bindings.append(own)

@@ -240,8 +240,9 @@ def symbolic_disturbed_flight(vehicle: Vehicle, *, wind=None, accel: float | Non
     ``energy`` [J].  The wind [m/s, world] (a trajectory, or None: the vehicle's constant
     wind) enters through the drag, which is linear in it: f(x, a, w) = f(x, a, 0) +
     sum_i w_i (f(x, a, e_i) - f(x, a, 0)); the forward-flight model's drag and power, not
-    linear in it, take the wind's symbols in their airspeed (that plant is slow to
-    evaluate: ``harness.fly`` flies the LeafSystems instead).  The applied accelerations are
+    linear in it, take the wind's symbols in their airspeed (its power holds the inflow's
+    opaque node, ``aero.inflow_node``, which Drake cannot evaluate: ``harness.fly`` flies
+    the LeafSystems instead).  The applied accelerations are
     not an output (they would feed the command through to the state port):
     :func:`limit_rotor_accel`
     gives them from the command and the rotor speeds.  Returns ``(diagram, parts)``, ``parts``
@@ -338,6 +339,10 @@ def symbolic_flight(vehicle: Vehicle, *, drawn: bool = False):
     callback per derivative (1 s for scenario 1's replay); tests check it against them."""
     from pydrake.symbolic import Expression, MakeVectorContinuousVariable
     from pydrake.systems.primitives import SymbolicVectorSystem
+    if aero.flies_forward(vehicle):
+        # its power holds Glauert's inflow, which Drake's Expressions keep opaque
+        # (aero.inflow_node): the same state, input and output, evaluated with floats
+        return FlightRhs(vehicle, drawn=drawn)
     m = model_of(vehicle)
     z = MakeVectorContinuousVariable(m.n_x + 1 + int(drawn), "z")
     a = MakeVectorContinuousVariable(m.n_u, "a")
@@ -347,3 +352,26 @@ def symbolic_flight(vehicle: Vehicle, *, drawn: bool = False):
         f.append(flight_power(x, u, vehicle, drawn=True))
     return SymbolicVectorSystem(state=z, input=a, dynamics=f,
                                 output=z)
+
+
+class FlightRhs(LeafSystem_[float]):
+    """:func:`symbolic_flight`'s system evaluated with floats (the same equations, state,
+    input and output): for a forward-flight vehicle, whose inflow Drake cannot evaluate
+    as an Expression (``aero.inflow_node``)."""
+
+    def __init__(self, vehicle: Vehicle, *, drawn: bool = False):
+        LeafSystem_[float].__init__(self)
+        self.vehicle, self.drawn, self.model = vehicle, drawn, model_of(vehicle)
+        n = self.model.n_x + 1 + int(drawn)
+        self.DeclareVectorInputPort("rotor_accel", self.model.n_u)
+        state = self.DeclareContinuousState(n)
+        self.DeclareStateOutputPort("state", state)
+
+    def DoCalcTimeDerivatives(self, context, derivatives):
+        m, v = self.model, self.vehicle
+        x = list(context.get_continuous_state_vector().CopyToVector()[:m.n_x])
+        a = list(self.get_input_port(0).Eval(context))
+        f = [float(fi) for fi in m.rhs(x, a, v)] + [float(flight_power(x, a, v))]
+        if self.drawn:
+            f.append(float(flight_power(x, a, v, drawn=True)))
+        derivatives.get_mutable_vector().SetFromVector(f)

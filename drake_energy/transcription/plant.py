@@ -20,7 +20,6 @@ from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.primitives import SymbolicVectorSystem
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from ..core.errors import InputError
 from ..models import aero
 from ..models import Model, model_of
 from ..vehicles.params import Vehicle
@@ -31,7 +30,7 @@ from .scaling import Scaling
 # read every frame's source and cost 0.75 s at import.
 _SCOPE = sys.modules[__name__]
 
-__all__ = ["ScaledFlight", "ScaledFlight_", "scale_state", "scaled_rhs",
+__all__ = ["RhsSystem", "RhsSystem_", "ScaledFlight", "ScaledFlight_", "scale_state", "scaled_rhs",
            "symbolic_plant"]
 
 
@@ -67,6 +66,33 @@ def ScaledFlight_(T):
 ScaledFlight = instantiate(ScaledFlight_)[None]
 
 
+@TemplateSystem.define("RhsSystem_", scope=_SCOPE)
+def RhsSystem_(T):
+    class Impl(LeafSystem_[T]):
+        """xdot = rhs(x, u) of any scalar-generic ``rhs`` (n_x states, n_u inputs) as a
+        LeafSystem: the plant of a formulation whose equations Drake's Expressions cannot
+        differentiate (a forward-flight vehicle's inflow, ``aero.inflow_node``)."""
+
+        def _construct(self, rhs, n_x: int, n_u: int, converter=None):
+            LeafSystem_[T].__init__(self, converter)
+            self.rhs, self.n_x, self.n_u = rhs, n_x, n_u
+            self.DeclareVectorInputPort("u", n_u)
+            self.DeclareContinuousState(n_x)
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, other.rhs, other.n_x, other.n_u, converter=converter)
+
+        def DoCalcTimeDerivatives(self, context, derivatives):
+            z = context.get_continuous_state_vector().CopyToVector()
+            v = self.get_input_port(0).Eval(context)
+            derivatives.get_mutable_vector().SetFromVector(np.array(list(self.rhs(z, v))))
+
+    return Impl
+
+
+RhsSystem = instantiate(RhsSystem_)[None]
+
+
 def scaled_rhs(z, v, vehicle: Vehicle, scaling: Scaling):
     """d/dt of the scaled state (n_x + 1) for scaled input (n_u); see :class:`ScaledFlight`."""
     model = model_of(vehicle)
@@ -96,15 +122,3 @@ def scale_state(x, w_ref, model: Model):
     z = np.array(x, dtype=float, copy=True)
     z[..., model.rotors] /= w_ref
     return z
-
-
-def refuse_forward_flight(vehicle) -> None:
-    """Refuse (one line) to plan with the forward-flight power model: its inflow (Newton
-    steps in models/aero.py) as one Drake expression makes the program too large to build."""
-    if aero.flies_forward(vehicle):
-        raise InputError(
-            f"vehicle '{vehicle.name}' prices its power with the forward-flight model, which a "
-            "plan cannot use yet (its inflow, Newton steps in models/aero.py, makes the "
-            "symbolic program too large to build); plan with the static model "
-            "(solve --power-model static; Vehicle.with_power_model('static')) and price "
-            "flights with endurance or predict")

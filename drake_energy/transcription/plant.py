@@ -122,3 +122,14 @@ def scale_state(x, w_ref, model: Model):
     z = np.array(x, dtype=float, copy=True)
     z[..., model.rotors] /= w_ref
     return z
+
+
+def plant_for(vehicle: Vehicle, scaling: Scaling, symbolic: bool = True):
+    """The transcription's scaled plant: the C++ ``symbolic_plant`` (``symbolic``), else
+    the ``ScaledFlight`` LeafSystem.  A forward-flight vehicle's is always the LeafSystem:
+    its inflow is one opaque node in Drake's Expressions (``aero.inflow_node``), which a
+    SymbolicVectorSystem cannot differentiate; the exact-Hessian backend rebuilds the
+    dynamics from ``ToSymbolic()`` and walks the node into CasADi (``models.symbolic``)."""
+    if symbolic and not aero.flies_forward(vehicle):
+        return symbolic_plant(vehicle, scaling)
+    return ScaledFlight(vehicle, scaling)

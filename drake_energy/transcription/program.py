@@ -24,7 +24,7 @@ from . import extract as _extract
 from .extensions import extension_factory
 from .guesses import junction_knots, set_guess, waypoint_mesh
 from .options import SolveOptions
-from .plant import ScaledFlight, scale_state, symbolic_plant
+from .plant import plant_for, scale_state
 from .scaling import scaling_for
 
 
@@ -103,14 +103,7 @@ class Transcription(placement.OlderVerbs):
         return list(self.model.input_names)
 
     def _make_plant(self):
-        v = self.problem.vehicle
-        # A forward-flight vehicle's plant is the LeafSystem: its inflow is one opaque node
-        # in Drake's Expressions (aero.inflow_node), which a SymbolicVectorSystem cannot
-        # differentiate; the exact-Hessian backend rebuilds the dynamics from ToSymbolic()
-        # and walks the node into CasADi (models.symbolic)
-        if self.options.plant == "symbolic" and not aero.flies_forward(v):
-            return symbolic_plant(v, self.scaling)
-        return ScaledFlight(v, self.scaling)
+        return plant_for(self.problem.vehicle, self.scaling, self.options.plant == "symbolic")
 
     def scale(self, x, u=None):
         """SI states (..., n) [and inputs] -> scaled ones (rotor speeds / w_ref)."""

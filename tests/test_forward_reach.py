@@ -381,3 +381,11 @@ def test_a_forward_flight_hop_is_planned_and_its_energy_is_aeros_on_the_replay()
     # the static model, still a flag away, plans another energy
     assert main(["solve", "--vehicle", "m100", "--power-model", "static", "--goal", "10",
                  "0", "2", "--tf", "6", "--knots", "11", "--max-knots", "11"]) in (0, 1)
+    # a flight thrown out of any flyable state (a twentieth of the mass) is a failed flight
+    # in one line, not the integrator's traceback
+    from drake_energy.flight.tracking import track
+    from drake_energy.vehicles.params import Disturbance
+    flown = track(result, Disturbance(mass_factor=0.05))
+    assert not flown.success and "could not be integrated" in flown.extra[
+        "integration_stopped"]
+    assert flown.t[-1] < 6.0 and "could not be integrated" in flown.solver_status

@@ -227,6 +227,8 @@ def _failure(flown) -> str:
     """Why a tracked flight failed, in one line: the world term its path breaks (which, by
     how much, when), else how far from the planned end it ends."""
     e = flown.extra
+    if e.get("integration_stopped"):
+        return f"the tracked flight failed: {e['integration_stopped']}"
     if e.get("flown_world_breach"):
         return f"the tracked flight breaks the world: {e['flown_world_breach']}"
     if e.get("flown_tube_breach"):

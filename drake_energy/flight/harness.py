@@ -38,7 +38,9 @@ class FlightLog:
     """The logged time series of a closed-loop flight: times ``t`` (N,) [s], states ``x``
     (N, n_x), the meter's ``energy`` (N,) [J], the ``applied`` rotor accelerations (after
     the rotor limits) and the controller's ``command`` (N, n_u) [rad/s^2], and the wall
-    time of the simulation ``seconds``."""
+    time of the simulation ``seconds``; ``stopped``: why the integration ended before the
+    flight's end (its error control failed: a flight thrown out of any flyable state), or
+    None."""
 
     t: np.ndarray
     x: np.ndarray
@@ -46,6 +48,7 @@ class FlightLog:
     applied: np.ndarray
     command: np.ndarray
     seconds: float
+    stopped: str | None = None
 
 
 def fly(controller: LeafSystem, vehicle, x0, tf: float, samples: int, *,
@@ -115,7 +118,15 @@ def fly(controller: LeafSystem, vehicle, x0, tf: float, samples: int, *,
                 return EventStatus.ReachedTermination(diagram, "the flight's end")
             return EventStatus.Succeeded()
         simulator.set_monitor(monitor)
-    simulator.AdvanceTo(tf)
+    stopped = None
+    try:
+        simulator.AdvanceTo(tf)
+    except RuntimeError as e:  # the integrator's error control gave up: the flight so far
+        if "step" not in str(e):
+            raise
+        stopped = (f"the closed-loop flight could not be integrated past t = "
+                   f"{context.get_time():.3g} s (the integrator's error control failed: "
+                   "the flight left any flyable state)")
     end = context.get_time()
     logs = {k: logger.FindLog(context) for k, logger in loggers.items()}
     if abs(logs["x"].sample_times()[-1] - end) > 1e-9 * max(1.0, end):
@@ -126,4 +137,5 @@ def fly(controller: LeafSystem, vehicle, x0, tf: float, samples: int, *,
             data["command"], data["x"][:, model.rotors], vehicle.w_max, accel))
     return FlightLog(t=logs["x"].sample_times().copy(), x=data["x"],
                      energy=data["energy"][:, 0], applied=data["applied"],
-                     command=data["command"], seconds=time.perf_counter() - start)
+                     command=data["command"], seconds=time.perf_counter() - start,
+                     stopped=stopped)

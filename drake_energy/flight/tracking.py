@@ -321,7 +321,9 @@ def _report(result, problem, X, vehicles, disturbance, log, seconds, end_tol, tu
     report.update(flown_clearance(problem, planned, model, ts, x))
     dense = np.linspace(X.start_time(), X.end_time(), max(2001, 20 * len(result.t)))
     report.update(flown_tube(X.vector_values(dense)[pos].T, ts, x[:, pos], tube))
-    breach = "; ".join(b for b in (report.get("flown_world_breach"),
+    if log.stopped:
+        report["integration_stopped"] = log.stopped
+    breach = "; ".join(b for b in (log.stopped, report.get("flown_world_breach"),
                                    report["flown_tube_breach"]) if b)
     return Result.of_trajectory(
         t=ts, state_names=model.state_names, x=x, energy=energy,

@@ -80,3 +80,49 @@ def test_a_route_candidate_gets_what_is_left_of_the_commands_time():
     r = Result.from_dict(run_route_job(job)["result"])
     assert "WallTime" in r.solver_status and not r.solver_converged
     assert r.extra["budget_reached"] == "time"
+
+
+README_INDIRECT = ["solve", "--vehicle", "planar-morbidi2021", "--start", "0", "0", "--goal",
+                   "2", "10", "--free-time", "--tf-min", "2.2", "--tf-max", "10", "--method",
+                   "indirect"]
+
+
+def test_the_indirect_method_spends_the_commands_iterations(capsys):
+    """The README's indirect command under --max-iter 3 ran 8637 iterations and exited 0:
+    now its Algorithm 1 iterations (the accepted projected-gradient steps its summary
+    counts) spend the cap, and the limit is said, exit 1."""
+    assert main(README_INDIRECT + ["--max-iter", "3"]) == 1
+    out, err = capsys.readouterr()
+    assert "3 iterations, " in out and "stopped by the iteration cap (--max-iter 3" in out
+    assert "limit reached  the iteration cap (--max-iter) is spent: 3 iterations over 1 " \
+           "solve" in out
+    assert "success        False" in out
+    assert err.strip().splitlines()[-1].startswith(
+        "drake-energy: error: the iteration limit was reached (--max-iter): 3 iterations "
+        "over 1 solve")
+
+
+def test_an_indirect_session_counts_every_inner_run_against_one_cap():
+    """A fixed end time runs Algorithm 1 over the alpha continuation's five weights: the
+    cap is their total, whichever run spends it; spent, not a success."""
+    from drake_energy.methods.indirect import IndirectOptions, solve_indirect
+    problem = scenarios.planar_case(3, "compare")
+    for cap in (1, 7, 40):
+        r = Planner(problem, SolveOptions(iteration_budget=cap), method="indirect").solve()
+        assert r.extra["iterations_total"] == r.iterations == cap, cap
+        assert r.extra["budget_reached"] == "iterations" and not r.success
+        assert "iteration_budget" in r.solver_status
+    r = solve_indirect(problem, IndirectOptions(iteration_budget=7), verify=False)
+    assert r.extra["iterations_spent"] == r.iterations == 7 and not r.solver_converged
+    assert sum(s["iterations"] for s in r.extra["alpha_continuation"]) == 7
+
+
+def test_a_route_share_spends_all_that_is_left():
+    """3 iterations over 2 candidate routes were 1 and 1 (integer division: one unspent,
+    the poles scene's "2 in all"); now the first parts get the remainder."""
+    from drake_energy.apps.routes import _share
+    o = SolveOptions(knots=21)
+    for left, parts in ((3, 2), (1, 2), (7, 3), (6, 3), (0, 2)):
+        shares = [_share(Budget(left), o, parts, k).iteration_budget for k in range(parts)]
+        assert sum(shares) == left and max(shares) - min(shares) <= 1, (left, parts)
+    assert _share(Budget(), o, 2, 1) is o

@@ -106,12 +106,13 @@ def solve_routes(problem, options, *, routes: int, tolerances=None, workers: int
         with stage(f"screening {len(jobs)} candidate routes on {SCREEN_KNOTS} knots"):
             screens = [_result_of(row) for row in parallel_map(
                 run_route_job, [replace(j, screen=True, options=_share(budget, j.options,
-                                                                       len(jobs)))
-                                for j in jobs], workers=n_workers,
+                                                                       len(jobs), k))
+                                for k, j in enumerate(jobs)], workers=n_workers,
                 dask_scheduler=dask_scheduler)]
         budget.spend(sum(_spent(r) for r in screens))
     full = sorted(_screened(screens))
-    jobs = [replace(j, options=_share(budget, j.options, len(full))) for j in jobs]
+    jobs = [replace(j, options=_share(budget, j.options, len(full), full.index(i)))
+            if i in full else j for i, j in enumerate(jobs)]
     rows: list = [dict(error=None)] * len(jobs)
     if any(r is not None for r in screens):
         note("screened on {} knots: {}; solving {} on {} knots".format(
@@ -158,11 +159,14 @@ def solve_routes(problem, options, *, routes: int, tolerances=None, workers: int
     return best
 
 
-def _share(budget, options, parts: int):
-    """``options`` with an equal part of what is left of ``budget``'s iterations (None: no
-    total)."""
+def _share(budget, options, parts: int, k: int = 0):
+    """``options`` with the ``k``-th of ``parts`` equal parts of what is left of
+    ``budget``'s iterations (None: no total); the first ``left % parts`` parts get one
+    more, so that the parts spend all that is left (3 over 2: 2 and 1, not 1 and 1)."""
     left = budget.remaining_iterations()
-    return options if left is None else replace(options, iteration_budget=left // parts)
+    if left is None:
+        return options
+    return replace(options, iteration_budget=left // parts + (k < left % parts))
 
 
 def _spent(r) -> int:

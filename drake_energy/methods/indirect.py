@@ -50,9 +50,12 @@ class IndirectOptions:
     Budgets: one :func:`solve_indirect` call (its continuation, every end time of a free T
     and the polishes included) evaluates the cost (one RK4 forward pass each) at most
     ``max_evaluations`` times, so the same input gives the same result on any machine at
-    any load.  ``max_seconds`` [s] adds a wall-clock budget only when given (the CLI's
-    ``--time-limit``); a solve it stops is reported as stopped by time (``stop``
-    "time_limit", ``extra["stopped_by_time"]``), never as converged.
+    any load.  ``iteration_budget`` caps the accepted iterations of Algorithm 1 over the
+    whole call (the CLI's ``--max-iter``, the planner's ``Budget``: None, none); a solve it
+    stops says so (``stop`` "iteration_budget").  ``max_seconds`` [s] adds a wall-clock
+    budget only when given (the CLI's ``--time-limit``); a solve it stops is reported as
+    stopped by time (``stop`` "time_limit", ``extra["stopped_by_time"]``).  A solve any
+    budget stops is never reported as converged.
     """
 
     steps: int = 100
@@ -69,6 +72,7 @@ class IndirectOptions:
     gradient_tol: float = 0.0
     max_evaluations: int = 100000  # per solve_indirect call (Table II free T: 2242-23891)
     max_seconds: float | None = None  # wall time [s]; None: no wall-clock budget
+    iteration_budget: int | None = None  # Algorithm 1 iterations per call; None: no total
 
     def __post_init__(self):
         if not (isinstance(self.steps, int) and self.steps >= 2):
@@ -87,6 +91,10 @@ class IndirectOptions:
         if not (isinstance(self.max_evaluations, int) and self.max_evaluations >= 1):
             raise InputError("indirect max_evaluations must be a positive integer, got "
                              f"{self.max_evaluations!r}")
+        if self.iteration_budget is not None and not (
+                isinstance(self.iteration_budget, int) and self.iteration_budget >= 0):
+            raise InputError("the indirect method's iteration budget (iteration_budget, "
+                             f"--max-iter) must be an integer >= 0, got {self.iteration_budget!r}")
         if self.max_seconds is not None and not (math.isfinite(self.max_seconds)
                                                  and self.max_seconds > 0):
             raise InputError("the indirect method's wall-clock budget (max_seconds, "
@@ -95,22 +103,30 @@ class IndirectOptions:
 
 class _Budget:
     """What one :func:`solve_indirect` call may still spend, shared by its inner runs: cost
-    evaluations (deterministic) and, only when ``max_seconds`` is given, wall time; and its
-    session's cancel token (``cancel``, None: none)."""
+    evaluations (deterministic), Algorithm 1's accepted iterations (``iterations`` spent of
+    ``iteration_budget``, when given) and, only when ``max_seconds`` is given, wall time;
+    and its session's cancel token (``cancel``, None: none)."""
 
     def __init__(self, o: IndirectOptions, cancel=None):
         self.cancel = cancel
         self.left = o.max_evaluations
+        self.iteration_budget, self.iterations = o.iteration_budget, 0
         self.deadline = (None if o.max_seconds is None
                          else time.perf_counter() + o.max_seconds)
 
     def spend(self, evaluations: int) -> None:
         self.left -= evaluations
 
+    def out_of_iterations(self) -> bool:
+        return self.iteration_budget is not None and self.iterations >= self.iteration_budget
+
     def exhausted(self) -> str | None:
-        """The budget that ran out ("max_evaluations", "time_limit") or None."""
+        """The budget that ran out ("max_evaluations", "iteration_budget", "time_limit") or
+        None."""
         if self.left <= 0:
             return "max_evaluations"
+        if self.out_of_iterations():
+            return "iteration_budget"
         if self.deadline is not None and time.perf_counter() > self.deadline:
             return "time_limit"
         return None
@@ -158,6 +174,7 @@ def solve_indirect(problem: PlanarProblem, options: IndirectOptions | None = Non
         budget = _Budget(o, cancel)
         r = solve_indirect(problem, o, u0=u0, T0=T0, verify=verify, budget=budget)
         r.extra["cost_evaluations_total"] = o.max_evaluations - budget.left
+        r.extra["iterations_spent"] = budget.iterations  # every inner run's, as budgeted
         return r
     t = problem.time
     if u0 is None:
@@ -226,6 +243,10 @@ def _algorithm1(problem, o: IndirectOptions, u0, T0, budget: _Budget) -> Result:
     iterations = 0
     split = free and o.step_rule == "bb"  # "bb": T gets its own step below
     for iterations in range(1, o.max_iterations + 1):
+        if budget.out_of_iterations():  # spent by this run or an earlier one of the call
+            stop = "iteration_budget"
+            iterations -= 1
+            break
         spent = evaluations
         # Steps 5-6: project the gradient step; shrink the steps until J decreases.
         while True:
@@ -253,6 +274,7 @@ def _algorithm1(problem, o: IndirectOptions, u0, T0, budget: _Budget) -> Result:
         du = u_new - u
         u, T, J = u_new, T_new, J_new
         history.append(J)
+        budget.iterations += 1  # an accepted iteration, as ``iterations`` counts them
         lam_, gu_d, gT_new = ind.backward(u, T, y_new)
         gu_new = gu_d * o.steps
         if o.step_rule == "bb":
@@ -281,7 +303,7 @@ def _algorithm1(problem, o: IndirectOptions, u0, T0, budget: _Budget) -> Result:
         budget.spend(evaluations - spent)
         exhausted = budget.exhausted()
         if exhausted:
-            stop = exhausted  # "max_evaluations" or "time_limit": not converged
+            stop = exhausted  # "max_evaluations", "iteration_budget", "time_limit"
             break
         if budget.cancel is not None and budget.cancel.cancelled:
             stop = "interrupted"
@@ -432,6 +454,8 @@ def _free_time_reduced(problem, o: IndirectOptions, verify: bool, budget) -> Res
                    f"(end time #{len(path) + 1})"):
             r = fixed(T)
         history += r.extra["history_J"]
+    if not exhausted and budget.out_of_iterations():  # the last end time's solve was cut
+        exhausted = "iteration_budget"
     seconds = time.perf_counter() - start
     best.extra.update(history_J=history, end_time_path=path,
                       projected_gradient=dict(
@@ -441,8 +465,9 @@ def _free_time_reduced(problem, o: IndirectOptions, verify: bool, budget) -> Res
     best.solve_time_s = seconds
     best.iterations = sum(p["iterations"] for p in path)
     best.solver_status = f"free T by secant on dJ*/dT: {len(path)} end times"
-    if exhausted:  # the secant stopped before its end time was stationary
+    if exhausted:  # the secant stopped before its end time was stationary: not converged
         best.solver_status += "; " + _STOPPED[exhausted].format(o=o)
+        best.success = best.solver_converged = False
         best.extra["stopped_by"] = exhausted
         best.extra["stopped_by_time"] = exhausted == "time_limit"
     return _finalize(best, problem, verify)
@@ -450,7 +475,9 @@ def _free_time_reduced(problem, o: IndirectOptions, verify: bool, budget) -> Res
 
 _STOPPED = {  # the budgets that stop a solve before it converged: how its status says so
     "time_limit": "stopped by time (the wall-clock budget, --time-limit {o.max_seconds:g} s)",
-    "max_evaluations": "stopped by its budget of {o.max_evaluations} cost evaluations"}
+    "max_evaluations": "stopped by its budget of {o.max_evaluations} cost evaluations",
+    "iteration_budget": "stopped by the iteration cap (--max-iter {o.iteration_budget}: "
+                        "Algorithm 1 iterations over the whole solve)"}
 
 
 def _result(problem, o, u, T, y, lam, J, info, seconds) -> Result:

@@ -55,12 +55,22 @@ class Method:
 
 def _indirect(planner, problem, verify=True):
     """Algorithm 1 with ``options.method_options`` (an IndirectOptions, or its defaults),
-    verified to the planner's tolerances."""
-    from ..methods.indirect import solve_indirect
+    verified to the planner's tolerances, within the session's budget: its accepted
+    iterations spend the planner's iterations (``--max-iter``) and its wall time is at most
+    what is left of the planner's (``--time-limit``)."""
+    from dataclasses import replace
+
+    from ..methods.indirect import IndirectOptions, solve_indirect
     from ..verification.verify import verify_result
     METHODS["indirect"].check_power_model(problem.vehicle)
-    result = solve_indirect(problem, planner.options.method_options, verify=False,
-                            cancel=planner.token)
+    o = planner.options.method_options or IndirectOptions()
+    left, seconds = planner.budget.remaining_iterations(), planner.budget.remaining_s()
+    if left is not None and (o.iteration_budget is None or left < o.iteration_budget):
+        o = replace(o, iteration_budget=left)
+    if seconds is not None and (o.max_seconds is None or seconds < o.max_seconds):
+        o = replace(o, max_seconds=max(seconds, 1e-3))
+    result = solve_indirect(problem, o, verify=False, cancel=planner.token)
+    planner.budget.spend(result.extra.get("iterations_spent", result.iterations))
     if verify:
         report = verify_result(result, problem, planner.tolerances)
         report["optimality"] = dict(projected_gradient=result.extra.get("projected_gradient"))

@@ -60,3 +60,26 @@ def test_the_studios_added_obstacle_sits_on_the_centimetre():
     c = with_press(Controls.of(base, "phantom2"), "add", ["phantom2"], path=path)
     assert c.obstacles[-1].centre == (1.23, 2.35, 0.0)
     assert c.obstacles[-1].label() == "sphere at (1.23, 2.35, 0) r 0.5"
+
+
+@pytest.mark.fast
+def test_a_stopped_solve_says_it_verified_its_last_iterate_not_a_result(capsys):
+    """--max-iter 3 printed "verification   PASSED" beside "limit reached ... before a
+    verified result" and "success False"; a --time-limit stop blamed the machine's load.
+    Now the verification line says what it checked, and the time stop names the user's
+    limit."""
+    assert main(["solve", "--knots", "21", "--max-iter", "3"]) == 1
+    out = capsys.readouterr().out
+    line = next(x for x in out.splitlines() if x.startswith("verification"))
+    assert line.startswith("verification   of the last iterate only (stopped before it "
+                           "converged, not a result), its checks ")
+    assert "PASSED" not in out and "success        False" in out
+    assert main(["solve", "--knots", "21", "--time-limit", "1e-9"]) == 1
+    captured = capsys.readouterr()
+    assert ("stopped by time the time limit you set (--time-limit) ran out before the solve "
+            "converged: your limit stopped it, not the problem") in captured.out
+    assert "machine's load" not in captured.out
+    assert "of the last iterate only" in captured.out and "PASSED" not in captured.out
+    assert "your time limit (--time-limit) ran out" in captured.err
+    assert main(["solve", "--knots", "21"]) == 0  # a solve no budget stopped: as before
+    assert "verification   PASSED: re-simulated energy" in capsys.readouterr().out

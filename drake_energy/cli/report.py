@@ -17,9 +17,10 @@ def summary(result) -> str:
         f"{result.solver_status}, {_iterations(result)}{_passes_note(result)}, "
         f"{result.solve_time_s:.2f} s ({result.knots} knots, {result.method})",
     ]
+    stopped = result.stopped_by_time or result.extra.get("budget_reached")
     if result.stopped_by_time or result.extra.get("budget_reached") == "time":
-        lines.append("stopped by time the wall-clock budget (--time-limit) ended the solve before "
-                     "it converged: this outcome is the machine's load, not the problem's")
+        lines.append("stopped by time the time limit you set (--time-limit) ran out before the "
+                     "solve converged: your limit stopped it, not the problem")
     if result.extra.get("budget_reached") == "iterations":
         n, k = result.extra["iterations_total"], result.extra.get("solves", 1)
         lines.append(f"limit reached  the iteration cap (--max-iter) is spent: {n} iterations "
@@ -34,8 +35,12 @@ def summary(result) -> str:
     if v:
         from ..verification.verify import Report
         rep = Report.from_dict(v)
+        # a budget stopped the solve: what was checked is its last iterate, not a result
+        verdict = (f"of the last iterate only (stopped before it converged, not a result), "
+                   f"its checks {'pass' if rep.passed else 'fail'}" if stopped else
+                   'PASSED' if rep.passed else 'FAILED')
         lines.append(
-            f"verification   {'PASSED' if rep.passed else 'FAILED'}: re-simulated energy "
+            f"verification   {verdict}: re-simulated energy "
             f"{rep.energy_resimulated_J:.2f} J (rel. error {rep.energy_rel_error:.1e}), end "
             f"{rep.knot_terminal_position_error_m:.1e} m from the goal, open loop "
             f"{rep.terminal_position_error_m:.2e} m "

@@ -428,7 +428,7 @@ def _why_failed(problem, result) -> str:
         why = (f"the iteration limit was reached (--max-iter): {_spent(result)} (status "
                f"{result.solver_status}); raise --max-iter or drop it")
     elif result.stopped_by_time or result.extra.get("budget_reached") == "time":
-        why = (f"stopped by time: the wall-clock budget --time-limit ended the solve before it "
+        why = (f"stopped by time: your time limit (--time-limit) ran out before the solve "
                f"converged (status {result.solver_status}); raise --time-limit or drop it")
     elif converged and checks.get("motor_voltage") is False:
         v = result.verification

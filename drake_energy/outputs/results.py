@@ -120,8 +120,9 @@ class Result:
     @property
     def stopped_by_time(self) -> bool:
         """Whether a wall-clock budget the user gave (``--time-limit``) stopped the solve:
-        then its outcome is the machine's load, not the problem's (IPOPT's
-        ``Maximum_WallTime_Exceeded``, the indirect method's "time_limit")."""
+        then the user's limit stopped it, not the problem (how far it got depends on the
+        machine's load): IPOPT's ``Maximum_WallTime_Exceeded``, the indirect method's
+        "time_limit"."""
         status = self.solver_status or ""
         return bool(self.extra.get("stopped_by_time")) or "WallTime" in status \
             or "CpuTime" in status

@@ -183,6 +183,15 @@ def test_endurance_warns_where_its_speeds_leave_the_model(name, capsys):
 
 
 @fast
+def test_a_forward_flight_vehicle_has_no_static_model_warning(capsys):
+    # the m100 flies the forward-flight rotor model (translational lift, CdA drag): the
+    # static model's validity warning, pointing at --power-model forward-flight, is not its
+    assert endurance(get_vehicle("m100")).warnings == ()
+    assert main(["endurance", "--vehicle", "m100"]) == 0
+    assert "warning:" not in capsys.readouterr().out
+
+
+@fast
 def test_endurance_json_has_the_keys(capsys):
     assert main(["endurance", "--vehicle", "phantom2", "--reserve", "20", "--json"]) == 0
     out = capsys.readouterr().out

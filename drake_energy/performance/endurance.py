@@ -364,9 +364,11 @@ def hover_induced_velocity(vehicle) -> float | None:
 
 
 def _validity_warnings(v, speeds: dict) -> tuple:
-    """One warning for the speeds (name -> m/s) beyond what the model can claim."""
+    """One warning for the speeds (name -> m/s) beyond what the static model can claim
+    (none for a forward-flight vehicle: its rotor model holds beyond the hover induced
+    velocity)."""
     v_h = hover_induced_velocity(v)
-    if v_h is None:
+    if v_h is None or aero.flies_forward(v):
         return ()
     beyond = {name: V for name, V in speeds.items() if V is not None and V > v_h}
     if not beyond:

@@ -149,6 +149,27 @@ def test_reproduce_refuses_an_unknown_benchmark_problem(capsys):
     assert "barrel_roll" in capsys.readouterr().err
 
 
+@pytest.mark.fast
+def test_tracking_a_benchmark_result_is_refused_in_one_line(tmp_path, capsys):
+    # the benchmark's result (apps.rehberg.as_result) names its own vehicle, a set of rotor
+    # forces with no motor model: nothing a user can pass with --vehicle tracks it
+    from types import SimpleNamespace
+
+    from drake_energy.apps.rehberg import as_result
+    p = PROBLEMS["loop"]
+    x = np.tile(np.asarray(p.x0, float), (p.steps, 1))
+    u = np.full((p.steps - 1, 4), CF.m * CF.g / 4)
+    s = SimpleNamespace(problem=p, t=p.times, x=x, u=u, checks={"success": True},
+                        status="Solve_Succeeded", iterations=1, solve_seconds=0.0,
+                        converged=True, cost=0.0, guess="hover", starts=1)
+    path = tmp_path / "loop.result.json"
+    as_result(s).save(path)
+    assert main(["track", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert "has no motor model to track" in err and "--vehicle" not in err, err
+    assert len([line for line in err.splitlines() if line.strip()]) == 1
+
+
 def test_the_loop_solves_below_the_casadi_reference_and_passes_the_benchmarks_test(tmp_path):
     """The package's RK4 program from its default guess: the benchmark's success test on
     the independent re-integration, a cost at or below the published CasADi solution's of

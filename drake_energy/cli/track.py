@@ -102,6 +102,11 @@ def check(args) -> None:
     from . import checks as c
     from ..outputs.results import Result
     r = Result.load(args.result)
+    from ..problems.benchmark import BenchmarkProblem
+    if isinstance(r.problem, dict) and r.problem.get("kind") == BenchmarkProblem.kind:
+        raise InputError(f"{args.result}: a {BenchmarkProblem.kind} benchmark result (vehicle "
+                         f"'{r.vehicle}', rotor forces as inputs) has no motor model to "
+                         "track; track a result of drake-energy solve")
     goal = r.problem.get("goal") if isinstance(r.problem, dict) else None
     c.disturbance(args, dim=len(goal) if isinstance(goal, list) else 3)
     c.positive("--max-rotor-speed", args.max_rotor_speed, "rad/s", hi=1e5)

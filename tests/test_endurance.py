@@ -5,6 +5,7 @@ and the max-range OCP (solve --max-range)."""
 import dataclasses
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -300,6 +301,22 @@ def test_a_guess_on_an_uneven_mesh_puts_each_knot_at_its_own_time():
     np.testing.assert_allclose(got, np.interp(times, t, x[:, 0]), atol=1e-6 * tf * 30)
     h = [tr.prog.GetInitialGuess(tr.mt.time_step(k)[0]) for k in range(10)]
     np.testing.assert_allclose(h, tf * np.asarray(mesh), rtol=1e-12)
+
+
+@fast
+def test_a_free_end_is_not_measured_from_the_goal_in_the_summary():
+    # a max-range problem's goal is its guess's end (the end is free along the heading):
+    # the summary names it so, and the verification's end is on the states imposed there
+    from drake_energy import Result
+    from drake_energy.cli.report import summary
+    r = Result.load(Path(__file__).parent / "data" / "result-before-type-keys.json")
+    fixed = summary(r).splitlines()
+    assert "goal [1.0, 0.5, 1.0] m" in fixed[0] and "end 0.0e+00 m from the goal" in fixed[4]
+    r.problem["kind"] = "max_range"  # the same flight's lines, read as a free end
+    free = summary(r).splitlines()
+    assert "guess's end [1.0, 0.5, 1.0] m (x, y free)" in free[0] and "goal" not in free[0]
+    assert "end 0.0e+00 m from the imposed end (x, y free)" in free[4]
+    assert "from the goal" not in summary(r)
 
 
 @fast

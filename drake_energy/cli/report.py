@@ -7,9 +7,11 @@ from __future__ import annotations
 def summary(result) -> str:
     """Human-readable lines for a result."""
     v = result.verification
+    free = _free_goal_states(result)
+    goal = f"{_goal(result.problem.get('goal'))} m"
     lines = [
         f"vehicle        {result.vehicle}   problem {result.problem.get('kind')}   "
-        f"goal {_goal(result.problem.get('goal'))} m",
+        + (f"guess's end {goal} ({', '.join(free)} free)" if free else f"goal {goal}"),
         f"energy         {result.energy_J:.2f} J  ({result.energy_J / 1e3:.4f} kJ)"
         + _avionics_note(result),
         f"end time       {result.tf_s:.4f} s",
@@ -37,7 +39,9 @@ def summary(result) -> str:
         lines.append(
             f"verification   {'PASSED' if rep.passed else 'FAILED'}: re-simulated energy "
             f"{rep.energy_resimulated_J:.2f} J (rel. error {rep.energy_rel_error:.1e}), end "
-            f"{rep.knot_terminal_position_error_m:.1e} m from the goal, open loop "
+            f"{rep.knot_terminal_position_error_m:.1e} m "
+            + (f"from the imposed end ({', '.join(free)} free)" if free else "from the goal")
+            + ", open loop "
             f"{rep.terminal_position_error_m:.2e} m "
             f"({'checked' if rep.open_loop_check == 'applied' else 'reported'}), rotor "
             f"speed {round(rep.min_rotor_speed_rad_s, 1) + 0.0:.1f}.."  # no "-0.0"
@@ -73,6 +77,16 @@ def summary(result) -> str:
         lines += _battery_lines(result.battery)
     lines.append(f"success        {result.success}")
     return "\n".join(lines)
+
+
+def _free_goal_states(result) -> tuple:
+    """The end states a result's time mode leaves free (a max-range flight: x, y along its
+    heading), () for a fixed end: its goal is then the guess's end, not a target."""
+    from ..problems.modes import mode_class, mode_kinds
+    kind = result.problem.get("kind") if isinstance(result.problem, dict) else None
+    if kind not in mode_kinds():
+        return ()
+    return tuple(getattr(mode_class(kind), "free_goal_states", ()))
 
 
 def _goal(goal):

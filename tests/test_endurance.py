@@ -326,6 +326,7 @@ def test_a_free_end_is_not_measured_from_the_goal_in_the_summary():
     (["--max-range", "--vehicle", "q1"], "vehicle 'q1' has no battery"),
     (["--max-range", "--reserve", "100"], "(--reserve) must be in [0, 100)"),
     (["--max-range", "--vehicle", "planar-morbidi2021"], "--max-range does not apply"),
+    (["--max-range", "--vehicle", "m100"], "'m100' has drag (its [forward_flight] CdA"),
 ])
 def test_max_range_refusals_are_one_line(args, message, capsys):
     assert main(["solve", *args]) == 2

@@ -409,11 +409,18 @@ def max_range_problem(vehicle, *, heading_rad: float = 0.0, reserve_pct: float =
     finite range:
     a vehicle whose plan has none flies with its ``reference_drag`` (``describe()`` says so
     under ``drag``); ``kwargs`` go to the Problem (world, max_rotor_accel, name, ...)."""
+    from ..models.aero import flies_forward
     from ..performance.endurance import drag_of, endurance
     from .modes import MaxRange
     if getattr(vehicle, "battery", None) is None:  # (endurance says it too, after the drag)
         raise InputError(f"vehicle '{vehicle.name}' has no battery: the farthest flight needs "
                          "its pack ([battery] capacity_As, voltage in its file)")
+    if flies_forward(vehicle):  # drag (its CdA), but the quadratic-drag OCP does not converge
+        raise InputError(
+            f"--max-range does not plan a forward-flight vehicle yet: '{vehicle.name}' has "
+            f"drag (its [forward_flight] CdA {vehicle.forward_flight.CdA:g} m^2, quadratic), "
+            "but the farthest-flight problem is not solved on it; drake-energy endurance "
+            f"--vehicle {vehicle.name} gives its steady best range")
     drag, _ = drag_of(vehicle)
     vehicle = vehicle.in_air(drag=drag)
     steady = endurance(vehicle, reserve_pct=reserve_pct)

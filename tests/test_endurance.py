@@ -5,6 +5,7 @@ and the max-range OCP (solve --max-range)."""
 import dataclasses
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -183,6 +184,15 @@ def test_endurance_warns_where_its_speeds_leave_the_model(name, capsys):
 
 
 @fast
+def test_a_forward_flight_vehicle_has_no_static_model_warning(capsys):
+    # the m100 flies the forward-flight rotor model (translational lift, CdA drag): the
+    # static model's validity warning, pointing at --power-model forward-flight, is not its
+    assert endurance(get_vehicle("m100")).warnings == ()
+    assert main(["endurance", "--vehicle", "m100"]) == 0
+    assert "warning:" not in capsys.readouterr().out
+
+
+@fast
 def test_endurance_json_has_the_keys(capsys):
     assert main(["endurance", "--vehicle", "phantom2", "--reserve", "20", "--json"]) == 0
     out = capsys.readouterr().out
@@ -294,12 +304,29 @@ def test_a_guess_on_an_uneven_mesh_puts_each_knot_at_its_own_time():
 
 
 @fast
+def test_a_free_end_is_not_measured_from_the_goal_in_the_summary():
+    # a max-range problem's goal is its guess's end (the end is free along the heading):
+    # the summary names it so, and the verification's end is on the states imposed there
+    from drake_energy import Result
+    from drake_energy.cli.report import summary
+    r = Result.load(Path(__file__).parent / "data" / "result-before-type-keys.json")
+    fixed = summary(r).splitlines()
+    assert "goal [1.0, 0.5, 1.0] m" in fixed[0] and "end 0.0e+00 m from the goal" in fixed[4]
+    r.problem["kind"] = "max_range"  # the same flight's lines, read as a free end
+    free = summary(r).splitlines()
+    assert "guess's end [1.0, 0.5, 1.0] m (x, y free)" in free[0] and "goal" not in free[0]
+    assert "end 0.0e+00 m from the imposed end (x, y free)" in free[4]
+    assert "from the goal" not in summary(r)
+
+
+@fast
 @pytest.mark.parametrize("args, message", [
     (["--max-range", "--goal", "1", "2", "3"], "--goal does not apply to --max-range"),
     (["--heading", "30"], "--heading is for --max-range"),
     (["--max-range", "--vehicle", "q1"], "vehicle 'q1' has no battery"),
     (["--max-range", "--reserve", "100"], "(--reserve) must be in [0, 100)"),
     (["--max-range", "--vehicle", "planar-morbidi2021"], "--max-range does not apply"),
+    (["--max-range", "--vehicle", "m100"], "'m100' has drag (its [forward_flight] CdA"),
 ])
 def test_max_range_refusals_are_one_line(args, message, capsys):
     assert main(["solve", *args]) == 2

@@ -134,6 +134,15 @@ def test_a_replay_that_uses_up_its_steps_is_a_failed_check(monkeypatch):
     assert not report["passed"] and not r.success and report["checks"] == {"replay": False}
     assert "the open-loop replay diverged" in report["reason"]
     assert "\n" not in report["reason"] and "of 20 s" in report["reason"]
+    monkeypatch.undo()
+
+    def fails(*args, **kwargs):  # as Drake's integrator says it of a path thrown far off
+        raise RuntimeError("Error control wants to select step smaller than minimum allowed "
+                           "(1.9e-14). This is typically an indication that ...")
+    monkeypatch.setattr(verify, "interval_defect_vectors", fails)
+    report = verify.verify_result(r, p)
+    assert not report["passed"] and report["checks"] == {"replay": False}
+    assert "could not be integrated" in report["reason"] and "\n" not in report["reason"]
 
 
 @pytest.mark.parametrize("vehicle_name, drawn", [("phantom2", False), ("phantom2", True),

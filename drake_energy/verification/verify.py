@@ -81,6 +81,16 @@ def _integrator(simulator, result: Result, accuracy: float, samples: int = 0) ->
         simulator.set_monitor(monitor)
 
 
+def _replay_failure(e: RuntimeError) -> str:
+    """Why a replay failed, in one line: the step budget's words, or the integrator's."""
+    if isinstance(e, ReplayDiverged):
+        return str(e)
+    if "step" not in str(e):
+        raise e
+    return ("the replay could not be integrated (the integrator's error control wanted a "
+            "step below its minimum): the path is not flyable as planned")
+
+
 def _advance(simulator, t: float, tf: float) -> None:
     """``simulator.AdvanceTo(t)``; ReplayDiverged when its step budget ended it first."""
     status = simulator.AdvanceTo(t)
@@ -334,15 +344,15 @@ def verify_result(result: Result, problem: Problem, tol: Tolerances = Tolerances
         sim = simulate(result, problem.vehicle, accuracy=tol.integrator_accuracy,
                        drawn=not problem.regeneration,
                        samples=max(2001, DENSE_PER_INTERVAL * (len(result.t) - 1) + 1))
-    except ReplayDiverged as e:
-        report = Report(reason=str(e), checks=dict(replay=False)).to_dict()
+        imposed = np.isin(np.arange(m.n_x), problem.terminal_indices)
+        defects = interval_defect_vectors(result, problem.vehicle, tol.integrator_accuracy)
+    except RuntimeError as e:  # ReplayDiverged, or the integrator's error control gave up
+        report = Report(reason=_replay_failure(e), checks=dict(replay=False)).to_dict()
         result.verification = report
         result.success = False
         return report
-    imposed = np.isin(np.arange(m.n_x), problem.terminal_indices)
     # Only the states imposed at tf are compared (the planar problem leaves theta, w free).
     err = np.where(imposed, sim["x"][-1] - problem.x_goal, 0.0)  # the open-loop replay's end
-    defects = interval_defect_vectors(result, problem.vehicle, tol.integrator_accuracy)
     drift = sim["x"][-1] - result.x[-1, :m.n_x]
     predicted = predicted_drift(result, problem.vehicle, defects)
     pos, vel, att = list(m.position), list(m.velocity), list(m.attitude)

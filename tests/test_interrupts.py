@@ -81,8 +81,12 @@ def test_ctrl_c_during_the_imports_is_an_interrupt(library):
 
 
 def test_ctrl_c_during_a_solve_is_an_interrupt(tmp_path):
+    # the README's poles flight: route screens, then the chosen route's solve and its mesh
+    # (~10 s on a quiet machine); a 241-knot hop became a 2.5 s solve that ended before its
+    # first heartbeat line ("ended before the press")
     out = tmp_path / "r.json"
-    code, err = press([*SOLVE, "--knots", "241", "--out", str(out)],
+    code, err = press(["solve", "--scene", "poles", "--goal", "10", "0", "2", "--free-time",
+                       "--max-rotor-accel", "1000", "--out", str(out)],
                       said("drake-energy solve >"))
     assert_interrupted(code, err)
 

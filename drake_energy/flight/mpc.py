@@ -50,12 +50,13 @@ from .replan import Replan, Replanner, ReplanSettings, in_wind
 from .lqr import Tvlqr
 
 
-def cuts_world(plan: Result, problem: dict, vehicle, model, per_interval: int = 20) -> str:
+def cuts_world(plan: Result, problem, vehicle, model, per_interval: int = 20) -> str:
     """Why the path of ``plan`` (a re-plan) breaks the world of ``problem`` (the original
-    plan's problem dict) on its interpolant, sampled ``per_interval`` points per interval,
-    or "" where it keeps it (:func:`~.clearance.flown_clearance`, its 1 mm tolerance)."""
+    plan's problem dict, or that problem read back) on its interpolant, sampled
+    ``per_interval`` points per interval, or "" where it keeps it
+    (:func:`~.clearance.flown_clearance`, its 1 mm tolerance)."""
     from .clearance import flown_clearance
-    if not problem.get("world"):
+    if isinstance(problem, dict) and not problem.get("world"):
         return ""
     t = np.asarray(plan.t, float)
     ts = np.unique(np.concatenate([np.linspace(a, b, per_interval + 1)
@@ -158,7 +159,8 @@ class Mpc(Tvlqr):
         why = ""
         if out.ok:  # the adoption's checks are part of the re-plan (and of its time)
             start, cpu = time.perf_counter(), time.process_time()
-            why = cuts_world(out.plan, self.result.problem, self.vehicle, self.model)
+            # the plan's problem as the re-planner read it back once, not read again
+            why = cuts_world(out.plan, self.replanner.planned, self.vehicle, self.model)
             if not why and self.replanner.planned.time.replans_in_tube:
                 why = leaves_tube(out.plan, self.path, self.tube, self.model)
             out.seconds += time.perf_counter() - start

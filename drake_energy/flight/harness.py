@@ -28,6 +28,7 @@ from pydrake.systems.primitives import LogVectorOutput
 
 from ..models import aero, model_of
 from ..vehicles.params import Disturbance
+from ..verification.verify import integrator_gave_up
 from ..models.systems import (build_disturbed_flight_diagram, build_flight_diagram,
                               disturbance_wind,
                        limit_rotor_accel, symbolic_disturbed_flight)
@@ -122,7 +123,7 @@ def fly(controller: LeafSystem, vehicle, x0, tf: float, samples: int, *,
     try:
         simulator.AdvanceTo(tf)
     except RuntimeError as e:  # the integrator's error control gave up: the flight so far
-        if "step" not in str(e):
+        if not integrator_gave_up(e):
             raise
         stopped = (f"the closed-loop flight could not be integrated past t = "
                    f"{context.get_time():.3g} s (the integrator's error control failed: "

@@ -81,11 +81,17 @@ def _integrator(simulator, result: Result, accuracy: float, samples: int = 0) ->
         simulator.set_monitor(monitor)
 
 
+def integrator_gave_up(e: RuntimeError) -> bool:
+    """Whether Drake's integrator raised ``e`` because its error control wanted a step below
+    its minimum (a flight thrown far from any flyable state), not for a bug."""
+    return "step" in str(e)
+
+
 def _replay_failure(e: RuntimeError) -> str:
     """Why a replay failed, in one line: the step budget's words, or the integrator's."""
     if isinstance(e, ReplayDiverged):
         return str(e)
-    if "step" not in str(e):
+    if not integrator_gave_up(e):
         raise e
     return ("the replay could not be integrated (the integrator's error control wanted a "
             "step below its minimum): the path is not flyable as planned")

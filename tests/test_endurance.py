@@ -20,6 +20,8 @@ from drake_energy.vehicles.params import Battery
 from drake_energy.vehicles.files import get_vehicle, hover_power
 from conftest import message_lines
 
+PRESETS = Path(__file__).parents[1] / "drake_energy" / "vehicles"
+
 fast = pytest.mark.fast
 
 # Förster 2015 (Crazyflie 2.0 system identification, ETH BSc thesis): rotor drag
@@ -35,6 +37,23 @@ def _flat_pack(vehicle, R=0.0):
     flat = Battery(C=b.C, voltage=b.voltage, cells=b.cells, R_internal=R,
                    ocv_cell_V=(b.voltage / b.cells,) * len(b.ocv_soc))
     return dataclasses.replace(vehicle, battery=flat)
+
+
+def _on_4s(vehicle):
+    """The Phantom 2 on a 4-cell pack: its morbidi2016 motors need 14.11 V in hover, above
+    the 12.59 V of its own full 3S pack, which every use of the pack refuses
+    (``check_pack_hovers``); 4 cells give 16.8 V full."""
+    return dataclasses.replace(vehicle, battery=dataclasses.replace(vehicle.battery,
+                                                                    voltage=14.8, cells=4))
+
+
+def _phantom2_4s_file(tmp_path) -> str:
+    """The preset's file with a 4S pack (14.8 V nominal), for the commands."""
+    text = (PRESETS / "phantom2.toml").read_text()
+    assert "voltage = 11.1 " in text
+    out = tmp_path / "phantom2-4s.toml"
+    out.write_text(text.replace("voltage = 11.1 ", "voltage = 14.8 "))
+    return str(out)
 
 
 @fast
@@ -53,7 +72,7 @@ def test_trim_is_an_equilibrium_of_the_model():
 
 @fast
 def test_hover_time_is_pack_energy_over_hover_power_for_an_ideal_pack():
-    v = _flat_pack(get_vehicle("phantom2"))
+    v = _flat_pack(_on_4s(get_vehicle("phantom2")))
     for reserve in (0.0, 25.0):
         e = endurance(v, reserve_pct=reserve)
         expected = (1 - reserve / 100) * v.battery.energy_J / hover_power(v)
@@ -94,7 +113,7 @@ def test_best_speeds_are_the_optima_of_the_power_curve():
     """Best endurance: the least power over speeds (the model has no translational lift, so
     it is hover); best range: the most distance over speeds."""
     for name, drag in (("phantom2", None), ("crazyflie21", CF_DRAG)):
-        v = get_vehicle(name)
+        v = _on_4s(get_vehicle(name)) if name == "phantom2" else get_vehicle(name)
         e = endurance(v, drag=drag)
         speeds = np.linspace(0.0, e.max_speed_m_s, 200)
         P = power_curve(v, speeds, e.drag_1_s)
@@ -112,7 +131,7 @@ def test_best_speeds_are_the_optima_of_the_power_curve():
 def test_with_a_speed_bound_the_range_optimum_is_interior():
     """A bound below the fastest level flight caps the cruise: the range's optimum is then
     at the bound; without one it is where P/V is least (here the fastest flight)."""
-    v = get_vehicle("phantom2")
+    v = _on_4s(get_vehicle("phantom2"))
     capped = dataclasses.replace(v, state_bounds=(("vx", -10.0, 10.0),))
     e = endurance(capped)
     assert e.max_speed_m_s == pytest.approx(10.0)
@@ -122,7 +141,7 @@ def test_with_a_speed_bound_the_range_optimum_is_interior():
 
 @fast
 def test_range_and_hover_time_fall_with_the_reserve_and_the_payload():
-    v = get_vehicle("phantom2")
+    v = _on_4s(get_vehicle("phantom2"))
     runs = [endurance(v, reserve_pct=r) for r in (0.0, 10.0, 30.0, 60.0, 90.0)]
     assert all(b.best_range_m < a.best_range_m for a, b in zip(runs, runs[1:]))
     assert all(b.hover_time_s < a.hover_time_s for a, b in zip(runs, runs[1:]))
@@ -160,11 +179,12 @@ def test_the_crazyflie_preset_has_foersters_drag_and_a_range(capsys):
 
 @fast
 @pytest.mark.parametrize("name", ["crazyflie21", "phantom2"])
-def test_endurance_warns_where_its_speeds_leave_the_model(name, capsys):
+def test_endurance_warns_where_its_speeds_leave_the_model(name, capsys, tmp_path):
     # Beyond the rotors' hover induced velocity the static thrust-stand power (no
     # translational lift) plus linear drag is no longer what the rotors draw: the
     # best-range speeds (49 and 28 m/s) are far beyond it (3.9 and 5.4 m/s), said so.
-    v = get_vehicle(name)
+    v = _on_4s(get_vehicle(name)) if name == "phantom2" else get_vehicle(name)
+    cli_name = _phantom2_4s_file(tmp_path) if name == "phantom2" else name
     from drake_energy.performance.endurance import hover_induced_velocity, rotor_radius
     r = rotor_radius(v)
     thrust = v.m * v.g / 4
@@ -175,10 +195,10 @@ def test_endurance_warns_where_its_speeds_leave_the_model(name, capsys):
     assert e.model_valid_speed_m_s == v_h and e.best_range_speed_m_s > v_h
     assert len(e.warnings) == 1 and "hover induced velocity" in e.warnings[0]
     assert "--power-model forward-flight" in e.warnings[0]
-    assert main(["endurance", "--vehicle", name]) == 0
+    assert main(["endurance", "--vehicle", cli_name]) == 0
     out = capsys.readouterr().out
     assert out.count("warning: best range") == 1
-    assert main(["endurance", "--vehicle", name, "--json"]) == 0
+    assert main(["endurance", "--vehicle", cli_name, "--json"]) == 0
     d = json.loads(capsys.readouterr().out)
     assert d["warnings"] == list(e.warnings) and d["model_valid_speed_m_s"] == v_h
 
@@ -193,8 +213,9 @@ def test_a_forward_flight_vehicle_has_no_static_model_warning(capsys):
 
 
 @fast
-def test_endurance_json_has_the_keys(capsys):
-    assert main(["endurance", "--vehicle", "phantom2", "--reserve", "20", "--json"]) == 0
+def test_endurance_json_has_the_keys(capsys, tmp_path):
+    assert main(["endurance", "--vehicle", _phantom2_4s_file(tmp_path), "--reserve", "20",
+                 "--json"]) == 0
     out = capsys.readouterr().out
     assert len(out.strip().splitlines()) == 1
     d = json.loads(out)
@@ -242,13 +263,13 @@ def test_max_payload_is_where_full_thrust_meets_the_weight():
 
 
 def test_max_range_flies_farther_than_nothing_and_no_farther_than_steady_flight():
-    """A real max-range solve on a tenth of the Phantom 2's pack (reserve 90 %), along 30
+    """A real max-range solve on a tenth of a 4S Phantom 2 pack (reserve 90 %), along 30
     degrees: verified (the replay's energy within the budget, the end on the heading's
     line, hover at both ends); its range below the steady best-range flight on the same
     energy (it must speed up and stop) but not far below it."""
     from drake_energy import SolveOptions, solve
     from drake_energy.problems import max_range_problem
-    v = get_vehicle("phantom2")
+    v = _on_4s(get_vehicle("phantom2"))
     p = max_range_problem(v, heading_rad=math.radians(30.0), reserve_pct=90.0)
     assert p.vehicle.drag == (0.3, 0.3, 0.3)  # its reference drag: the plan has none
     r = solve(p, SolveOptions(knots=41))
@@ -262,17 +283,20 @@ def test_max_range_flies_farther_than_nothing_and_no_farther_than_steady_flight(
     steady = endurance(p.vehicle, reserve_pct=90.0)
     cruise = p.time.energy_J * steady.best_range_speed_m_s / steady.best_range_power_W
     assert 0.5 * cruise < rep["range_m"] < cruise
-    assert rep["range_replay_m"] == pytest.approx(rep["range_m"], abs=5.0)
+    # the open-loop replay drifts with the flight's length (reported, not checked): 250.2
+    # against 248.0 m on the 3S pack's 23.3 kJ, 376.7 against 370.0 m (1.8 %) on 4S's 31 kJ
+    assert rep["range_replay_m"] == pytest.approx(rep["range_m"], rel=0.025)
 
 
 def test_the_full_pack_farthest_flight_converges_within_an_iteration_budget():
-    """The Phantom 2's farthest flight on its whole pack (a 128 s cruise at its top speed)
-    on 31 knots converges within 300 IPOPT iterations (34 measured).  Its cruise guess is
-    on a mesh dense on the ramps; when the guess's knots were sampled at even times on that
-    mesh (90 m of position defects at the start) it ran to the 3000-iteration limit."""
+    """The farthest flight of a Phantom 2 on a whole 4S pack (289 kJ, a 170 s cruise at its
+    top speed) on 31 knots converges within 300 IPOPT iterations (43 measured; 34 on the
+    3S pack its motors cannot hover on).  Its cruise guess is on a mesh dense on the ramps;
+    when the guess's knots were sampled at even times on that mesh (90 m of position defects
+    at the start) it ran to the 3000-iteration limit."""
     from drake_energy import SolveOptions, solve
     from drake_energy.problems import max_range_problem
-    p = max_range_problem(get_vehicle("phantom2"))
+    p = max_range_problem(_on_4s(get_vehicle("phantom2")))
     r = solve(p, SolveOptions(knots=31, max_knots=31, max_iterations=300), verify=False)
     assert r.solver_converged, (r.solver_status, r.iterations)
     assert r.energy_J == pytest.approx(p.time.energy_J, rel=1e-6)  # the whole budget
@@ -289,7 +313,7 @@ def test_a_guess_on_an_uneven_mesh_puts_each_knot_at_its_own_time():
     from drake_energy.problems import max_range_problem
     from drake_energy.transcription import (SolveOptions, Transcription, cruise_guess,
                                             cruise_mesh)
-    p = max_range_problem(get_vehicle("phantom2"))
+    p = max_range_problem(_on_4s(get_vehicle("phantom2")))
     mesh = cruise_mesh(p, 11)
     assert np.ptp(mesh) > 0.01  # uneven
     tr = Transcription(p, replace(SolveOptions(knots=11), mesh=mesh))
@@ -333,3 +357,33 @@ def test_max_range_refusals_are_one_line(args, message, capsys):
     err = capsys.readouterr().err
     assert message in err and "Traceback" not in err, err
     assert len(message_lines(err)) == 1
+
+
+@fast
+@pytest.mark.parametrize("args", [["solve", "--reserve", "20"],
+                                  ["solve", "--max-range", "--reserve", "20"],
+                                  ["endurance", "--reserve", "20"],
+                                  ["endurance", "--vehicle", "phantom2", "--json"]])
+def test_a_pack_the_motors_cannot_hover_on_is_refused_by_every_command(args, capsys):
+    # The Phantom 2's morbidi2016 motors need 14.11 V in hover (e = R i + K_E w), its full
+    # 3S pack gives 12.59 V under that load: solve --reserve refused it, while --max-range
+    # planned (success True) and endurance reported flights on the same pack.  One rule now.
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert len(message_lines(err)) == 1 and "Traceback" not in err, err
+    assert "cannot hover on its pack: its motors need 14.11 V in hover" in err
+    assert "1.53 V more than the pack's 12.59 V" in err and "at least 4 cells" in err
+
+
+@fast
+def test_the_pack_check_reads_the_payload_and_passes_a_pack_that_hovers():
+    from drake_energy.performance.endurance import check_pack_hovers, hover_motor_voltage
+    v = get_vehicle("phantom2")
+    e0 = hover_motor_voltage(v)
+    assert e0 == pytest.approx(14.11, abs=0.005)
+    heavy = _on_4s(v).with_mass(v.m + 0.3)
+    assert hover_motor_voltage(heavy) > e0  # a faster hover needs more voltage
+    check_pack_hovers(_on_4s(v))  # 16.8 V full: passes
+    with pytest.raises(InputError, match="cannot hover on its pack"):
+        check_pack_hovers(v)
+    assert hover_motor_voltage(get_vehicle("crazyflie21")) is None  # no motor constants

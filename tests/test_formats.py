@@ -58,7 +58,9 @@ def _problems(term_class):
         "free time": (Problem(v, near, FreeTime(1.0, 10.0)), None),
         "fixed energy": (scenarios.scenario3(), None),
         "minimum time": (Problem(v, near, MinimumTime()), None),
-        "max range": (max_range_problem(v, world=World.empty()), None),  # the whole pack
+        # the whole pack, of 4 cells: the preset's 3S cannot give its motors' hover 14.11 V
+        "max range": (max_range_problem(dataclasses.replace(v, battery=dataclasses.replace(
+            v.battery, voltage=14.8, cells=4)), world=World.empty()), None),
         "planar": (scenarios.planar_case(1), None),
         "thrust-torque": (scenarios.mission("M1"), "thrust-torque"),
         "world": (Problem(v, (4.0, 5.0, 6.0), FixedTime(8.0),

@@ -87,6 +87,38 @@ def avionics_power(vehicle) -> float:
     return float(getattr(vehicle.energy, "avionics_power", 0.0) or 0.0)
 
 
+def hover_motor_voltage(vehicle) -> float | None:
+    """The motor voltage e = R i + K_E w (morbidi2016 eq. 3) in hover [V]; None without
+    motor constants (a coefficient-form vehicle's motors are not modelled)."""
+    if getattr(vehicle, "motor", None) is None:
+        return None
+    w = vehicle.hover_speed_exact
+    return float(dyn.motor_voltage(w, dyn.motor_current(w, 0.0, vehicle), vehicle.motor))
+
+
+def check_pack_hovers(vehicle, battery=None) -> None:
+    """Refuse a pack (``battery``, default the vehicle's, at its ``soc0``) whose terminal
+    voltage under the hover load is below what the motors need to hover: every flight on it
+    starts in hover and an ESC cannot give a motor more than the pack's voltage.  The one
+    rule for every use of the pack: ``solve --reserve`` (problems.battery), the farthest
+    flight and ``endurance`` (:func:`endurance`)."""
+    from dataclasses import replace
+    b = vehicle.battery if battery is None else battery
+    e = hover_motor_voltage(vehicle)
+    if e is None or b is None:
+        return
+    p = aero.hover_power(vehicle)
+    v = float(dyn.terminal_voltage(b, b.soc0, dyn.pack_current(b, b.soc0, p)))
+    if not v >= e:
+        cell = float(dyn.battery_ocv(replace(b, cells=1), b.soc0))
+        raise InputError(
+            f"vehicle '{vehicle.name}' cannot hover on its pack: its motors need "
+            f"{e:.2f} V in hover (e = R i + K_E w), {e - v:.2f} V more than the pack's "
+            f"{v:.2f} V under the hover load at {100 * b.soc0:g} % charge ({b.cells} cells, "
+            f"{b.R_internal:g} Ohm); a pack of at least {math.ceil(e / cell)} cells, or a "
+            "motor of higher K_V, is needed")
+
+
 def max_thrust(vehicle) -> float:
     """All rotors at w_max [N]."""
     return vehicle.n_rotors * vehicle.kappa_b * vehicle.w_max**2
@@ -447,6 +479,7 @@ def endurance(vehicle, *, reserve_pct: float = 0.0, payload_kg: float = 0.0,
     if any(vehicle.wind):
         notes.append("still air: the vehicle's [air] wind is not used")
     v = vehicle.with_mass(vehicle.m + payload_kg) if payload_kg else vehicle
+    check_pack_hovers(v)  # the same rule as solve --reserve: the motors within the pack
     reserve = reserve_pct / 100.0
     hover = trim(v, 0.0, drag)
     hover_dis = discharge(v, hover.power_W, reserve)

@@ -33,6 +33,7 @@ import numpy as np
 from ..models import dynamics as dyn
 from ..core.errors import InputError
 from ..core.lru import LRU
+from ..performance.endurance import check_pack_hovers, hover_motor_voltage  # noqa: F401
 from ..core.registry import register
 from ..vehicles.params import Battery
 from .terms import Term
@@ -112,32 +113,11 @@ def validate(problem) -> None:
     _check_hover_motor_voltage(problem, b)
 
 
-def hover_motor_voltage(vehicle) -> float | None:
-    """The motor voltage e = R i + K_E w (morbidi2016 eq. 3) in hover [V]; None without
-    motor constants."""
-    if getattr(vehicle, "motor", None) is None:
-        return None
-    w = vehicle.hover_speed_exact
-    return float(dyn.motor_voltage(w, dyn.motor_current(w, 0.0, vehicle), vehicle.motor))
-
-
 def _check_hover_motor_voltage(problem, b: Battery) -> None:
     """Refuse a pack whose terminal voltage under the hover load at the start is below
-    what the motors need to hover: the flight starts in hover, so no plan flies on it (an
-    ESC cannot give a motor more than the pack's voltage)."""
-    e = hover_motor_voltage(problem.vehicle)
-    if e is None:
-        return
-    p = electrical_power_hover(problem)
-    v = float(dyn.terminal_voltage(b, b.soc0, dyn.pack_current(b, b.soc0, p)))
-    if not v >= e:
-        cell = float(dyn.battery_ocv(replace(b, cells=1), b.soc0))
-        raise InputError(
-            f"vehicle '{problem.vehicle.name}' cannot hover on its pack: its motors need "
-            f"{e:.2f} V in hover (e = R i + K_E w), {e - v:.2f} V more than the pack's "
-            f"{v:.2f} V under the hover load at {100 * b.soc0:g} % charge ({b.cells} cells, "
-            f"{b.R_internal:g} Ohm); a pack of at least {math.ceil(e / cell)} cells, or a "
-            "motor of higher K_V, is needed")
+    what the motors need to hover (``endurance.check_pack_hovers``: the same rule as the
+    farthest flight's and ``endurance``'s)."""
+    check_pack_hovers(problem.vehicle, b)
 
 
 def _check_hover_voltage(problem, soc: float, when: str) -> None:

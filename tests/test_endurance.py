@@ -387,3 +387,24 @@ def test_the_pack_check_reads_the_payload_and_passes_a_pack_that_hovers():
     with pytest.raises(InputError, match="cannot hover on its pack"):
         check_pack_hovers(v)
     assert hover_motor_voltage(get_vehicle("crazyflie21")) is None  # no motor constants
+
+
+@fast
+def test_track_says_before_flying_that_a_farthest_flight_needs_headroom():
+    # The farthest flight cruises with every rotor at w_max: tracked as planned it left the
+    # 1 m tube by 252 m (the 41-knot reserve-90 plan, 80 % of it riding the limit); with
+    # --headroom 10 it was flown to 0.2 cm.  track's line before the flight names the flag.
+    from drake_energy import SolveOptions, solve
+    from drake_energy.flight.tracking import RIDES_SHARE, limit_share, limit_warning
+    from drake_energy.problems import max_range_problem
+    v = _on_4s(get_vehicle("phantom2"))
+    runs = {}
+    for headroom in (0.0, 0.1):
+        p = max_range_problem(v, reserve_pct=95.0, headroom=headroom)
+        r = solve(p, SolveOptions(knots=21, max_knots=21), verify=False)
+        assert r.solver_converged, (headroom, r.solver_status)
+        runs[headroom] = r
+    assert limit_share(runs[0.0], v.w_max) > 2 * RIDES_SHARE  # 46 % measured
+    line = limit_warning(runs[0.0])
+    assert line is not None and line.endswith("re-plan with --headroom 10"), line
+    assert limit_share(runs[0.1], v.w_max) == 0.0 and limit_warning(runs[0.1]) is None

@@ -213,6 +213,17 @@ def test_the_loop_solves_below_the_casadi_reference_and_passes_the_benchmarks_te
     assert units(r)["f1"] == "N"
     pose = pose_trajectory(r)
     assert np.allclose(pose.value(r.t[20]).ravel()[:3], [1.0, 1.0, 1.5], atol=1e-3)  # sampled
+    # its figures are titled with its cost, not an "energy 0.0 J" it does not have, and
+    # draw no power or energy panel (the zero column is not a measured energy)
+    import matplotlib
+    matplotlib.use("Agg")
+    from drake_energy.outputs.plots import plot_histories, plot_path
+    states, path = plot_histories(r), plot_path([r])
+    for title in (states.get_suptitle(), path.axes[0].get_title()):
+        assert f"cost {cost:.6g} N^2 (sum of squared rotor forces" in title, title
+        assert "energy 0.0 J" not in title
+    labels = [ax.get_ylabel() for ax in states.axes]
+    assert "power [W]" not in labels and "energy [kJ]" not in labels and "inputs" in labels
 
 
 @pytest.mark.fast

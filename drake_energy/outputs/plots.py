@@ -56,10 +56,20 @@ def _dense(result, samples: int = 600):
     return t, x, u
 
 
+def _objective(result, digits: int = 1) -> str:
+    """What the result minimised, for a title: its energy [J], or a benchmark result's
+    cost (``cost_N2``, the sum of the squared rotor forces [N^2]: its vehicle has no motor
+    model, so no energy; ``apps.rehberg``)."""
+    cost = (result.extra or {}).get("cost_N2")
+    if cost is not None:
+        return f"cost {float(cost):.6g} N^2 (sum of squared rotor forces; no energy model)"
+    return f"energy {result.energy_J:.{digits}f} J"
+
+
 def _title(result) -> str:
     p = result.problem
     what = p.get("name") or (f"{p.get('start')} -> {p.get('goal')} m" if "goal" in p else "")
-    return (f"{result.vehicle}: {what}\nenergy {result.energy_J:.1f} J, end time "
+    return (f"{result.vehicle}: {what}\n{_objective(result)}, end time "
             f"{result.tf_s:.2f} s ({result.method or 'result'})")
 
 
@@ -72,7 +82,8 @@ def plot_histories(result, axes=None):
               else "inputs [N, N m]" if result.input_names[0] == "T" else "inputs")
     panels = list(model.histories) + [(inputs, tuple(result.input_names))]
     t, x, u = _dense(result)
-    power = result.power(t)
+    # a benchmark result (cost_N2) has no motor model: its zero energy column is no power
+    power = None if (result.extra or {}).get("cost_N2") is not None else result.power(t)
     extra = [("power [W]", None), ("energy [kJ]", None)] if power is not None else []
     if axes is None:
         n = len(panels) + len(extra)
@@ -149,7 +160,9 @@ def plot_path(results, ax=None, *, labels=None):
         t, x, _ = _dense(r)
         p = np.vstack([x[:, r.state_names.index(n)] for n in names])
         points.append(p)
-        lab = labels[i] if labels else f"{r.vehicle}: {r.energy_J:.0f} J, {r.tf_s:.2f} s"
+        cost = (r.extra or {}).get("cost_N2")
+        what = f"{r.energy_J:.0f} J" if cost is None else f"cost {float(cost):.4g} N^2"
+        lab = labels[i] if labels else f"{r.vehicle}: {what}, {r.tf_s:.2f} s"
         line, = ax.plot(*p, label=lab)
         for w in r.extra.get("waypoints", []):  # the waypoints and their passing times
             ax.scatter(*[[c] for c in w["position"]], marker="D", color=line.get_color())
@@ -181,7 +194,9 @@ def plot_top_view(results, ax=None, *, labels=None):
         fig = ax.figure
     for i, r in enumerate(results):
         _, x, _ = _dense(r)
-        lab = labels[i] if labels else f"{r.vehicle}: {r.energy_J:.0f} J, {r.tf_s:.2f} s"
+        cost = (r.extra or {}).get("cost_N2")
+        what = f"{r.energy_J:.0f} J" if cost is None else f"cost {float(cost):.4g} N^2"
+        lab = labels[i] if labels else f"{r.vehicle}: {what}, {r.tf_s:.2f} s"
         ax.plot(x[:, r.state_names.index("x")], x[:, r.state_names.index("y")], label=lab)
     r = results[0]
     ax.plot(r.state("x")[0], r.state("y")[0], "o", color="tab:green", label="start")

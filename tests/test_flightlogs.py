@@ -181,6 +181,30 @@ def test_predict_gets_the_flights_energy_from_the_motion(flight, capsys):
                                                                              rel=1e-9)
 
 
+@pytest.mark.fast
+@pytest.mark.parametrize("vehicle, mismatched", [("crazyflie21", True), ("phantom2", True),
+                                                 ("m100", False)])
+def test_predict_warns_when_the_log_cannot_be_of_the_vehicle(vehicle, mismatched, capsys):
+    # an M100 flight predicted as another vehicle: +173 % (phantom2) or -98.5 % (crazyflie21)
+    # was printed without a word; the right vehicle's model is within tens of % of the log
+    assert main(["predict", str(M100 / "114.csv"), "--vehicle", vehicle]) == 0
+    out = capsys.readouterr().out
+    warned = [line for line in out.splitlines() if line.startswith("warning")]
+    assert main(["predict", str(M100 / "114.csv"), "--vehicle", vehicle, "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    model, measured = d["energy_J"] / d["duration_s"], d["measured_energy_J"] / d["duration_s"]
+    if not mismatched:
+        assert warned == [] and d["warnings"] == []
+        assert 0.8 < model / measured < 1.25
+        return
+    assert len(warned) == 1 and warned[0][len("warning   "):] == d["warnings"][0]
+    ratio = max(model, measured) / min(model, measured)
+    assert ratio > fl.MISMATCH_FACTOR
+    assert (f"measured mean power {measured:.4g} W and the model of vehicle '{vehicle}' on "
+            f"the same motion, {model:.4g} W, differ by a factor of {ratio:.3g}") in warned[0]
+    assert f"this log is not of '{vehicle}'; check --vehicle" in warned[0]
+
+
 def test_predict_never_reads_the_battery(tmp_path):
     log = fl.read_log(M100 / "126.csv")
     frame = fl.Airframe.of(get_vehicle("m100"))

@@ -41,8 +41,9 @@ def run(args) -> int:
     frame = Airframe.of(get_vehicle(args.vehicle))
     log = read_log(args.log, args.format, columns=args.columns)
     p = predict(log, frame, args.payload)
+    warning = _mismatch_warning(p, args.vehicle)
     if args.json:
-        print(json.dumps(p.to_dict()))
+        print(json.dumps(dict(p.to_dict(), warnings=[warning] if warning else [])))
         return 0
     print(f"log       {p.name} ({log.fmt}), {p.duration_s:.1f} s airborne, payload "
           f"{p.payload_kg:g} kg, vehicle {args.vehicle}")
@@ -60,6 +61,22 @@ def run(args) -> int:
     else:
         line += "  (no battery current in the log)"
     print(line)
+    if warning:
+        print(f"warning   {warning}")
     for n in p.notes:
         print(f"note      {n}")
     return 0
+
+
+def _mismatch_warning(p, vehicle: str) -> str | None:
+    """One line when the log cannot be of ``vehicle`` (``flightlogs.power_mismatch``)."""
+    from ..performance.flightlogs import MISMATCH_FACTOR, power_mismatch
+    both = power_mismatch(p)
+    if both is None:
+        return None
+    model, measured = both
+    return (f"the log's measured mean power {measured:.4g} W and the model of vehicle "
+            f"'{vehicle}' on the same motion, {model:.4g} W, differ by a factor of "
+            f"{max(model, measured) / min(model, measured):.3g} (more than "
+            f"{MISMATCH_FACTOR:g}, beyond any model error of the right vehicle): this log is "
+            f"not of '{vehicle}'; check --vehicle (and --payload, {p.payload_kg:g} kg)")

@@ -108,6 +108,28 @@ class Prediction:
                     payload_kg=self.payload_kg, phases=self.phases, notes=list(self.notes))
 
 
+# A log that cannot be of the vehicle predicted: on the same motion the model's mean power
+# and the measured differ by more than MISMATCH_FACTOR either way.  Measured (the 28 flights
+# of the CMU M100 data set the predict command reads, against the m100 preset): totals
+# within -5.2 .. +7.0 %, hover phases within -7.1 .. +25.5 %; the phantom2 and crazyflie21
+# presets on the same logs: +173 % and -98.5 %.  A factor of 2 is beyond any model error of
+# the right vehicle, and at the same rotors it is a 1.6x mass (hover power ~ m^1.5).
+MISMATCH_FACTOR = 2.0
+
+
+def power_mismatch(prediction: Prediction) -> tuple | None:
+    """(the model's, the measured) mean power [W] over the airborne window when they differ
+    by more than :data:`MISMATCH_FACTOR` (the log cannot be of this vehicle), else None;
+    None without a measured power."""
+    p = prediction
+    if not p.measured_energy_J or p.duration_s <= 0:
+        return None
+    model, measured = p.energy_J / p.duration_s, p.measured_energy_J / p.duration_s
+    if measured <= 0 or 1 / MISMATCH_FACTOR <= model / measured <= MISMATCH_FACTOR:
+        return None
+    return model, measured
+
+
 def _phase_energy(t, p, phase) -> dict:
     """Energy [J] by phase: each interval counted in the phase of its start."""
     dt = np.diff(t)

@@ -249,6 +249,27 @@ def test_identify_fits_the_trimmed_flights(tmp_path, capsys):
         assert abs(fl.predict(fl.read_log(M100 / f"{f}.csv"), frame).error_pct) < 5.0
 
 
+@pytest.mark.fast
+def test_identify_says_what_cross_validation_it_could_do(tmp_path, capsys):
+    # one flight with --folds 5 printed no cross-validation line at all; two flights of
+    # different payloads (0 and 0.5 kg) ended in a KeyError traceback: no training flight
+    # held the other's payload, so the naive model had nothing to say
+    out = str(tmp_path / "fit.toml")
+    base = ["--format", "m100", "--base", "m100", "--out", out, "--folds", "5"]
+    assert main(["identify", str(M100 / "114.csv"), *base]) == 0
+    cv = [line for line in capsys.readouterr().out.splitlines() if line.startswith("cv")]
+    assert cv == ["cv       none: cross-validation holds out whole flights and needs at least "
+                  "2 (1 fitted; --folds 5 asked, 0 folds used)"]
+    assert main(["identify", str(M100 / "114.csv"), str(M100 / "126.csv"), *base]) == 0
+    cv = [line for line in capsys.readouterr().out.splitlines() if line.startswith("cv")]
+    assert cv[0].startswith("cv       2-fold (--folds 5 asked: one fold per flight) (2 flights "
+                            "held out): flight energy median ")
+    assert cv[0].endswith("naive: none (no training flight carries a held-out flight's "
+                          "payload)")
+    median = float(cv[0].split("median ")[1].split(" %")[0])
+    assert 0.0 < median < 10.0  # each flight predicted from the other's fit
+
+
 def test_a_ulog_is_read_and_a_sitl_log_refused(tmp_path):
     pytest.importorskip("pyulog")
     log = fl.read_log(DATA / "pyulog-sample_log_small.ulg")

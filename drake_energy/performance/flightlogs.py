@@ -394,6 +394,7 @@ class Identification:
     skipped: tuple  # (name, why) of logs left out
     logs: tuple  # the FlightLogs fitted
     payloads: tuple
+    folds: int = 5  # the k-fold cross-validation's k asked for (at most one fold per flight)
 
 
 def identify_flights(paths, frame: Airframe, *, fmt: str | None = None,
@@ -437,7 +438,7 @@ def identify_flights(paths, frame: Airframe, *, fmt: str | None = None,
     if all(dates) and len(set(dates)) > 1:
         vals.append(cross_validate(logs, fit.frame, payloads, dates, "by day", names))
     return Identification(tuple(str(p) for p in paths), fit, tuple(vals), tuple(skipped),
-                          tuple(logs), tuple(payloads))
+                          tuple(logs), tuple(payloads), folds)
 
 
 FIT_BOUNDS["CdA"] = (0.0, math.inf)
@@ -459,13 +460,25 @@ def identification_lines(ident: Identification) -> list:
         for n in ("kappa", "P0", "k", "eta", "CdA", "avionics_power")))
     out.append(f"quality  in-sample power rms {f.rms_W:.1f} W"
                + (f"; on a bound: {', '.join(f.at_bound)}" if f.at_bound else ""))
+    flights = len(ident.logs)
+    if flights < 2:
+        out.append(f"cv       none: cross-validation holds out whole flights and needs at least "
+                   f"2 ({flights} fitted; --folds {ident.folds} asked, 0 folds used)")
     for v in ident.validations:
         m, n = v.summary(), v.summary("naive")
-        out.append(f"cv       {v.scheme} ({m['n']} flights held out): flight energy median "
-                   f"{m['median_pct']:.1f} %, p90 {m['p90_pct']:.1f} %, bias "
-                   f"{m['bias_pct']:+.1f} %, max {m['max_pct']:.1f} %; naive (payload's mean "
-                   f"power x duration) {n['median_pct']:.1f} %, {n['p90_pct']:.1f} %, "
-                   f"{n['bias_pct']:+.1f} %")
+        asked = (f" (--folds {ident.folds} asked: one fold per flight)"
+                 if v.scheme == f"{min(ident.folds, flights)}-fold" and ident.folds > flights
+                 else "")
+        if not m["n"]:
+            out.append(f"cv       {v.scheme}{asked}: no held-out flight has battery power and "
+                       "a flight to predict")
+            continue
+        naive = (f"naive (payload's mean power x duration) {n['median_pct']:.1f} %, "
+                 f"{n['p90_pct']:.1f} %, {n['bias_pct']:+.1f} %" if n["n"] else
+                 "naive: none (no training flight carries a held-out flight's payload)")
+        out.append(f"cv       {v.scheme}{asked} ({m['n']} flights held out): flight energy "
+                   f"median {m['median_pct']:.1f} %, p90 {m['p90_pct']:.1f} %, bias "
+                   f"{m['bias_pct']:+.1f} %, max {m['max_pct']:.1f} %; {naive}")
         out.append("cv       power rms by phase: " + ", ".join(
             f"{p} {w:.0f} W" for p, w in v.phase_rms_W.items()))
     return out

@@ -137,6 +137,35 @@ def test_ctrl_c_before_a_result_exists_says_nothing_was_written(tmp_path, monkey
     assert not out.exists()
 
 
+@pytest.mark.fast
+def test_ctrl_c_during_the_verification_says_the_optimum_exists(tmp_path, monkeypatch, capsys):
+    """Ctrl-C while the optimum's verification replayed it said "no result yet" though the
+    optimum existed; now the line says it was found and not verified, and nothing called
+    verified is written.  The press is the replay's KeyboardInterrupt (what the handler
+    raises outside IPOPT's iterations), so no timing is involved."""
+    import drake_energy.pipeline.steps as steps
+    from drake_energy.cli import main
+    solved = []
+
+    def interrupted(result, problem, tol):
+        solved.append(result)
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(steps, "verify_result", interrupted)
+    out = tmp_path / "r.json"
+    assert main(["solve", "--goal", "1", "0", "1", "--tf", "3", "--knots", "21",
+                 "--max-knots", "21", "--out", str(out)]) == 130
+    err = capsys.readouterr().err.strip()
+    r = solved[0]
+    assert r.solver_converged
+    assert err.splitlines()[-1] == (
+        f"drake-energy: interrupted (the optimum was found: {r.energy_J:.2f} J on 21 knots in "
+        f"{r.iterations} iterations; its verification was interrupted, so it is not verified; "
+        f"nothing written to --out {out})")
+    assert "no result yet" not in err and "Traceback" not in err
+    assert not out.exists()
+
+
 PROBE = '''
 import ctypes
 import sys

@@ -8,7 +8,8 @@ import sys
 import threading
 
 from ..core.session import CancelToken
-from .signals import _NOTE, _PRESSED, _STOPPING, INTERRUPTED, _interrupt_now, handled, one_line
+from .signals import (_NOTE, _PRESSED, _STOPPING, INTERRUPTED, NO_RESULT, _interrupt_now,
+                      handled, one_line)
 
 
 def main(argv=None) -> int:
@@ -28,8 +29,8 @@ def main(argv=None) -> int:
         with CancelToken(interrupts=True).running():
             from .app import run
             return run(argv, main_thread)
-    except KeyboardInterrupt:
-        return _interrupted()
+    except KeyboardInterrupt as e:
+        return _interrupted(getattr(e, "note", None))  # core.errors.Interrupted has one
     except InputError as e:
         if _PRESSED.is_set():
             return _interrupted()
@@ -52,12 +53,17 @@ def main(argv=None) -> int:
             handled()
 
 
-def _interrupted() -> int:
-    """Say "interrupted" once and return 130 (further presses ignored meanwhile)."""
+def _interrupted(stopped: str | None = None) -> int:
+    """Say "interrupted" once and return 130 (further presses ignored meanwhile); with what
+    the press ``stopped`` (``core.errors.Interrupted``'s note: a result exists, so the
+    command's "no result yet" would be false and gives way to it)."""
     import signal
     if threading.current_thread() is threading.main_thread():
         signal.signal(signal.SIGINT, signal.SIG_IGN)
-    note = f" ({_NOTE[0]})" if _NOTE else ""
+    said = [stopped] if stopped else []
+    if _NOTE:
+        said.append(_NOTE[0].removeprefix(NO_RESULT) if stopped else _NOTE[0])
+    note = f" ({'; '.join(said)})" if said else ""
     _NOTE.clear()
     print(f"\ndrake-energy: interrupted{note}", file=sys.stderr, flush=True)
     return INTERRUPTED

@@ -23,6 +23,9 @@ _PRESSED = threading.Event()
 _STOPPING = threading.Event()
 # what the interrupt line adds, while it is true (a command's "nothing written to --out")
 _NOTE: list = []
+# how a command's note begins while no result exists (dropped when the press's own
+# exception says that one does: core.errors.Interrupted)
+NO_RESULT = "no result yet: "
 
 
 def say_on_interrupt(text: str | None) -> None:

@@ -323,8 +323,8 @@ def run(args) -> int:
         raise InputError("--no-regen is for the rotor-acceleration transcription (--method "
                          "collocation or transcription, --inputs rotor-accel)")
     if args.out:  # a press before a result exists (building the program, a pre-solve's
-        from .signals import say_on_interrupt  # bookkeeping): say that none is written
-        say_on_interrupt(f"no result yet: nothing written to --out {args.out}")
+        from .signals import NO_RESULT, say_on_interrupt  # bookkeeping): none is written
+        say_on_interrupt(f"{NO_RESULT}nothing written to --out {args.out}")
     if args.verbose and chosen.direct:
         _print_scaling(problem, options)
     if not chosen.rotor_states:  # its rotors recovered after the solve: said apart

@@ -8,6 +8,15 @@ class InputError(ValueError):
     """Bad input: the message names the input and what is wrong with it (CLI exit 2)."""
 
 
+class Interrupted(KeyboardInterrupt):
+    """Ctrl-C with something to say about what it stopped: ``note`` (the CLI's interrupt
+    line ends with it), e.g. that the optimum exists and its verification was stopped."""
+
+    def __init__(self, note: str):
+        super().__init__(note)
+        self.note = note
+
+
 class InputTypeError(InputError, TypeError):
     """Bad input of the wrong type (``knots='101'``): an InputError, and a TypeError for
     Python callers."""

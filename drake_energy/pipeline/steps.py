@@ -9,6 +9,8 @@ from dataclasses import replace
 
 from ..methods.indirect import certifiable, certificate
 from ..problems.terms import rotor_speed_overshoot
+from ..core import session
+from ..core.errors import Interrupted
 from ..core.progress import stage
 from ..outputs.results import Result
 from ..transcription import (Transcription, cruise_guess, interpolate_result, routed_guess,
@@ -86,14 +88,30 @@ def _summary(result: Result) -> dict:
 def verify_with_certificate(result: Result, problem, tol: Tolerances | None = None) -> dict:
     """:func:`~drake_energy.verification.verify.verify_result`, plus the first-order optimality
     certificate of morbidi2021's planar problems with a terminal penalty."""
-    with stage(f"verifying ({result.knots} knots): replay, interval defects, checks"):
-        report = verify_result(result, problem, tol or Tolerances())
-    if certifiable(problem):  # first-order optimality of a planar result (morbidi2021 eq.
-        # 18): the projected gradient from the RK4 adjoint, and for a direct result the
-        # collocation costates against it
-        with stage("optimality certificate: the RK4 adjoint"):
-            report["optimality"] = (
-                certificate(result, problem)
-                if result.input_interpolation.linear
-                else dict(projected_gradient=result.extra.get("projected_gradient")))
+    try:
+        with stage(f"verifying ({result.knots} knots): replay, interval defects, checks"):
+            report = verify_result(result, problem, tol or Tolerances())
+        if certifiable(problem):  # first-order optimality of a planar result (morbidi2021
+            # eq. 18): the projected gradient from the RK4 adjoint, and for a direct result
+            # the collocation costates against it
+            with stage("optimality certificate: the RK4 adjoint"):
+                report["optimality"] = (
+                    certificate(result, problem)
+                    if result.input_interpolation.linear
+                    else dict(projected_gradient=result.extra.get("projected_gradient")))
+    except BaseException as e:  # a press in C++ (the replay) may come out as another error
+        if isinstance(e, Interrupted) or not (isinstance(e, KeyboardInterrupt)
+                                              or session.interrupted()):
+            raise
+        raise Interrupted(_verification_interrupted(result)) from e
     return report
+
+
+def _verification_interrupted(result: Result) -> str:
+    """What a Ctrl-C during the verification stopped: the solve had ended (an optimum, or
+    its status), the verification had not, so nothing is verified."""
+    found = ("the optimum was found" if result.solver_converged else
+             f"the solve had ended ({result.solver_status})")
+    return (f"{found}: {result.energy_J:.2f} J on {result.knots} knots in "
+            f"{result.iterations} iterations; its verification was interrupted, so it is "
+            "not verified")

@@ -62,6 +62,23 @@ def test_max_iter_is_the_commands_total_and_says_the_limit_was_reached(capsys):
         "over 1 solve (status kIterationLimit")
 
 
+@pytest.mark.fast
+def test_a_time_stop_says_what_the_limit_did_not_bound(tmp_path, capsys):
+    """solve --max-range --time-limit 5 took 27.8 s: 4.85 s of solving, then 14.83 s
+    verifying the last iterate (a replay that strays 8.9 km), said nowhere.  The limit
+    bounds the solves; the stop now says what ran on after it, with the result's times."""
+    from drake_energy import Result
+    out = tmp_path / "r.json"
+    assert main(["solve", "--knots", "21", "--time-limit", "1e-9", "--out", str(out)]) == 1
+    printed, err = capsys.readouterr()
+    r = Result.load(out)
+    assert r.stopped_by_time and r.extra["verification_time_s"] > 0
+    said = (f"the limit bounds the solves ({r.solve_time_s:.2f} s of solving), not building "
+            f"the program ({r.extra['build_and_guess_time_s']:.2f} s) or the verification of "
+            f"the last iterate that followed ({r.extra['verification_time_s']:.2f} s)")
+    assert said in printed and said in err.strip().splitlines()[-1]
+
+
 def test_help_says_the_caps_are_the_commands(capsys):
     with pytest.raises(SystemExit):
         main(["solve", "--help"])

@@ -22,7 +22,8 @@ def summary(result) -> str:
     stopped = result.stopped_by_time or result.extra.get("budget_reached")
     if result.stopped_by_time or result.extra.get("budget_reached") == "time":
         lines.append("stopped by time the time limit you set (--time-limit) ran out before the "
-                     "solve converged: your limit stopped it, not the problem")
+                     "solve converged: your limit stopped it, not the problem"
+                     + after_the_limit(result))
     if result.extra.get("budget_reached") == "iterations":
         n, k = result.extra["iterations_total"], result.extra.get("solves", 1)
         lines.append(f"limit reached  the iteration cap (--max-iter) is spent: {n} iterations "
@@ -141,6 +142,19 @@ def _battery_lines(b: dict) -> list:
                          "pack's terminal voltage: not flyable on this pack (the check "
                          "motor_voltage fails)")
     return lines
+
+
+def after_the_limit(result) -> str:
+    """What a --time-limit does not bound, said beside its stop: the limit is the solves'
+    budget; building the program before them and verifying the last iterate after them
+    run on (their wall times, where the result has them)."""
+    build = result.extra.get("build_and_guess_time_s")
+    verify = result.extra.get("verification_time_s")
+    if not verify:
+        return ""
+    return (f"; the limit bounds the solves ({result.solve_time_s:.2f} s of solving), not "
+            + (f"building the program ({build:.2f} s) or " if build else "")
+            + f"the verification of the last iterate that followed ({verify:.2f} s)")
 
 
 def _passes_note(result) -> str:

@@ -205,8 +205,10 @@ def _add_run(p) -> None:
     p.add_argument("--time-limit", type=float, metavar="S",
                    help="the command's wall-time budget [s]: every solve it runs "
                         "(retries, coarse meshes, refinement, screens, candidate routes) "
-                        "gets what is left of it; a result it stops is not a success "
-                        "(default: none, results never depend on the clock)")
+                        "gets what is left of it; a result it stops is not a success, "
+                        "and building the program and verifying the last iterate run on "
+                        "after it (their times said beside the stop) (default: none, "
+                        "results never depend on the clock)")
     p.add_argument("--verbose", action="store_true",
                    help="print the program's units (the scaling) and stream the solver's "
                         "iteration log (IPOPT's) to stderr")
@@ -428,8 +430,10 @@ def _why_failed(problem, result) -> str:
         why = (f"the iteration limit was reached (--max-iter): {_spent(result)} (status "
                f"{result.solver_status}); raise --max-iter or drop it")
     elif result.stopped_by_time or result.extra.get("budget_reached") == "time":
+        from .report import after_the_limit
         why = (f"stopped by time: your time limit (--time-limit) ran out before the solve "
-               f"converged (status {result.solver_status}); raise --time-limit or drop it")
+               f"converged (status {result.solver_status}){after_the_limit(result)}; raise "
+               "--time-limit or drop it")
     elif converged and checks.get("motor_voltage") is False:
         v = result.verification
         why = (f"the flight is not flyable on its pack: the motors need up to "

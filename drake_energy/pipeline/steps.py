@@ -88,6 +88,7 @@ def _summary(result: Result) -> dict:
 def verify_with_certificate(result: Result, problem, tol: Tolerances | None = None) -> dict:
     """:func:`~drake_energy.verification.verify.verify_result`, plus the first-order optimality
     certificate of morbidi2021's planar problems with a terminal penalty."""
+    start = time.perf_counter()  # said beside a --time-limit stop: the limit bounds solves
     try:
         with stage(f"verifying ({result.knots} knots): replay, interval defects, checks"):
             report = verify_result(result, problem, tol or Tolerances())
@@ -104,6 +105,9 @@ def verify_with_certificate(result: Result, problem, tol: Tolerances | None = No
                                               or session.interrupted()):
             raise
         raise Interrupted(_verification_interrupted(result)) from e
+    finally:
+        result.extra["verification_time_s"] = (result.extra.get("verification_time_s", 0.0)
+                                                + time.perf_counter() - start)
     return report
 
 

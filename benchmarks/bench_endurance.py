@@ -15,7 +15,6 @@ from __future__ import annotations
 import argparse
 import resource
 import subprocess
-import tempfile
 import sys
 import time
 from pathlib import Path
@@ -23,25 +22,21 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 CF_DRAG = (0.2415, 0.2415, 0.2713)  # Förster 2015's rotor drag at crazyflie21's hover [1/s]
 # The Phantom 2's morbidi2016 motors need 14.11 V in hover, above its full 3S pack's 12.59 V
-# (refused: performance.endurance.check_pack_hovers): its rows fly it on 4 cells
-PHANTOM2_4S = ROOT / "drake_energy" / "vehicles" / "phantom2.toml"
+# (refused: performance.endurance.check_pack_hovers): its rows fly the preset on 4 cells
+PHANTOM2_4S = ROOT / "docs" / "examples" / "phantom2-4s.toml"
 
 
-def vehicle_file(name: str, folder: Path) -> str:
-    """What --vehicle gets: the preset's name, or for phantom2 a copy of its file on 4S."""
-    if name != "phantom2":
-        return name
-    out = folder / "phantom2-4s.toml"
-    out.write_text(PHANTOM2_4S.read_text().replace("voltage = 11.1 ", "voltage = 14.8 "))
-    return str(out)
+def vehicle_file(name: str) -> str:
+    """What --vehicle gets: the preset's name, or for phantom2 its copy on 4S."""
+    return str(PHANTOM2_4S) if name == "phantom2" else name
 
 
-def endurance_rows(folder: Path) -> list:
+def endurance_rows() -> list:
     from drake_energy.performance.endurance import endurance
     from drake_energy.vehicles.files import get_vehicle
     rows = []
     for name, drag in (("phantom2", None), ("crazyflie21", CF_DRAG)):
-        v = get_vehicle(vehicle_file(name, folder))
+        v = get_vehicle(vehicle_file(name))
         endurance(v, drag=drag)  # warm: scipy's first import
         t0 = time.perf_counter()
         e = endurance(v, drag=drag)
@@ -49,7 +44,7 @@ def endurance_rows(folder: Path) -> list:
                      f"hover {e.hover_time_s:.0f} s, range {e.best_range_m:.0f} m at "
                      f"{e.best_range_speed_m_s:.2f} m/s"))
         cmd = [sys.executable, "-m", "drake_energy.cli", "endurance", "--vehicle",
-               vehicle_file(name, folder)]
+               vehicle_file(name)]
         if drag:
             cmd += ["--drag", *map(str, drag)]
         before = resource.getrusage(resource.RUSAGE_CHILDREN)
@@ -64,12 +59,12 @@ def endurance_rows(folder: Path) -> list:
     return rows
 
 
-def max_range_row(name: str, reserve: float, knots: int, folder: Path, drag=None) -> tuple:
+def max_range_row(name: str, reserve: float, knots: int, drag=None) -> tuple:
     from drake_energy import SolveOptions, solve
     from drake_energy.performance.endurance import endurance
     from drake_energy.problems import World, max_range_problem
     from drake_energy.vehicles.files import get_vehicle
-    v = get_vehicle(vehicle_file(name, folder))
+    v = get_vehicle(vehicle_file(name))
     if drag is not None:
         v = v.in_air(drag=drag)
     p = max_range_problem(v, reserve_pct=reserve, world=World.empty())
@@ -89,12 +84,11 @@ def main(argv=None) -> int:
     a = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     a.add_argument("--full", action="store_true", help="also the full-pack flights (minutes)")
     args = a.parse_args(argv)
-    with tempfile.TemporaryDirectory() as folder:
-        rows = endurance_rows(Path(folder))
-        rows.append(max_range_row("phantom2", 90.0, 41, Path(folder)))
-        if args.full:
-            rows.append(max_range_row("phantom2", 0.0, 61, Path(folder)))
-            rows.append(max_range_row("crazyflie21", 0.0, 61, Path(folder), CF_DRAG))
+    rows = endurance_rows()
+    rows.append(max_range_row("phantom2", 90.0, 41))
+    if args.full:
+        rows.append(max_range_row("phantom2", 0.0, 61))
+        rows.append(max_range_row("crazyflie21", 0.0, 61, CF_DRAG))
     width = max(len(r[0]) for r in rows)
     for label, wall, details in rows:
         print(f"{label:<{width}}  {wall:>8}  {details}")

@@ -305,6 +305,12 @@ def test_vehicles_give_every_presets_hover_time_and_flag_the_phantom2(capsys):
     assert "hover time [min]            2.6 (pack 207792 J / hover power 1311.8 W" in p2
     assert "maker's figure [min]        25 (DJI" in p2
     assert "flag" in p2 and "1312 W in hover" in p2 and "9.5x" in p2
+    # and its motors need 14.11 V in hover, above its 3S pack: the pack rule's row
+    assert ("flag                        its pack cannot hover it (its motors need 14.11 V in "
+            "hover (e = R i + K_E w), 1.53 V more than the pack's 12.59 V") in p2
+    four = Path(__file__).parents[1] / "docs" / "examples" / "phantom2-4s.toml"
+    assert main(["vehicles", "show", str(four)]) == 0
+    assert "cannot hover" not in capsys.readouterr().out  # on 4 cells it does
     # crazyflie21: 8.0 min on the nominal pack energy against Bitcraze's 7 min, no flag
     cf = blocks["crazyflie21"]
     assert "hover time [min]            8.0" in cf and "maker's figure [min]        7 " in cf

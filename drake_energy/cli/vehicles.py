@@ -29,10 +29,26 @@ def run(args) -> int:
                              "(did you mean `vehicles show`?)")
         names = list(PRESETS)
     for i, name in enumerate(names):
-        rows = describe_vehicle(get_vehicle(name))
+        vehicle = get_vehicle(name)
+        rows = describe_vehicle(vehicle) + _pack_rows(vehicle)
         where = preset_path(name) if name in PRESETS else name
         print(("\n" if i else "") + f"{rows[0][1]}  ({where})")
         width = max(len(k) for k, _ in rows)
         for k, val in rows[1:]:
             print(f"  {k:<{width}}  {val}")
     return 0
+
+
+def _pack_rows(vehicle) -> list:
+    """A row flagging a pack its motors cannot hover on (``endurance.check_pack_hovers``:
+    the refusal of endurance, solve --max-range and solve --reserve), else none."""
+    from ..performance.endurance import check_pack_hovers
+    if getattr(vehicle, "battery", None) is None or getattr(vehicle, "motor", None) is None:
+        return []
+    try:
+        check_pack_hovers(vehicle)
+    except InputError as e:
+        why = str(e).split("cannot hover on its pack: ", 1)[-1]
+        return [("flag", f"its pack cannot hover it ({why}): endurance, solve --max-range and "
+                         "solve --reserve refuse it")]
+    return []

@@ -49,8 +49,6 @@ SLOW = {
     "--out m.json":
         "37 re-plans and the baseline's flight: 12.5 s CPU",
 }
-SLOW["track far.json"] = ("the farthest flight of docs/how-to/endurance.md, 19 s at w_max, "
-                          "leaving its tube: 5.6 s CPU")
 _S3 = ("solve --goal 4 5 6 --goal-yaw 0.7853981634 --energy-budget 22000 --eta 1 "
        "--max-rotor-accel 1000 --knots 61 --floor none")
 SLOW.update({  # scenario 3 with and without a headroom (docs/how-to/closed-loop.md)

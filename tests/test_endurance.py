@@ -264,18 +264,23 @@ def test_max_payload_is_where_full_thrust_meets_the_weight():
 
 def test_max_range_flies_farther_than_nothing_and_no_farther_than_steady_flight():
     """A real max-range solve on a tenth of a 4S Phantom 2 pack (reserve 90 %), along 30
-    degrees: verified (the replay's energy within the budget, the end on the heading's
-    line, hover at both ends); its range below the steady best-range flight on the same
-    energy (it must speed up and stop) but not far below it."""
+    degrees: the replay's energy within the budget, the end on the heading's line, hover at
+    both ends; its range below the steady best-range flight on the same energy (it must
+    speed up and stop) but not far below it.  At w_max, reached in bursts of rotor
+    acceleration, its motors need more than the pack's voltage (22.9 V against 16.5 V
+    along 0 degrees): not a success, by the rule of every flight on the pack.  With
+    --headroom 10 the slower flight is within the pack's voltage and verified."""
     from drake_energy import SolveOptions, solve
     from drake_energy.problems import max_range_problem
     v = _on_4s(get_vehicle("phantom2"))
     p = max_range_problem(v, heading_rad=math.radians(30.0), reserve_pct=90.0)
     assert p.vehicle.drag == (0.3, 0.3, 0.3)  # its reference drag: the plan has none
     r = solve(p, SolveOptions(knots=41))
-    assert r.success, (r.solver_status, r.verification.get("checks"))
     rep = r.verification
-    assert rep["checks"]["energy_budget"] and rep["checks"]["on_heading"]
+    failed = {k for k, ok in rep["checks"].items() if not ok}
+    assert r.solver_converged and failed == {"motor_voltage"}, (r.solver_status, failed)
+    assert not r.success and rep["motor_voltage_over_pack_V"] > 1.0  # volts, not noise
+    assert rep["max_motor_voltage_V"] > v.battery.cells * 4.2  # above a full pack's OCV
     assert rep["energy_spent_J"] == pytest.approx(p.time.energy_J, rel=2e-3)  # all of it
     end = r.x[-1, [0, 2]]
     assert math.degrees(math.atan2(end[1], end[0])) == pytest.approx(30.0, abs=1e-3)
@@ -284,8 +289,13 @@ def test_max_range_flies_farther_than_nothing_and_no_farther_than_steady_flight(
     cruise = p.time.energy_J * steady.best_range_speed_m_s / steady.best_range_power_W
     assert 0.5 * cruise < rep["range_m"] < cruise
     # the open-loop replay drifts with the flight's length (reported, not checked): 250.2
-    # against 248.0 m on the 3S pack's 23.3 kJ, 376.7 against 370.0 m (1.8 %) on 4S's 31 kJ
+    # against 248.0 m on the 3S pack's 23.3 kJ, 378.1 against 373.3 m (1.3 %) on 4S's 31 kJ
     assert rep["range_replay_m"] == pytest.approx(rep["range_m"], rel=0.025)
+    slower = solve(max_range_problem(v, heading_rad=math.radians(30.0), reserve_pct=90.0,
+                                     headroom=0.1), SolveOptions(knots=41))
+    assert slower.success, slower.verification["checks"]
+    assert slower.verification["motor_voltage_over_pack_V"] < 0  # 1.4 V to spare
+    assert 0.3 * cruise < slower.verification["range_m"] < rep["range_m"]
 
 
 def test_the_full_pack_farthest_flight_converges_within_an_iteration_budget():

@@ -335,15 +335,32 @@ class BatteryStates(Term):
         ok = bool(np.all(np.isfinite(replay["voltage"])) and np.all(np.isfinite(plan["voltage"]))
                   and rel <= tol.energy_rel)
         checks = dict(battery_charge=ok)
-        if "motor_voltage_over_pack_V" in block:
-            # the ESCs give the motors at most the pack's voltage: a flight whose motors
-            # need more is not flyable on it, whatever its charge (tolerance: the
-            # verification's relative energy error on the voltage)
-            fields.update(max_motor_voltage_V=block["max_motor_voltage_V"],
-                          motor_voltage_over_pack_V=block["motor_voltage_over_pack_V"])
-            checks["motor_voltage"] = block["motor_voltage_over_pack_V"] <= (
-                tol.energy_rel * block["max_motor_voltage_V"])
+        more, check = motor_voltage_check(block, tol)
+        fields.update(more)
+        checks.update(check)
         return fields, checks
+
+
+def motor_voltage_check(block: dict, tol) -> tuple[dict, dict]:
+    """The check ``motor_voltage`` of a :func:`_motor_headroom` block (none without motor
+    constants): the ESCs give the motors at most the pack's voltage, so a flight whose
+    motors need more is not flyable on it, whatever its charge (tolerance: the
+    verification's relative energy error on the voltage).  :class:`BatteryStates` and the
+    farthest flight (``modes.MaxRange``, on the vehicle's pack) check it alike."""
+    if "motor_voltage_over_pack_V" not in block:
+        return {}, {}
+    fields = dict(max_motor_voltage_V=block["max_motor_voltage_V"],
+                  motor_voltage_over_pack_V=block["motor_voltage_over_pack_V"])
+    return fields, dict(motor_voltage=bool(block["motor_voltage_over_pack_V"] <= (
+        tol.energy_rel * block["max_motor_voltage_V"])))
+
+
+def pack_motor_voltage_check(flight, tol) -> tuple[dict, dict]:
+    """:func:`motor_voltage_check` along the replay's circuit on the problem's pack (the
+    vehicle's, at its start charge, for a problem without a battery plan)."""
+    _, replay = _flights(flight)
+    return motor_voltage_check(_motor_headroom(flight.problem.vehicle, flight.sim, replay),
+                               tol)
 
 
 def _motor_headroom(vehicle, sim: dict, replay: dict) -> dict:

@@ -384,6 +384,12 @@ class MaxRange(_Mode):
                       heading_rad=self.heading_rad)
         checks["energy_budget"] = bool(spent <= self.energy_J * (1 + tol.energy_rel))
         checks["on_heading"] = bool(abs(knot_cross) <= tol.position_m)
+        # the budget is the pack's: its motors within the pack's terminal voltage all along,
+        # as a flight with the battery in its plan (solve --reserve) is checked
+        from .battery import pack_motor_voltage_check
+        more, check = pack_motor_voltage_check(flight, tol)
+        fields.update(more)
+        checks.update(check)
         return fields, checks
 
 

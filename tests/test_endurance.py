@@ -14,7 +14,7 @@ from drake_energy import InputError
 from drake_energy.models import dynamics as dyn
 from drake_energy.cli import main
 from drake_energy.performance.endurance import (discharge, endurance, max_payload, power_curve,
-                                                trim)
+                                                trim, trim_discharge)
 from drake_energy.models.quadrotor3d import rhs
 from drake_energy.vehicles.params import Battery
 from drake_energy.vehicles.files import get_vehicle, hover_power
@@ -120,7 +120,8 @@ def test_best_speeds_are_the_optima_of_the_power_curve():
         assert np.all(np.diff(P) > 0)  # the power rises with speed
         assert e.best_endurance_power_W <= P.min() * (1 + 1e-12)
         assert e.best_endurance_speed_m_s == 0.0
-        dist = [V * discharge(v, p).time_s for V, p in zip(speeds, P)]
+        # each speed's flight down to the cut-off or the motors' voltage at that speed
+        dist = [V * trim_discharge(v, trim(v, V, e.drag_1_s), 0.0).time_s for V in speeds]
         assert e.best_range_m >= max(dist) * (1 - 1e-9)
         assert e.best_range_power_W > e.hover_power_W
         assert e.energy_per_km_J == pytest.approx(1e6 * e.best_range_power_W
@@ -143,7 +144,12 @@ def test_with_a_speed_bound_the_range_optimum_is_interior():
 def test_range_and_hover_time_fall_with_the_reserve_and_the_payload():
     v = _on_4s(get_vehicle("phantom2"))
     runs = [endurance(v, reserve_pct=r) for r in (0.0, 10.0, 30.0, 60.0, 90.0)]
-    assert all(b.best_range_m < a.best_range_m for a, b in zip(runs, runs[1:]))
+    # a reserve below the charge where the pack stops driving the motors (4S: 2.71 km at
+    # 15.7 m/s, ended by the motors' voltage for 0 and 10 %) leaves the range as it is
+    assert all(b.best_range_m < a.best_range_m if b.ended_by == "reserve" else
+               b.best_range_m == pytest.approx(a.best_range_m, rel=1e-9)
+               for a, b in zip(runs, runs[1:]))
+    assert [r.ended_by for r in runs[:2]] == ["motors' voltage"] * 2
     assert all(b.hover_time_s < a.hover_time_s for a, b in zip(runs, runs[1:]))
     heavy = endurance(v, payload_kg=0.2)
     assert heavy.hover_power_W > runs[0].hover_power_W
@@ -299,20 +305,26 @@ def test_max_range_flies_farther_than_nothing_and_no_farther_than_steady_flight(
 
 
 def test_the_full_pack_farthest_flight_converges_within_an_iteration_budget():
-    """The farthest flight of a Phantom 2 on a whole 4S pack (289 kJ, a 170 s cruise at its
-    top speed) on 31 knots converges within 300 IPOPT iterations (43 measured; 34 on the
-    3S pack its motors cannot hover on).  Its cruise guess is on a mesh dense on the ramps;
-    when the guess's knots were sampled at even times on that mesh (90 m of position defects
-    at the start) it ran to the 3000-iteration limit."""
+    """The farthest flight of a Phantom 2 on a whole 4S pack (250 kJ: the steady best-range
+    discharge, which ends where the pack stops driving its motors) on 31 knots converges
+    within 300 IPOPT iterations (44 measured; 34 on the 3S pack its motors cannot hover on).
+    Its cruise guess is on a mesh dense on the ramps; when the guess's knots were sampled
+    at even times on that mesh (90 m of position defects at the start) it ran to the
+    3000-iteration limit."""
     from drake_energy import SolveOptions, solve
     from drake_energy.problems import max_range_problem
     p = max_range_problem(_on_4s(get_vehicle("phantom2")))
     r = solve(p, SolveOptions(knots=31, max_knots=31, max_iterations=300), verify=False)
     assert r.solver_converged, (r.solver_status, r.iterations)
     assert r.energy_J == pytest.approx(p.time.energy_J, rel=1e-6)  # the whole budget
+    # the OCP does not bound the motors' voltage (its verification checks it): it cruises
+    # at the fastest level flight, so its range is that cruise's on the budget, less the
+    # speeding up and the stop (3958 m against 4107 m measured)
     steady = endurance(p.vehicle)
+    top = trim(p.vehicle, steady.max_speed_m_s, steady.drag_1_s)
+    cruise = p.time.energy_J * steady.max_speed_m_s / top.power_W
     along = float(r.x[-1, 0])
-    assert 0.9 * steady.best_range_m < along < steady.best_range_m  # ramps cost a little
+    assert 0.9 * cruise < along < cruise
 
 
 @fast
@@ -418,3 +430,21 @@ def test_track_says_before_flying_that_a_farthest_flight_needs_headroom():
     line = limit_warning(runs[0.0])
     assert line is not None and line.endswith("re-plan with --headroom 10"), line
     assert limit_share(runs[0.1], v.w_max) == 0.0 and limit_warning(runs[0.1]) is None
+
+
+@fast
+def test_a_steady_flight_ends_where_the_pack_stops_driving_its_motors():
+    # The pack rule along the discharge: on 4S the Phantom 2's motors need 16.15 V at w_max
+    # (the fastest level flight) and 14.11 V in hover, the pack falls from 16.78 V to 13.08 V;
+    # the steady flights ended at the 12 V cut-off, the best range at w_max (4.76 km).  Now
+    # each speed's flight ends where the terminal voltage meets what its motors need.
+    from drake_energy.performance.endurance import motor_floor
+    v = _on_4s(get_vehicle("phantom2"))
+    e = endurance(v)
+    best = trim(v, e.best_range_speed_m_s, e.drag_1_s)
+    floor = motor_floor(v, best.rotor_speed_rad_s)
+    assert e.ended_by == "motors' voltage" and e.min_voltage_V == pytest.approx(floor, rel=1e-6)
+    assert motor_floor(v, v.w_max) == pytest.approx(16.15, abs=0.01)
+    assert e.best_range_speed_m_s < 0.9 * e.max_speed_m_s  # no longer the fastest flight
+    assert motor_floor(v, v.hover_speed_exact) == pytest.approx(14.11, abs=0.01)
+    assert motor_floor(get_vehicle("crazyflie21"), 2000.0) is None  # no motor constants

@@ -19,7 +19,9 @@ the range has no optimum: the vehicle's ``reference_drag`` is used then, and sai
 
 The battery: with the equivalent circuit (``dynamics.pack_current``, when the vehicle's
 ``Battery`` has one) the state of charge is integrated at constant load power down to the
-reserve or the voltage cut-off; otherwise the pack's nominal energy (voltage x capacity) is
+reserve, the voltage cut-off or, with motor constants, the terminal voltage the motors need
+at that speed (e = R i + K_E w: an ESC gives them at most the pack's; ``trim_discharge``),
+whichever comes first; otherwise the pack's nominal energy (voltage x capacity) is
 shared out at the nominal voltage (an ideal battery), and the result says which.
 
 A vehicle with the forward-flight power model (``models.aero``, ``power_model =
@@ -64,7 +66,7 @@ class Discharge:
     load_energy_J: float
     min_voltage_V: float
     mean_current_A: float
-    ended_by: str  # "reserve" or "voltage cut-off"
+    ended_by: str  # "reserve" or "voltage cut-off" (or MOTORS_ENDED, trim_discharge's)
 
 
 def drag_of(vehicle) -> tuple[tuple, str]:
@@ -243,6 +245,33 @@ def discharge(vehicle, power_W: float, reserve: float = 0.0,
     return Discharge(t, usable, power_W * t, b.voltage, current, "reserve")
 
 
+MOTORS_ENDED = "motors' voltage"  # Discharge.ended_by: the pack can no longer drive them
+
+
+def motor_floor(vehicle, rotor_speed: float) -> float | None:
+    """The least terminal voltage [V] at which the pack still drives the motors at
+    ``rotor_speed`` [rad/s] in steady flight: their e = R i + K_E w (eq. 3, at zero rotor
+    acceleration), where it is above the cut-off; None without motor constants or below
+    it (the cut-off ends the discharge first)."""
+    if getattr(vehicle, "motor", None) is None or not _has_circuit(vehicle.battery):
+        return None
+    w = float(rotor_speed)
+    e = float(dyn.motor_voltage(w, dyn.motor_current(w, 0.0, vehicle), vehicle.motor))
+    return e if e > cutoff_voltage(vehicle.battery) else None
+
+
+def trim_discharge(vehicle, tr: Trim, reserve: float) -> Discharge:
+    """The discharge of steady flight at the trim ``tr``: down to the reserve, the cut-off
+    or the terminal voltage its motors need (:func:`motor_floor`: the pack rule along the
+    discharge, as ``check_pack_hovers`` is at its start), whichever comes first."""
+    import dataclasses
+    floor = motor_floor(vehicle, tr.rotor_speed_rad_s)
+    d = discharge(vehicle, tr.power_W, reserve, floor)
+    if floor is not None and d.ended_by == "voltage cut-off":
+        d = dataclasses.replace(d, ended_by=MOTORS_ENDED)
+    return d
+
+
 def _circuit_discharge(b, power_W: float, reserve: float, v_min: float) -> Discharge:
     """The equivalent circuit at constant load power until the reserve or the cut-off:
     without an RC pair the current is a function of soc alone, so the time is the integral
@@ -353,7 +382,8 @@ class Endurance:
     energy_per_km_J: float | None  # at the best-range speed (None: no drag, no optimum)
     charge_per_km_As: float | None
     min_voltage_V: float  # the lowest terminal voltage of the best-range (or hover) discharge
-    ended_by: str  # what ends the best-range flight: "reserve" or "voltage cut-off"
+    ended_by: str  # what ends the best-range flight: "reserve", "voltage cut-off" or
+    # MOTORS_ENDED (the pack's voltage below what the motors need at that speed)
     reference: dict | None  # the maker's figure: flight_time_min, source (or None)
     notes: tuple = ()
     # the speed [m/s] up to which the model's static power plus linear drag holds: the
@@ -482,7 +512,7 @@ def endurance(vehicle, *, reserve_pct: float = 0.0, payload_kg: float = 0.0,
     check_pack_hovers(v)  # the same rule as solve --reserve: the motors within the pack
     reserve = reserve_pct / 100.0
     hover = trim(v, 0.0, drag)
-    hover_dis = discharge(v, hover.power_W, reserve)
+    hover_dis = trim_discharge(v, hover, reserve)
     out = dict(vehicle=vehicle.name, mass_kg=v.m, payload_kg=float(payload_kg),
                max_payload_kg=most, reserve_pct=float(reserve_pct),
                battery_model=battery_model(vehicle.battery), drag_1_s=drag,
@@ -513,7 +543,7 @@ def endurance(vehicle, *, reserve_pct: float = 0.0, payload_kg: float = 0.0,
                           options=dict(xatol=1e-6))
     V_end = float(opt.x) if opt.fun < hover.power_W else 0.0
     end = trim(v, V_end, drag)
-    end_dis = discharge(v, end.power_W, reserve) if V_end else hover_dis
+    end_dis = trim_discharge(v, end, reserve) if V_end else hover_dis
     if V_end == 0.0 and not forward:
         notes.append("best endurance is hover: the model's rotors have no translational lift, "
                      "so the steady power rises with speed")
@@ -525,8 +555,8 @@ def endurance(vehicle, *, reserve_pct: float = 0.0, payload_kg: float = 0.0,
 
     def minus_range(V):
         try:
-            return -V * discharge(fast, power(V), reserve).time_s
-        except InputError:  # a power the pack cannot deliver: no range at that speed
+            return -V * trim_discharge(fast, trim(v, V, drag), reserve).time_s
+        except InputError:  # a power (or a voltage) the pack cannot give: no range there
             return 0.0
 
     rng = minimize_scalar(minus_range, bounds=(1e-3 * v_top, v_top), method="bounded",
@@ -538,7 +568,7 @@ def endurance(vehicle, *, reserve_pct: float = 0.0, payload_kg: float = 0.0,
         notes.append(f"the best-range speed is the fastest level flight ({v_top:.3g} m/s): "
                      "with linear drag the power grows more slowly than the speed")
     best = trim(v, V_rng, drag)
-    rng_dis = discharge(v, best.power_W, reserve)
+    rng_dis = trim_discharge(v, best, reserve)
     return Endurance(
         **out, best_endurance_speed_m_s=V_end, best_endurance_power_W=end.power_W,
         best_endurance_time_s=end_dis.time_s,

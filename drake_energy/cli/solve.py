@@ -440,11 +440,7 @@ def _why_failed(problem, result) -> str:
                f"{v['max_motor_voltage_V']:.2f} V (e = R i + K_E w), "
                f"{v['motor_voltage_over_pack_V']:.2f} V more than the pack's terminal voltage "
                "under that load (the plan does not bound the motors' voltage): "
-               + ("keep the rotors slower (--headroom PCT), land with more charge (a larger "
-                  "--reserve), or give the vehicle more cells"
-                  if problem.time.kind == "max_range" else
-                  "start fuller (--battery-soc), fly slower (a longer --tf), or give the "
-                  "vehicle more cells"))
+               + problem.time.over_voltage_advice)
     elif converged and problem.terminal_weight and checks.get("end") is False:
         why = _out_of_reach(problem, result)
     elif converged and checks.get("end_time_stationary") is False:

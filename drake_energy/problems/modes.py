@@ -52,6 +52,10 @@ class _Mode:
     # not IPOPT's adaptive start: for a mode whose guess is nearly feasible and whose
     # objective is of order one with small gradients (None: IPOPT's default)
     start_barrier: float | None = None
+    # what a flight whose motors need more than the pack's voltage may change (the CLI's
+    # line when the check motor_voltage fails)
+    over_voltage_advice = ("start fuller (--battery-soc), fly slower (a longer --tf), or give "
+                           "the vehicle more cells")
 
     @property
     def energy_budget_J(self) -> float | None:
@@ -319,6 +323,8 @@ class MaxRange(_Mode):
     reserve_pct: float = 0.0  # the battery's reserve the budget leaves [%] (for the record)
     kind = "max_range"
     energy_objective = False
+    over_voltage_advice = ("keep the rotors slower (--headroom PCT), land with more charge (a "
+                           "larger --reserve), or give the vehicle more cells")
     takes_waypoints = False
     bounds_every_interval = True  # it rides the rotor bounds, as the fastest flight does
     cruise_guess = True

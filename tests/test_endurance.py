@@ -384,9 +384,10 @@ def test_max_range_refusals_are_one_line(args, message, capsys):
 @fast
 @pytest.mark.parametrize("args", [["solve", "--reserve", "20"],
                                   ["solve", "--max-range", "--reserve", "20"],
-                                  ["endurance", "--reserve", "20"],
+                                  ["endurance", "--vehicle", "phantom2", "--reserve", "20"],
                                   ["endurance", "--vehicle", "phantom2", "--json"]])
 def test_a_pack_the_motors_cannot_hover_on_is_refused_by_every_command(args, capsys):
+    # (endurance's own default, m100, flies on its pack: test_the_default_endurance_runs)
     # The Phantom 2's morbidi2016 motors need 14.11 V in hover (e = R i + K_E w), its full
     # 3S pack gives 12.59 V under that load: solve --reserve refused it, while --max-range
     # planned (success True) and endurance reported flights on the same pack.  One rule now.
@@ -448,3 +449,12 @@ def test_a_steady_flight_ends_where_the_pack_stops_driving_its_motors():
     assert e.best_range_speed_m_s < 0.9 * e.max_speed_m_s  # no longer the fastest flight
     assert motor_floor(v, v.hover_speed_exact) == pytest.approx(14.11, abs=0.01)
     assert motor_floor(get_vehicle("crazyflie21"), 2000.0) is None  # no motor constants
+
+
+@fast
+def test_the_default_endurance_runs(capsys):
+    # `drake-energy endurance` alone exited 2 once the pack rule reached it (its default was
+    # the Phantom 2, whose motors its own pack cannot drive): the default is a vehicle it flies.
+    assert main(["endurance"]) == 0
+    out = capsys.readouterr().out
+    assert "m100" in out and "hover" in out

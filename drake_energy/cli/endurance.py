@@ -16,7 +16,11 @@ DESCRIPTION = ("Steady level flight of a 3D quadrotor with its battery: hover ti
 
 def add_arguments(p) -> None:
     """The ``endurance`` command's arguments."""
-    p.add_argument("--vehicle", default="phantom2", help=VEHICLE_HELP)
+    # The default is the one preset whose endurance is measured (its hover flights) and whose
+    # pack drives its motors: the Phantom 2's morbidi2016 motors need more than its 3S pack.
+    p.add_argument("--vehicle", default="m100",
+                   help=VEHICLE_HELP + " (endurance's default: m100, identified from its "
+                   "flight logs)")
     p.add_argument("--reserve", type=float, default=0.0, metavar="PCT",
                    help="charge left at landing [%% of capacity], in [0, 100)")
     p.add_argument("--payload", type=float, default=0.0, metavar="KG",

@@ -58,6 +58,10 @@ def test_the_catalogue_holds_the_trials_cases_and_every_command():
 # accepted (a flag without effect, exit 0), run to a failure (exit 1) or refused for a
 # wrong reason ("does not exist" for a folder); then a few of each kind of bad file
 SLICE = [
+    ("solve --workers 0", "--workers must be an integer from 1 to 1024, got 0"),
+    ("solve --terminal-weight 1000", "--terminal-weight are for the planar vehicle"),
+    ("solve --vehicle planar-morbidi2021 --hard-terminal --terminal-weight 1000",
+     "--terminal-weight weighs the terminal penalty, which --hard-terminal replaces"),
     ("solve --vehicle {toml_motor_not_table}", "[motor] must be a table"),
     ("solve --scene {scene_negative_radius}", "radius must be a finite number > 0 [m], got -1"),
     ("track {truncated_json}", "truncated_json.json is not valid JSON"),

@@ -20,6 +20,7 @@ def chosen_method(args):
 
 
 PLANAR_DEFAULT = dict(start=(0.0, 0.0), goal=(0.0, 10.0), tf=2.2)  # morbidi2021 Case 1, T_min
+TERMINAL_WEIGHT = 4e5  # alpha [J] of the planar terminal penalty, morbidi2021 Sect. VI
 
 
 def build_problem(args):
@@ -81,9 +82,9 @@ def _drag(args, vehicle):
 def _problem(args, vehicle):
     """The 3D hover-to-hover problem (morbidi2016 scenario 1 without --goal)."""
     from ..problems import Problem
-    if args.hard_terminal or args.terminal_hover:
-        raise InputError("--hard-terminal and --terminal-hover are for the planar vehicle; "
-                         "3D flights always end in hover, imposed exactly")
+    if args.hard_terminal or args.terminal_hover or args.terminal_weight is not None:
+        raise InputError("--hard-terminal, --terminal-hover and --terminal-weight are for the "
+                         "planar vehicle; 3D flights always end in hover, imposed exactly")
     if args.max_range:
         return _max_range(args, vehicle)
     if args.heading:
@@ -133,10 +134,14 @@ def _planar_problem(args, vehicle):
     if args.min_time:
         raise InputError("--min-time is for the 3D problem; the planar problem (morbidi2021) "
                          "has fixed or free end time")
+    if args.hard_terminal and args.terminal_weight is not None:
+        raise InputError("--terminal-weight weighs the terminal penalty, which --hard-terminal "
+                         "replaces by constraints: give one of them")
     time_mode = _time_mode(args, default_tf=PLANAR_DEFAULT["tf"])
+    weight = TERMINAL_WEIGHT if args.terminal_weight is None else args.terminal_weight
     return PlanarProblem(vehicle=vehicle, goal=_point(args.goal, PLANAR_DEFAULT["goal"]),
                          time=time_mode, start=_point(args.start, PLANAR_DEFAULT["start"]),
-                         terminal_weight=None if args.hard_terminal else args.terminal_weight,
+                         terminal_weight=None if args.hard_terminal else weight,
                          terminal_hover=args.terminal_hover, **_declarations(args, 2))
 
 

@@ -170,8 +170,9 @@ def _add_method(p) -> None:
     methods = [m for m in METHODS.values() if m.name not in INPUT_METHODS]
     p.add_argument("--method", default="collocation", choices=[m.name for m in methods],
                    help="; ".join(f"{m.name}: {m.title}" for m in methods))
-    p.add_argument("--terminal-weight", type=float, default=4e5,
-                   help="planar: alpha of the terminal penalty alpha ||x(T) - x_T||^2 [J]")
+    p.add_argument("--terminal-weight", type=float, default=None,
+                   help="planar: alpha of the terminal penalty alpha ||x(T) - x_T||^2 [J] "
+                        "(default: 4e5, morbidi2021 Sect. VI)")
     p.add_argument("--hard-terminal", action="store_true",
                    help="planar: impose x(T) = x_T (position, velocity, pitch rate) as "
                         "constraints instead of the penalty")
@@ -234,6 +235,7 @@ def check(args) -> None:
                          f"({args.knots}): the refinement only adds knots")
     c.count("--max-iter", args.max_iter, hi=c.MAX_ITERATIONS)
     c.count("--indirect-steps", args.indirect_steps, lo=2, hi=c.MAX_COUNT)
+    c.parallel(args)
     c.positive("--time-limit", args.time_limit, "s")
     for flag, value in (("--defect-tol", args.defect_tol), ("--end-tol", args.end_tol)):
         c.positive(flag, value, "m", hi=c.MAX_COORDINATE_M)

@@ -121,6 +121,14 @@ def check(args) -> None:
     c.parallel(args)
     if args.monte_carlo is not None and not args.csv:
         raise InputError("--monte-carlo writes its draws to --csv FILE")
+    if args.monte_carlo is None:  # else flown once, the flag silently without effect
+        given = [flag for flag, on in (
+            ("--mass-spread", args.mass_spread), ("--thrust-spread", args.thrust_spread),
+            ("--csv", args.csv), ("--workers", args.workers),
+            ("--dask-scheduler", args.dask_scheduler)) if on]
+        if given:
+            raise InputError(f"{', '.join(given)} {'is' if len(given) == 1 else 'are'} for "
+                             "--monte-carlo N (the seeded draws); one flight has none")
     if args.monte_carlo is not None and args.baseline:
         raise InputError("--baseline flies one flight beside the tracked one; not with "
                          "--monte-carlo")

@@ -66,6 +66,8 @@ SLICE = [
     ("track {plan} --thrust-spread 0.1", "--thrust-spread is for --monte-carlo N"),
     ("track {plan} --csv {d}/mc.csv", "--csv is for --monte-carlo N"),
     ("track {plan} --workers 2", "--workers is for --monte-carlo N"),
+    ("sweep --goal 1 1 1 --param mass --values 1 --knots 2 --out {d}/s.csv",
+     "--knots must be an integer from 5 to 2001, got 2 (the end fixes 16 rows"),
     ("solve --vehicle {toml_motor_not_table}", "[motor] must be a table"),
     ("solve --scene {scene_negative_radius}", "radius must be a finite number > 0 [m], got -1"),
     ("track {truncated_json}", "truncated_json.json is not valid JSON"),

@@ -34,7 +34,15 @@ def check(args) -> None:
         c.coordinates("--goal", goal)
     for v in args.values:
         c.number("--values", v, lo=-1e9, hi=1e9)
-    c.count("--knots", args.knots, lo=2, hi=c.MAX_KNOTS)
+    from types import SimpleNamespace
+
+    from ..vehicles.files import get_vehicle
+    from .solve import least_knots
+    # each solve is solve's collocation with rotor accelerations: its least knot count (2
+    # here was accepted, and every solve then failed overconstrained, exit 1)
+    least, why = least_knots(get_vehicle(args.vehicle), SimpleNamespace(
+        inputs="rotor-accel", method="collocation", hard_terminal=False, terminal_hover=False))
+    c.count("--knots", args.knots, lo=least, hi=c.MAX_KNOTS, note=f" ({why})")
     c.parallel(args)
 
 

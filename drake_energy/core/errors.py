@@ -13,12 +13,18 @@ class InputTypeError(InputError, TypeError):
     Python callers."""
 
 
+def not_a_file(path) -> str:
+    """Why ``path``, which is not a file, cannot be read: "does not exist", or "is a folder,
+    not a file" (a folder given where a file is expected was said not to exist)."""
+    return "is a folder, not a file" if Path(path).is_dir() else "does not exist"
+
+
 def read_document(path, what: str, parse, errors: tuple, language: str):
     """``parse`` of the text of the ``what`` file ``path`` ("result", "vehicle"), or an
     InputError saying that it does not exist or is not valid ``language``."""
     p = Path(path)
     if not p.is_file():
-        raise InputError(f"{what} file {p} does not exist")
+        raise InputError(f"{what} file {p} {not_a_file(p)}")
     try:
         return parse(p.read_text())
     except (UnicodeDecodeError, *errors) as e:

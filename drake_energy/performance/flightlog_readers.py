@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..core.errors import InputError
+from ..core.errors import InputError, not_a_file
 
 FORMATS = ("m100", "ulog", "columns")
 R_EARTH = 6378137.0  # WGS-84 equatorial radius [m]: the local projection of lon/lat
@@ -369,7 +369,7 @@ def read_log(path, fmt: str | None = None, *, columns: str | None = None,
     with the M100 columns is one)."""
     path = Path(path)
     if not path.is_file():
-        raise InputError(f"flight log {path} not found")
+        raise InputError(f"flight log {path} {not_a_file(path)}")
     if fmt is None:
         if path.suffix.lower() == ".ulg":
             fmt = "ulog"

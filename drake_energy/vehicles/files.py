@@ -431,8 +431,8 @@ def get_vehicle(name: str, *, mass: float | None = None):
     key = str(name).strip()
     if key.lower() in PRESETS:
         v = load_vehicle(preset_path(key.lower()))
-    elif key.endswith(".toml") or Path(key).is_file():
-        v = load_vehicle(key)
+    elif key.endswith(".toml") or (key and Path(key).exists()):
+        v = load_vehicle(key)  # (a folder: "is a folder, not a file")
     else:
         raise InputError(f"unknown vehicle '{name}'; presets: {', '.join(PRESETS)} "
                          "(or give the path of a vehicle .toml file)")

@@ -85,6 +85,11 @@ SLICE = [
     ("endurance --vehicle {toml_no_forward_flight} --power-model forward-flight",
      "has no forward-flight parameters"),
     ("solve --out {plan}/x.json", "is a file, not a folder"),
+    ("track {plan} --gust-bandwidth 0",
+     "the gust bandwidth (--gust-bandwidth) must be a positive number of Hz, got 0.0"),
+    ("track {plan} --drag -1 0 0", "drag coefficients (--drag) must be >= 0 [1/s], got -1 0 0"),
+    ("track {plan} --mass-error 0",
+     "the mass error factor (--mass-error) must be a positive number, got 0.0"),
 ]
 
 

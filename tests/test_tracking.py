@@ -151,7 +151,7 @@ def test_monte_carlo_of_20_gust_draws(s1, tmp_path):
     (["--monte-carlo", "3", "--csv", "x.csv"], "--monte-carlo draws gusts or model errors"),
     (["--monte-carlo", "3", "--csv", "x.csv", "--mass-spread", "0.7"],
      "--mass-spread is a relative standard deviation in [0, 0.5)"),
-    (["--mass-error", "-1"], "mass error factor must be a positive number"),
+    (["--mass-error", "-1"], "the mass error factor (--mass-error) must be a positive number"),
     (["--gusts", "-1"], "gusts (--gusts) must be a standard deviation >= 0"),
     (["--vehicle", "q1", "--wind", "2", "0", "0"], "wind acts through drag, and vehicle 'q1'"),
 ])

@@ -466,19 +466,22 @@ class Disturbance:
         for name in ("mass_factor", "inertia_factor", "thrust_factor", "resistance_factor"):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-                raise InputError(f"{name.replace('_factor', '')} error factor must be a "
+                what = name.replace("_factor", "")
+                raise InputError(f"the {what} error factor (--{what}-error) must be a "
                                  f"positive number, got {value}")
         if not (math.isfinite(self.gust_sigma) and self.gust_sigma >= 0):
             raise InputError(f"gusts (--gusts) must be a standard deviation >= 0 [m/s], got "
                              f"{self.gust_sigma}")
         if not self.gust_bandwidth_hz > 0:
-            raise InputError("the gust bandwidth must be positive [Hz]")
+            raise InputError("the gust bandwidth (--gust-bandwidth) must be a positive number "
+                             f"of Hz, got {self.gust_bandwidth_hz}")
         for name in ("wind", "initial_offset") + (("drag",) if self.drag is not None else ()):
             value = getattr(self, name)
             if len(value) != 3 or not all(math.isfinite(c) for c in value):
                 raise InputError(f"{name} needs three finite numbers, got {value}")
         if self.drag is not None and min(self.drag) < 0:
-            raise InputError(f"drag coefficients must be >= 0 [1/s], got {self.drag}")
+            raise InputError("drag coefficients (--drag) must be >= 0 [1/s], got "
+                             + " ".join(f"{c:g}" for c in self.drag))
 
     @property
     def windy(self) -> bool:

@@ -6,6 +6,8 @@ a fresh interpreter as a user runs it, in the slow tier.  The item-8 cases thems
 ``test_bounds.py``'s ISSUE40 table; the benchmark prints the wall times."""
 
 import importlib
+import json
+import subprocess
 import sys
 from pathlib import Path
 
@@ -104,6 +106,38 @@ def test_a_slice_of_the_catalogue_is_refused_in_one_line(files, line, message, c
     err = capsys.readouterr().err
     clean(case, code, err)
     assert message.format(**files) in err, err
+
+
+# refused before pydrake loads (they took 3-4 s at load 9, the others about 1 s): the studio's
+# (it had no check()) and track's re-plan and tube numbers (said by modules that import it)
+LIGHT = ["studio --knots 2", "studio --port 70000", "studio --vehicle nope",
+         "studio {truncated_json}", "studio --scene {scene_syntax}", "studio --save-dir {plan}",
+         "track {plan} --controller mpc --replan-latency nan",
+         "track {plan} --controller mpc --replan-iteration-cost -1",
+         "track {plan} --controller mpc --replan-margin nan",
+         "track {plan} --controller mpc --replan-rti 0", "track {plan} --tube nan",
+         "track {plan} --estimate-wind", "track {plan} --replan-period 0.5",
+         "track {plan} --mass-spread 0.1"]
+
+
+@pytest.mark.fast
+def test_the_studio_and_track_refusals_load_no_heavy_module(files):
+    cases = [BY_LINE[line].argv(files) for line in LIGHT]
+    script = f"""
+import contextlib, io, json, sys
+from drake_energy.cli import main
+codes = []
+for argv in {cases!r}:
+    with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+        codes.append(main(argv))
+heavy = [m for m in ("pydrake", "casadi", "matplotlib", "scipy", "meshcat") if m in sys.modules]
+print(json.dumps(dict(codes=codes, heavy=heavy)))
+"""
+    out = subprocess.run([sys.executable, "-c", script], cwd=ROOT, capture_output=True,
+                         text=True, timeout=300)
+    assert out.returncode == 0, out.stderr
+    report = json.loads(out.stdout.splitlines()[-1])
+    assert report["heavy"] == [] and report["codes"] == [2] * len(cases), report
 
 
 @pytest.mark.slow

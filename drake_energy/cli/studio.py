@@ -28,16 +28,31 @@ def add_arguments(p) -> None:
                    help="where the save button writes studio-N.json")
 
 
-def run(args) -> int:
-    import time
-
+def check(args) -> None:
+    """The numbers, --save-dir, and the files read (the flight, the vehicle, the scene),
+    before the studio's modules load pydrake and MeshCat (a refusal took 3-4 s at load 9)."""
     from ..core.errors import InputError
-    from ..apps.studio import Studio, problem_of_result, scene_problem
     if not 5 <= args.knots <= 201:
         raise InputError(f"--knots must be from 5 to 201 for the studio, got {args.knots}")
     if args.port is not None and not 1 <= args.port <= 65535:
         raise InputError(f"--port must be a port number 1-65535, got {args.port}")
     _writable(args.save_dir, "--save-dir", directory=True)
+    if args.flight:
+        from ..outputs.results import Result
+        Result.load(args.flight)
+    if args.vehicle:
+        from ..vehicles.files import get_vehicle
+        get_vehicle(args.vehicle)
+    if args.scene:
+        from ..problems.scene_files import load_scene, scene_path
+        if scene_path(args.scene).suffix.lower() not in (".sdf", ".urdf", ".xml"):
+            load_scene(args.scene)  # (a model file is read by Drake's parser, in run)
+
+
+def run(args) -> int:
+    import time
+
+    from ..apps.studio import Studio, problem_of_result, scene_problem
     result = None
     if args.flight:
         from ..outputs.results import Result

@@ -115,6 +115,8 @@ def check(args) -> None:
     c.count("re-plan knots (--replan-knots)", args.replan_knots, lo=5, hi=201)  # replan's
     c.positive("--replan-budget", args.replan_budget, "s", hi=3600.0)
     c.positive("--end-tol", args.end_tol, "m", hi=c.MAX_COORDINATE_M)
+    _replan_given(args)  # a re-plan flag without --controller mpc
+    _light_checks(args)
     c.count("--monte-carlo", args.monte_carlo)
     for name in ("mass", "thrust"):
         c.nonnegative(f"--{name}-spread", getattr(args, f"{name}_spread"), hi=10.0)
@@ -221,16 +223,48 @@ REPLAN_FLAGS = (("period", "--replan-period"), ("knots", "--replan-knots"),
                 ("estimate_wind", "--estimate-wind"))
 
 
-def _controller(args) -> dict:
-    """track()'s controller and re-plan settings from the flags (the ones not given: the
-    defaults of ReplanSettings)."""
+def _replan_given(args) -> dict:
+    """The ReplanSettings fields the flags give; refused without --controller mpc."""
     values = {flag: getattr(args, flag[2:].replace("-", "_")) for _, flag in REPLAN_FLAGS}
     values["--estimate-wind"] = values["--estimate-wind"] or None  # a switch: set or not
     given = {name: values[flag] for name, flag in REPLAN_FLAGS if values[flag] is not None}
+    if args.controller != "mpc" and given:
+        flag = dict(REPLAN_FLAGS)[next(iter(given))]
+        raise InputError(f"{flag} is for --controller mpc")
+    return given
+
+
+def _light_checks(args) -> None:
+    """What ``ReplanSettings`` and ``tracking.track`` refuse, said in their words before
+    pydrake loads (their modules import it: a refusal took 3 s at load 9, the others 1 s);
+    they check again for Python callers."""
+    def finite(v):
+        return isinstance(v, (int, float)) and math.isfinite(v)
+    if args.replan_iteration_cost is not None and not (
+            finite(args.replan_iteration_cost) and args.replan_iteration_cost > 0):
+        raise InputError("--replan-iteration-cost must be a positive number of seconds, got "
+                         f"{args.replan_iteration_cost}")
+    if args.replan_margin is not None and not (finite(args.replan_margin)
+                                               and 0 <= args.replan_margin <= 1):
+        raise InputError("--replan-margin must be a number of metres from 0 to 1, got "
+                         f"{args.replan_margin}")
+    if args.replan_latency is not None and not (finite(args.replan_latency)
+                                                and args.replan_latency >= 0):
+        raise InputError("--replan-latency must be a number of seconds >= 0, got "
+                         f"{args.replan_latency}")
+    if args.replan_rti is not None and not 1 <= args.replan_rti <= 1000:
+        raise InputError("--replan-rti must be a number of IPOPT iterations from 1 to 1000, "
+                         f"got {args.replan_rti}")
+    if not (finite(args.tube) and args.tube > 0):
+        raise InputError(f"the tube radius (--tube) must be a positive number of metres, got "
+                         f"{args.tube!r}")
+
+
+def _controller(args) -> dict:
+    """track()'s controller and re-plan settings from the flags (the ones not given: the
+    defaults of ReplanSettings)."""
+    given = _replan_given(args)
     if args.controller != "mpc":
-        if given:
-            flag = dict(REPLAN_FLAGS)[next(iter(given))]
-            raise InputError(f"{flag} is for --controller mpc")
         return dict(controller=args.controller)
     from ..flight.replan import ReplanSettings
     return dict(controller="mpc", replan=ReplanSettings(**given))

@@ -108,9 +108,13 @@ def test_a_slice_of_the_catalogue_is_refused_in_one_line(files, line, message, c
     assert message.format(**files) in err, err
 
 
-# refused before pydrake loads (they took 3-4 s at load 9, the others about 1 s): the studio's
-# (it had no check()) and track's re-plan and tube numbers (said by modules that import it)
-LIGHT = ["studio --knots 2", "studio --port 70000", "studio --vehicle nope",
+# refused before pydrake loads (they took 2.4-4 s at load 9, the others about 1 s): the
+# studio's (it had no check()), track's re-plan and tube numbers (said by modules that import
+# it) and solve's flags that do not apply to the flight asked (said in build_problem)
+LIGHT = ["solve --heading 90", "solve --hard-terminal", "solve --terminal-weight 1000",
+         "solve --max-range --vehicle planar-morbidi2021",
+         "solve --vehicle planar-morbidi2021 --hard-terminal --terminal-weight 1000",
+         "studio --knots 2", "studio --port 70000", "studio --vehicle nope",
          "studio {truncated_json}", "studio --scene {scene_syntax}", "studio --save-dir {plan}",
          "track {plan} --controller mpc --replan-latency nan",
          "track {plan} --controller mpc --replan-iteration-cost -1",
@@ -121,7 +125,7 @@ LIGHT = ["studio --knots 2", "studio --port 70000", "studio --vehicle nope",
 
 
 @pytest.mark.fast
-def test_the_studio_and_track_refusals_load_no_heavy_module(files):
+def test_the_studio_track_and_flag_refusals_load_no_heavy_module(files):
     cases = [BY_LINE[line].argv(files) for line in LIGHT]
     script = f"""
 import contextlib, io, json, sys

@@ -82,13 +82,9 @@ def _drag(args, vehicle):
 def _problem(args, vehicle):
     """The 3D hover-to-hover problem (morbidi2016 scenario 1 without --goal)."""
     from ..problems import Problem
-    if args.hard_terminal or args.terminal_hover or args.terminal_weight is not None:
-        raise InputError("--hard-terminal, --terminal-hover and --terminal-weight are for the "
-                         "planar vehicle; 3D flights always end in hover, imposed exactly")
+    flag_conflicts(args, planar=False)
     if args.max_range:
         return _max_range(args, vehicle)
-    if args.heading:
-        raise InputError("--heading is for --max-range")
     time_mode = _time_mode(args, default_tf=20.0)
     goal_yaw = args.goal_yaw
     if goal_yaw is None:
@@ -98,21 +94,49 @@ def _problem(args, vehicle):
                    goal_yaw=goal_yaw, **_declarations(args, 3))
 
 
-def _max_range(args, vehicle):
-    """--max-range: the farthest flight along --heading on the battery down to --reserve."""
-    from ..problems.problem import max_range_problem
+def flag_conflicts(args, *, planar: bool, name: str = "") -> None:
+    """The flags that do not apply to the flight asked (the vehicle's model, the time
+    mode), refused before they are silently ignored: solve's ``check`` calls this before
+    pydrake loads (a refusal from ``build_problem`` took 2.4 s at load 9, the model's
+    import), ``build_problem`` again."""
+    if planar:
+        for flag, value in (("--start-yaw", args.start_yaw), ("--goal-yaw", args.goal_yaw),
+                            ("--energy-budget", args.energy_budget),
+                            ("--max-range", args.max_range or None),
+                            ("--heading", args.heading or None)):
+            if value is not None:
+                raise InputError(f"{flag} does not apply to the planar vehicle '{name}'")
+        if args.min_time:
+            raise InputError("--min-time is for the 3D problem; the planar problem "
+                             "(morbidi2021) has fixed or free end time")
+        if args.hard_terminal and args.terminal_weight is not None:
+            raise InputError("--terminal-weight weighs the terminal penalty, which "
+                             "--hard-terminal replaces by constraints: give one of them")
+        return
+    if args.hard_terminal or args.terminal_hover or args.terminal_weight is not None:
+        raise InputError("--hard-terminal, --terminal-hover and --terminal-weight are for the "
+                         "planar vehicle; 3D flights always end in hover, imposed exactly")
+    if not args.max_range:
+        if args.heading:
+            raise InputError("--heading is for --max-range")
+        return
     for flag, value in (("--goal", args.goal), ("--via", args.via), ("--goal-yaw",
                         args.goal_yaw)):
         if value:
             raise InputError(f"{flag} does not apply to --max-range (the end is free along "
                              "--heading)")
-    if not math.isfinite(args.heading):
-        raise InputError(f"--heading must be a finite angle in degrees, got {args.heading}")
     for flag, value in (("--min-voltage", getattr(args, "min_voltage", None)),
                         ("--battery-soc", getattr(args, "battery_soc", None))):
         if value is not None:
             raise InputError(f"{flag} does not apply to --max-range (its budget is the "
                              "pack's energy down to --reserve)")
+
+
+def _max_range(args, vehicle):
+    """--max-range: the farthest flight along --heading on the battery down to --reserve."""
+    from ..problems.problem import max_range_problem
+    if not math.isfinite(args.heading):
+        raise InputError(f"--heading must be a finite angle in degrees, got {args.heading}")
     yaw = args.start_yaw or 0.0
     declarations = _declarations(args, 3)
     declarations["battery"] = None  # --reserve sets the budget (max_range_problem)
@@ -125,18 +149,7 @@ def _max_range(args, vehicle):
 def _planar_problem(args, vehicle):
     """The planar problem (morbidi2021 Case 1 without --goal)."""
     from ..problems import PlanarProblem
-    for flag, value in (("--start-yaw", args.start_yaw), ("--goal-yaw", args.goal_yaw),
-                        ("--energy-budget", args.energy_budget),
-                        ("--max-range", args.max_range or None),
-                        ("--heading", args.heading or None)):
-        if value is not None:
-            raise InputError(f"{flag} does not apply to the planar vehicle '{vehicle.name}'")
-    if args.min_time:
-        raise InputError("--min-time is for the 3D problem; the planar problem (morbidi2021) "
-                         "has fixed or free end time")
-    if args.hard_terminal and args.terminal_weight is not None:
-        raise InputError("--terminal-weight weighs the terminal penalty, which --hard-terminal "
-                         "replaces by constraints: give one of them")
+    flag_conflicts(args, planar=True, name=vehicle.name)
     time_mode = _time_mode(args, default_tf=PLANAR_DEFAULT["tf"])
     weight = TERMINAL_WEIGHT if args.terminal_weight is None else args.terminal_weight
     return PlanarProblem(vehicle=vehicle, goal=_point(args.goal, PLANAR_DEFAULT["goal"]),

@@ -222,7 +222,7 @@ def check(args) -> None:
     from . import checks as c
     from ..vehicles.params import PlanarVehicle
     from ..vehicles.files import get_vehicle
-    from .problem import PLANAR_DEFAULT, _time_mode, _world
+    from .problem import PLANAR_DEFAULT, _time_mode, _world, flag_conflicts
     vehicle = get_vehicle(args.vehicle, mass=args.mass)  # the file read, its values checked
     planar = isinstance(vehicle, PlanarVehicle)
     least, why = least_knots(vehicle, args)
@@ -270,6 +270,7 @@ def check(args) -> None:
                                  f"{'X Z' if planar else 'X Y Z'} [m] for vehicle "
                                  f"'{vehicle.name}', got {len(point)}: "
                                  + " ".join(c._say(v) for v in point))
+    flag_conflicts(args, planar=planar, name=vehicle.name)
     _time_mode(args, default_tf=PLANAR_DEFAULT["tf"] if planar else 20.0)
     _world(args, 2 if planar else 3)  # the scene file and the obstacles
 

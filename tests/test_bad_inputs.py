@@ -110,10 +110,14 @@ def test_a_slice_of_the_catalogue_is_refused_in_one_line(files, line, message, c
 
 # refused before pydrake loads (they took 2.4-4 s at load 9, the others about 1 s): the
 # studio's (it had no check()), track's re-plan and tube numbers (said by modules that import
-# it) and solve's flags that do not apply to the flight asked (said in build_problem)
+# it), solve's flags that do not apply to the flight asked (said in build_problem), and the
+# unwritable outputs, --routes and --via-time's count (said in the commands' run)
 LIGHT = ["solve --heading 90", "solve --hard-terminal", "solve --terminal-weight 1000",
          "solve --max-range --vehicle planar-morbidi2021",
          "solve --vehicle planar-morbidi2021 --hard-terminal --terminal-weight 1000",
+         "solve --routes 0", "solve --via-time 5", "solve --out {plan}/x.json",
+         "solve --out /proc/forbidden/x.json", "track {plan} --out /proc/forbidden/x.json",
+         "track {plan} --figure {d}", "plot {plan} --out {plan}",
          "studio --knots 2", "studio --port 70000", "studio --vehicle nope",
          "studio {truncated_json}", "studio --scene {scene_syntax}", "studio --save-dir {plan}",
          "track {plan} --controller mpc --replan-latency nan",
@@ -125,7 +129,7 @@ LIGHT = ["solve --heading 90", "solve --hard-terminal", "solve --terminal-weight
 
 
 @pytest.mark.fast
-def test_the_studio_track_and_flag_refusals_load_no_heavy_module(files):
+def test_the_refusals_said_late_load_no_heavy_module_now(files):
     cases = [BY_LINE[line].argv(files) for line in LIGHT]
     script = f"""
 import contextlib, io, json, sys

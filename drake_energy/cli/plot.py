@@ -15,6 +15,7 @@ def check(args) -> None:
     """The result file, before matplotlib and pydrake load."""
     from ..outputs.results import Result
     Result.load(args.result)
+    _writable(args.out, "--out", directory=True)
 
 
 def run(args) -> int:

@@ -271,8 +271,14 @@ def check(args) -> None:
                                  f"'{vehicle.name}', got {len(point)}: "
                                  + " ".join(c._say(v) for v in point))
     flag_conflicts(args, planar=planar, name=vehicle.name)
+    if args.via_time is not None and len(args.via_time) != len(args.via):
+        raise InputError(f"--via-time needs one time per --via: {len(args.via)} waypoints, "
+                         f"{len(args.via_time)} times")
+    if args.routes < 1:  # (apps.routes says so too, for Python callers)
+        raise InputError(f"--routes must be an integer >= 1, got {args.routes}")
     _time_mode(args, default_tf=PLANAR_DEFAULT["tf"] if planar else 20.0)
     _world(args, 2 if planar else 3)  # the scene file and the obstacles
+    _writable(args.out, "--out")  # last: a refused command creates no folder
 
 
 def least_knots(vehicle, args) -> tuple:

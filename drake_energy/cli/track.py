@@ -134,6 +134,8 @@ def check(args) -> None:
     if args.monte_carlo is not None and args.baseline:
         raise InputError("--baseline flies one flight beside the tracked one; not with "
                          "--monte-carlo")
+    for path, flag in ((args.out, "--out"), (args.csv, "--csv"), (args.figure, "--figure")):
+        _writable(path, flag)  # last: a refused command creates no folder
 
 
 def run(args) -> int:

@@ -170,8 +170,9 @@ def _add_method(p) -> None:
     methods = [m for m in METHODS.values() if m.name not in INPUT_METHODS]
     p.add_argument("--method", default="collocation", choices=[m.name for m in methods],
                    help="; ".join(f"{m.name}: {m.title}" for m in methods))
-    p.add_argument("--terminal-weight", type=float, default=4e5,
-                   help="planar: alpha of the terminal penalty alpha ||x(T) - x_T||^2 [J]")
+    p.add_argument("--terminal-weight", type=float, default=None,
+                   help="planar: alpha of the terminal penalty alpha ||x(T) - x_T||^2 [J] "
+                        "(default: 4e5, morbidi2021 Sect. VI)")
     p.add_argument("--hard-terminal", action="store_true",
                    help="planar: impose x(T) = x_T (position, velocity, pitch rate) as "
                         "constraints instead of the penalty")
@@ -223,7 +224,7 @@ def check(args) -> None:
     from . import checks as c
     from ..vehicles.params import PlanarVehicle
     from ..vehicles.files import get_vehicle
-    from .problem import PLANAR_DEFAULT, _time_mode, _world
+    from .problem import PLANAR_DEFAULT, _time_mode, _world, flag_conflicts
     vehicle = get_vehicle(args.vehicle, mass=args.mass)  # the file read, its values checked
     planar = isinstance(vehicle, PlanarVehicle)
     least, why = least_knots(vehicle, args)
@@ -236,6 +237,7 @@ def check(args) -> None:
                          f"({args.knots}): the refinement only adds knots")
     c.count("--max-iter", args.max_iter, hi=c.MAX_ITERATIONS)
     c.count("--indirect-steps", args.indirect_steps, lo=2, hi=c.MAX_COUNT)
+    c.parallel(args)
     c.positive("--time-limit", args.time_limit, "s")
     for flag, value in (("--defect-tol", args.defect_tol), ("--end-tol", args.end_tol)):
         c.positive(flag, value, "m", hi=c.MAX_COORDINATE_M)
@@ -270,8 +272,15 @@ def check(args) -> None:
                                  f"{'X Z' if planar else 'X Y Z'} [m] for vehicle "
                                  f"'{vehicle.name}', got {len(point)}: "
                                  + " ".join(c._say(v) for v in point))
+    flag_conflicts(args, planar=planar, name=vehicle.name)
+    if args.via_time is not None and len(args.via_time) != len(args.via):
+        raise InputError(f"--via-time needs one time per --via: {len(args.via)} waypoints, "
+                         f"{len(args.via_time)} times")
+    if args.routes < 1:  # (apps.routes says so too, for Python callers)
+        raise InputError(f"--routes must be an integer >= 1, got {args.routes}")
     _time_mode(args, default_tf=PLANAR_DEFAULT["tf"] if planar else 20.0)
     _world(args, 2 if planar else 3)  # the scene file and the obstacles
+    _writable(args.out, "--out")  # last: a refused command creates no folder
 
 
 def least_knots(vehicle, args) -> tuple:

@@ -44,11 +44,36 @@ def test_the_transcription_holds_its_scaling_and_the_energy_comes_back_in_joules
     assert r.energy_J == pytest.approx(26237.27, abs=0.05)  # the unit is undone exactly
 
 
-def test_the_crazyflie_hop_takes_about_the_iterations_of_scenario_1():
-    # IPOPT's iterations are deterministic (not wall time).  31 knots: 8 against 5; with the
-    # Phantom 2's fixed 1 kJ unit it took 44 (and 507 at 101 knots).
+def test_the_crazyflie_hop_takes_at_most_1_5x_the_iterations_of_scenario_1():
+    # IPOPT's iterations are deterministic (not wall time).  31 knots: 5 against 4 (8
+    # against 5 from IPOPT's own start, every bound multiplier 1: the 1.5x of issue 38
+    # missed); with the Phantom 2's fixed 1 kJ unit it took 44 (and 507 at 101 knots).
     reference = solve(scenarios.scenario1(), SolveOptions(knots=31), verify=False)
     hop = solve(_hop(), SolveOptions(knots=31), verify=False)
     assert reference.solver_converged and hop.solver_converged
-    assert hop.iterations <= 2 * reference.iterations
+    assert hop.iterations <= 1.5 * reference.iterations, (hop.iterations,
+                                                          reference.iterations)
     assert hop.energy_J == pytest.approx(27.926, abs=0.01)
+    assert reference.energy_J == pytest.approx(26237.27, abs=0.05)
+
+
+@pytest.mark.fast
+def test_a_hard_ended_fixed_time_flight_starts_ipopt_from_small_bound_multipliers():
+    from dataclasses import replace
+
+    from drake_energy.pipeline.steps import interior_start
+    from drake_energy.problems import FreeTime
+    from drake_energy.problems.modes import START_MULTIPLIERS_MU
+    hop, options = _hop(), SolveOptions(knots=31)
+    mu = hop.time.start_multipliers
+    assert mu == START_MULTIPLIERS_MU
+    started = interior_start(options, mu)
+    assert started.mu_init == mu and started.mu_strategy == "adaptive"
+    assert ("bound_mult_init_method", "mu-based") in started.solver_options
+    # free time keeps IPOPT's own start (and the planner a soft end's: Planner._solve)
+    assert FreeTime(2.0, 8.0).start_multipliers is None
+    assert scenarios.planar_case(3, "compare").terminal_weight
+    # as does a caller's barrier or start, and another solver
+    for own in (replace(options, mu_init=1e-2), replace(options, solver="drake-ipopt"),
+                replace(options, solver_options=(("bound_mult_init_method", "constant"),))):
+        assert interior_start(own, mu) == own

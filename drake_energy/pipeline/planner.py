@@ -21,8 +21,8 @@ from .feasibility import (_check_budget, _check_end_time, check_battery, check_r
 from .methods import method as lookup
 from .refine import _refine
 from .rotor_bounds import LIMIT_COARSE_KNOTS, _solve_with_rotor_bounds, rides_rotor_limit
-from .steps import (_solve_once, _steps, _summary, capped, on_mesh, small_barrier,
-                    verify_with_certificate)
+from .steps import (_solve_once, _steps, _summary, capped, interior_start, on_mesh,
+                    small_barrier, verify_with_certificate)
 
 DRAWN_EPS_STEPS = (20.0, 5.0, 2.0, 1.0, 0.5)  # [W], see Planner._drawn_power_continuation
 NO_REGEN_FIRST = 300  # iterations allowed to the first 0.5 W solve and to each eps step
@@ -151,6 +151,10 @@ class Planner:
         elif options.mesh is None and problem.time.cruise_guess:  # and on the ramps
             options = on_mesh(options, options.knots, cruise_mesh(problem, options.knots))
         options = small_barrier(options, problem.time.start_barrier)
+        # a soft end (a terminal penalty: the planar cases) and the waypoints' guess keep
+        # IPOPT's own start (see modes.START_MULTIPLIERS_MU)
+        options = interior_start(options, None if problem.terminal_weight or problem.via
+                                 else problem.time.start_multipliers)
         before: dict = {}
         least = self.feasibility(problem, options)
         guess = self.warm

@@ -40,6 +40,19 @@ def small_barrier(options, mu: float | None):
     return replace(options, mu_strategy="monotone", mu_init=float(mu))
 
 
+def interior_start(options, mu: float | None):
+    """``options`` with IPOPT's cold start's bound multipliers at ``mu`` over the guess's
+    slack to each bound and its barrier from ``mu`` (a time mode's ``start_multipliers``),
+    unless ``mu`` is None, the solver is not the CasADi IPOPT or the caller chose a barrier
+    or a start of their own.  A warm start (``solvers.ipopt.WARM_OPTIONS``) keeps its own."""
+    names = {str(k).split(".")[-1] for k, _ in options.solver_options}
+    if (mu is None or options.solver != "ipopt" or options.mu_init is not None
+            or names & {"mu_init", "mu_strategy", "bound_mult_init_method"}):
+        return options
+    return replace(options, mu_init=float(mu), solver_options=tuple(
+        options.solver_options) + (("bound_mult_init_method", "mu-based"),))
+
+
 def _solve_once(planner, problem, options, guess, between_knots) -> Result:
     """One transcription and solve in ``planner``'s session (``Planner.run``), from
     ``guess`` (a Result) or the flatness guess."""

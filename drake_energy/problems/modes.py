@@ -52,6 +52,11 @@ class _Mode:
     # not IPOPT's adaptive start: for a mode whose guess is nearly feasible and whose
     # objective is of order one with small gradients (None: IPOPT's default)
     start_barrier: float | None = None
+    # IPOPT's cold start with each bound multiplier at this mu over the guess's slack to its
+    # bound (its "mu-based" start) and the barrier from it, adaptive after as always
+    # (pipeline.steps.interior_start, for hard ends only); None: IPOPT's own start, every
+    # multiplier 1 and mu 0.1
+    start_multipliers: float | None = None
 
     @property
     def energy_budget_J(self) -> float | None:
@@ -114,6 +119,18 @@ class _Mode:
         return dict(end_time_s=tf, end_time_bounds_s=[lo, hi]), dict(end_time=bool(ok))
 
 
+# The cold start of a fixed-time flight with hard ends (FixedTime.start_multipliers).  In
+# the program's units (transcription.scaling: the objective in hover energies of one mean
+# interval, rotor speeds in hover speeds) IPOPT's default multipliers of 1 price every
+# rotor-speed and rotor-acceleration bound at an interval's hover energy per hover speed,
+# and its first complementarity is near 1, where the flatness guess is off those bounds
+# (multipliers 0 at the optimum of a flight that does not ride them).  Each multiplier at
+# mu / its slack instead, mu a thousandth of that unit: one number for every vehicle,
+# because the units are the vehicle's.  Free time, soft ends and waypoints keep IPOPT's
+# start (slower with this one, or run away: the measurements are in DESIGN.md).
+START_MULTIPLIERS_MU = 1e-3
+
+
 @dataclass(frozen=True)
 class FixedTime(_Mode):
     """Minimum energy with fixed end time tf [s]."""
@@ -123,6 +140,7 @@ class FixedTime(_Mode):
     refusals = ("end_time",)
     scale_at_rotor_limit = True
     rotor_limit_retry = True
+    start_multipliers = START_MULTIPLIERS_MU
 
     def __post_init__(self):
         _check_time("the end time tf (--tf)", self.tf)

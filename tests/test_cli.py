@@ -352,6 +352,11 @@ def test_summary_says_what_a_solver_did_not_report_and_judges_costates():
     assert "within 5 % for 2 of 2 states" in line
     assert "x ~0" in line and "z 1.0 %" in line
     assert "(beyond)" in _costate_line(dict(z=0.3), dict(z=1.0))
+    # a refinement whose last mesh did not converge has no defect there: "-", not a
+    # TypeError traceback (a --via-stop flight that ran away printed one in an experiment)
+    from drake_energy.cli.report import _defects
+    assert _defects([dict(knots=101, worst_defect_m=3.1e-5),
+                     dict(knots=187, worst_defect_m=None)]) == "3.1e-05 -> -"
 
 
 def test_an_energy_budget_is_said_spent_exactly_with_the_fastest_flight(capsys):

@@ -4,6 +4,13 @@ thrust/torque (OCP-II) and sliding-mode baseline summaries."""
 from __future__ import annotations
 
 
+def _defects(mesh) -> str:
+    """The worst interval defect [m] of each mesh of a refinement, "-" where none was
+    measured (a solve that did not converge is not verified: its row has None)."""
+    return " -> ".join("-" if r.get("worst_defect_m") is None else f"{r['worst_defect_m']:.1e}"
+                       for r in mesh)
+
+
 def summary(result) -> str:
     """Human-readable lines for a result."""
     v = result.verification
@@ -31,7 +38,7 @@ def summary(result) -> str:
     if mesh:
         lines.append(
             "mesh           " + " -> ".join(str(r["knots"]) for r in mesh) + " knots, worst "
-            "interval defect " + " -> ".join(f"{r['worst_defect_m']:.1e}" for r in mesh)
+            "interval defect " + _defects(mesh)
             + " m" + (f" ({result.extra['refinement_stopped']})"
                       if result.extra.get("refinement_stopped") else ""))
     if v:

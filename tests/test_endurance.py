@@ -248,7 +248,8 @@ def test_endurance_table_prints(capsys):
     (["--payload", "-1"], "the payload (--payload) must be >= 0 kg"),
     (["--reserve", "100"], "must be a percentage in [0, 100)"),
     (["--reserve", "-5"], "must be a percentage in [0, 100)"),
-    (["--payload", "5"], "cannot lift 5 kg: its full thrust (16.8 N) lifts at most 0.413 kg"),
+    (["--vehicle", "phantom2", "--payload", "5"],
+     "cannot lift 5 kg: its full thrust (16.8 N) lifts at most 0.413 kg"),
     (["--vehicle", "planar-morbidi2021"], "flies the planar model"),
     (["--drag", "0", "0", "0"], "--drag needs three coefficients >= 0"),
 ])

@@ -251,7 +251,7 @@ def test_endurance_table_prints(capsys):
     (["--vehicle", "phantom2", "--payload", "5"],
      "cannot lift 5 kg: its full thrust (16.8 N) lifts at most 0.413 kg"),
     (["--vehicle", "planar-morbidi2021"], "flies the planar model"),
-    (["--drag", "0", "0", "0"], "--drag needs three coefficients >= 0"),
+    (["--vehicle", "phantom2", "--drag", "0", "0", "0"], "--drag needs three coefficients >= 0"),
 ])
 def test_endurance_refusals_are_one_line(args, message, capsys):
     assert main(["endurance", *args]) == 2

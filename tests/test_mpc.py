@@ -357,3 +357,104 @@ def test_interior_floor_rows_are_the_hermite_of_the_knots():
             h00, h10, h01, h11 = placement.hermite(s)
             want.append(h00 * s0[z] + h10 * h * s0[vz] + h01 * s1[z] + h11 * h * s1[vz])
     assert np.allclose(got, want, atol=1e-12)
+
+
+def _sphere_plan():
+    """Scenario 1 round a sphere on its way, planned on 31 knots."""
+    from drake_energy.problems import Sphere, World
+    p = dataclasses.replace(scenarios.scenario1(),
+                            world=World(obstacles=(Sphere((2.0, 2.5, 3.0), 1.5),)))
+    plan = solve(p, SolveOptions(knots=31), verify=False)
+    assert plan.solver_converged, plan.solver_status
+    return plan
+
+
+@pytest.mark.parametrize("scene", ["scenario 1", "sphere"])
+def test_a_cached_replan_is_the_replan_of_a_fresh_program(scenario1_file, scene):
+    """The flight's re-plans restart one kept program (its start and its end time set again
+    as bounds, the solver's translation kept): a later re-plan transcribes nothing and is,
+    within IPOPT's tolerance, the re-plan of a program transcribed afresh for the same
+    problem (constant time steps in its rows, as before the cache), from the same guess."""
+    from drake_energy.flight.replan import INTERIOR_POINTS
+    from drake_energy.transcription import Transcription
+    r = scenario1_file[0] if scene == "scenario 1" else _sphere_plan()
+    rp = Replanner(r, planned_vehicle(r))
+    first = rp.replan(0.0, r.x[0, :16], r, 0.0)
+    assert first.ok, first.why
+    kept = rp.program
+    translation = kept._kept["translation"]
+    t, m = 4.0, rp.planned.model
+    x = r.sample([t])[0][0][:m.n_x].copy()
+    x[m.velocity[0]] += 0.1  # off the plan
+    later = rp.replan(t, x, first.plan, 0.0)
+    assert later.ok, later.why
+    assert rp.program is kept and kept._kept["translation"] is translation  # restarted
+    problem = rp.problem(t, x, None, float(first.plan.t[-1]))
+    fresh = Transcription(problem, rp.planner.options, between_knots="all",
+                          interior_points=INTERIOR_POINTS,
+                          world_margin=rp.settings.world_margin_m, scaling=rp.scaling)
+    assert fresh.fixed_steps is not None  # the rows' time steps: constants
+    rp.guess(fresh, t, float(first.plan.t[-1]) - t, first.plan, 0.0)
+    want = fresh.extract(rp.planner.run(fresh), costates=False)
+    got = later.plan
+    assert want.solver_converged, want.solver_status
+    assert got.t[-1] == pytest.approx(r.tf_s - t, rel=1e-12)
+    np.testing.assert_allclose(got.t, want.t, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(got.x[0, :m.n_x], x, rtol=0, atol=1e-9)  # measured
+    # positions [m], velocities [m/s], angles [rad], rotor speeds [rad/s]: IPOPT's 1e-6
+    np.testing.assert_allclose(got.x, want.x, rtol=0, atol=1e-4)
+    assert got.energy_J == pytest.approx(want.energy_J, rel=1e-8)
+
+
+def test_a_kept_program_restarts_only_for_another_start_and_end_time(scenario1_file):
+    """Transcription.restart takes another start and fixed end time; another vehicle (a
+    wind estimate's), world or time mode is refused, the program left as it was."""
+    from drake_energy.flight.replan import in_wind
+    from drake_energy.problems import FreeTime, World
+    r, _ = scenario1_file
+    rp = Replanner(r, planned_vehicle(r))
+    x = r.x[0, :16]
+    tr = rp.transcription(rp.problem(0.0, x))
+    assert tr.variable_steps and tr.fixed_steps is None
+    before = tr.problem
+    windy = rp.problem(1.0, x, wind=(2.0, 0.0, 0.0))
+    assert windy.vehicle == in_wind(rp.vehicle, (2.0, 0.0, 0.0))
+    for other in (windy, dataclasses.replace(before, world=World(floor=-1.0)),
+                  dataclasses.replace(before, time=FreeTime(1.0, 20.0))):
+        assert not tr.restart(other) and tr.problem is before
+    again = rp.problem(2.0, r.sample([2.0])[0][0][:16])
+    assert tr.restart(again) and tr.problem is again
+    lo = np.concatenate([b.evaluator().lower_bound() for b in tr._step_boxes])
+    assert np.allclose(lo, (r.tf_s - 2.0) / (tr.options.knots - 1), rtol=1e-12)
+    assert rp.transcription(again) is tr  # the replanner keeps it
+    assert rp.transcription(windy) is not tr  # a new one for the wind's vehicle
+
+
+def test_interior_floor_rows_with_variable_steps_are_the_hermite_of_the_knots():
+    """The floor inside the intervals of a re-plan whose time steps stay variables
+    (``variable_steps``): one bilinear row per interior point, the height of the
+    collocation's cubic Hermite there, in the knots' states and the interval's step."""
+    from pydrake.solvers import QuadraticConstraint
+    from drake_energy.flight.replan import INTERIOR_POINTS
+    from drake_energy.problems import World
+    from drake_energy.transcription import Transcription
+    p = dataclasses.replace(scenarios.scenario1(), world=World(floor=0.0))
+    N = 11
+    tr = Transcription(p, SolveOptions(knots=N), interior_points=INTERIOR_POINTS,
+                       variable_steps=True)
+    prog, mt = tr.prog, tr.mt
+    rows = [b for b in prog.GetAllConstraints()
+            if isinstance(b.evaluator(), QuadraticConstraint)
+            and mt.time_step(1)[0].get_id() in {v.get_id() for v in b.variables()}
+            and b.evaluator().num_constraints() == 1 and len(b.variables()) == 5]
+    assert len(rows) == len(INTERIOR_POINTS)  # the floor's in interval 1
+    x = np.random.default_rng(3).normal(size=prog.num_vars())
+    s0 = x[prog.FindDecisionVariableIndices(mt.state(1))]
+    s1 = x[prog.FindDecisionVariableIndices(mt.state(2))]
+    h = x[prog.FindDecisionVariableIndices(mt.time_step(1))][0]
+    z, vz = p.model.position[-1], p.model.velocity[-1]
+    got = sorted(float(b.evaluator().Eval(x[prog.FindDecisionVariableIndices(b.variables())])[0])
+                 for b in rows)
+    want = sorted(h00 * s0[z] + h10 * h * s0[vz] + h01 * s1[z] + h11 * h * s1[vz]
+                  for h00, h10, h01, h11 in map(placement.hermite, INTERIOR_POINTS))
+    assert np.allclose(got, want, atol=1e-12)

@@ -17,8 +17,13 @@ the first starts at the measured state), and warm-started from the last plan shi
 time (with ``warm_multipliers``, from its multipliers too, held by the replanner's
 :class:`~drake_energy.Planner`, whose cancel token stops its re-plans).  The re-plans of one
 flight share one program structure, so the exact-Hessian backend builds its solver once
-(:mod:`drake_energy.solvers.ipopt`) and walks their templates and dynamics once; each
-re-plan pays the transcription of its numbers and IPOPT's iterations.
+(:mod:`drake_energy.solvers.ipopt`) and walks their templates and dynamics once; and they
+share one program (:meth:`Replanner.transcription`): transcribed once with its time steps
+variables pinned by bounds, each later re-plan sets its start and its end time as bounds
+(:mod:`drake_energy.transcription.restart`) and the backend, which keeps its translation,
+re-reads them, so a re-plan pays its guess, IPOPT's iterations and the extraction.  A
+problem that differs otherwise (a wind estimate's vehicle, a floor lowered to the vehicle,
+a free end time's or an energy budget's new bounds) is transcribed anew.
 """
 
 from __future__ import annotations
@@ -249,6 +254,7 @@ class Replanner:
         # flight keeps one built solver
         self.planner = Planner(self.planned, self.options(), budget=Budget())
         self.scaling = None  # the re-plans' units: the first re-plan's (see replan)
+        self.program: Transcription | None = None  # the kept program (transcription)
 
     def _problem(self, mode, x, vehicle, world):
         """The plan's problem from the state ``x`` (n_x, SI) with the time mode ``mode``."""
@@ -303,6 +309,35 @@ class Replanner:
                             time_limit_s=s.budget_s if s.clock == "wall" else None,
                             tol=s.tol, constr_viol_tol=s.tol, solver_options=SOLVER_OPTIONS)
 
+    def transcription(self, problem) -> Transcription:
+        """The re-plan's program for ``problem``: the flight's kept program restarted from
+        its start and end time (:meth:`~drake_energy.transcription.Transcription.restart`:
+        new bounds, the same solver translation), or transcribed anew where the problem
+        differs otherwise (a wind estimate's vehicle, a sunk floor, a free end time's
+        bounds; with a wind estimate, whose vehicle changes every re-plan, no program is
+        kept)."""
+        kept = self.program
+        if kept is not None and kept.options == self.planner.options and kept.restart(
+                problem):
+            return kept
+        tr = Transcription(problem, self.planner.options, between_knots="all",
+                           interior_points=INTERIOR_POINTS,
+                           world_margin=self.settings.world_margin_m, scaling=self.scaling,
+                           variable_steps=not self.settings.estimate_wind)
+        self.program = tr if tr.variable_steps else None
+        return tr
+
+    def guess(self, tr: Transcription, t: float, horizon: float, previous: Result,
+              previous_t0: float) -> None:
+        """The re-plan ``tr``'s guess: the rest of the plan ``previous`` (started at flight
+        time ``previous_t0`` [s]) from flight time ``t`` [s] over ``horizon`` [s], from the
+        re-plan's start state."""
+        ts = np.linspace(0.0, horizon, 4 * tr.options.knots)
+        xs, us = previous.sample(ts + (t - previous_t0))
+        xs = xs[:, :tr.model.n_x]
+        xs[0] = tr.problem.x_start
+        tr.set_initial_guess(ts, xs, us)
+
     def replan(self, t: float, x, previous: Result, previous_t0: float,
                wind=None) -> Replan:
         """Solve the rest of the flight from ``x`` at ``t`` [s], warm from ``previous`` (a
@@ -316,17 +351,10 @@ class Replanner:
         except InputError as e:
             return Replan(t, None, False, None, time.perf_counter() - start, str(e),
                           cpu_seconds=time.process_time() - cpu)
-        options = self.planner.options
         horizon = end - t  # the guess: the rest of the current plan
-        tr = Transcription(problem, options, between_knots="all",
-                           interior_points=INTERIOR_POINTS,
-                           world_margin=self.settings.world_margin_m, scaling=self.scaling)
+        tr = self.transcription(problem)
         self.scaling = tr.scaling
-        ts = np.linspace(0.0, horizon, 4 * options.knots)
-        xs, us = previous.sample(ts + (t - previous_t0))
-        xs = xs[:, :problem.model.n_x]
-        xs[0] = problem.x_start
-        tr.set_initial_guess(ts, xs, us)
+        self.guess(tr, t, horizon, previous, previous_t0)
         solved = self.planner.run(tr)
         plan = tr.extract(solved, costates=False)  # a re-plan's costates: not used
         seconds, cpu = time.perf_counter() - start, time.process_time() - cpu

@@ -108,16 +108,25 @@ def _ipopt_options(s, warm: bool = False) -> dict:
     return o
 
 
-def _drake_result(prog, x: np.ndarray, status, cost: float):
+def _drake_result(prog, x: np.ndarray, status, cost: float, kept: dict | None = None):
     """A real MathematicalProgramResult for ``prog`` holding ``x``: pydrake cannot register
     the decision variables of a fresh result, so a trivial program over the same variables
-    (with the optimal cost as its constant) is solved and then given ``x``."""
-    q = MathematicalProgram()
-    variables = prog.decision_variables()
-    q.AddDecisionVariables(variables)
-    if len(variables):
-        q.AddLinearCost(np.zeros(1), float(cost) if math.isfinite(cost) else 0.0,
-                        variables[:1])
+    (with the optimal cost as its constant) is solved and then given ``x``; with ``kept``
+    (see :func:`solve`) that program is kept too, its constant set again."""
+    constant = float(cost) if math.isfinite(cost) else 0.0
+    entry = None if kept is None else kept.get("result_program")
+    if entry is not None and entry[0] is prog:
+        q, binding = entry[1], entry[2]
+        if binding is not None:
+            binding.evaluator().UpdateCoefficients(np.zeros(1), constant)
+    else:
+        q = MathematicalProgram()
+        variables = prog.decision_variables()
+        q.AddDecisionVariables(variables)
+        binding = (q.AddLinearCost(np.zeros(1), constant, variables[:1])
+                   if len(variables) else None)
+        if kept is not None:
+            kept["result_program"] = (prog, q, binding)
     r = Solve(q)
     r.set_x_val(np.asarray(x, float))
     r.set_solution_result(status)
@@ -236,11 +245,21 @@ def _built_solver(tr: _Translation, options: dict, structure: tuple):
 
 
 def solve(prog: MathematicalProgram, s, x0: np.ndarray, dynamics: Dynamics | None = None,
-          templates=(), *, cancel=None, progress=None, warm=None) -> ProgramResult:
+          templates=(), *, cancel=None, progress=None, warm=None,
+          kept: dict | None = None) -> ProgramResult:
     """IPOPT with the exact Hessian of the Lagrangian on the translated ``prog``, as the
-    options ``s`` say (``registry.Backend`` names the arguments)."""
+    options ``s`` say (``registry.Backend`` names the arguments).  ``kept``: a dict the
+    caller holds with ``prog``, where the translation is kept for the next solve of the
+    same ``prog``, which only re-reads its bounding boxes (``Transcription.restart``: a
+    re-plan's program, its start and end time set again)."""
     start = time.perf_counter()
-    tr = _Translation(prog, dynamics, templates)
+    tr = None if kept is None else kept.get("translation")
+    if tr is not None and tr.prog is prog:
+        tr.reread_boxes()
+    else:
+        tr = _Translation(prog, dynamics, templates)
+        if kept is not None:
+            kept["translation"] = tr
     structure = tr.structure_key()
     warm = warm if warm is not None and warm[0] == structure else None
     solver, box, lock, cached = _built_solver(tr, _ipopt_options(s, warm is not None),
@@ -273,7 +292,7 @@ def solve(prog: MathematicalProgram, s, x0: np.ndarray, dynamics: Dynamics | Non
     cost = float(sol["f"])
     violation = _violation(tr.unscaled_rows(sol["g"]), tr.unscaled_rows(lbg),
                            tr.unscaled_rows(ubg))
-    result = _drake_result(prog, x, status, cost)
+    result = _drake_result(prog, x, status, cost, kept)
     return ProgramResult(result, solver="ipopt", status=f"{status.name} ({text})",
                          iterations=int(stats.get("iter_count", 0)), seconds=seconds,
                          cost=cost, duals=tr.duals(sol["lam_g"], sol["lam_x"]),

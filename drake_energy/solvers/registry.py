@@ -36,11 +36,12 @@ class Backend:
     title: str
     solve: Callable[..., ProgramResult]
     available: Callable[[], bool] = lambda: True
+    keeps: bool = False  # its solve takes ``kept`` (its translation kept with the program)
 
 
 BACKENDS = {b.name: b for b in (
     Backend("ipopt", "IPOPT (CasADi, exact Hessian)", ipopt.solve,
-            lambda: importlib.util.find_spec("casadi") is not None),
+            lambda: importlib.util.find_spec("casadi") is not None, keeps=True),
     Backend("drake-ipopt", "IPOPT (Drake, limited-memory Hessian)", drake.solve_ipopt),
     Backend("snopt", "SNOPT (Drake)", drake.solve_snopt, drake.snopt_available),
 )}
@@ -50,10 +51,11 @@ SOLVER_NAMES = {name: b.title for name, b in BACKENDS.items()}
 
 def solve_program(prog: MathematicalProgram, options, *, dynamics: Dynamics | None = None,
                   templates=(), initial_guess: np.ndarray | None = None, cancel=None,
-                  progress=None, warm=None) -> ProgramResult:
+                  progress=None, warm=None, kept: dict | None = None) -> ProgramResult:
     """Solve ``prog`` with the backend and settings ``options`` (a SolveOptions) name, from
     ``initial_guess`` (default: the program's own; non-finite entries become 0); ``cancel``,
-    ``progress`` and ``warm`` as :class:`Backend` says."""
+    ``progress`` and ``warm`` as :class:`Backend` says; ``kept``: a dict held with ``prog``
+    where a backend that ``keeps`` leaves its translation for the next solve of it."""
     s = options
     x0 = prog.GetInitialGuess(prog.decision_variables()) if initial_guess is None \
         else np.asarray(initial_guess, float)
@@ -65,5 +67,6 @@ def solve_program(prog: MathematicalProgram, options, *, dynamics: Dynamics | No
     if not backend.available():
         raise InputError(f"{backend.title} is not available on this machine; "
                          "use --solver ipopt")
+    more = dict(kept=kept) if backend.keeps and kept is not None else {}
     return backend.solve(prog, s, x0, dynamics, templates, cancel=cancel, progress=progress,
-                         warm=warm)
+                         warm=warm, **more)

@@ -98,7 +98,44 @@ class _DrakeUnits:
         return lookup
 
 
-class _Translation(_DrakeUnits):
+class _Kept:
+    """A translation kept for the next solve of its program (``ipopt.solve(kept=...)``):
+    its parameters, row bounds and structure computed once, and its variable bounds read
+    again from the program's bounding boxes (the only numbers ``Transcription.restart``
+    changes)."""
+
+    def parameters(self) -> np.ndarray:
+        if getattr(self, "_parameters", None) is None:
+            self._parameters = self._gather_parameters()
+        return self._parameters
+
+    def g_bounds(self):
+        if getattr(self, "_g_bounds", None) is None:
+            self._g_bounds = self._gather_g_bounds()
+        return self._g_bounds
+
+    def structure_key(self) -> tuple:
+        if getattr(self, "_structure", None) is None:
+            self._structure = self._structure_key()
+        return self._structure
+
+    def reread_boxes(self) -> None:
+        """The variable bounds read again from the program's bounding boxes (set again in
+        Drake since the translation: ``Transcription.restart``); every other number of the
+        program must be the one translated."""
+        lbs = [np.asarray(e.lower_bound(), float) for _, e, _ in self._boxes]
+        ubs = [np.asarray(e.upper_bound(), float) for _, e, _ in self._boxes]
+        self.lbx = np.full(self.n, -np.inf)
+        self.ubx = np.full(self.n, np.inf)
+        if self._boxes:
+            idx = np.concatenate([i for _, _, i in self._boxes])
+            np.maximum.at(self.lbx, idx, np.concatenate(lbs))
+            np.minimum.at(self.ubx, idx, np.concatenate(ubs))
+        for (key, _, idx), lb, ub in zip(self._boxes, lbs, ubs):
+            self.box_owner[key] = (idx, lb, ub)
+
+
+class _Translation(_Kept, _DrakeUnits):
     """One program, translated: the structure key and the numbers of this instance."""
 
     def __init__(self, prog: MathematicalProgram, dynamics: Dynamics | None,
@@ -108,6 +145,7 @@ class _Translation(_DrakeUnits):
         self.lbx = np.full(self.n, -np.inf)
         self.ubx = np.full(self.n, np.inf)
         self.box_owner: dict = {}  # binding key -> (indices, lb, ub)
+        self._boxes: list = []  # (binding key, evaluator, indices) of the bounding boxes
         self.cost_rows = _Rows()
         self.con_rows = _Rows()
         self.con_row_lb, self.con_row_ub = [], []
@@ -170,7 +208,9 @@ class _Translation(_DrakeUnits):
         if name == "BoundingBoxConstraint":
             np.maximum.at(self.lbx, idx, lb)
             np.minimum.at(self.ubx, idx, ub)
-            self.box_owner[self._binding_key(b, idx)] = (idx, lb, ub)
+            key = self._binding_key(b, idx)
+            self.box_owner[key] = (idx, lb, ub)
+            self._boxes.append((key, e, idx))
             return
         if name in ("LinearConstraint", "LinearEqualityConstraint"):
             first = self.con_rows.add(idx, e.GetDenseA())
@@ -277,14 +317,14 @@ class _Translation(_DrakeUnits):
         self._add_member(self.con_groups, key, idx, [], b, lb, ub)
 
     # assembling --------------------------------------------------------------------------
-    def parameters(self) -> np.ndarray:
+    def _gather_parameters(self) -> np.ndarray:
         parts = [self.cost_rows.values, self.con_rows.values]
         for g in list(self.cost_groups.values()) + list(self.con_groups.values()):
             parts.append(np.asarray(g.shared, float))
             parts.append(np.asarray(g.values, float).ravel())
         return np.concatenate(parts) if parts else np.zeros(0)
 
-    def g_bounds(self):
+    def _gather_g_bounds(self):
         lb = self.con_row_lb + [np.concatenate(self.con_group_lb[k]) for k in self.con_groups]
         ub = self.con_row_ub + [np.concatenate(self.con_group_ub[k]) for k in self.con_groups]
         def cat(parts):
@@ -295,7 +335,7 @@ class _Translation(_DrakeUnits):
         factors = self.row_factors()  # the scaled rows' bounds (Drake's are 0) scale too
         return cat(lb) * factors, cat(ub) * factors
 
-    def structure_key(self) -> tuple:
+    def _structure_key(self) -> tuple:
         groups = tuple((k, len(g.indices), np.asarray(g.indices, int).tobytes())
                        for k, g in self.cost_groups.items())
         cgroups = tuple((k, len(g.indices), np.asarray(g.indices, int).tobytes())

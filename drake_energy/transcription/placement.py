@@ -33,8 +33,9 @@ def knot_constraint(tr, what, lb, ub=np.inf, *, knots="all", states=None,
                 prog.AddBoundingBoxConstraint(lb, ub, np.array([v[k] for v in z]))
             return
         lo, hi = tr.scaled_values(idx, lb), tr.scaled_values(idx, ub)
-        for k in ks:
-            prog.AddBoundingBoxConstraint(lo, hi, tr.knot_state(k)[idx])
+        boxes = [prog.AddBoundingBoxConstraint(lo, hi, tr.knot_state(k)[idx]) for k in ks]
+        if knots == "initial":  # the start's box, set again by Transcription.restart
+            tr._start_boxes += [(b, idx) for b in boxes]
         return
     n = len(tr.state_names)
     states = list(range(n) if states is None else states)
@@ -79,6 +80,9 @@ def interior_constraint(tr, what, lb, ub=np.inf, *, key="g",
     if linear and tr.fixed_steps is not None:
         interior_linear(tr, what, lb, ub)
         return
+    if linear and tr.variable_steps:
+        interior_bilinear(tr, what, lb, ub)
+        return
     points = interior_positions(tr)
     if not points:
         return
@@ -119,6 +123,41 @@ def interior_linear(tr, what, lb, ub) -> None:
                           [w * c for w in weights for c in C[r] if c],
                           lb[r] - f0[r], ub[r] - f0[r])
     block.add_to(tr.prog)
+
+
+def interior_bilinear(tr, what, lb, ub) -> None:
+    """``interior_constraint`` of a linear ``what`` with the time steps as variables
+    (``Transcription.variable_steps``): C p(s) + f0 on the knots' positions and
+    velocities and the step h_k, bilinear in h_k and the velocities, one quadratic row
+    each, with no interior variables (as :func:`interior_linear` for constant steps)."""
+    axes = interior_axes(tr)
+    if axes is None:
+        return
+    pos, vel = axes
+    N, d = tr.options.knots, len(pos)
+    lb = np.atleast_1d(np.asarray(lb, float))
+    ub = np.broadcast_to(np.asarray(ub, float), lb.shape)
+    f0 = np.array(what([0.0] * d), float)
+    C = np.column_stack([np.array(what(list(np.eye(d)[i])), float) - f0
+                         for i in range(d)])
+    for k in range(1, N - 1):
+        z0, z1, h = tr.knot_state(k), tr.knot_state(k + 1), tr.mt.time_step(k)[0]
+        for s in tr.interior_points:
+            h00, h10, h01, h11 = hermite(s)
+            for r in range(len(f0)):  # over (h, p0, p1, v0, v1) of the row's axes
+                axes_r = [i for i in range(d) if C[r, i]]
+                c = C[r, axes_r]
+                m = len(axes_r)
+                b = np.concatenate([[0.0], h00 * c, h01 * c, np.zeros(2 * m)])
+                Q = np.zeros((1 + 4 * m, 1 + 4 * m))
+                Q[0, 1 + 2 * m:1 + 3 * m] = Q[1 + 2 * m:1 + 3 * m, 0] = h10 * c
+                Q[0, 1 + 3 * m:] = Q[1 + 3 * m:, 0] = h11 * c
+                variables = np.array([h] + [z0[pos[i]] for i in axes_r]
+                                     + [z1[pos[i]] for i in axes_r]
+                                     + [z0[vel[i]] for i in axes_r]
+                                     + [z1[vel[i]] for i in axes_r])
+                tr.prog.AddConstraint(QuadraticConstraint(Q, b, lb[r] - f0[r],
+                                                          ub[r] - f0[r]), variables)
 
 
 def interior_axes(tr):
@@ -189,19 +228,23 @@ def interior_positions(tr) -> list:
 
 
 def guess_interior(tr) -> None:
-    """The interior points' guess: the Hermite of the knots' guessed states."""
+    """The interior points' guess: the Hermite of the knots' guessed states (read and set
+    in one call each: one per point cost a sphere's re-plan 4 ms)."""
     if not tr._interior:
         return
-    m, mt, prog = tr.model, tr.mt, tr.prog
+    m, mt, prog, N = tr.model, tr.mt, tr.prog, tr.options.knots
     pos, vel = list(m.position), list(m.velocity)
+    Z = prog.GetInitialGuess(np.concatenate([tr.knot_state(k) for k in range(N)]))
+    Z = Z.reshape(N, -1)
+    h = (np.asarray(tr.fixed_steps, float) if tr.fixed_steps is not None
+         else prog.GetInitialGuess(np.array([mt.time_step(k)[0] for k in range(N - 1)])))
+    points, values = [], []
     for k, s, q in tr._interior:
-        z0 = prog.GetInitialGuess(tr.knot_state(k))
-        z1 = prog.GetInitialGuess(tr.knot_state(k + 1))
-        h = (float(tr.fixed_steps[k]) if tr.fixed_steps is not None
-             else float(prog.GetInitialGuess(mt.time_step(k)[0])))
         h00, h10, h01, h11 = hermite(s)
-        prog.SetInitialGuess(q, h00 * z0[pos] + h10 * h * z0[vel] + h01 * z1[pos]
-                             + h11 * h * z1[vel])
+        points.append(q)
+        values.append(h00 * Z[k, pos] + h10 * h[k] * Z[k, vel] + h01 * Z[k + 1, pos]
+                      + h11 * h[k] * Z[k + 1, vel])
+    prog.SetInitialGuess(np.concatenate(points), np.concatenate(values))
 
 
 def interval_bound(tr, rows, coefficients, lb, ub) -> None:

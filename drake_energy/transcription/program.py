@@ -25,10 +25,11 @@ from .extensions import extension_factory
 from .guesses import junction_knots, set_guess, waypoint_mesh
 from .options import SolveOptions
 from .plant import plant_for, scale_state
+from .restart import Restart
 from .scaling import scaling_for
 
 
-class Transcription(placement.OlderVerbs):
+class Transcription(placement.OlderVerbs, Restart):
     """A Drake trajectory program for one problem; ``prog`` is its MathematicalProgram.
 
     The scaled plant carries the vehicle model's states plus the energy as its last state;
@@ -52,7 +53,8 @@ class Transcription(placement.OlderVerbs):
     """
 
     def __init__(self, problem: Problem, options: SolveOptions, *, between_knots=None,
-                 interior_points=(), world_margin: float = 0.0, scaling=None):
+                 interior_points=(), world_margin: float = 0.0, scaling=None,
+                 variable_steps: bool = False):
         """``between_knots``: (interval, rotor) pairs whose rotor-speed bounds must hold inside
         the interval, not only at its knots, or "all" (None: at the knots only).
         ``interior_points``: fractions of every interval (in (0, 1)) where the world's
@@ -61,7 +63,9 @@ class Transcription(placement.OlderVerbs):
         (a re-plan's room for the tracking; the verification measures the problem's).
         ``scaling``: the program's units (None: :func:`~.scaling.scaling_for` the problem);
         the re-plans of one flight hold one, so their plants and programs carry the same
-        numbers and the solvers' walks of them are looked up, not redone."""
+        numbers and the solvers' walks of them are looked up, not redone.
+        ``variable_steps``: a fixed end time's steps stay variables (pinned by bounds) in
+        every row, ``fixed_steps`` None, so that :meth:`restart` may change the end time."""
         self.problem, self.options, self.between_knots = problem, options, between_knots
         self.interior_points = tuple(float(s) for s in interior_points)
         self.world_margin = float(world_margin)
@@ -79,10 +83,12 @@ class Transcription(placement.OlderVerbs):
         self.fractions = fr = options.fractions()
         self.junctions = junction_knots(problem, fr) if problem.via else ()
         tf = t.fixed_tf
-        self.fixed_steps = tf * fr if tf is not None and not problem.via else None
+        # a fixed end time's steps [s], pinned by bounds (the rows': fixed_steps)
+        self.pinned_steps = tf * fr if tf is not None and not problem.via else None
         self.interpolation = options.direct.interpolation
         self.mt = steps.program(self, N, fr)
         self.prog = self.mt.prog()
+        self._restartable(variable_steps)  # fixed_steps (before any term's rows)
         self._knot_variables: dict = {}  # (kind, knot) -> its variables (knot_state)
         self.drawn, self.templates, self.extensions, self.extra_states = None, [], {}, {}
         self._interior = None  # the interior points' positions (placement)
@@ -258,7 +264,7 @@ class Transcription(placement.OlderVerbs):
         ``progress``, ``warm``: the session's, see :class:`~drake_energy.solvers.Backend`)."""
         return solve_program(self.prog, self.options, dynamics=self.dynamics(),
                              templates=self.templates, cancel=cancel, progress=progress,
-                             warm=warm)
+                             warm=warm, kept=self._kept)
 
     def dynamics(self) -> Dynamics:
         """How the solver rebuilds the dynamic constraints: collocation defects (a rate,

@@ -34,8 +34,8 @@ def collocation(tr, N: int, fr: np.ndarray):
     if tr.problem.via:
         mt = DirectCollocation(tr.plant, tr.context, N, 1e-3 * lo * fr.min(), hi)
         bounds = [0, *tr.junctions, N - 1]
-    elif tr.fixed_steps is not None:
-        h = tr.fixed_steps
+    elif tr.pinned_steps is not None:  # (as constants in the rows, or variables: the same)
+        h = tr.pinned_steps
         mt = DirectCollocation(tr.plant, tr.context, N, h.min(), h.max())
         if tr.options.mesh is not None:  # each interval its own length
             for k in range(N - 1):

@@ -1,0 +1,78 @@
+"""A transcription kept for another problem: :class:`Restart`, the re-plans' cached program.
+
+The re-plans of one flight differ in their start state and, for a fixed end time, in what
+remains of it; everything else (vehicle, world, terms, mesh, units) is the flight's.  A
+program whose time steps stay variables in its rows (``Transcription(variable_steps=True)``:
+pinned by their bounds, not constants) holds both as bounding boxes only: the start's (the
+``BoundaryStates`` term's, placed through ``subject_to(..., grid="initial")``) and the time
+steps' (Drake's own, made with the collocation).  :meth:`Restart.restart` sets those boxes
+for the next problem in Drake's program, and the exact-Hessian backend, which keeps its
+translation with the program (``solve_program(kept=...)``), re-reads the boxes and calls the
+solver built for the structure: no transcription, no translation, no new nlpsol.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+# the problem's fields a restart may change: the start, and a fixed end time
+RESTART_FIELDS = ("initial", "start", "start_yaw", "time")
+
+
+class Restart:
+    """``Transcription``'s restart (see the module)."""
+
+    def _restartable(self, variable_steps: bool) -> None:
+        """The rows' time steps: ``fixed_steps`` the pinned steps as constants, or None with
+        ``variable_steps`` (the collocation's only); and what a restart sets again,
+        recorded while the program is made: the time steps' boxes (Drake's own, the only
+        boxes when this is called) and the start's (recorded by
+        ``placement.knot_constraint``); and, for a program meant to be restarted, the dict
+        its solver keeps its translation in (change it only through :meth:`restart`)."""
+        self.variable_steps = bool(variable_steps) and self.options.direct.collocation
+        self.fixed_steps = None if self.variable_steps else self.pinned_steps
+        self._step_boxes = list(self.prog.bounding_box_constraints())
+        self._start_boxes: list = []
+        self._kept = {} if self.variable_steps else None
+
+    def restart(self, problem) -> bool:
+        """This program made ``problem``'s, where that differs from the transcribed problem
+        only in its start state (``x_start``) and, with ``variable_steps``, its fixed end
+        time: the start's and the time steps' bounding boxes set again (every other row,
+        cost, parameter and the units stay).  False, the program unchanged, where anything
+        else differs (the vehicle, the world, the terms, another time mode, waypoints, a
+        term of the user's, which may read the start or the end time): transcribe that
+        problem anew."""
+        old = self.problem
+        if (type(problem) is not type(old) or len(self._start_boxes) != 1
+                or problem.extra_terms or problem.via):
+            return False
+        if any(getattr(problem, f.name) != getattr(old, f.name)
+               for f in dataclasses.fields(old) if f.name not in RESTART_FIELDS):
+            return False
+        t, t0 = problem.time, old.time
+        steps = None
+        if t != t0:  # another fixed end time of the same mode, its steps variables
+            if not (self.variable_steps and type(t) is type(t0) and t.fixed_tf is not None
+                    and t0.fixed_tf is not None and _but_tf(t) == _but_tf(t0)):
+                return False
+            steps = t.fixed_tf * self.fractions
+        n = len(self.state_names)
+        box, idx = self._start_boxes[0]
+        x0 = self.scaled_values(idx, np.append(problem.x_start[:n], 0.0)[idx])
+        if steps is not None:
+            index = {self.mt.time_step(k)[0].get_id(): k for k in range(len(steps))}
+            for b in self._step_boxes:
+                h = steps[[index[v.get_id()] for v in b.variables()]]
+                b.evaluator().set_bounds(h, h)
+            self.pinned_steps = steps
+        box.evaluator().set_bounds(x0, x0)
+        self.problem = problem
+        return True
+
+
+def _but_tf(mode) -> dict:
+    """A time mode's description without its end time."""
+    return {k: v for k, v in mode.describe().items() if k != "tf"}

@@ -359,25 +359,31 @@ def test_interior_floor_rows_are_the_hermite_of_the_knots():
     assert np.allclose(got, want, atol=1e-12)
 
 
-def _sphere_plan():
-    """Scenario 1 round a sphere on its way, planned on 31 knots."""
-    from drake_energy.problems import Sphere, World
-    p = dataclasses.replace(scenarios.scenario1(),
-                            world=World(obstacles=(Sphere((2.0, 2.5, 3.0), 1.5),)))
+def _plan_31(scene):
+    """Scenario 1 round a sphere on its way, or with its end time free within 20 % of
+    the paper's, planned on 31 knots."""
+    from drake_energy.problems import FreeTime, Sphere, World
+    p = scenarios.scenario1()
+    if scene == "sphere":
+        p = dataclasses.replace(p, world=World(obstacles=(Sphere((2.0, 2.5, 3.0), 1.5),)))
+    else:
+        tf = p.time.fixed_tf
+        p = dataclasses.replace(p, time=FreeTime(0.8 * tf, 1.2 * tf))
     plan = solve(p, SolveOptions(knots=31), verify=False)
     assert plan.solver_converged, plan.solver_status
     return plan
 
 
-@pytest.mark.parametrize("scene", ["scenario 1", "sphere"])
+@pytest.mark.parametrize("scene", ["scenario 1", "sphere", "free time"])
 def test_a_cached_replan_is_the_replan_of_a_fresh_program(scenario1_file, scene):
-    """The flight's re-plans restart one kept program (its start and its end time set again
-    as bounds, the solver's translation kept): a later re-plan transcribes nothing and is,
-    within IPOPT's tolerance, the re-plan of a program transcribed afresh for the same
-    problem (constant time steps in its rows, as before the cache), from the same guess."""
+    """The flight's re-plans restart one kept program (its start and its end time, or a
+    free end time's bounds, set again as bounds, the solver's translation kept): a later
+    re-plan transcribes nothing and is, within IPOPT's tolerance, the re-plan of a program
+    transcribed afresh for the same problem (a fixed end time's steps constants in its
+    rows, as before the cache), from the same guess."""
     from drake_energy.flight.replan import INTERIOR_POINTS
     from drake_energy.transcription import Transcription
-    r = scenario1_file[0] if scene == "scenario 1" else _sphere_plan()
+    r = scenario1_file[0] if scene == "scenario 1" else _plan_31(scene)
     rp = Replanner(r, planned_vehicle(r))
     first = rp.replan(0.0, r.x[0, :16], r, 0.0)
     assert first.ok, first.why
@@ -393,13 +399,17 @@ def test_a_cached_replan_is_the_replan_of_a_fresh_program(scenario1_file, scene)
     fresh = Transcription(problem, rp.planner.options, between_knots="all",
                           interior_points=INTERIOR_POINTS,
                           world_margin=rp.settings.world_margin_m, scaling=rp.scaling)
-    assert fresh.fixed_steps is not None  # the rows' time steps: constants
+    assert (fresh.fixed_steps is not None) == (scene != "free time")  # constants
     rp.guess(fresh, t, float(first.plan.t[-1]) - t, first.plan, 0.0)
     want = fresh.extract(rp.planner.run(fresh), costates=False)
     got = later.plan
     assert want.solver_converged, want.solver_status
-    assert got.t[-1] == pytest.approx(r.tf_s - t, rel=1e-12)
-    np.testing.assert_allclose(got.t, want.t, rtol=0, atol=1e-9)
+    if scene != "free time":
+        assert got.t[-1] == pytest.approx(r.tf_s - t, rel=1e-12)
+    else:  # re-optimised within what remains of the bounds
+        bounds = r.problem["time"]
+        assert bounds["tf_min"] - t - 1e-9 <= got.t[-1] <= bounds["tf_max"] - t + 1e-9
+    np.testing.assert_allclose(got.t, want.t, rtol=0, atol=1e-6)
     np.testing.assert_allclose(got.x[0, :m.n_x], x, rtol=0, atol=1e-9)  # measured
     # positions [m], velocities [m/s], angles [rad], rotor speeds [rad/s]: IPOPT's 1e-6
     np.testing.assert_allclose(got.x, want.x, rtol=0, atol=1e-4)

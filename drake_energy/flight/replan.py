@@ -19,11 +19,12 @@ time (with ``warm_multipliers``, from its multipliers too, held by the replanner
 flight share one program structure, so the exact-Hessian backend builds its solver once
 (:mod:`drake_energy.solvers.ipopt`) and walks their templates and dynamics once; and they
 share one program (:meth:`Replanner.transcription`): transcribed once with its time steps
-variables pinned by bounds, each later re-plan sets its start and its end time as bounds
-(:mod:`drake_energy.transcription.restart`) and the backend, which keeps its translation,
-re-reads them, so a re-plan pays its guess, IPOPT's iterations and the extraction.  A
-problem that differs otherwise (a wind estimate's vehicle, a floor lowered to the vehicle,
-a free end time's or an energy budget's new bounds) is transcribed anew.
+variables pinned by bounds, each later re-plan sets its start and its end time (a fixed
+one, or a free one's bounds) as bounds (:mod:`drake_energy.transcription.restart`) and the
+backend, which keeps its translation, re-reads them, so a re-plan pays its guess, IPOPT's
+iterations and the extraction.  A problem that differs otherwise (a wind estimate's
+vehicle, a floor lowered to the vehicle, an energy budget's new budget, the switch of a
+free end time to a fixed one) is transcribed anew.
 """
 
 from __future__ import annotations
@@ -313,9 +314,8 @@ class Replanner:
         """The re-plan's program for ``problem``: the flight's kept program restarted from
         its start and end time (:meth:`~drake_energy.transcription.Transcription.restart`:
         new bounds, the same solver translation), or transcribed anew where the problem
-        differs otherwise (a wind estimate's vehicle, a sunk floor, a free end time's
-        bounds; with a wind estimate, whose vehicle changes every re-plan, no program is
-        kept)."""
+        differs otherwise (a wind estimate's vehicle, a sunk floor, another time mode; with
+        a wind estimate, whose vehicle changes every re-plan, no program is kept)."""
         kept = self.program
         if kept is not None and kept.options == self.planner.options and kept.restart(
                 problem):

@@ -1,14 +1,16 @@
 """A transcription kept for another problem: :class:`Restart`, the re-plans' cached program.
 
-The re-plans of one flight differ in their start state and, for a fixed end time, in what
-remains of it; everything else (vehicle, world, terms, mesh, units) is the flight's.  A
-program whose time steps stay variables in its rows (``Transcription(variable_steps=True)``:
-pinned by their bounds, not constants) holds both as bounding boxes only: the start's (the
-``BoundaryStates`` term's, placed through ``subject_to(..., grid="initial")``) and the time
-steps' (Drake's own, made with the collocation).  :meth:`Restart.restart` sets those boxes
-for the next problem in Drake's program, and the exact-Hessian backend, which keeps its
-translation with the program (``solve_program(kept=...)``), re-reads the boxes and calls the
-solver built for the structure: no transcription, no translation, no new nlpsol.
+The re-plans of one flight differ in their start state and in what remains of their end
+time (a fixed one, or a free one's bounds); everything else (vehicle, world, terms, mesh,
+units) is the flight's.  A program whose time steps stay variables in its rows
+(``Transcription(variable_steps=True)``: pinned by their bounds, not constants) holds both
+as bounding boxes only: the start's (the ``BoundaryStates`` term's, placed through
+``subject_to(..., grid="initial")``) and the time steps' (Drake's own, made with the
+collocation; a free end time on an even mesh bounds nothing else).
+:meth:`Restart.restart` sets those boxes for the next problem in Drake's program, and the
+exact-Hessian backend, which keeps its translation with the program
+(``solve_program(kept=...)``), re-reads the boxes and calls the solver built for the
+structure: no transcription, no translation, no new nlpsol.
 """
 
 from __future__ import annotations
@@ -17,7 +19,9 @@ import dataclasses
 
 import numpy as np
 
-# the problem's fields a restart may change: the start, and a fixed end time
+from ..problems import FixedTime, FreeTime
+
+# the problem's fields a restart may change: the start, and the time mode's bounds
 RESTART_FIELDS = ("initial", "start", "start_yaw", "time")
 
 
@@ -39,8 +43,9 @@ class Restart:
 
     def restart(self, problem) -> bool:
         """This program made ``problem``'s, where that differs from the transcribed problem
-        only in its start state (``x_start``) and, with ``variable_steps``, its fixed end
-        time: the start's and the time steps' bounding boxes set again (every other row,
+        only in its start state (``x_start``) and its time bounds (a fixed end time, with
+        ``variable_steps``, or a free end time's bounds: :meth:`_steps_for`): the start's
+        and the time steps' bounding boxes set again (every other row,
         cost, parameter and the units stay).  False, the program unchanged, where anything
         else differs (the vehicle, the world, the terms, another time mode, waypoints, a
         term of the user's, which may read the start or the end time): transcribe that
@@ -52,27 +57,47 @@ class Restart:
         if any(getattr(problem, f.name) != getattr(old, f.name)
                for f in dataclasses.fields(old) if f.name not in RESTART_FIELDS):
             return False
-        t, t0 = problem.time, old.time
-        steps = None
-        if t != t0:  # another fixed end time of the same mode, its steps variables
-            if not (self.variable_steps and type(t) is type(t0) and t.fixed_tf is not None
-                    and t0.fixed_tf is not None and _but_tf(t) == _but_tf(t0)):
-                return False
-            steps = t.fixed_tf * self.fractions
+        steps = self._steps_for(problem.time, old.time)
+        if steps is False:
+            return False
         n = len(self.state_names)
         box, idx = self._start_boxes[0]
         x0 = self.scaled_values(idx, np.append(problem.x_start[:n], 0.0)[idx])
         if steps is not None:
-            index = {self.mt.time_step(k)[0].get_id(): k for k in range(len(steps))}
+            lo, hi = steps
+            index = {self.mt.time_step(k)[0].get_id(): k for k in range(len(lo))}
             for b in self._step_boxes:
-                h = steps[[index[v.get_id()] for v in b.variables()]]
-                b.evaluator().set_bounds(h, h)
-            self.pinned_steps = steps
+                at = [index[v.get_id()] for v in b.variables()]
+                b.evaluator().set_bounds(lo[at], hi[at])
+            if problem.time.fixed_tf is not None:
+                self.pinned_steps = lo
         box.evaluator().set_bounds(x0, x0)
         self.problem = problem
         return True
 
 
-def _but_tf(mode) -> dict:
-    """A time mode's description without its end time."""
-    return {k: v for k, v in mode.describe().items() if k != "tf"}
+    def _steps_for(self, t, t0):
+        """The time steps' new bounds (lo, hi) [s] for the time mode ``t`` (the program's:
+        ``t0``): None where the mode is the same, False where a restart cannot take it.  A
+        fixed end time's steps, pinned, where they are variables in the rows
+        (``variable_steps``); a free end time's bounds, which on an even mesh bound the
+        steps alone (``steps.collocation``).  Other modes and meshes are transcribed anew."""
+        if t == t0:
+            return None
+        if type(t) is not type(t0) or _but_time(t) != _but_time(t0) or self.options.mesh:
+            return False
+        fr = np.asarray(self.fractions, float)
+        if isinstance(t, FixedTime) and self.variable_steps:
+            return t.fixed_tf * fr, t.fixed_tf * fr
+        if isinstance(t, FreeTime) and self.pinned_steps is None:
+            return np.full(fr.shape, t.tf_min * fr.min()), np.full(fr.shape, t.tf_max * fr.max())
+        return False
+
+
+# the time modes' fields a restart sets as the time steps' bounds (Restart._steps_for)
+TIME_FIELDS = ("tf", "tf_min", "tf_max")
+
+
+def _but_time(mode) -> dict:
+    """A time mode's description without its time bounds."""
+    return {k: v for k, v in mode.describe().items() if k not in TIME_FIELDS}

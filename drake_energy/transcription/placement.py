@@ -80,8 +80,8 @@ def interior_constraint(tr, what, lb, ub=np.inf, *, key="g",
     if linear and tr.fixed_steps is not None:
         interior_linear(tr, what, lb, ub)
         return
-    if linear and tr.variable_steps:
-        interior_bilinear(tr, what, lb, ub)
+    if linear and tr.variable_steps and tr.pinned_steps is not None:
+        interior_bilinear(tr, what, lb, ub)  # (a free end time's: as before, below)
         return
     points = interior_positions(tr)
     if not points:
@@ -126,10 +126,13 @@ def interior_linear(tr, what, lb, ub) -> None:
 
 
 def interior_bilinear(tr, what, lb, ub) -> None:
-    """``interior_constraint`` of a linear ``what`` with the time steps as variables
-    (``Transcription.variable_steps``): C p(s) + f0 on the knots' positions and
+    """``interior_constraint`` of a linear ``what`` with a fixed end time's steps as
+    variables (``Transcription.variable_steps``): C p(s) + f0 on the knots' positions and
     velocities and the step h_k, bilinear in h_k and the velocities, one quadratic row
-    each, with no interior variables (as :func:`interior_linear` for constant steps)."""
+    each, with no interior variables (as :func:`interior_linear` for constant steps).  A
+    free end time's keep their interior variables, as without ``variable_steps``: the
+    courtyard's MPC flight took another way with these rows (9 re-plans adopted for 8,
+    3.5 % more energy: IPOPT's path at the rotor limits)."""
     axes = interior_axes(tr)
     if axes is None:
         return

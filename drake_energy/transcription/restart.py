@@ -54,8 +54,8 @@ class Restart:
         if (type(problem) is not type(old) or len(self._start_boxes) != 1
                 or problem.extra_terms or problem.via):
             return False
-        if any(getattr(problem, f.name) != getattr(old, f.name)
-               for f in dataclasses.fields(old) if f.name not in RESTART_FIELDS):
+        if not all(_same(getattr(problem, f.name), getattr(old, f.name))
+                   for f in dataclasses.fields(old) if f.name not in RESTART_FIELDS):
             return False
         steps = self._steps_for(problem.time, old.time)
         if steps is False:
@@ -91,6 +91,17 @@ class Restart:
             return t.fixed_tf * fr, t.fixed_tf * fr
         if isinstance(t, FreeTime) and self.pinned_steps is None:
             return np.full(fr.shape, t.tf_min * fr.min()), np.full(fr.shape, t.tf_max * fr.max())
+        return False
+
+
+def _same(a, b) -> bool:
+    """Whether two fields of a problem are equal (the same object, or equal by value; a
+    value whose equality is not one truth, e.g. holding arrays, is not taken as equal)."""
+    if a is b:
+        return True
+    try:
+        return bool(a == b)
+    except ValueError:
         return False
 
 

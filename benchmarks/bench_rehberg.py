@@ -33,6 +33,7 @@ import rehberg_casadi_baseline as baseline  # noqa: E402
 from drake_energy.apps.rehberg import (BLDC_MANEUVERS, bldc_maneuver,  # noqa: E402
                                        electrical_energy_of_forces, sum_of_squares)
 from drake_energy.pipeline.benchmark import solve_rk4  # noqa: E402
+from drake_energy.solvers.ipopt import clear_cache  # noqa: E402
 from drake_energy.vehicles.files import get_vehicle  # noqa: E402
 from drake_energy.vehicles.rehberg import CRAZYFLIE20_REHBERG  # noqa: E402
 from drake_energy.problems.benchmark import PROBLEMS, REFERENCE_COSTS  # noqa: E402
@@ -47,23 +48,28 @@ def load() -> float:
 
 
 def default_runs(problem, repeat: int) -> dict:
-    """The package and the baseline from the default starts (the flip's four structured
-    ones, else the one default guess), ``repeat`` times each, alternating (so that both
-    see the same load); with several starts, each side's time is the sum over them and
-    its result the cheapest that passes the test (iterations: the sum)."""
+    """The package and the baseline from the default starts (the flip's structured one,
+    else the one default guess), ``repeat`` times each, alternating (so that both see the
+    same load), each from cold: the package's built solvers are forgotten before each of
+    its solves, as the baseline builds its own every time; with several starts, each
+    side's time is the sum over them and its result the cheapest that passes the test
+    (iterations: the sum).  Wall and process CPU times [s] for both."""
     starts = [g for _, g in default_guesses(problem)]
-    ours, theirs, cpu = [], [], []
+    ours, theirs, cpu, base_cpu = [], [], [], []
     for _ in range(repeat):
+        clear_cache()
         start, c0 = time.perf_counter(), time.process_time()
         s = solve_rk4(problem)
         ours.append((time.perf_counter() - start, s))
         cpu.append(time.process_time() - c0)
         runs = []
+        c0 = time.process_time()
         for guess in starts:
             b = baseline.solve(problem, guess)
             b["success"] = check(problem, b["x"], b["u"])["success"] and b["status"] in (
                 "Solve_Succeeded", "Solved_To_Acceptable_Level")
             runs.append(b)
+        base_cpu.append(time.process_time() - c0)
         best = min(runs, key=lambda b: (not b["success"], b["cost"]))
         theirs.append(dict(best, wall_s=sum(b["wall_s"] for b in runs),
                            iterations=sum(b["iterations"] for b in runs)))
@@ -73,7 +79,8 @@ def default_runs(problem, repeat: int) -> dict:
                 wall=statistics.median(w for w, _ in ours), cpu=statistics.median(cpu),
                 base_cost=theirs[0]["cost"], base_iterations=theirs[0]["iterations"],
                 base_success=theirs[0]["success"],
-                base_wall=statistics.median(b["wall_s"] for b in theirs))
+                base_wall=statistics.median(b["wall_s"] for b in theirs),
+                base_cpu=statistics.median(base_cpu))
 
 
 def noisy_runs(problem, runs: int) -> dict:
@@ -160,13 +167,14 @@ def main(argv=None) -> int:
               f"success {d['success']} wall {d['wall']:.2f} s (cpu {d['cpu']:.2f} s) | "
               f"CasADi formulation "
               f"{d['base_cost']:.9f} it {d['base_iterations']} success {d['base_success']}"
-              f" wall {d['base_wall']:.2f} s | load {load():.1f}", flush=True)
+              f" wall {d['base_wall']:.2f} s (cpu {d['base_cpu']:.2f} s) | load {load():.1f}",
+              flush=True)
         n = noisy_runs(p, args.runs) if args.runs else None
         rows.append((name, d, n))
     print()
-    print("| problem | cost (default guess) | CASADI ref | KOMO ref | iterations | wall [s] | "
-          "CasADi formulation wall [s] (its) | ratio | noisy successes | noisy best | "
-          "noisy median cost | noisy median wall [s] |")
+    print("| problem | cost (default guess) | CASADI ref | KOMO ref | iterations | wall [s] (cpu)"
+          " | CasADi formulation wall [s] (cpu; its) | ratio (cpu) | noisy successes | "
+          "noisy best | noisy median cost | noisy median wall [s] |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for name, d, n in rows:
         ref = REFERENCE_COSTS.get(name, {})
@@ -175,8 +183,9 @@ def main(argv=None) -> int:
         noisy = (f"{n['successes']}/{n['runs']} | {n['best']:.6f} | {n['median_cost']:.6f} | "
                  f"{n['median_wall']:.2f}") if n else "- | - | - | -"
         print(f"| {name} | {d['cost']:.9f}{'' if d['success'] else ' (FAILED)'} | {casadi} | "
-              f"{komo} | {d['iterations']} | {d['wall']:.2f} | {d['base_wall']:.2f} "
-              f"({d['base_iterations']}) | {d['wall'] / d['base_wall']:.2f} | {noisy} |")
+              f"{komo} | {d['iterations']} | {d['wall']:.2f} ({d['cpu']:.2f}) | "
+              f"{d['base_wall']:.2f} ({d['base_cpu']:.2f}; {d['base_iterations']}) | "
+              f"{d['wall'] / d['base_wall']:.2f} ({d['cpu'] / d['base_cpu']:.2f}) | {noisy} |")
     print(f"\nload average at the end: {load():.1f}")
     return 0
 

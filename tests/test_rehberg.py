@@ -109,11 +109,12 @@ def test_the_flip_guesses_carry_the_extra_turn_the_raw_goal_sign_needs():
     """Each structured flip guess passes the via and the goal with their raw signs, stays
     on the unit sphere, moves continuously (no sign jump between steps) and turns by two
     full turns in all (a flip and a yaw: the quaternion path from 1 back to +1 through a
-    half turn); the other problems get the one default guess."""
+    half turn); the default is one of them; the other problems get the one default guess."""
     from drake_energy.transcription.rk4_guess import default_guesses, flip_guesses
     p = PROBLEMS["flip"]
-    guesses = flip_guesses(p)
+    guesses = flip_guesses(p, half_steps=(5, 10, 15, 20))
     assert len(guesses) == 4
+    assert [n for n, _ in default_guesses(p)] == ["flip over steps 35..65"]
     for name, (x, u) in guesses:
         q = x[:, 6:10]
         assert np.allclose(q[50], [0, 1, 0, 0], atol=1e-12), name
@@ -129,17 +130,32 @@ def test_the_flip_guesses_carry_the_extra_turn_the_raw_goal_sign_needs():
         assert [n for n, _ in default_guesses(PROBLEMS[name])] == ["default"]
 
 
+@pytest.mark.fast
+def test_the_guess_body_rates_are_those_of_its_attitude_path():
+    """body_rates inverts qdot = q (x) (0, w) / 2: a steady turn about a tilted axis gives
+    its rate about that axis at every step (central differences: O(dt^2)); the recovery's
+    default guess turns with the rates of its own attitudes, the loop's (no turn) has none."""
+    from drake_energy.transcription.rk4_guess import body_rates, default_guess
+    axis, rate, dt = np.array([0.6, 0.0, 0.8]), 3.0, 0.01
+    t = np.arange(50) * dt
+    q = np.column_stack([np.cos(rate * t / 2), np.outer(np.sin(rate * t / 2), axis)])
+    assert np.allclose(body_rates(q, dt)[1:-1], rate * axis, rtol=0, atol=1e-3)
+    p = PROBLEMS["recovery_flight"]
+    x, _ = default_guess(p)
+    assert np.allclose(x[1:-1, 10:13], body_rates(x[:, 6:10], p.dt)[1:-1], atol=0)
+    assert np.abs(x[1:-1, 10]).max() > 1.0  # it rights itself about x
+    assert not default_guess(PROBLEMS["loop"])[0][:, 10:13].any()
+
+
 @pytest.mark.slow
-def test_the_flip_from_the_default_starts_is_at_or_below_the_casadi_reference():
-    """The flip from the package's structured starts: the best passes the benchmark's test
-    on the independent re-integration, at or below the published CasADi cost of the same
-    discretisation; every start is reported."""
+def test_the_flip_from_the_default_start_is_at_or_below_the_casadi_reference():
+    """The flip from the package's one structured start passes the benchmark's test on the
+    independent re-integration, at or below the published CasADi cost of the same
+    discretisation."""
     from drake_energy.pipeline.benchmark import solve_rk4
     s = solve_rk4(PROBLEMS["flip"])
     report = checker.check(PROBLEMS["flip"], s.x, s.u)
     assert report["success"], report["failed"]
-    assert len(s.starts) == 4 and all(st["success"] for st in s.starts)
-    assert s.cost == min(st["cost"] for st in s.starts)
     assert s.cost <= REFERENCE_COSTS["flip"]["CASADI"] + 1e-9
 
 

@@ -78,7 +78,7 @@ NOTES = [
     "re-integration, so a cost below KOMO's is of a different discrete problem.  "
     "simple_flight's published solutions are of an older 30-step setup: no reference.",
     "Wall time: this machine, one solve after the other, from the package's default guess "
-    "(the flip: its four structured starts, all counted; measured, not a result).",
+    "(the flip: its structured start; measured, not a result).",
 ]
 
 

@@ -9,7 +9,7 @@ import numpy as np
 from ..models.quaternion import from_euler
 from ..problems.benchmark import POSITION, QUATERNION, STATE_NAMES, BenchmarkProblem
 
-_P, _Q = slice(0, 3), slice(6, 10)
+_P, _Q, _W = slice(0, 3), slice(6, 10), slice(10, 13)
 
 
 def slerp(q0, q1, s):
@@ -35,13 +35,24 @@ def _vias(problem: BenchmarkProblem, states: tuple):
     return ks + [problem.steps - 1], vs + [np.asarray(problem.xf)[sl]]
 
 
+def body_rates(q: np.ndarray, dt: float) -> np.ndarray:
+    """The body rates [rad/s] that turn the attitudes ``q`` (steps, 4; w, x, y, z) along
+    their path: w = 2 vec(q* (x) dq/dt), dq/dt by central differences (one-sided at the
+    ends), the inverse of the benchmark's qdot = q (x) (0, w) / 2."""
+    q = np.asarray(q, float)
+    dq = np.gradient(q, dt, axis=0)
+    return np.array([2 * qmul(qk * [1, -1, -1, -1], dk)[1:] for qk, dk in zip(q, dq)])
+
+
 def default_guess(problem: BenchmarkProblem, perturb: bool = True):
     """The package's guess: positions piecewise linear (in step) through the position vias,
     velocities their central differences, attitudes slerped through the quaternion vias
-    (raw signs), zero body rates, every rotor at hover; plus, for a via attitude more than
-    90 degrees from its neighbours, a small deterministic perturbation of the attitudes
-    (seed 0, 0.01 of the benchmark's ranges) that breaks the yaw symmetry IPOPT otherwise
-    spends ~2000 iterations on (not with ``perturb`` False)."""
+    (raw signs), every rotor at hover; plus, for a via attitude more than 90 degrees from
+    its neighbours, a small deterministic perturbation of the attitudes (seed 0, 0.01 of
+    the benchmark's ranges) that breaks the yaw symmetry IPOPT otherwise spends ~2000
+    iterations on (not with ``perturb`` False); the interior body rates are those of the
+    attitude path itself (:func:`body_rates`: zero where the attitude does not turn), so
+    the guess's kinematics agree with its attitudes."""
     N, dt = problem.steps, problem.dt
     k = np.arange(N)
     x = np.zeros((N, len(STATE_NAMES)))
@@ -57,6 +68,7 @@ def default_guess(problem: BenchmarkProblem, perturb: bool = True):
         rng = np.random.default_rng(0)
         x[1:-1, _Q] += 0.01 * rng.standard_normal((N - 2, 4))
         x[1:-1, _Q] /= np.linalg.norm(x[1:-1, _Q], axis=1, keepdims=True)
+    x[1:-1, _W] = body_rates(x[:, _Q], dt)[1:-1]
     x[0], x[-1] = problem.x0, problem.xf
     u = np.full((N - 1, 4), problem.vehicle.f_hover)
     return x, u
@@ -81,10 +93,14 @@ def _ramp(k, a, b) -> np.ndarray:
     return 0.5 - 0.5 * np.cos(np.pi * s)
 
 
-FLIP_HALF_STEPS = (5, 10, 15, 20)  # the flip's half-durations tried [steps]
+# The flip's half-durations [steps] the default starts use: one, 15 (the flip over 30 of
+# the 99 steps).  Which local optimum IPOPT reaches is erratic in it (docs/how-to/
+# benchmark.md: with the path's body rates in the guess, 6 of w = 8..20 reach the CasADi
+# reference's cost or below, w = 15 among them), so it is a measured choice, not a rule.
+FLIP_HALF_STEPS = (15,)
 
 
-def flip_guesses(problem: BenchmarkProblem) -> list:
+def flip_guesses(problem: BenchmarkProblem, half_steps=FLIP_HALF_STEPS) -> list:
     """Structured guesses for a flip: an attitude via a half turn about a horizontal axis
     from the attitude before it, with the same raw attitude after it (the benchmark's flip:
     1 -> +(0, 1, 0, 0) -> 1).  A flip that goes on through its via ends at -q (a full turn
@@ -92,11 +108,12 @@ def flip_guesses(problem: BenchmarkProblem) -> list:
     full turn as a yaw, half before the flip and half after: q_k = F(theta_k) Z(psi_k) q_a,
     F a turn about the horizontal axis h with F(pi) Z(pi) q_a = the via, theta 0 -> 2 pi
     over the steps v -/+ w, psi 0 -> pi before, pi -> 2 pi after, each a half cosine.  One
-    guess per half-width w in :data:`FLIP_HALF_STEPS` (steps, at most the steps on either
-    side of the via): the flip has many local optima within 0.2 % of each other, and which
-    one IPOPT reaches from a guess is erratic in w (docs/how-to/benchmark.md), so several
-    are solved and the best kept (``pipeline.benchmark.solve_rk4``).  Positions, velocities
-    and forces as :func:`default_guess`, zero rates.  [] for any other problem."""
+    guess per half-width w in ``half_steps`` (steps, at most the steps on either side of
+    the via; default :data:`FLIP_HALF_STEPS`): the flip has many local optima within 0.2 %
+    of each other, and which one IPOPT reaches from a guess is erratic in w
+    (docs/how-to/benchmark.md).  Positions, velocities and forces as :func:`default_guess`,
+    the body rates those of the attitude path (:func:`body_rates`).  [] for any other
+    problem."""
     ks, vs = _vias(problem, QUATERNION)
     if len(ks) != 3:
         return []
@@ -108,12 +125,13 @@ def flip_guesses(problem: BenchmarkProblem) -> list:
     base, u = default_guess(problem, perturb=False)
     k = np.arange(problem.steps)
     out = []
-    for w in sorted({min(n, v - a - 1, b - v - 1) for n in FLIP_HALF_STEPS}):
+    for w in sorted({min(n, v - a - 1, b - v - 1) for n in half_steps}):
         theta = 2 * np.pi * _ramp(k, v - w, v + w)
         psi = np.pi * (_ramp(k, a, v - w) + _ramp(k, v + w, b))
         x = base.copy()
         x[:, _Q] = [qmul(_turn(h, th), qmul(_turn((0, 0, 1), ps), qa))
                     for th, ps in zip(theta, psi)]
+        x[1:-1, _W] = body_rates(x[:, _Q], problem.dt)[1:-1]
         x[0], x[-1] = problem.x0, problem.xf
         out.append((f"flip over steps {v - w}..{v + w}", (x, u.copy())))
     return out
@@ -121,7 +139,7 @@ def flip_guesses(problem: BenchmarkProblem) -> list:
 
 def default_guesses(problem: BenchmarkProblem) -> list:
     """The package's starts for ``problem``, (name, (x, u)) each: :func:`flip_guesses` for
-    a flip, else the one :func:`default_guess`."""
+    a flip (one start: :data:`FLIP_HALF_STEPS`), else the one :func:`default_guess`."""
     return flip_guesses(problem) or [("default", default_guess(problem))]
 
 

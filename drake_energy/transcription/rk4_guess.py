@@ -95,7 +95,7 @@ def _ramp(k, a, b) -> np.ndarray:
 
 # The flip's half-durations [steps] the default starts use: one, 15 (the flip over 30 of
 # the 99 steps).  Which local optimum IPOPT reaches is erratic in it (docs/how-to/
-# benchmark.md: with the path's body rates in the guess, 6 of w = 8..20 reach the CasADi
+# benchmark.md: with the path's body rates in the guess, 7 of w = 5..20 reach the CasADi
 # reference's cost or below, w = 15 among them), so it is a measured choice, not a rule.
 FLIP_HALF_STEPS = (15,)
 

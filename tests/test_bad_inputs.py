@@ -6,15 +6,13 @@ a fresh interpreter as a user runs it, in the slow tier.  The item-8 cases thems
 ``test_bounds.py``'s ISSUE40 table; the benchmark prints the wall times."""
 
 import importlib
-import json
-import subprocess
 import sys
 from pathlib import Path
 
 import pytest
 
 from drake_energy.cli import main
-from conftest import message_lines
+from conftest import fresh_cli_codes, message_lines
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -131,20 +129,7 @@ LIGHT = ["solve --heading 90", "solve --hard-terminal", "solve --terminal-weight
 @pytest.mark.fast
 def test_the_refusals_said_late_load_no_heavy_module_now(files):
     cases = [BY_LINE[line].argv(files) for line in LIGHT]
-    script = f"""
-import contextlib, io, json, sys
-from drake_energy.cli import main
-codes = []
-for argv in {cases!r}:
-    with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
-        codes.append(main(argv))
-heavy = [m for m in ("pydrake", "casadi", "matplotlib", "scipy", "meshcat") if m in sys.modules]
-print(json.dumps(dict(codes=codes, heavy=heavy)))
-"""
-    out = subprocess.run([sys.executable, "-c", script], cwd=ROOT, capture_output=True,
-                         text=True, timeout=300)
-    assert out.returncode == 0, out.stderr
-    report = json.loads(out.stdout.splitlines()[-1])
+    report = fresh_cli_codes(cases)
     assert report["heavy"] == [] and report["codes"] == [2] * len(cases), report
 
 

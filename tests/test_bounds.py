@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from drake_energy.cli import main
-from conftest import message_lines
+from conftest import fresh_cli_codes, message_lines
 
 pytestmark = pytest.mark.fast
 ROOT = Path(__file__).resolve().parents[1]
@@ -210,23 +210,7 @@ def test_refusals_and_help_load_no_heavy_module(plan, tmp_path):
                      ["export", str(plan[1]), "--format", "plan", "--home", "48.86", "2.29",
                       "nan", "--out", str(tmp_path / "m.plan")],
                      ["plot", str(_mutated(plan, tmp_path, _set("problem.kind", "x")))]]
-    script = f"""
-import contextlib, io, json, sys
-from drake_energy.cli import main
-codes = []
-for argv in {cases!r}:
-    with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
-        try:
-            codes.append(main(argv))
-        except SystemExit as e:
-            codes.append(e.code)
-heavy = [m for m in ("pydrake", "casadi", "matplotlib") if m in sys.modules]
-print(json.dumps(dict(codes=codes, heavy=heavy)))
-"""
-    out = subprocess.run([sys.executable, "-c", script], cwd=ROOT, capture_output=True,
-                         text=True, timeout=300)
-    assert out.returncode == 0, out.stderr
-    report = json.loads(out.stdout.splitlines()[-1])
+    report = fresh_cli_codes(cases)
     assert report["heavy"] == [], report
     expected = [0, 0, 0, 0] + [2] * (len(cases) - 4)
     assert report["codes"] == expected, list(zip(cases, report["codes"]))
@@ -359,20 +343,7 @@ def test_the_new_users_bad_inputs_load_no_heavy_module(issue40_files):
     """Every refusal of the table in a fresh interpreter: exit 2 and neither pydrake,
     CasADi, matplotlib nor scipy loaded (each runs in its command's check())."""
     cases = [_filled(argv, issue40_files) for argv, _ in ISSUE40]
-    script = f"""
-import contextlib, io, json, sys
-from drake_energy.cli import main
-codes = []
-for argv in {cases!r}:
-    with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
-        codes.append(main(argv))
-heavy = [m for m in ("pydrake", "casadi", "matplotlib", "scipy") if m in sys.modules]
-print(json.dumps(dict(codes=codes, heavy=heavy)))
-"""
-    out = subprocess.run([sys.executable, "-c", script], cwd=ROOT, capture_output=True,
-                         text=True, timeout=300)
-    assert out.returncode == 0, out.stderr
-    report = json.loads(out.stdout.splitlines()[-1])
+    report = fresh_cli_codes(cases)
     assert report["heavy"] == [] and report["codes"] == [2] * len(cases), report
 
 

@@ -104,12 +104,7 @@ def interior_linear(tr, what, lb, ub) -> None:
         return
     pos, vel = axes
     N, d = tr.options.knots, len(pos)
-    lb = np.atleast_1d(np.asarray(lb, float))
-    ub = np.broadcast_to(np.asarray(ub, float), lb.shape)
-    # what(p) = C p + f0, read off at the origin and the unit points
-    f0 = np.array(what([0.0] * d), float)
-    C = np.column_stack([np.array(what(list(np.eye(d)[i])), float) - f0
-                         for i in range(d)])
+    C, f0, lb, ub = linear_map(what, d, lb, ub)
     block = SparseRows()
     for k in range(1, N - 1):
         z0, z1, hk = tr.knot_state(k), tr.knot_state(k + 1), float(tr.fixed_steps[k])
@@ -138,11 +133,7 @@ def interior_bilinear(tr, what, lb, ub) -> None:
         return
     pos, vel = axes
     N, d = tr.options.knots, len(pos)
-    lb = np.atleast_1d(np.asarray(lb, float))
-    ub = np.broadcast_to(np.asarray(ub, float), lb.shape)
-    f0 = np.array(what([0.0] * d), float)
-    C = np.column_stack([np.array(what(list(np.eye(d)[i])), float) - f0
-                         for i in range(d)])
+    C, f0, lb, ub = linear_map(what, d, lb, ub)
     for k in range(1, N - 1):
         z0, z1, h = tr.knot_state(k), tr.knot_state(k + 1), tr.mt.time_step(k)[0]
         for s in tr.interior_points:
@@ -161,6 +152,17 @@ def interior_bilinear(tr, what, lb, ub) -> None:
                                      + [z1[vel[i]] for i in axes_r])
                 tr.prog.AddConstraint(QuadraticConstraint(Q, b, lb[r] - f0[r],
                                                           ub[r] - f0[r]), variables)
+
+
+def linear_map(what, d: int, lb, ub) -> tuple:
+    """A linear ``what`` of a d-vector as ``what(p) = C p + f0``, read off at the origin and
+    the unit points, with its bounds as arrays: (C, f0, lb, ub)."""
+    lb = np.atleast_1d(np.asarray(lb, float))
+    ub = np.broadcast_to(np.asarray(ub, float), lb.shape)
+    f0 = np.array(what([0.0] * d), float)
+    C = np.column_stack([np.array(what(list(np.eye(d)[i])), float) - f0
+                         for i in range(d)])
+    return C, f0, lb, ub
 
 
 def interior_axes(tr):

@@ -58,17 +58,18 @@ def test_a_fixed_time_flight_riding_the_rotor_limit_converges_in_few_iterations(
 
 
 def test_a_fixed_time_flight_the_guess_misses_is_solved_scaled_after_a_failure(monkeypatch):
-    # the safety net: the unscaled solve fails (here: cut at 30 iterations; 34 from the
-    # flatness guess), the scaled one converges (12).  The guess "misses" the limit for the
-    # planner too, so no 31-knot start (from it the flight converges unscaled, in 12).
+    # the safety net: the unscaled solve fails (here: cut at 15 iterations; 26 from the
+    # flatness guess with the bound multipliers' mu-based start, 34 before it), the scaled
+    # one converges (12).  The guess "misses" the limit for the planner too, so no 31-knot
+    # start (from it the flight converges unscaled, in 12).
     import drake_energy.pipeline.planner as planner
     import drake_energy.pipeline.rotor_bounds as rb
     for module in (rb, planner):
         monkeypatch.setattr(module, "rides_rotor_limit",
                             lambda problem, guess, route=None: False)
-    r = solve(_riding(), SolveOptions(knots=101, max_iterations=30))
+    r = solve(_riding(), SolveOptions(knots=101, max_iterations=15))
     assert r.success, r.solver_status
-    assert r.extra["unscaled"]["iterations"] == 30
+    assert r.extra["unscaled"]["iterations"] == 15
     assert r.extra["objective_scale"] == limit_objective_scale(r.knots)
 
 

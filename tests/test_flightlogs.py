@@ -270,6 +270,71 @@ def test_identify_says_what_cross_validation_it_could_do(tmp_path, capsys):
     assert 0.0 < median < 10.0  # each flight predicted from the other's fit
 
 
+
+@pytest.mark.fast
+def test_identify_warns_of_what_the_logs_do_not_determine(tmp_path, capsys):
+    # one flight with --folds 5 wrote eta 0.98 +- 0.48 and avionics 9e-12 +- 96 W (on its
+    # bound) without a word: the parameters the data leaves loose are named in one line, on
+    # the screen and in the file's comment
+    out = tmp_path / "one.toml"
+    assert main(["identify", str(M100 / "114.csv"), "--format", "m100", "--base", "m100",
+                 "--out", str(out), "--folds", "5"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0].startswith("data     1 flight, ")
+    warned = [x for x in lines if x.startswith("warning")]
+    assert len(warned) == 1 and warned[0].startswith("warning  not determined by these logs: ")
+    ident = fl.identify_flights([M100 / "114.csv"], fl.Airframe.of(get_vehicle("m100")))
+    loose = fl.undetermined(ident.fit)
+    assert loose  # one flight cannot fix five parameters
+    for name, why in loose:
+        x, s = fl.fitted_value(ident.fit, name), ident.fit.std[name]
+        assert not s <= abs(x) or name in ident.fit.at_bound
+        assert f"{name} {why}" in warned[0]
+    for name in ident.fit.names:  # the determined ones are not named
+        if name not in dict(loose):
+            assert f" {name} " not in warned[0]
+    text = out.read_text()
+    assert text.startswith("# identified by drake-energy identify --format m100 from 1 flight "
+                           "log\n")
+    assert f"# {warned[0]}\n" in text
+
+
+@pytest.mark.fast
+@pytest.mark.parametrize("base, mismatched", [("crazyflie21", True), ("m100", False)])
+def test_identify_warns_when_the_logs_cannot_be_of_the_base(base, mismatched, tmp_path,
+                                                              capsys):
+    # M100 logs on --base crazyflie21 wrote a file keeping the 27 g airframe and the 1S pack
+    # without a word (endurance then refused it: "cannot deliver 487.3 W"); predict's rule
+    # (a factor of 2 between the model's power and the measured) now judges the base
+    out = tmp_path / "fit.toml"
+    logs = [M100 / f"{f}.csv" for f in ("114", "126", "222")]
+    assert main(["identify", *map(str, logs), "--format", "m100", "--base", base, "--out",
+                 str(out), "--folds", "3"]) == 0
+    warned = [x for x in capsys.readouterr().out.splitlines()
+              if x.startswith("warning") and "cannot be of" in x]
+    v = get_vehicle(base)
+    frame = fl.Airframe.of(v)
+    far = fl.base_mismatch([fl.read_log(p) for p in logs], frame,
+                           [fl._payload(fl.read_log(p), None) for p in logs])
+    if not mismatched:
+        assert warned == [] and far == []
+        return
+    assert len(warned) == 1 and far
+    for _, what, model, measured in far:
+        assert what in ("mean", "hover")
+        assert max(model, measured) / min(model, measured) > fl.MISMATCH_FACTOR
+    n = len({f[0] for f in far})
+    assert warned[0].startswith(f"warning  {n} of 3 logs cannot be of --base '{base}' (beyond "
+                                "a factor of 2): ")
+    worst = max(far, key=lambda f: max(f[2] / f[3], f[3] / f[2]))
+    assert f"{worst[2]:.4g} W" in warned[0] and f"{worst[3]:.4g} W" in warned[0]
+    # the model on a 27 g quadrotor is a few W where the M100 drew hundreds
+    assert worst[2] < 20.0 < 300.0 < worst[3]
+    assert (f"the file keeps the base's mass {v.m:g} kg, battery (1 cell, "
+            f"{v.battery.voltage:g} V, {v.battery.C / 3.6:.4g} mAh)") in warned[0]
+    assert f"# {warned[0]}\n" in out.read_text()
+
+
 def test_a_ulog_is_read_and_a_sitl_log_refused(tmp_path):
     pytest.importorskip("pyulog")
     log = fl.read_log(DATA / "pyulog-sample_log_small.ulg")

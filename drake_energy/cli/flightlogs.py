@@ -22,13 +22,44 @@ def vehicle_text(base_path, ff, lines: list, name: str) -> str:
     return head + text.rstrip("\n") + "\n\n" + "\n".join(forward_flight_toml(ff)) + "\n"
 
 
+def _warnings(ident, base) -> list:
+    """One ``warning`` line each: the fitted parameters the logs leave undetermined, and
+    logs that cannot be of ``base`` (its model before the fit against their measured power,
+    as ``predict`` judges a log), with what the file keeps from ``base`` regardless."""
+    from ..performance.flightlogs import (MISMATCH_FACTOR, Airframe, base_mismatch, plural,
+                                          undetermined)
+    out = []
+    loose = undetermined(ident.fit)
+    if loose:
+        out.append("warning  not determined by these logs: " + "; ".join(
+            f"{n} {why}" for n, why in loose) + ": the file holds them as fitted (more "
+            "flights, or flights of other speeds and payloads, would fix them)")
+    far = base_mismatch(ident.logs, Airframe.of(base), ident.payloads)
+    if far:
+        name, what, model, measured = max(far, key=lambda f: max(f[2] / f[3], f[3] / f[2]))
+        said = (f"its model's mean power on the motion of log {name} is {model:.4g} W, the "
+                f"measured {measured:.4g} W" if what == "mean" else
+                f"its hover power {model:.4g} W against log {name}'s {measured:.4g} W in "
+                "hover")
+        logs = sorted({f[0] for f in far})
+        pack = base.battery
+        kept = [f"mass {base.m:g} kg"] + ([
+            f"battery ({plural(pack.cells, 'cell')}, {pack.voltage:g} V, "
+            f"{pack.C / 3.6:.4g} mAh)"] if pack else [])
+        out.append(f"warning  {len(logs)} of {plural(len(ident.logs), 'log')} cannot be of "
+                   f"--base '{base.name}' (beyond a factor of {MISMATCH_FACTOR:g}): {said}; "
+                   "the file keeps the base's " + ", ".join(kept) + ", which the logs do not "
+                   "replace: check --base (and --mass, --payload)")
+    return out
+
+
 def run(args) -> int:
     import dataclasses
     import math
 
     from ..core.errors import InputError
     from ..performance.flightlogs import (CITATION, Airframe, best_speeds, identification_lines,
-                                          identify_flights)
+                                          identify_flights, plural)
     from ..vehicles.files import PRESETS, get_vehicle, load_vehicle, preset_path
     from .common import _writable, save_figure
     if not args.base:
@@ -45,7 +76,7 @@ def run(args) -> int:
     frame = Airframe.of(base)
     ident = identify_flights(args.data, frame, fmt=args.format, columns=args.columns,
                              payload_kg=args.payload, folds=args.folds)
-    lines = identification_lines(ident)
+    lines = identification_lines(ident) + _warnings(ident, base)
     for line in lines:
         print(line)
     ff = ident.fit.frame.ff
@@ -58,13 +89,14 @@ def run(args) -> int:
           f"{b['range_speed']:.2f} m/s ({b['range_W']:.1f} W)")
     base_path = preset_path(args.base) if args.base in PRESETS else args.base
     note = [f"identified by drake-energy identify --format {args.format} from "
-            f"{len(ident.logs)} flight logs"] + lines
+            f"{plural(len(ident.logs), 'flight log')}"] + lines
     if args.format == "m100":
         note.append(f"data: {CITATION}")
     note.append("the [airframe] avionics_power of this file is the base's; the fitted one "
                 f"is {ident.fit.frame.avionics_power:.4g} W")
     text = vehicle_text(base_path, dataclasses.replace(
-        ff, source=f"fitted to {len(ident.logs)} flight logs by drake-energy identify"),
+        ff, source=f"fitted to {plural(len(ident.logs), 'flight log')} by drake-energy "
+        "identify"),
         note, args.name or out.stem)
     try:
         Path(out).write_text(text, encoding="utf-8")

@@ -130,6 +130,32 @@ def power_mismatch(prediction: Prediction) -> tuple | None:
     return model, measured
 
 
+
+def base_mismatch(logs, frame: Airframe, payloads) -> list:
+    """The logs that cannot be of the vehicle ``frame`` models, judged before any fit as
+    ``predict`` judges one log (:func:`power_mismatch`), as (log name, what, the model's
+    [W], the measured [W]) for each pair beyond :data:`MISMATCH_FACTOR`: what ``mean``, the
+    mean power over the airborne window on the log's motion; ``hover``, the vehicle's hover
+    power at rest (with the log's payload) against the log's mean power in its hover
+    phase."""
+    out = []
+    for log, pay in zip(logs, payloads):
+        p = predict(log, frame, pay)
+        both = power_mismatch(p)
+        if both is not None:
+            out.append((log.name, "mean", *both))
+        h = p.phases["hover"]
+        if h["duration_s"] <= 0 or not h["measured_energy_J"]:
+            continue
+        rest = float(aero.motion_power((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), log.wind,
+                                       frame.mass + pay, frame.ff, frame.n_rotors, frame.g,
+                                       frame.avionics_power))
+        measured = h["measured_energy_J"] / h["duration_s"]
+        if rest > 0 and not 1 / MISMATCH_FACTOR <= rest / measured <= MISMATCH_FACTOR:
+            out.append((log.name, "hover", rest, measured))
+    return out
+
+
 def _phase_energy(t, p, phase) -> dict:
     """Energy [J] by phase: each interval counted in the phase of its start."""
     dt = np.diff(t)
@@ -202,6 +228,28 @@ class Fit:
     at_bound: tuple  # the ones that ended on a bound
     rms_W: float  # in-sample power rms [W]
     samples: int
+
+
+
+def fitted_value(fit: Fit, name: str) -> float:
+    """The fitted value of parameter ``name`` (a :data:`FIT_BOUNDS` key or ``CdA``)."""
+    return fit.frame.avionics_power if name == "avionics_power" else getattr(fit.frame.ff, name)
+
+
+def undetermined(fit: Fit) -> tuple:
+    """The fitted parameters the data does not determine, as (name, why): a standard error
+    larger than the value itself (no significant digit) or a value on its bound (the
+    optimum lies beyond what the model allows, or nowhere)."""
+    out = []
+    for n in fit.names:
+        x, s = fitted_value(fit, n), fit.std.get(n, math.nan)
+        lo, hi = FIT_BOUNDS[n]
+        why = ([f"+- {s:.2g}" if math.isfinite(s) else "with no standard error (a singular "
+                "fit)"] if not math.isfinite(s) or s > abs(x) else []) + (
+            [f"on its bound of {lo:g} .. {hi:g}"] if n in fit.at_bound else [])
+        if why:
+            out.append((n, f"{x:.3g} " + ", ".join(why)))
+    return tuple(out)
 
 
 def _stack(logs, payloads):
@@ -444,11 +492,16 @@ def identify_flights(paths, frame: Airframe, *, fmt: str | None = None,
 FIT_BOUNDS["CdA"] = (0.0, math.inf)
 
 
+def plural(n: int, noun: str) -> str:
+    """``n`` and ``noun``, its plural with an s unless ``n`` is 1."""
+    return f"{n} {noun}" + ("" if n == 1 else "s")
+
+
 def identification_lines(ident: Identification) -> list:
     """The readable report of a flight-log identification."""
     f = ident.fit
     ff = f.frame.ff
-    out = [f"data     {len(ident.logs)} flights, {f.samples} airborne samples"
+    out = [f"data     {plural(len(ident.logs), 'flight')}, {f.samples} airborne samples"
            + ("; left out: " + ", ".join(f"{n} ({w})" for n, w in ident.skipped)
               if ident.skipped else "")]
     vals = dict(kappa=ff.kappa, P0=ff.P0, k=ff.k, eta=ff.eta, CdA=ff.CdA,
@@ -476,8 +529,8 @@ def identification_lines(ident: Identification) -> list:
         naive = (f"naive (payload's mean power x duration) {n['median_pct']:.1f} %, "
                  f"{n['p90_pct']:.1f} %, {n['bias_pct']:+.1f} %" if n["n"] else
                  "naive: none (no training flight carries a held-out flight's payload)")
-        out.append(f"cv       {v.scheme}{asked} ({m['n']} flights held out): flight energy "
-                   f"median {m['median_pct']:.1f} %, p90 {m['p90_pct']:.1f} %, bias "
+        out.append(f"cv       {v.scheme}{asked} ({plural(m['n'], 'flight')} held out): "
+                   f"flight energy median {m['median_pct']:.1f} %, p90 {m['p90_pct']:.1f} %, bias "
                    f"{m['bias_pct']:+.1f} %, max {m['max_pct']:.1f} %; {naive}")
         out.append("cv       power rms by phase: " + ", ".join(
             f"{p} {w:.0f} W" for p, w in v.phase_rms_W.items()))

@@ -91,6 +91,20 @@ def test_plot_writes_figures_and_names_a_missing_file(tmp_path, capsys):
         assert (tmp_path / "figs" / name).stat().st_size > 20_000
     assert main(["plot", str(tmp_path / "missing.json")]) == 2
     assert "missing.json does not exist" in capsys.readouterr().err
+    # --out is a folder: "--out loop.png" made a folder loop.png of r_states.png and
+    # r_path.png without a word; an image-file name is refused, naming what plot writes
+    for image in ("loop.png", "fig.PDF", "a/b.svg", "c.jpg"):
+        capsys.readouterr()
+        assert main(["plot", str(out), "--out", str(tmp_path / image)]) == 2
+        err = capsys.readouterr().err.strip()
+        assert "\n" not in err and f"--out is a folder, not an image file: got {tmp_path / image}"\
+            in err
+        assert "writes 2 figures into it (r_states.png, r_path.png)" in err
+        assert not (tmp_path / image).exists()
+    (tmp_path / "old.png").mkdir()  # a folder that happens to end in .png is a folder
+    assert main(["plot", str(out), "--out", str(tmp_path / "old.png")]) == 0
+    assert sorted(p.name for p in (tmp_path / "old.png").iterdir()) == ["r_path.png",
+                                                                       "r_states.png"]
 
 
 def test_a_files_command_leaves_no_variable_for_later_child_processes(tmp_path, monkeypatch):

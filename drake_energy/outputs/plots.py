@@ -230,12 +230,6 @@ def draw_alternatives(ax, result, view: str = "3d") -> int:
     return n
 
 
-def has_world(result) -> bool:
-    """Whether the result's problem has obstacles or a geofence to draw."""
-    w = (result.problem or {}).get("world") or {}
-    return bool(w.get("obstacles") or w.get("geofence"))
-
-
 def draw_world(ax, result, view: str = "3d") -> None:
     """The result's obstacles (grey), geofence (dashed) and floor (brown) on ``ax``:
     ``view`` "3d" (x, y, z axes), "top" (x, y) or "plane" (the planar model's x, z); each

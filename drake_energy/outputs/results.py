@@ -415,3 +415,9 @@ def _jsonable(obj):
     if isinstance(obj, np.bool_):
         return bool(obj)
     return obj
+
+
+def has_world(result) -> bool:
+    """Whether the result's problem has obstacles or a geofence to draw."""
+    w = (result.problem or {}).get("world") or {}
+    return bool(w.get("obstacles") or w.get("geofence"))

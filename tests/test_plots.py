@@ -68,3 +68,63 @@ def test_sweep_axes_have_units():
     fig = plot_sweep(rows)
     assert fig.axes[0].get_xlabel() == "maximum rotor speed w_max [rad/s]"
     assert fig.axes[0].get_ylabel() == "optimal energy [J]"
+
+
+@pytest.fixture(scope="module")
+def loop():
+    """The benchmark's loop (rehberg2023) as its result (apps.rehberg.as_result), flown
+    straight from via to via: a closed path (start == goal) through four position vias."""
+    from types import SimpleNamespace
+
+    from drake_energy.apps.rehberg import as_result
+    from drake_energy.problems.benchmark import PROBLEMS
+    p = PROBLEMS["loop"]
+    knots = [0] + [v.knot for v in p.vias] + [p.steps - 1]
+    corners = np.array([p.x0[:3]] + [v.values for v in p.vias] + [p.xf[:3]])
+    x = np.tile(np.asarray(p.x0, float), (p.steps, 1))
+    for i in range(3):
+        x[:, i] = np.interp(np.arange(p.steps), knots, corners[:, i])
+    u = np.full((p.steps - 1, 4), 0.09)
+    s = SimpleNamespace(problem=p, t=p.times, x=x, u=u, checks={"success": True},
+                        status="Solve_Succeeded", iterations=1, solve_seconds=0.0,
+                        converged=True, cost=3.06, guess="hover", starts=())
+    return as_result(s), p
+
+
+def test_the_benchmarks_inputs_have_their_unit(loop):
+    # the loop's rotor forces were drawn on an axis reading "inputs"
+    from drake_energy.outputs.plots import plot_histories
+    r, _ = loop
+    fig = plot_histories(r)
+    forces = [ax for ax in fig.axes if ax.axison and any(
+        line.get_label() == "f1" for line in ax.lines)]
+    assert len(forces) == 1 and forces[0].get_ylabel() == "rotor forces [N]"
+    assert all("[" in ax.get_ylabel() for ax in fig.axes if ax.axison)
+
+
+def test_a_closed_loop_shows_its_vias_its_start_and_its_goal(loop, flight):
+    # the loop's four via positions were not marked, and the goal's star covered the start's
+    # dot (start == goal): the vias are squares at their positions with their times, the
+    # start a ring larger than the star around it
+    from drake_energy.outputs.plots import plot_path
+    r, p = loop
+    ax = plot_path([r]).axes[0]
+    by_label = {c.get_label(): c for c in ax.collections}
+    vias = [c for c in ax.collections if c.get_label() not in ("start", "goal")]
+    drawn = sorted(tuple(np.round(np.ravel(c._offsets3d), 9)) for c in vias)
+    assert drawn == sorted(tuple(map(float, v.values)) for v in p.vias)
+    texts = [t.get_text().strip() for t in ax.texts]
+    for v in p.vias:
+        assert f"t = {p.times[v.knot]:.2f} s" in texts
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert labels.count("via (position at a step)") == 1
+    start, goal = by_label["start"], by_label["goal"]
+    np.testing.assert_allclose(np.ravel(start._offsets3d), np.ravel(goal._offsets3d))
+    assert start.get_sizes()[0] > 2 * goal.get_sizes()[0]  # the ring around the star
+    assert start.get_facecolor().size == 0 or start.get_facecolor()[0][3] == 0.0
+    assert start.get_zorder() > goal.get_zorder()
+    # an open path keeps its filled start dot, and no via to mark
+    ax = plot_path([flight]).axes[0]
+    start = next(c for c in ax.collections if c.get_label() == "start")
+    assert start.get_sizes()[0] == 40 and start.get_facecolor()[0][3] == 1.0
+    assert "via (position at a step)" not in [t.get_text() for t in ax.get_legend().get_texts()]

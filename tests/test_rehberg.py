@@ -239,7 +239,8 @@ def test_the_loop_solves_below_the_casadi_reference_and_passes_the_benchmarks_te
         assert f"cost {cost:.6g} N^2 (sum of squared rotor forces" in title, title
         assert "energy 0.0 J" not in title
     labels = [ax.get_ylabel() for ax in states.axes]
-    assert "power [W]" not in labels and "energy [kJ]" not in labels and "inputs" in labels
+    assert "power [W]" not in labels and "energy [kJ]" not in labels
+    assert "rotor forces [N]" in labels  # the benchmark's actions, with their unit
 
 
 @pytest.mark.fast

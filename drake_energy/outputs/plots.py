@@ -77,9 +77,12 @@ def plot_histories(result, axes=None):
     """State and input histories of a result of any model, in its model's panels
     (``Model.histories``), the inputs, the electrical power [W] and the energy [kJ]; drawn
     from the transcription's interpolants; times [s], units on every axis."""
+    from ..problems import benchmark
     model = _model(result)
-    inputs = (model.input_label if tuple(result.input_names) == model.input_names
-              else "inputs [N, N m]" if result.input_names[0] == "T" else "inputs")
+    names = tuple(result.input_names)
+    inputs = (model.input_label if names == model.input_names
+              else benchmark.INPUT_LABEL if names == benchmark.INPUT_NAMES
+              else "inputs [N, N m]" if names[0] == "T" else "inputs")
     panels = list(model.histories) + [(inputs, tuple(result.input_names))]
     t, x, u = _dense(result)
     # a benchmark result (cost_N2) has no motor model: its zero energy column is no power
@@ -145,8 +148,10 @@ def _equal_axes(ax, points: np.ndarray) -> None:
 
 def plot_path(results, ax=None, *, labels=None):
     """The paths of results of one model in its position coordinates (``Model.path``),
-    3D axes for three, a plane for two, equal scales, start (o) and goal (*) marked;
-    legend: vehicle, energy and end time (or ``labels``)."""
+    3D axes for three, a plane for two, equal scales, start (o; a ring round the goal when
+    the path closes) and goal (*) marked, and the position vias of the first result's
+    problem (squares, with their times); legend: vehicle, energy and end time (or
+    ``labels``)."""
     results = list(results) if isinstance(results, (list, tuple)) else [results]
     model = _model(results[0])
     names = model.path
@@ -168,8 +173,12 @@ def plot_path(results, ax=None, *, labels=None):
             ax.scatter(*[[c] for c in w["position"]], marker="D", color=line.get_color())
             ax.text(*w["position"], f"  t = {w['time_s']:.2f} s", fontsize=8)
     first = points[0]
-    ax.scatter(*[[c] for c in first[:, 0]], marker="o", s=40, color="tab:green",
-               label="start", zorder=5)
+    _mark_vias(ax, results[0], names)
+    # a closed loop (start == goal): the start a ring around the goal's star, both seen
+    closed = np.linalg.norm(first[:, 0] - first[:, -1]) < 1e-3 * max(np.ptp(first), 1.0)
+    ax.scatter(*[[c] for c in first[:, 0]], marker="o", s=260 if closed else 40,
+               facecolors="none" if closed else "tab:green", edgecolors="tab:green",
+               linewidths=2.0 if closed else 1.0, label="start", zorder=6)
     ax.scatter(*[[c] for c in first[:, -1]], marker="*", s=120, color="tab:red",
                label="goal", zorder=5)
     setters = (ax.set_xlabel, ax.set_ylabel) + ((ax.set_zlabel,) if len(names) == 3 else ())
@@ -182,6 +191,22 @@ def plot_path(results, ax=None, *, labels=None):
         ax.set_title(_title(results[0]), fontsize=10)
     ax.legend(fontsize=8, loc="upper left")
     return fig
+
+
+def _mark_vias(ax, result, names) -> None:
+    """The problem's via states that fix the whole position (``ViaState`` with every one of
+    ``names``): a square at the position, labelled with its step's time."""
+    marked = False
+    for v in (result.problem or {}).get("vias", []):
+        fixed = dict(zip(v.get("states", ()), v.get("values", ())))
+        if not all(n in fixed for n in names) or not -len(result.t) <= v["knot"] < len(result.t):
+            continue
+        p = [fixed[n] for n in names]
+        ax.scatter(*[[c] for c in p], marker="s", s=50, facecolors="none",
+                   edgecolors="k", linewidths=1.5, zorder=6,
+                   label=None if marked else "via (position at a step)")
+        ax.text(*p, f"  t = {result.t[v['knot']]:.2f} s", fontsize=8)
+        marked = True
 
 
 def plot_top_view(results, ax=None, *, labels=None):

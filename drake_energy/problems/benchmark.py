@@ -25,6 +25,7 @@ from .via import ViaState
 
 STATE_NAMES = ("x", "y", "z", "vx", "vy", "vz", "qw", "qx", "qy", "qz", "wx", "wy", "wz")
 INPUT_NAMES = ("f1", "f2", "f3", "f4")
+INPUT_LABEL = "rotor forces [N]"  # the benchmark's actions: each rotor's thrust
 POSITION, QUATERNION = ("x", "y", "z"), ("qw", "qx", "qy", "qz")
 
 

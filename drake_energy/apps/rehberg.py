@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from ..core.errors import InputError
-from ..core.progress import stage
+from ..core.progress import checkpoint, stage
 from ..pipeline.benchmark import solve_rk4
 from ..problems.benchmark import INPUT_NAMES, PROBLEMS, REFERENCE_COSTS, STATE_NAMES
 
@@ -107,12 +107,16 @@ def as_result(solution):
                                "cost_N2 is its cost, the sum of the squared rotor forces"))
 
 
-def reproduce_rehberg2023(out, only=None, progress: bool = True) -> Path:
+def reproduce_rehberg2023(out, only=None, progress: bool = True, writing=None) -> Path:
     """Solve, write ``out/<problem>.json`` (the benchmark's form), ``out/<problem>.result.json``
-    (a package Result: :func:`as_result`) and ``out/report.md``; return the report."""
+    (a package Result: :func:`as_result`) and ``out/report.md``; return the report.
+    Every problem is solved before any file is written (``writing`` is called then)."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     solutions = solve_all(only, progress)
+    checkpoint()  # a press that C code swallowed: nothing written after it
+    if writing:
+        writing()
     for s in solutions:
         (out / f"{s.problem.name}.json").write_text(json.dumps(s.to_dict(), indent=1) + "\n")
         as_result(s).save(out / f"{s.problem.name}.result.json")
@@ -123,6 +127,7 @@ def reproduce_rehberg2023(out, only=None, progress: bool = True) -> Path:
     if figures:
         lines += ["", "Figures: " + ", ".join(f"`{f}`" for f in figures)]
     report = out / "report.md"
+    checkpoint()
     report.write_text("\n".join(lines) + "\n")
     return report
 

@@ -8,8 +8,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from . import scenarios
-from ..core.errors import InputError
-from ..core.progress import said, stage
+from ..core.errors import InputError, Interrupted
+from ..core.progress import checkpoint, said, stage
 
 
 @dataclass
@@ -73,7 +73,7 @@ def _table2_pair(run):
     return solve(problem, SolveOptions(knots=101)), solve_indirect(problem)
 
 
-def reproduce_morbidi2021(out: Path, *, quick: bool, progress: bool) -> Path:
+def reproduce_morbidi2021(out: Path, *, quick: bool, progress: bool, writing=None) -> Path:
     """Table II, direct (collocation + IPOPT) and indirect (Algorithm 1) side by side."""
     from ..methods.indirect import solve_indirect
     from .sweep import Progress, parallel_map
@@ -125,9 +125,12 @@ def reproduce_morbidi2021(out: Path, *, quick: bool, progress: bool) -> Path:
     i3 = by_key[(3, "compare")][1] if (3, "compare") in by_key else solve_indirect(ocl)
     lines.append(f"| ours, Algorithm 1 | {i3.objective_J:.4f} |")
     with stage("reproduce morbidi2021: the figures"):  # matplotlib: a few seconds
+        if writing:
+            writing()
         figures = _table2_figures(out, by_key, d31, i3)
     lines += ["", "Figures: " + ", ".join(f"`{n}`" for n in figures)]
     report = out / "report.md"
+    checkpoint()
     report.write_text("\n".join(lines) + "\n")
     return report
 
@@ -188,18 +191,21 @@ def _baseline_rows(results) -> list[str]:
 
 
 def reproduce(paper: str, out, *, quick: bool = False, progress: bool = True,
-              only=None) -> Path:
+              only=None, writing=None) -> Path:
     """Solve the paper's cases; write ``out/report.md`` and figures; return the report path.
-    ``only``: the rehberg2023 problems to solve (default all)."""
+    ``only``: the rehberg2023 problems to solve (default all); ``writing``: called before
+    the first file is written (the cases solved; the command line's interrupt line then
+    no longer says that nothing was written)."""
+    writing = writing or (lambda: None)
     if paper not in PAPERS:
         raise InputError(f"unknown paper '{paper}'; known: {', '.join(PAPERS)}")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     if paper == "rehberg2023":
         from .rehberg import reproduce_rehberg2023
-        return reproduce_rehberg2023(out, only, progress)
+        return reproduce_rehberg2023(out, only, progress, writing)
     if paper == "morbidi2021":
-        return reproduce_morbidi2021(out, quick=quick, progress=progress)
+        return reproduce_morbidi2021(out, quick=quick, progress=progress, writing=writing)
     rows = _solve_cases(PAPERS[paper](quick), progress)
     results = [(case, r) for case, r, _, _ in rows if r is not None]
     lines = [f"# Reproduction of {paper}", "", *_case_table(rows)]
@@ -207,11 +213,14 @@ def reproduce(paper: str, out, *, quick: bool = False, progress: bool = True,
         with stage("the sliding-mode baseline"):
             lines += _baseline_rows(results)
     if paper == "ganchaudhuri" and not quick:
+        writing()  # (each sweep's CSV is written when it is solved)
         lines += _ganchaudhuri_sweeps(out)
     with stage("the figures"):
+        writing()
         names = _figures(paper, results, out, quick)
     lines += ["", "Figures: " + ", ".join(f"`{n}`" for n in names)]
     report = out / "report.md"
+    checkpoint()  # a press that C code swallowed (the figures' C++): no report after it
     report.write_text("\n".join(lines) + "\n")
     return report
 
@@ -235,6 +244,10 @@ def _solve_cases(cases, progress: bool) -> list:
         except InputError as e:  # e.g. SNOPT missing from this Drake build
             rows.append((case, None, str(e), time.perf_counter() - start))
             continue
+        if r.extra.get("interrupted"):  # Ctrl-C stopped its IPOPT: the last iterate is
+            # no row of the table, and no later case is solved
+            raise Interrupted(f"{case.name}: its solve was stopped after {r.iterations} "
+                              "IPOPT iterations, unconverged")
         rows.append((case, r, "", time.perf_counter() - start))
         if bar:
             bar.update(f"{case.name}, {case.knots} knots")

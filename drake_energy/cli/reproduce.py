@@ -38,8 +38,14 @@ def check(args) -> None:
 
 def run(args) -> int:
     from ..apps.reports import reproduce
+    from .signals import NO_RESULT, say_on_interrupt
     _writable(args.out, "--out", directory=True)
-    report = reproduce(args.paper, args.out, quick=args.quick, only=args.only)
+    # every case is solved before any file is written (a press stops the run there;
+    # ``writing`` says when that begins)
+    say_on_interrupt(f"{NO_RESULT}nothing written to --out {args.out}")
+    report = reproduce(args.paper, args.out, quick=args.quick, only=args.only,
+                       writing=lambda: say_on_interrupt(
+                           f"while writing --out {args.out}: its files may be incomplete"))
     print(report.read_text())
     print(f"wrote {report}")
     if args.paper == "rehberg2023":  # a problem that failed the benchmark's test: exit 1

@@ -54,13 +54,21 @@ def note(text: str) -> None:
         said()
 
 
+def checkpoint() -> None:
+    """KeyboardInterrupt, in the main thread, once the command line's own token is
+    cancelled (``session.interrupted``): called before work that must not follow a press
+    (writing a result), since C code (IPOPT's callback, a C++ simulation) may have
+    swallowed the press's own KeyboardInterrupt."""
+    if threading.current_thread() is threading.main_thread() and session.interrupted():
+        raise KeyboardInterrupt
+
+
 @contextmanager
 def stage(name: str):
     """The stage ``name`` runs inside this block (KeyboardInterrupt, in the main thread, once
     the command line's own token is cancelled: ``session.interrupted``; a background
     thread, the studio's solver, ends by its own token)."""
-    if threading.current_thread() is threading.main_thread() and session.interrupted():
-        raise KeyboardInterrupt
+    checkpoint()
     _STACK.append((name, time.perf_counter()))
     try:
         yield

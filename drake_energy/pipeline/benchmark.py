@@ -7,7 +7,9 @@ from __future__ import annotations
 
 import dataclasses
 
-from ..core.errors import InputError
+from ..core.errors import InputError, Interrupted
+from ..core.progress import stage
+from ..core.session import CancelToken
 from ..problems.benchmark import BenchmarkProblem
 from ..transcription.rk4 import BenchmarkSolution, solve_benchmark
 from ..transcription.rk4_guess import default_guesses
@@ -15,7 +17,8 @@ from ..verification.rehberg import check
 
 
 def solve_rk4(problem: BenchmarkProblem, guess=None, settings=None,
-              guess_name: str | None = None) -> BenchmarkSolution:
+              guess_name: str | None = None, *, token: CancelToken | None = None
+              ) -> BenchmarkSolution:
     """Solve ``problem`` (from ``guess``: (x, u), default the package's) and check it:
     ``solution.checks`` is the success test's report, ``checks["success"]`` its verdict
     (False too when IPOPT did not converge).
@@ -23,17 +26,28 @@ def solve_rk4(problem: BenchmarkProblem, guess=None, settings=None,
     The package's default is :func:`~drake_energy.transcription.rk4_guess.default_guesses`:
     where it gives several starts (a flip), each is solved and checked, and the solution is
     the cheapest that passes the test (else the cheapest); its ``starts`` lists them all,
-    its times are the sums over them, ``iterations`` the chosen start's."""
+    its times are the sums over them, ``iterations`` the chosen start's.
+
+    ``token`` (default a new one): the session's ``CancelToken``, in the registry the
+    command line's Ctrl-C cancels while a start is solved; cancelled, IPOPT stops after
+    its iteration and :class:`~drake_energy.core.errors.Interrupted` is raised, naming the
+    start it stopped: a stopped start is no solution, and the cheapest of the starts
+    solved so far would not be the problem's."""
     if not isinstance(problem, BenchmarkProblem):
         raise InputError("the rk4 method solves the Rehberg et al. 2023 benchmark's problems "
                          "(drake-energy reproduce rehberg2023); use --method collocation")
+    token = token or CancelToken()
     if guess is not None:
-        return _checked(solve_benchmark(problem, guess, settings, guess_name))
+        return _checked(_solved(problem, guess, settings, guess_name, token, ""))
     starts = default_guesses(problem)
     if len(starts) == 1:
-        return _checked(solve_benchmark(problem, starts[0][1], settings, "default"))
-    solved = [_checked(solve_benchmark(problem, g, settings, f"default ({name})"))
-              for name, g in starts]
+        return _checked(_solved(problem, starts[0][1], settings, "default", token, ""))
+    solved = []
+    for i, (name, g) in enumerate(starts, 1):
+        where = f", start {i} of {len(starts)} ({name})"
+        with stage(f"start {i} of {len(starts)}: {name}"):
+            solved.append(_checked(_solved(problem, g, settings, f"default ({name})", token,
+                                           where)))
     best = min(solved, key=lambda s: (not s.checks["success"], s.cost))
     return dataclasses.replace(
         best, solve_seconds=sum(s.solve_seconds for s in solved),
@@ -41,6 +55,20 @@ def solve_rk4(problem: BenchmarkProblem, guess=None, settings=None,
         starts=[dict(guess=s.guess, cost=s.cost, iterations=s.iterations,
                      success=bool(s.checks["success"]), wall_seconds=s.wall_seconds)
                 for s in solved])
+
+
+def _solved(problem, guess, settings, guess_name, token: CancelToken,
+            where: str) -> BenchmarkSolution:
+    """One start solved in the session of ``token``; Interrupted once it is cancelled
+    (``where``: which start, said in its note)."""
+    if token.cancelled:
+        raise Interrupted(f"rehberg2023 {problem.name}: stopped before its solve{where}")
+    with token.running():
+        s = solve_benchmark(problem, guess, settings, guess_name, cancel=token)
+    if token.cancelled:
+        raise Interrupted(f"rehberg2023 {problem.name}: its solve{where} was stopped after "
+                          f"{s.iterations} IPOPT iterations, unconverged")
+    return s
 
 
 def _checked(s: BenchmarkSolution) -> BenchmarkSolution:

@@ -145,9 +145,12 @@ SETTINGS = SolveOptions(mu_strategy="monotone")  # see DESIGN.md, "The field's b
 
 
 def solve_benchmark(problem: BenchmarkProblem, guess=None, settings: SolveOptions | None
-                    = None, guess_name: str | None = None) -> BenchmarkSolution:
+                    = None, guess_name: str | None = None, *, cancel=None
+                    ) -> BenchmarkSolution:
     """Solve ``problem`` from ``guess`` ((x (steps, 13), u (steps-1, 4)); default
-    :func:`drake_energy.transcription.rk4_guess.default_guess`)."""
+    :func:`drake_energy.transcription.rk4_guess.default_guess`); ``cancel``: a
+    ``CancelToken`` that stops IPOPT after its iteration (the solution then says
+    "interrupted" in its status and is not converged)."""
     from .rk4_guess import default_guess
     start = time.perf_counter()
     program = RK4Program(problem)
@@ -156,7 +159,8 @@ def solve_benchmark(problem: BenchmarkProblem, guess=None, settings: SolveOption
     x, u = default_guess(problem) if guess is None else guess
     z0 = program.initial_guess(x, u)
     build = time.perf_counter() - start
-    r = solve_program(program.prog, settings or SETTINGS, dynamics=dynamics, initial_guess=z0)
+    r = solve_program(program.prog, settings or SETTINGS, dynamics=dynamics, initial_guess=z0,
+                      cancel=cancel)
     X = np.asarray(r.GetSolution(program.X), float)
     U = np.asarray(r.GetSolution(program.U), float)
     return BenchmarkSolution(problem, problem.times, X, U, float(np.sum(U**2)), r.status,

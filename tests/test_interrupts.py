@@ -260,3 +260,104 @@ def test_a_press_that_c_code_swallowed_still_ends_replay(where, tmp_path, monkey
     assert err.count("drake-energy: interrupted") == 1 and "Traceback" not in err, err
     assert played == ([] if where == "imports" else ["playback"])  # not after the press
     assert len(served) < 25  # the wait ended on the press, not on a second one
+
+
+def _press_in_ipopt(monkeypatch, solve: int, iteration: int) -> list:
+    """Ctrl-C pressed inside IPOPT's iteration callback, at ``iteration`` of the
+    ``solve``-th solve of the command (counted from 1): the handler installed for commands
+    that are not stoppable (``signals._interrupt_now``) runs there, as a real press's does
+    (its KeyboardInterrupt raised inside CasADi's callback, which swallows it).  No timing:
+    the press lands at a known iteration.  Returns, per solve, the iterations its callback
+    saw (the press's solve: how many came after the press)."""
+    import signal
+
+    from drake_energy.cli import signals
+    from drake_energy.solvers import ipopt
+    watcher = ipopt._watcher
+    seen: list = []
+
+    def pressing(*args, **kwargs):
+        watch = watcher(*args, **kwargs)
+        seen.append(0)
+        k = len(seen)
+
+        def counted(x, f, g):
+            seen[k - 1] += 1
+            if k == solve and seen[k - 1] == iteration:
+                signals._interrupt_now(signal.SIGINT, None)
+            return watch(x, f, g)
+        return counted
+
+    monkeypatch.setattr(ipopt, "_watcher", pressing)
+    return seen
+
+
+@pytest.mark.fast
+def test_ctrl_c_in_a_reproduce_solve_stops_it_and_writes_nothing(tmp_path, monkeypatch,
+                                                                   capsys):
+    """Issue 40: a press during `reproduce rehberg2023 --only flip`'s solve was swallowed by
+    CasADi (its WARNING("KeyboardInterruptException") alone); the run went on 11 s, wrote
+    report.md and flip.json (the interrupted start's worse cost, looking valid) and then
+    said "interrupted".  Now the benchmark's solve runs in a cancel token the press
+    cancels: IPOPT stops at its next iteration, nothing is written, one line says what
+    was stopped, 130."""
+    from drake_energy.cli import main
+    seen = _press_in_ipopt(monkeypatch, solve=1, iteration=3)
+    out = tmp_path / "reh"
+    assert main(["reproduce", "rehberg2023", "--out", str(out), "--only",
+                 "simple_flight"]) == 130
+    err = capsys.readouterr().err
+    assert seen[0] <= 3 + 1, seen  # the press's iteration and at most the one in flight
+    assert len(seen) == 1  # no other start or problem solved after it
+    assert "Traceback" not in err and err.count("drake-energy: interrupted") == 1, err
+    assert err.strip().splitlines()[-1] == (
+        "drake-energy: interrupted (rehberg2023 simple_flight: its solve was stopped after "
+        f"{seen[0] - 1} IPOPT iterations, unconverged; nothing written to --out {out})")
+    assert not out.exists() or not any(out.iterdir())  # no report.md, no simple_flight.json
+
+
+@pytest.mark.fast
+def test_ctrl_c_in_a_paper_case_stops_the_reproduction(tmp_path, monkeypatch, capsys):
+    """The papers' reproductions too: a press in morbidi2016's first case stops its IPOPT
+    (the planner's token), no later case is solved and no report or figure is written."""
+    from drake_energy.cli import main
+    seen = _press_in_ipopt(monkeypatch, solve=1, iteration=2)
+    out = tmp_path / "m16"
+    assert main(["reproduce", "morbidi2016", "--quick", "--out", str(out)]) == 130
+    err = capsys.readouterr().err
+    assert len(seen) == 1 and seen[0] <= 3, seen
+    assert "Traceback" not in err and err.count("drake-energy: interrupted") == 1, err
+    last = err.strip().splitlines()[-1]
+    assert last.startswith("drake-energy: interrupted (scenario 1 [4,5,6]: its solve was "
+                           "stopped after "), last
+    assert last.endswith(f"; nothing written to --out {out})"), last
+    assert not out.exists() or not any(out.iterdir())
+
+
+@pytest.mark.fast
+def test_ctrl_c_in_an_mpc_re_plan_stops_the_flight(tmp_path, monkeypatch, capsys):
+    """Issue 40: a press during `track --controller mpc` turned into "not converged"
+    re-plans (each stopped by the cancelled planner), the flight flew on and printed a
+    summary ending "success True" before exit 130.  Now the stopped re-plan stops the
+    flight: no summary, nothing written to --out, one line naming the re-plan, 130."""
+    from drake_energy.cli import main
+    plan = tmp_path / "plan.json"
+    assert main(["solve", "--goal", "1", "0", "1", "--tf", "3", "--knots", "21",
+                 "--max-knots", "21", "--out", str(plan)]) == 0
+    capsys.readouterr()
+    # solve 1: the first re-plan (the solver's build), before the flight; 3: re-plan 2
+    seen = _press_in_ipopt(monkeypatch, solve=3, iteration=2)
+    out = tmp_path / "flown.json"
+    assert main(["track", str(plan), "--controller", "mpc", "--replan-period", "0.5",
+                 "--out", str(out)]) == 130
+    captured = capsys.readouterr()
+    assert len(seen) == 3 and seen[2] <= 3, seen  # no re-plan after the press
+    err = captured.err
+    assert "Traceback" not in err and err.count("drake-energy: interrupted") == 1, err
+    last = err.strip().splitlines()[-1]
+    assert last.startswith("drake-energy: interrupted (during re-plan 2 of the MPC flight, "
+                           "at t = 1.00 s of 3.00 s: the re-plan at t = 1.00 s was stopped "
+                           "after "), last
+    assert last.endswith(f"; nothing written to --out {out})"), last
+    assert "success" not in captured.out  # no flight summary
+    assert not out.exists()

@@ -158,8 +158,13 @@ def run(args) -> int:
     if args.baseline:  # refused before the flight, not after it
         from ..models import require
         require(planned, "baseline", "--baseline")
+    from ..core.progress import checkpoint
+    from .signals import NO_RESULT, say_on_interrupt
+    if args.out:
+        say_on_interrupt(f"{NO_RESULT}nothing written to --out {args.out}")
     flown = track(r, d, vehicle=args.vehicle, end_tol=args.end_tol, tube=args.tube,
                   **limits)
+    checkpoint()  # a press that C code swallowed: an interrupted flight has no summary
     _pack(flown, args.vehicle or r.vehicle, r)
     print(summary(flown))
     if flown.battery:

@@ -39,10 +39,12 @@ carries the force it needs.
 from __future__ import annotations
 
 import time
+from contextlib import contextmanager
 
 import numpy as np
 
 from ..models import dynamics as dyn
+from ..core.errors import Interrupted
 from ..core.progress import stage
 from ..outputs.results import Result
 from .clearance import TUBE_M
@@ -101,6 +103,16 @@ def adopted(replan: Replan, settings: ReplanSettings) -> tuple[bool, str]:
     return True, ""
 
 
+@contextmanager
+def _interrupted(where: str):
+    """A re-plan's Interrupted (its session cancelled), said with ``where`` in the flight;
+    it goes out of the simulation (pybind11 re-raises it), so no flight is reported."""
+    try:
+        yield
+    except Interrupted as e:
+        raise Interrupted(f"{where}: {e.note}") from None
+
+
 class Mpc(Tvlqr):
     """Re-plan every ``settings.period`` s and track the latest plan (module docstring).
     ``gains``: the TVLQR along ``result`` (:func:`~.tracking.tvlqr_gains`); ``vehicle``:
@@ -115,7 +127,8 @@ class Mpc(Tvlqr):
         self.tube, self.path = float(tube), _positions(result, model)  # see leaves_tube
         self.replanner = Replanner(result, vehicle, settings)
         self.vel = list(model.velocity)
-        with stage("building the re-plan solver (a first re-plan from the start)"):
+        with stage("building the re-plan solver (a first re-plan from the start)"), \
+                _interrupted("during the MPC flight's first re-plan, before the flight"):
             first = self.replanner.replan(0.0, result.x[0, :model.n_x], result, 0.0)
         self.build_seconds = first.seconds
         # the flight: the plan flown (the original until a re-plan is adopted), from when
@@ -154,8 +167,11 @@ class Mpc(Tvlqr):
         s = self.settings
         if s.estimate_wind:
             self._update_wind()
-        out = self.replanner.replan(t, x, self.plan, self.plan_t0,
-                                    self.wind if s.estimate_wind else None)
+        k = len(self.replans) + 1
+        with _interrupted(f"during re-plan {k} of the MPC flight, at t = {t:.2f} s of "
+                          f"{self.end_time():.2f} s"):
+            out = self.replanner.replan(t, x, self.plan, self.plan_t0,
+                                        self.wind if s.estimate_wind else None)
         why = ""
         if out.ok:  # the adoption's checks are part of the re-plan (and of its time)
             start, cpu = time.perf_counter(), time.process_time()

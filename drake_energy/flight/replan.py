@@ -35,7 +35,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..core.errors import InputError
+from ..core.errors import InputError, Interrupted
 from ..core.session import Budget
 from ..models import model_of
 from ..problems import PlanarProblem, Problem
@@ -342,7 +342,9 @@ class Replanner:
                wind=None) -> Replan:
         """Solve the rest of the flight from ``x`` at ``t`` [s], warm from ``previous`` (a
         plan starting at flight time ``previous_t0`` [s]); never raises for a failed
-        solve or a state the problem refuses (the Replan says why).  ``ok``: converged
+        solve or a state the problem refuses (the Replan says why); a cancelled session
+        (``planner.cancel()``, the command line's Ctrl-C) raises
+        :class:`~drake_energy.core.errors.Interrupted`.  ``ok``: converged
         (whether it is adopted is the controller's rule, :func:`.mpc.adopted`)."""
         start, cpu = time.perf_counter(), time.process_time()
         end = previous_t0 + float(previous.t[-1])
@@ -356,6 +358,10 @@ class Replanner:
         self.scaling = tr.scaling
         self.guess(tr, t, horizon, previous, previous_t0)
         solved = self.planner.run(tr)
+        if self.planner.cancelled:  # Ctrl-C (or a caller's cancel) stopped its IPOPT: the
+            # flight is stopped, not flown on with the re-plans counted as not converged
+            raise Interrupted(f"the re-plan at t = {t:.2f} s was stopped after "
+                              f"{solved.iterations} IPOPT iterations")
         plan = tr.extract(solved, costates=False)  # a re-plan's costates: not used
         seconds, cpu = time.perf_counter() - start, time.process_time() - cpu
         ok = bool(plan.solver_converged)

@@ -335,7 +335,12 @@ def test_ctrl_c_in_a_paper_case_stops_the_reproduction(tmp_path, monkeypatch, ca
 
 
 @pytest.mark.fast
-def test_ctrl_c_in_an_mpc_re_plan_stops_the_flight(tmp_path, monkeypatch, capsys):
+@pytest.mark.parametrize("solve, where", [
+    (1, "during the MPC flight's first re-plan, before the flight: the re-plan at t = 0.00 s"),
+    (3, "during re-plan 2 of the MPC flight, at t = 1.00 s of 3.00 s: the re-plan at t = "
+        "1.00 s")])
+def test_ctrl_c_in_an_mpc_re_plan_stops_the_flight(solve, where, tmp_path, monkeypatch,
+                                                   capsys):
     """Issue 40: a press during `track --controller mpc` turned into "not converged"
     re-plans (each stopped by the cancelled planner), the flight flew on and printed a
     summary ending "success True" before exit 130.  Now the stopped re-plan stops the
@@ -346,18 +351,16 @@ def test_ctrl_c_in_an_mpc_re_plan_stops_the_flight(tmp_path, monkeypatch, capsys
                  "--max-knots", "21", "--out", str(plan)]) == 0
     capsys.readouterr()
     # solve 1: the first re-plan (the solver's build), before the flight; 3: re-plan 2
-    seen = _press_in_ipopt(monkeypatch, solve=3, iteration=2)
+    seen = _press_in_ipopt(monkeypatch, solve=solve, iteration=2)
     out = tmp_path / "flown.json"
     assert main(["track", str(plan), "--controller", "mpc", "--replan-period", "0.5",
                  "--out", str(out)]) == 130
     captured = capsys.readouterr()
-    assert len(seen) == 3 and seen[2] <= 3, seen  # no re-plan after the press
+    assert len(seen) == solve and seen[-1] <= 3, seen  # no re-plan after the press
     err = captured.err
     assert "Traceback" not in err and err.count("drake-energy: interrupted") == 1, err
     last = err.strip().splitlines()[-1]
-    assert last.startswith("drake-energy: interrupted (during re-plan 2 of the MPC flight, "
-                           "at t = 1.00 s of 3.00 s: the re-plan at t = 1.00 s was stopped "
-                           "after "), last
+    assert last.startswith(f"drake-energy: interrupted ({where} was stopped after "), last
     assert last.endswith(f"; nothing written to --out {out})"), last
     assert "success" not in captured.out  # no flight summary
     assert not out.exists()

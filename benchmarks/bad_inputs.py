@@ -108,6 +108,7 @@ CASES = [
     C("solve --state-bound vx 0"),
     C("solve --reserve 100"), C("solve --reserve -1"), C("solve --reserve nan"),
     C("solve --min-voltage -1"), C("solve --min-voltage 1e300"), C("solve --min-voltage 100"),
+    C("solve --battery"),  # the 3S pack under the motors' 14.11 V: the study refused alike
     C("solve --battery-soc 0"), C("solve --battery-soc 150"), C("solve --battery-soc nan"),
     C("solve --floor x"), C("solve --floor nan"), C("solve --floor 10"),
     C("solve --geofence 0 1 0 1"), C("solve --geofence 1 0 0 1 0 1"),

@@ -145,3 +145,21 @@ def test_a_wrong_type_from_python_is_a_type_error_naming_the_value():
         with pytest.raises(TypeError, match=text.replace("(", r"\(").replace(")", r"\)")) as e:
             make()
         assert isinstance(e.value, InputError)
+
+
+def test_the_battery_study_is_refused_on_a_pack_that_cannot_drive_the_motors(
+        monkeypatch, capsys):
+    """``solve --battery`` models the pack, so the rule of ``--reserve``, ``--max-range`` and
+    ``endurance`` holds (issue 40: it flew the Phantom 2's 3S pack, whose 12.59 V is below
+    the 14.11 V its motors need in hover, and said "verification PASSED"); the docs'
+    4S file flies."""
+    root = Path(__file__).resolve().parents[1]
+    monkeypatch.chdir(root)
+    for argv in (["solve", "--battery"], ["endurance", "--vehicle", "phantom2"]):
+        assert main(argv) == 2
+        err = capsys.readouterr().err
+        assert len(message_lines(err)) == 1 and "Traceback" not in err, err
+        assert "motors need 14.11 V in hover" in err and "at least 4 cells" in err, err
+    assert main(["endurance", "--vehicle", "docs/examples/phantom2-4s.toml"]) == 0
+    capsys.readouterr()
+

@@ -330,6 +330,9 @@ def run(args) -> int:
     if args.battery and problem.vehicle.motor is None:  # say so before solving, not after
         raise InputError(f"--battery needs motor constants; vehicle '{problem.vehicle.name}' "
                          "is given by energy coefficients only")
+    if args.battery:  # the pack modelled: the same rule as every other use of it
+        from ..performance.endurance import check_pack_hovers
+        check_pack_hovers(problem.vehicle, _studied_pack(problem))
     if args.no_regen and not chosen.direct:
         raise InputError("--no-regen is for the rotor-acceleration transcription (--method "
                          "collocation or transcription, --inputs rotor-accel)")
@@ -352,10 +355,8 @@ def run(args) -> int:
         result = solve(problem, options, tolerances=tolerances(args), method=chosen.name,
                        progress=_Progress())
     if args.battery and result.solver_converged:
-        from ..apps.scenarios import SCENARIO1_BATTERY
-        pack = getattr(problem.vehicle, "battery", None) or SCENARIO1_BATTERY  # the file's
         result.battery = {**(result.battery or {}),
-                          **battery_summary(result, problem.vehicle, pack)}
+                          **battery_summary(result, problem.vehicle, _studied_pack(problem))}
     print(summary(result))
     if problem.time.energy_budget_J is not None and result.solver_converged:
         print(_budget_line(problem, options, result))
@@ -372,6 +373,12 @@ def run(args) -> int:
         result.extra["mesh_study"] = rows
         print(mesh_table(rows))
     return _finish(args, result, "" if result.success else _why_failed(problem, result))
+
+
+def _studied_pack(problem):
+    """The pack ``--battery`` runs: the vehicle file's, else scenario 1's (the Phantom 2's)."""
+    from ..apps.scenarios import SCENARIO1_BATTERY
+    return getattr(problem.vehicle, "battery", None) or SCENARIO1_BATTERY
 
 
 def _print_scaling(problem, options) -> None:

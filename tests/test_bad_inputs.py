@@ -58,7 +58,8 @@ def test_the_catalogue_holds_the_trials_cases_and_every_command():
 # accepted (a flag without effect, exit 0), run to a failure (exit 1) or refused for a
 # wrong reason ("does not exist" for a folder); then a few of each kind of bad file
 SLICE = [
-    ("solve --battery", "a pack of at least 4 cells, or a motor of higher K_V, is needed"),
+    ("solve --battery", "a pack of at least 4 cells, or a motor of higher K_V, is needed: "
+                        "--vehicle docs/examples/phantom2-4s.toml"),
     ("solve --workers 0", "--workers must be an integer from 1 to 1024, got 0"),
     ("solve --terminal-weight 1000", "--terminal-weight are for the planar vehicle"),
     ("solve --vehicle planar-morbidi2021 --hard-terminal --terminal-weight 1000",

@@ -151,8 +151,8 @@ def test_the_battery_study_is_refused_on_a_pack_that_cannot_drive_the_motors(
         monkeypatch, capsys):
     """``solve --battery`` models the pack, so the rule of ``--reserve``, ``--max-range`` and
     ``endurance`` holds (issue 40: it flew the Phantom 2's 3S pack, whose 12.59 V is below
-    the 14.11 V its motors need in hover, and said "verification PASSED"); the docs'
-    4S file flies."""
+    the 14.11 V its motors need in hover, and said "verification PASSED"); the refusal
+    names a file that has the pack, and that file is found from a checkout's root."""
     root = Path(__file__).resolve().parents[1]
     monkeypatch.chdir(root)
     for argv in (["solve", "--battery"], ["endurance", "--vehicle", "phantom2"]):
@@ -160,6 +160,17 @@ def test_the_battery_study_is_refused_on_a_pack_that_cannot_drive_the_motors(
         err = capsys.readouterr().err
         assert len(message_lines(err)) == 1 and "Traceback" not in err, err
         assert "motors need 14.11 V in hover" in err and "at least 4 cells" in err, err
+        assert "--vehicle docs/examples/phantom2-4s.toml" in err, err
     assert main(["endurance", "--vehicle", "docs/examples/phantom2-4s.toml"]) == 0
     capsys.readouterr()
 
+
+def test_the_pack_refusal_of_another_vehicle_says_how_to_get_the_cells(tmp_path):
+    from drake_energy.core.errors import InputError
+    from drake_energy.performance.endurance import check_pack_hovers
+    from drake_energy.vehicles.files import load_vehicle
+    src = (Path(__file__).resolve().parents[1] / "drake_energy" / "vehicles" / "phantom2.toml")
+    mine = tmp_path / "mine.toml"
+    mine.write_text(src.read_text().replace('name = "phantom2"', 'name = "mine"', 1))
+    with pytest.raises(InputError, match=r"copy the vehicle file and set \[battery\] cells = 4"):
+        check_pack_hovers(load_vehicle(mine))

@@ -125,6 +125,9 @@ CASES = [
     C("solve --vehicle crazyflie21 --mass 1"),
     # -- solve: contradictory flags -----------------------------------------------------------
     C("solve --tf 10 --free-time"), C("solve --max-range --tf 10"),
+    C("solve --tf-min 5"), C("solve --tf 10 --tf-max 30"), C("solve --max-range --tf-max 100"),
+    C("solve --free-time --eta 2"), C("solve --min-time --effort-weight 1"),
+    C("solve --heading 0"),
     C("solve --max-range --reserve 100"), C("solve --heading 90"),
     C("solve --terminal-weight 1000"), C("solve --hard-terminal"),
     C("solve --method indirect"), C("solve --method transcription --free-time"),

@@ -58,6 +58,8 @@ def test_the_catalogue_holds_the_trials_cases_and_every_command():
 # accepted (a flag without effect, exit 0), run to a failure (exit 1) or refused for a
 # wrong reason ("does not exist" for a folder); then a few of each kind of bad file
 SLICE = [
+    ("solve --tf-min 5", "--tf-min is for --free-time, --min-time or --energy-budget"),
+    ("solve --max-range --tf-max 100", "it does not apply to --max-range"),
     ("solve --battery", "a pack of at least 4 cells, or a motor of higher K_V, is needed: "
                         "--vehicle docs/examples/phantom2-4s.toml"),
     ("solve --workers 0", "--workers must be an integer from 1 to 1024, got 0"),
@@ -112,7 +114,8 @@ def test_a_slice_of_the_catalogue_is_refused_in_one_line(files, line, message, c
 # studio's (it had no check()), track's re-plan and tube numbers (said by modules that import
 # it), solve's flags that do not apply to the flight asked (said in build_problem), and the
 # unwritable outputs, --routes and --via-time's count (said in the commands' run)
-LIGHT = ["solve --heading 90", "solve --hard-terminal", "solve --terminal-weight 1000",
+LIGHT = ["solve --heading 90", "solve --tf-min 5", "solve --free-time --eta 2",
+         "solve --hard-terminal", "solve --terminal-weight 1000",
          "solve --max-range --vehicle planar-morbidi2021",
          "solve --vehicle planar-morbidi2021 --hard-terminal --terminal-weight 1000",
          "solve --routes 0", "solve --via-time 5", "solve --out {plan}/x.json",

@@ -174,3 +174,24 @@ def test_the_pack_refusal_of_another_vehicle_says_how_to_get_the_cells(tmp_path)
     mine.write_text(src.read_text().replace('name = "phantom2"', 'name = "mine"', 1))
     with pytest.raises(InputError, match=r"copy the vehicle file and set \[battery\] cells = 4"):
         check_pack_hovers(load_vehicle(mine))
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--tf-min", "5"], "--tf-min is for --free-time, --min-time or --energy-budget: it does "
+                        "not apply to a fixed end time"),
+    (["--tf", "10", "--tf-max", "30"], "--tf-max is for --free-time, --min-time or "
+                                       "--energy-budget"),
+    (["--max-range", "--tf-max", "100"], "--tf-max is for --free-time, --min-time or "
+                                         "--energy-budget: it does not apply to --max-range"),
+    (["--free-time", "--eta", "2"], "--eta is for --energy-budget: it does not apply to "
+                                    "--free-time"),
+    (["--min-time", "--effort-weight", "1"], "--effort-weight is for --energy-budget"),
+    (["--vehicle", "planar-morbidi2021", "--tf-min", "1"], "--tf-min is for --free-time"),
+    (["--heading", "0"], "--heading is for --max-range"),  # 0, the default, typed
+])
+def test_a_time_flag_the_time_mode_does_not_use_is_refused(args, message, capsys):
+    """issue 40: ``solve --tf-min 5`` without ``--free-time`` was ignored (exit 0), where
+    ``--heading`` without ``--max-range`` was refused; now every time-mode flag alike."""
+    assert main(["solve", *args]) == 2
+    err = capsys.readouterr().err
+    assert message in err and len(message_lines(err)) == 1, err

@@ -99,11 +99,12 @@ def flag_conflicts(args, *, planar: bool, name: str = "") -> None:
     mode), refused before they are silently ignored: solve's ``check`` calls this before
     pydrake loads (a refusal from ``build_problem`` took 2.4 s at load 9, the model's
     import), ``build_problem`` again."""
+    _time_flag_conflicts(args)
     if planar:
         for flag, value in (("--start-yaw", args.start_yaw), ("--goal-yaw", args.goal_yaw),
                             ("--energy-budget", args.energy_budget),
                             ("--max-range", args.max_range or None),
-                            ("--heading", args.heading or None)):
+                            ("--heading", args.heading)):
             if value is not None:
                 raise InputError(f"{flag} does not apply to the planar vehicle '{name}'")
         if args.min_time:
@@ -117,7 +118,7 @@ def flag_conflicts(args, *, planar: bool, name: str = "") -> None:
         raise InputError("--hard-terminal, --terminal-hover and --terminal-weight are for the "
                          "planar vehicle; 3D flights always end in hover, imposed exactly")
     if not args.max_range:
-        if args.heading:
+        if args.heading is not None:  # --heading 0 included
             raise InputError("--heading is for --max-range")
         return
     for flag, value in (("--goal", args.goal), ("--via", args.via), ("--goal-yaw",
@@ -132,15 +133,43 @@ def flag_conflicts(args, *, planar: bool, name: str = "") -> None:
                              "pack's energy down to --reserve)")
 
 
+# The time-mode flags' defaults (None in the parser: not given) and the modes that use them.
+TIME_DEFAULTS = dict(tf_min=0.5, tf_max=60.0, eta=1.0, effort_weight=0.0)
+_BOUNDED = ("--free-time", "--min-time", "--energy-budget")
+TIME_FLAG_MODES = {"tf_min": _BOUNDED, "tf_max": _BOUNDED, "eta": ("--energy-budget",),
+                   "effort_weight": ("--energy-budget",)}
+
+
+def _time_flag_conflicts(args) -> None:
+    """A time-mode flag (--tf-min, --tf-max, --eta, --effort-weight) the mode asked does
+    not use, refused as --heading without --max-range is (it was silently ignored)."""
+    mode = ("--free-time" if args.free_time else "--min-time" if args.min_time else
+            "--energy-budget" if args.energy_budget is not None else
+            "--max-range" if args.max_range else None)
+    for name, modes in TIME_FLAG_MODES.items():
+        if getattr(args, name, None) is not None and mode not in modes:
+            flag = "--" + name.replace("_", "-")
+            wanted = f"{', '.join(modes[:-1])} or {modes[-1]}" if modes[1:] else modes[0]
+            raise InputError(f"{flag} is for {wanted}: it does not apply to "
+                             f"{mode or 'a fixed end time (--tf, or its default)'}")
+
+
+def _time_value(args, name: str) -> float:
+    """A time-mode flag's value, its default when not given."""
+    value = getattr(args, name, None)
+    return TIME_DEFAULTS[name] if value is None else value
+
+
 def _max_range(args, vehicle):
     """--max-range: the farthest flight along --heading on the battery down to --reserve."""
     from ..problems.problem import max_range_problem
-    if not math.isfinite(args.heading):
-        raise InputError(f"--heading must be a finite angle in degrees, got {args.heading}")
+    heading = 0.0 if args.heading is None else args.heading  # along +x by default
+    if not math.isfinite(heading):
+        raise InputError(f"--heading must be a finite angle in degrees, got {heading}")
     yaw = args.start_yaw or 0.0
     declarations = _declarations(args, 3)
     declarations["battery"] = None  # --reserve sets the budget (max_range_problem)
-    return max_range_problem(vehicle, heading_rad=math.radians(args.heading),
+    return max_range_problem(vehicle, heading_rad=math.radians(heading),
                              reserve_pct=args.reserve or 0.0,
                              start=_point(args.start, (0.0, 0.0, 0.0)),
                              start_yaw=yaw, goal_yaw=yaw, **declarations)
@@ -161,13 +190,15 @@ def _planar_problem(args, vehicle):
 def _time_mode(args, *, default_tf: float):
     """--free-time, --min-time, --energy-budget or (else) a fixed --tf."""
     from ..problems import FixedEnergy, FixedTime, FreeTime, MinimumTime
+    lo, hi = _time_value(args, "tf_min"), _time_value(args, "tf_max")
     if args.free_time:
-        return FreeTime(args.tf_min, args.tf_max)
+        return FreeTime(lo, hi)
     if args.min_time:
-        return MinimumTime(args.tf_min, args.tf_max)
+        return MinimumTime(lo, hi)
     if args.energy_budget is not None:
-        return FixedEnergy(args.energy_budget, eta=args.eta, effort_weight=args.effort_weight,
-                           tf_min=args.tf_min, tf_max=args.tf_max)
+        return FixedEnergy(args.energy_budget, eta=_time_value(args, "eta"),
+                           effort_weight=_time_value(args, "effort_weight"), tf_min=lo,
+                           tf_max=hi)
     return FixedTime(default_tf if args.tf is None else args.tf)
 
 

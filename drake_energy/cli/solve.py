@@ -65,13 +65,20 @@ def _add_time(p) -> None:
                       help="fly as far as the battery allows along --heading, down to "
                            "--reserve: hover to hover, free end position and time (needs the "
                            "vehicle's [battery]; drag: --drag, else its reference drag)")
-    p.add_argument("--heading", type=float, default=0.0, metavar="DEG",
-                   help="with --max-range: direction of the flight, from +x towards +y [deg]")
-    p.add_argument("--tf-min", type=float, default=0.5, help="lower end-time bound [s]")
-    p.add_argument("--tf-max", type=float, default=60.0, help="upper end-time bound [s]")
-    p.add_argument("--eta", type=float, default=1.0, help="weight on time with --energy-budget")
-    p.add_argument("--effort-weight", type=float, default=0.0,
-                   help="Q = w I on rotor accelerations with --energy-budget [s^4/rad^2]")
+    p.add_argument("--heading", type=float, metavar="DEG",
+                   help="with --max-range: direction of the flight, from +x towards +y [deg] "
+                        "(default 0)")
+    # None when not given (the defaults: problem.TIME_DEFAULTS), so that a flag the time
+    # mode asked does not use is refused (problem.flag_conflicts), not ignored
+    p.add_argument("--tf-min", type=float, help="with --free-time, --min-time or "
+                   "--energy-budget: lower end-time bound [s] (default 0.5)")
+    p.add_argument("--tf-max", type=float, help="with --free-time, --min-time or "
+                   "--energy-budget: upper end-time bound [s] (default 60)")
+    p.add_argument("--eta", type=float,
+                   help="weight on time with --energy-budget (default 1)")
+    p.add_argument("--effort-weight", type=float,
+                   help="Q = w I on rotor accelerations with --energy-budget [s^4/rad^2] "
+                        "(default 0)")
 
 
 def _add_mesh(p) -> None:

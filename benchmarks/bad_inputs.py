@@ -91,7 +91,7 @@ CASES = [
     C("solve --free-time --tf-min 10 --tf-max 5"), C("solve --free-time --tf-min nan"),
     C("solve --free-time --tf-min -1"),
     C("solve --energy-budget 0"), C("solve --energy-budget nan"), C("solve --energy-budget -1"),
-    C("solve --energy-budget 22000 --eta nan"),
+    C("solve --energy-budget 22000"), C("solve --energy-budget 22000 --eta nan"),
     C("solve --energy-budget 22000 --effort-weight -1"),
     C("solve --goal 1 2"), C("solve --goal 1 2 3 4"), C("solve --goal nan 0 0"),
     C("solve --goal 1e300 0 0"), C("solve --start 1 2"), C("solve --start inf 0 0"),

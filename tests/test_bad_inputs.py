@@ -58,6 +58,7 @@ def test_the_catalogue_holds_the_trials_cases_and_every_command():
 # accepted (a flag without effect, exit 0), run to a failure (exit 1) or refused for a
 # wrong reason ("does not exist" for a folder); then a few of each kind of bad file
 SLICE = [
+    ("solve --energy-budget 22000", "--energy-budget needs --max-rotor-accel"),
     ("solve --tf-min 5", "--tf-min is for --free-time, --min-time or --energy-budget"),
     ("solve --max-range --tf-max 100", "it does not apply to --max-range"),
     ("solve --battery", "a pack of at least 4 cells, or a motor of higher K_V, is needed: "

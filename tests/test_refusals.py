@@ -28,7 +28,9 @@ pytestmark = pytest.mark.fast
     (["--mass", "100"], "cannot hover: thrust/weight 0.02"),
     (["--mass", "1e308"], "cannot hover: thrust/weight 0.00"),
     (["--goal", "4", "5", "6", "--goal-yaw", "0.7853981634", "--energy-budget", "22000",
-      "--eta", "1", "--knots", "61"], "needs --max-rotor-accel"),
+      "--eta", "1", "--knots", "61"], "--energy-budget needs --max-rotor-accel (e.g. 1000 "
+                                      "rad/s^2, ganchaudhuri's for the Phantom 2's motor) or a "
+                                      "positive --effort-weight: without either"),
 ])
 def test_absurd_solves_are_refused_in_one_line(args, message, capsys):
     assert main(["solve", *args]) == 2
@@ -195,3 +197,10 @@ def test_a_time_flag_the_time_mode_does_not_use_is_refused(args, message, capsys
     assert main(["solve", *args]) == 2
     err = capsys.readouterr().err
     assert message in err and len(message_lines(err)) == 1, err
+
+
+def test_the_budget_refusal_names_only_flags_the_user_can_type(capsys):
+    """issue 40: it said "an energy budget with --effort-weight 0", a flag never typed."""
+    assert main(["solve", "--energy-budget", "22000"]) == 2
+    err = capsys.readouterr().err
+    assert "--effort-weight 0" not in err and "--energy-budget needs --max-rotor-accel" in err

@@ -240,13 +240,14 @@ class FixedEnergy(_Mode):
         return self.energy_J
 
     def validate(self, problem) -> None:
-        """With no effort weight, a rotor-acceleration bound is needed."""
+        """With no effort weight, a rotor-acceleration bound is needed (said in the flags a
+        user types: --effort-weight's default is 0, so it is offered, not blamed)."""
         if self.effort_weight == 0 and problem.accel_bound is None:
             raise InputError(
-                "an energy budget with --effort-weight 0 needs --max-rotor-accel (e.g. 1000 "
-                "rad/s^2, ganchaudhuri's for the Phantom 2's motor): without it rotor-"
-                "acceleration chattering burns any budget arbitrarily fast, so no fastest "
-                "flight exists (morbidi2016 scenario 3 as printed)")
+                "--energy-budget needs --max-rotor-accel (e.g. 1000 rad/s^2, "
+                "ganchaudhuri's for the Phantom 2's motor) or a positive --effort-weight: "
+                "without either, rotor-acceleration chattering burns any budget arbitrarily "
+                "fast, so no fastest flight exists (morbidi2016 scenario 3 as printed)")
 
     def route_tf(self, legs, tf: float) -> float:
         return tf

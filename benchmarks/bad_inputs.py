@@ -96,6 +96,7 @@ CASES = [
     C("solve --goal 1 2"), C("solve --goal 1 2 3 4"), C("solve --goal nan 0 0"),
     C("solve --goal 1e300 0 0"), C("solve --start 1 2"), C("solve --start inf 0 0"),
     C("solve --via 1 2"), C("solve --via-time 5"), C("solve --via 1 1 1 --via-time 30"),
+    C("solve --via 100 100 100 --via-time 1"),  # out of reach by its time (was 77 s, exit 1)
     C("solve --via 1 1 1 --via-time nan"), C("solve --via 1 1 1 --via-time 1 2"),
     C("solve --start-yaw 1e300"), C("solve --goal-yaw nan"),
     C("solve --defect-tol 0"), C("solve --end-tol nan"),

@@ -58,6 +58,9 @@ def test_the_catalogue_holds_the_trials_cases_and_every_command():
 # accepted (a flag without effect, exit 0), run to a failure (exit 1) or refused for a
 # wrong reason ("does not exist" for a folder); then a few of each kind of bad file
 SLICE = [
+    ("solve --via 100 100 100 --via-time 1",
+     "waypoint 1 (100 100 100) cannot be reached by its --via-time 1 s: it needs at least "
+     "3.90 s"),
     ("solve --energy-budget 22000", "--energy-budget needs --max-rotor-accel"),
     ("solve --tf-min 5", "--tf-min is for --free-time, --min-time or --energy-budget"),
     ("solve --max-range --tf-max 100", "it does not apply to --max-range"),

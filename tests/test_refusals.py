@@ -204,3 +204,47 @@ def test_the_budget_refusal_names_only_flags_the_user_can_type(capsys):
     assert main(["solve", "--energy-budget", "22000"]) == 2
     err = capsys.readouterr().err
     assert "--effort-weight 0" not in err and "--energy-budget needs --max-rotor-accel" in err
+
+
+def test_a_waypoint_out_of_reach_by_its_time_is_refused_naming_the_least_time(capsys):
+    """issue 40: ``--via 100 100 100 --via-time 1`` ran 77 s to kInfeasibleConstraints.
+    From rest the speed grows at most at A (full thrust / m + g), so 173 m need
+    sqrt(2 d / A) s whatever the waypoint's velocity."""
+    import math
+
+    from drake_energy.problems import FixedTime, Problem
+    from drake_energy.problems.problem import Waypoint
+    from drake_energy.pipeline.feasibility import check_time_bounds, waypoint_time_bounds
+    from drake_energy.vehicles.files import phantom2
+    from drake_energy.core.errors import InputError
+    assert main(["solve", "--via", "100", "100", "100", "--via-time", "1"]) == 2
+    err = capsys.readouterr().err
+    assert len(message_lines(err)) == 1, err
+    assert ("waypoint 1 (100 100 100) cannot be reached by its --via-time 1 s: it needs at "
+            "least 3.90 s, 173 m from the start (at rest)") in err, err
+    v = phantom2()
+    A = 4 * v.kappa_b * v.w_max**2 / v.m + v.g
+    d = math.sqrt(3) * 100
+
+    def problem(*via, wind=(0.0, 0.0, 0.0)):
+        return Problem(vehicle=v.in_air(drag=(0.3, 0.3, 0.3), wind=wind), goal=(4, 5, 6),
+                       time=FixedTime(40.0), via=via)
+    # the bound is the formula's, and a time just above it is not refused
+    (_, _, least, length, a, _), = waypoint_time_bounds(problem(Waypoint((100, 100, 100), 5)))
+    assert least == pytest.approx(math.sqrt(2 * d / A), rel=1e-12) and a == A
+    check_time_bounds(problem(Waypoint((100, 100, 100), least * 1.001)))
+    # the second waypoint: the untimed one between counts its leg; from a timed pass at
+    # t_j the speed may already be A t_j; from a stop it starts again from rest
+    mid, far = Waypoint((100, 0, 0)), Waypoint((100, 100, 0), 12.0)
+    first = Waypoint((50, 0, 0), 5.0)
+    rows = waypoint_time_bounds(problem(first, mid, far))
+    assert rows[1][2] == pytest.approx(math.sqrt(25 + 2 * 150 / A), rel=1e-12)
+    rows = waypoint_time_bounds(problem(Waypoint((50, 0, 0), 5.0, True), mid, far))
+    assert rows[1][2] == pytest.approx(5 + math.sqrt(2 * 150 / A), rel=1e-12)
+    with pytest.raises(InputError, match=r"waypoint 3 \(100 100 0\) .* from waypoint 1 at 5 s "
+                                         r"\(at rest\)"):
+        check_time_bounds(problem(Waypoint((50, 0, 0), 5.0, True), mid,
+                                  Waypoint((100, 100, 0), 6.0)))
+    # a wind pushes through the drag: the bound allows for it (smaller least time)
+    windy = waypoint_time_bounds(problem(Waypoint((100, 100, 100), 5), wind=(10, 0, 0)))
+    assert windy[0][4] == pytest.approx(A + 0.3 * 10) and windy[0][2] < least

@@ -74,9 +74,66 @@ def rest_to_rest_bound(problem) -> tuple[float, float, float]:
     return 2.0 * np.sqrt(d / A), d, A
 
 
+def speed_growth_bound(problem) -> float | None:
+    """A rigorous bound [m/s^2] of how fast the speed |v| can grow: the rotors' full thrust
+    over the mass plus gravity (as :func:`rest_to_rest_bound`'s A); linear drag only slows
+    the vehicle in still air (its part along v is -v'M v / |v| <= 0, M = R diag(d) R') and
+    adds at most max(d) |wind| in wind.  None for the quadratic drag of the forward-flight
+    model in wind, which has no such bound."""
+    from ..models.aero import flies_forward
+    v = problem.vehicle
+    A = v.n_rotors * v.kappa_b * v.w_max**2 / v.m + v.g
+    wind = float(np.linalg.norm(getattr(v, "wind", (0.0, 0.0, 0.0))))
+    if wind == 0.0:
+        return A
+    if flies_forward(v):
+        return None
+    drag = getattr(v, "drag", None)
+    drag = (v.beta_x, v.beta_z) if drag is None else drag  # the planar vehicle's
+    return A + max(drag) * wind
+
+
+def waypoint_time_bounds(problem) -> list:
+    """For each waypoint with a passing time (``Waypoint.time``), the least time it can be
+    reached at [s], a necessary bound: the speed grows at most at :func:`speed_growth_bound`
+    A from the last moment the flight is at rest (the start, at t = 0, or a timed ``stop``
+    waypoint), so between the previous timed event (t_j, the last rest r <= t_j) and the
+    waypoint (t_k) the path, at least the straight legs through the untimed waypoints
+    between, of length L, is flown only if L <= A ((t_k - r)^2 - (t_j - r)^2) / 2, the
+    waypoint's own velocity free.  Returns [(index, time, least, L, A, since)], ``since``
+    the previous timed event's name."""
+    A = speed_growth_bound(problem)
+    if A is None:
+        return []
+    out, t_j, rest, length, since = [], 0.0, 0.0, 0.0, "the start (at rest)"
+    prev = np.asarray(problem.start, float)
+    for i, w in enumerate(problem.via):
+        here = np.asarray(w.position, float)
+        length += float(np.linalg.norm(here - prev))
+        prev = here
+        if w.time is None:
+            continue
+        least = rest + float(np.sqrt((t_j - rest) ** 2 + 2.0 * length / A))
+        out.append((i, float(w.time), least, length, A, since))
+        t_j, length = float(w.time), 0.0
+        since = f"waypoint {i + 1} at {t_j:g} s" + (" (at rest)" if w.stop else "")
+        if w.stop:
+            rest = t_j
+    return out
+
+
 def check_time_bounds(problem) -> None:
-    """Refuse, at once, an end time (fixed, or the free time's upper bound) shorter than
+    """Refuse, at once, a waypoint's passing time before :func:`waypoint_time_bounds` allows,
+    and an end time (fixed, or the free time's upper bound) shorter than
     :func:`rest_to_rest_bound`."""
+    for i, t, least, length, A, since in waypoint_time_bounds(problem):
+        if t < least:
+            where = " ".join(f"{c:g}" for c in problem.via[i].position)
+            raise InputError(
+                f"waypoint {i + 1} ({where}) cannot be reached by its --via-time {t:g} s: "
+                f"it needs at least {least:.2f} s, {length:.3g} m from {since} with the "
+                f"speed growing at most at the {A:.3g} m/s^2 the rotors' full thrust can "
+                "give")
     bound, d, A = rest_to_rest_bound(problem)
     tf = problem.time.tf_bounds[1]
     if tf < bound:

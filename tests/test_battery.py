@@ -350,3 +350,32 @@ def test_crazyflie_keeps_a_20_percent_reserve_on_the_replay():
                   battery=BatteryPlan(reserve=0.2, soc0=0.25))
     with pytest.raises(InputError, match=r"needs at least [0-9.]+ % .*--reserve is 20 %"):
         solve(far, SolveOptions(knots=41))
+
+
+@fast
+def test_the_battery_study_fails_a_flight_whose_motors_need_more_than_its_pack(
+        tmp_path, capsys):
+    """``solve --battery`` runs the pack beside the flight, so it holds the pack's rule all
+    along, not only in hover (issue 40): the docs' 4S Phantom 2 from half charge (15.3 V
+    at the lowest) hovers, but the 2.5 s climb's motors need 16.5 V at full speed: the
+    check motor_voltage fails, the result is no success (exit 1, said in one line)."""
+    import json
+    from pathlib import Path
+
+    from drake_energy.cli import main
+    four = Path(__file__).resolve().parents[1] / "docs" / "examples" / "phantom2-4s.toml"
+    half = tmp_path / "half.toml"
+    half.write_text(four.read_text().replace("k_F = 4.5e-5", "soc0 = 0.5\nk_F = 4.5e-5", 1))
+    out = tmp_path / "r.json"
+    argv = ["solve", "--battery", "--goal", "0", "0", "6", "--tf", "2.5", "--knots", "21"]
+    assert main([*argv, "--vehicle", str(half), "--out", str(out)]) == 1
+    captured = capsys.readouterr()
+    assert "not flyable on its pack: the motors need up to 16.52 V" in captured.err
+    assert "verification   FAILED" in captured.out and "motor_voltage" in captured.out
+    d = json.loads(out.read_text())
+    assert not d["success"] and d["verification"]["checks"]["motor_voltage"] is False
+    assert d["battery"]["motor_voltage_over_pack_V"] == pytest.approx(1.18, abs=0.02)
+    # the full pack gives the 16.5 V (16.75 V at the lowest): the same flight passes
+    assert main([*argv, "--vehicle", str(four), "--out", str(out)]) == 0
+    d = json.loads(out.read_text())
+    assert d["success"] and d["verification"]["checks"]["motor_voltage"] is True

@@ -143,11 +143,11 @@ def _battery_lines(b: dict) -> list:
                      f"{b['min_voltage_V']:.2f} V under load; {b['battery_energy_J']:.1f} J "
                      f"out of the cells for {b['motor_energy_J']:.1f} J to the motors "
                      f"({b['cells']}S, {b['R_internal_Ohm']:g} Ohm)")
-        if b.get("motor_voltage_over_pack_V", 0.0) > 0:
-            lines.append(f"note           the motors need up to {b['max_motor_voltage_V']:.1f} V "
-                         f"(e = R i + K_E w), {b['motor_voltage_over_pack_V']:.1f} V above the "
-                         "pack's terminal voltage: not flyable on this pack (the check "
-                         "motor_voltage fails)")
+    if b.get("motor_voltage_over_pack_V", 0.0) > 0:  # either block (--battery's too)
+        lines.append(f"note           the motors need up to {b['max_motor_voltage_V']:.1f} V "
+                     f"(e = R i + K_E w), {b['motor_voltage_over_pack_V']:.1f} V above the "
+                     "pack's terminal voltage: not flyable on this pack (the check "
+                     "motor_voltage fails)")
     return lines
 
 

@@ -364,6 +364,7 @@ def run(args) -> int:
     if args.battery and result.solver_converged:
         result.battery = {**(result.battery or {}),
                           **battery_summary(result, problem.vehicle, _studied_pack(problem))}
+        _check_motor_voltage(result, tolerances(args))
     print(summary(result))
     if problem.time.energy_budget_J is not None and result.solver_converged:
         print(_budget_line(problem, options, result))
@@ -380,6 +381,21 @@ def run(args) -> int:
         result.extra["mesh_study"] = rows
         print(mesh_table(rows))
     return _finish(args, result, "" if result.success else _why_failed(problem, result))
+
+
+def _check_motor_voltage(result, tol) -> None:
+    """The --battery study's pack, as a battery plan's: motors that need more than its
+    terminal voltage fail the check ``motor_voltage`` (``problems.battery.
+    motor_voltage_check``), and the result is no success."""
+    from ..problems.battery import motor_voltage_check
+    fields, check = motor_voltage_check(result.battery, tol)
+    if not check or not result.verification:
+        return
+    v = result.verification
+    v.update(fields)
+    v["checks"] = {**v.get("checks", {}), **check}
+    v["passed"] = bool(v.get("passed")) and all(check.values())
+    result.success = bool(result.success) and v["passed"]
 
 
 def _studied_pack(problem):

@@ -459,12 +459,20 @@ def _open_loop(report: dict, checks: dict, tol: Tolerances, meaningful: bool) ->
 
 def battery_summary(result: Result, vehicle: Vehicle, battery: Battery = Battery()) -> dict:
     """KiBaM state of charge along the flight (morbidi2016 eq. 11, Remark 3), and the
-    equivalent circuit's state of charge at the end and least terminal voltage."""
+    equivalent circuit's state of charge at the end and least terminal voltage; with motor
+    constants, the motors' voltage against the terminal voltage along the replay
+    (``problems.battery._motor_headroom``'s fields, for ``motor_voltage_check``)."""
+    from ..problems.battery import _motor_headroom
     sim = simulate(result, vehicle, battery=battery, samples=201)
     y1 = sim["charge_As"][:, 0]
+    volts = np.asarray(sim["terminal_voltage_V"], float)
+    headroom = _motor_headroom(vehicle, dict(x=sim["x"], u=result.sample(sim["t"])[1]),
+                               dict(voltage=volts, min_voltage_V=float(np.min(volts))))
     return dict(final_soc_pct=float(100.0 * sim["pack_soc"][-1]),
-                min_voltage_V=float(np.min(sim["terminal_voltage_V"])),
+                min_voltage_V=float(np.min(volts)),
                 y1_start_As=float(y1[0]), y1_end_As=float(y1[-1]),
                 y2_end_As=float(sim["charge_As"][-1, 1]),
                 discharge_percent=float(100.0 * (y1[0] - y1[-1]) / y1[0]),
-                capacity_As=battery.C, gamma=battery.gamma, k_F_Hz=battery.k_F)
+                capacity_As=battery.C, gamma=battery.gamma, k_F_Hz=battery.k_F,
+                **{k: headroom[k] for k in ("max_motor_voltage_V", "motor_voltage_over_pack_V")
+                   if k in headroom})

@@ -214,7 +214,8 @@ def test_a_waypoint_out_of_reach_by_its_time_is_refused_naming_the_least_time(ca
 
     from drake_energy.problems import FixedTime, Problem
     from drake_energy.problems.problem import Waypoint
-    from drake_energy.pipeline.feasibility import check_time_bounds, waypoint_time_bounds
+    from drake_energy.pipeline.feasibility import check_time_bounds, speed_growth_bound
+    from drake_energy.pipeline.feasibility import waypoint_time_bounds as bounds
     from drake_energy.vehicles.files import phantom2
     from drake_energy.core.errors import InputError
     assert main(["solve", "--via", "100", "100", "100", "--via-time", "1"]) == 2
@@ -229,6 +230,9 @@ def test_a_waypoint_out_of_reach_by_its_time_is_refused_naming_the_least_time(ca
     def problem(*via, wind=(0.0, 0.0, 0.0)):
         return Problem(vehicle=v.in_air(drag=(0.3, 0.3, 0.3), wind=wind), goal=(4, 5, 6),
                        time=FixedTime(40.0), via=via)
+
+    def waypoint_time_bounds(p):
+        return bounds(p.start, p.via, speed_growth_bound(p.vehicle))
     # the bound is the formula's, and a time just above it is not refused
     (_, _, least, length, a, _), = waypoint_time_bounds(problem(Waypoint((100, 100, 100), 5)))
     assert least == pytest.approx(math.sqrt(2 * d / A), rel=1e-12) and a == A

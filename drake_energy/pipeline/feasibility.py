@@ -74,14 +74,14 @@ def rest_to_rest_bound(problem) -> tuple[float, float, float]:
     return 2.0 * np.sqrt(d / A), d, A
 
 
-def speed_growth_bound(problem) -> float | None:
+def speed_growth_bound(vehicle) -> float | None:
     """A rigorous bound [m/s^2] of how fast the speed |v| can grow: the rotors' full thrust
     over the mass plus gravity (as :func:`rest_to_rest_bound`'s A); linear drag only slows
     the vehicle in still air (its part along v is -v'M v / |v| <= 0, M = R diag(d) R') and
     adds at most max(d) |wind| in wind.  None for the quadratic drag of the forward-flight
     model in wind, which has no such bound."""
     from ..models.aero import flies_forward
-    v = problem.vehicle
+    v = vehicle
     A = v.n_rotors * v.kappa_b * v.w_max**2 / v.m + v.g
     wind = float(np.linalg.norm(getattr(v, "wind", (0.0, 0.0, 0.0))))
     if wind == 0.0:
@@ -93,21 +93,18 @@ def speed_growth_bound(problem) -> float | None:
     return A + max(drag) * wind
 
 
-def waypoint_time_bounds(problem) -> list:
-    """For each waypoint with a passing time (``Waypoint.time``), the least time it can be
-    reached at [s], a necessary bound: the speed grows at most at :func:`speed_growth_bound`
-    A from the last moment the flight is at rest (the start, at t = 0, or a timed ``stop``
-    waypoint), so between the previous timed event (t_j, the last rest r <= t_j) and the
-    waypoint (t_k) the path, at least the straight legs through the untimed waypoints
-    between, of length L, is flown only if L <= A ((t_k - r)^2 - (t_j - r)^2) / 2, the
-    waypoint's own velocity free.  Returns [(index, time, least, L, A, since)], ``since``
-    the previous timed event's name."""
-    A = speed_growth_bound(problem)
-    if A is None:
-        return []
+def waypoint_time_bounds(start, via, A: float) -> list:
+    """For each waypoint of ``via`` (``Waypoint``) with a passing time, the least time it can
+    be reached at [s] from ``start`` [m], a necessary bound: the speed grows at most at A
+    [m/s^2] (:func:`speed_growth_bound`) from the last moment the flight is at rest (the
+    start, at t = 0, or a timed ``stop`` waypoint), so between the previous timed event
+    (t_j, the last rest r <= t_j) and the waypoint (t_k) the path, at least the straight
+    legs through the untimed waypoints between, of length L, is flown only if
+    L <= A ((t_k - r)^2 - (t_j - r)^2) / 2, the waypoint's own velocity free.  Returns
+    [(index, time, least, L, A, since)], ``since`` the previous timed event's name."""
     out, t_j, rest, length, since = [], 0.0, 0.0, 0.0, "the start (at rest)"
-    prev = np.asarray(problem.start, float)
-    for i, w in enumerate(problem.via):
+    prev = np.asarray(start, float)
+    for i, w in enumerate(via):
         here = np.asarray(w.position, float)
         length += float(np.linalg.norm(here - prev))
         prev = here
@@ -126,7 +123,9 @@ def check_time_bounds(problem) -> None:
     """Refuse, at once, a waypoint's passing time before :func:`waypoint_time_bounds` allows,
     and an end time (fixed, or the free time's upper bound) shorter than
     :func:`rest_to_rest_bound`."""
-    for i, t, least, length, A, since in waypoint_time_bounds(problem):
+    A = speed_growth_bound(problem.vehicle)  # None: no bound, no check
+    rows = [] if A is None else waypoint_time_bounds(problem.start, problem.via, A)
+    for i, t, least, length, A, since in rows:
         if t < least:
             where = " ".join(f"{c:g}" for c in problem.via[i].position)
             raise InputError(

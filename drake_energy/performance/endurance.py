@@ -33,13 +33,14 @@ lift) while the profile and parasite powers rise, so both optima are at finite s
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 
 from ..models import aero
 from ..models import dynamics as dyn
 from ..core.errors import InputError
+from ..vehicles.files import more_cells_hint
 
 
 @dataclass(frozen=True)
@@ -102,9 +103,8 @@ def check_pack_hovers(vehicle, battery=None) -> None:
     """Refuse a pack (``battery``, default the vehicle's, at its ``soc0``) whose terminal
     voltage under the hover load is below what the motors need to hover: every flight on it
     starts in hover and an ESC cannot give a motor more than the pack's voltage.  The one
-    rule for every use of the pack: ``solve --reserve`` (problems.battery), the farthest
-    flight and ``endurance`` (:func:`endurance`)."""
-    from dataclasses import replace
+    rule for every use of the pack: ``solve --reserve`` (problems.battery), ``solve
+    --battery``, the farthest flight and ``endurance`` (:func:`endurance`)."""
     b = vehicle.battery if battery is None else battery
     e = hover_motor_voltage(vehicle)
     if e is None or b is None:
@@ -112,36 +112,13 @@ def check_pack_hovers(vehicle, battery=None) -> None:
     p = aero.hover_power(vehicle)
     v = float(dyn.terminal_voltage(b, b.soc0, dyn.pack_current(b, b.soc0, p)))
     if not v >= e:
-        cell = float(dyn.battery_ocv(replace(b, cells=1), b.soc0))
-        cells = math.ceil(e / cell)
+        cells = math.ceil(e / float(dyn.battery_ocv(replace(b, cells=1), b.soc0)))
         raise InputError(
             f"vehicle '{vehicle.name}' cannot hover on its pack: its motors need "
             f"{e:.2f} V in hover (e = R i + K_E w), {e - v:.2f} V more than the pack's "
             f"{v:.2f} V under the hover load at {100 * b.soc0:g} % charge ({b.cells} cells, "
             f"{b.R_internal:g} Ohm); a pack of at least {cells} cells, or a motor of higher "
-            f"K_V, is needed: {_more_cells_hint(vehicle, cells)}")
-
-
-# The shipped vehicle files that put a preset on a bigger pack, all else the preset's, by
-# the preset's name (paths from a checkout's root, where the docs' commands run).
-MORE_CELLS_EXAMPLES = {"phantom2": "docs/examples/phantom2-4s.toml"}
-
-
-def _more_cells_hint(vehicle, cells: int) -> str:
-    """How to get the pack :func:`check_pack_hovers` asks for: the shipped example when the
-    vehicle is a preset that has one with enough cells, else its file with ``cells`` set."""
-    from pathlib import Path
-    example = MORE_CELLS_EXAMPLES.get(vehicle.name)
-    if example is not None:
-        path = Path(__file__).resolve().parents[2] / example
-        try:
-            from ..vehicles.files import load_vehicle
-            has = load_vehicle(path).battery.cells
-        except (OSError, InputError, AttributeError):  # an installed package: no docs/
-            has = 0
-        if has >= cells:
-            return f"--vehicle {example} (from the checkout's root) is the preset on {has} cells"
-    return f"copy the vehicle file and set [battery] cells = {cells}"
+            f"K_V, is needed: {more_cells_hint(vehicle.name, cells)}")
 
 
 def max_thrust(vehicle) -> float:

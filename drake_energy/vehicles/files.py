@@ -391,6 +391,27 @@ def preset_path(name: str):
     return PRESET_DIR / f"{name}.toml"
 
 
+# The shipped vehicle files that put a preset on a bigger pack, all else the preset's, by
+# the preset's name (paths from a checkout's root, where the docs' commands run).
+MORE_CELLS_EXAMPLES = {"phantom2": "docs/examples/phantom2-4s.toml"}
+
+
+def more_cells_hint(name: str, cells: int) -> str:
+    """How to get a pack of ``cells`` cells for vehicle ``name`` (``endurance.
+    check_pack_hovers``' refusal): the shipped example when it is a preset that has one with
+    enough cells (read from the file: an installed package has no docs/), else its file
+    with ``cells`` set."""
+    example = MORE_CELLS_EXAMPLES.get(name)
+    if example is not None:
+        try:
+            has = load_vehicle(Path(__file__).resolve().parents[2] / example).battery.cells
+        except (OSError, InputError, AttributeError):
+            has = 0
+        if has >= cells:
+            return f"--vehicle {example} (from the checkout's root) is the preset on {has} cells"
+    return f"copy the vehicle file and set [battery] cells = {cells}"
+
+
 def phantom2(m: float = 1.3) -> Vehicle:
     """DJI Phantom 2 (``vehicles/phantom2.toml``, morbidi2016 Table I), mass m [kg].
 

@@ -91,11 +91,12 @@ CASES = [
     C("solve --free-time --tf-min 10 --tf-max 5"), C("solve --free-time --tf-min nan"),
     C("solve --free-time --tf-min -1"),
     C("solve --energy-budget 0"), C("solve --energy-budget nan"), C("solve --energy-budget -1"),
-    C("solve --energy-budget 22000 --eta nan"),
+    C("solve --energy-budget 22000"), C("solve --energy-budget 22000 --eta nan"),
     C("solve --energy-budget 22000 --effort-weight -1"),
     C("solve --goal 1 2"), C("solve --goal 1 2 3 4"), C("solve --goal nan 0 0"),
     C("solve --goal 1e300 0 0"), C("solve --start 1 2"), C("solve --start inf 0 0"),
     C("solve --via 1 2"), C("solve --via-time 5"), C("solve --via 1 1 1 --via-time 30"),
+    C("solve --via 100 100 100 --via-time 1"),  # out of reach by its time (was 77 s, exit 1)
     C("solve --via 1 1 1 --via-time nan"), C("solve --via 1 1 1 --via-time 1 2"),
     C("solve --start-yaw 1e300"), C("solve --goal-yaw nan"),
     C("solve --defect-tol 0"), C("solve --end-tol nan"),
@@ -108,6 +109,7 @@ CASES = [
     C("solve --state-bound vx 0"),
     C("solve --reserve 100"), C("solve --reserve -1"), C("solve --reserve nan"),
     C("solve --min-voltage -1"), C("solve --min-voltage 1e300"), C("solve --min-voltage 100"),
+    C("solve --battery"),  # the 3S pack under the motors' 14.11 V: the study refused alike
     C("solve --battery-soc 0"), C("solve --battery-soc 150"), C("solve --battery-soc nan"),
     C("solve --floor x"), C("solve --floor nan"), C("solve --floor 10"),
     C("solve --geofence 0 1 0 1"), C("solve --geofence 1 0 0 1 0 1"),
@@ -124,6 +126,9 @@ CASES = [
     C("solve --vehicle crazyflie21 --mass 1"),
     # -- solve: contradictory flags -----------------------------------------------------------
     C("solve --tf 10 --free-time"), C("solve --max-range --tf 10"),
+    C("solve --tf-min 5"), C("solve --tf 10 --tf-max 30"), C("solve --max-range --tf-max 100"),
+    C("solve --free-time --eta 2"), C("solve --min-time --effort-weight 1"),
+    C("solve --heading 0"),
     C("solve --max-range --reserve 100"), C("solve --heading 90"),
     C("solve --terminal-weight 1000"), C("solve --hard-terminal"),
     C("solve --method indirect"), C("solve --method transcription --free-time"),

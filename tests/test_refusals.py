@@ -28,7 +28,9 @@ pytestmark = pytest.mark.fast
     (["--mass", "100"], "cannot hover: thrust/weight 0.02"),
     (["--mass", "1e308"], "cannot hover: thrust/weight 0.00"),
     (["--goal", "4", "5", "6", "--goal-yaw", "0.7853981634", "--energy-budget", "22000",
-      "--eta", "1", "--knots", "61"], "needs --max-rotor-accel"),
+      "--eta", "1", "--knots", "61"], "--energy-budget needs --max-rotor-accel (e.g. 1000 "
+                                      "rad/s^2, ganchaudhuri's for the Phantom 2's motor) or a "
+                                      "positive --effort-weight: without either"),
 ])
 def test_absurd_solves_are_refused_in_one_line(args, message, capsys):
     assert main(["solve", *args]) == 2
@@ -145,3 +147,108 @@ def test_a_wrong_type_from_python_is_a_type_error_naming_the_value():
         with pytest.raises(TypeError, match=text.replace("(", r"\(").replace(")", r"\)")) as e:
             make()
         assert isinstance(e.value, InputError)
+
+
+def test_the_battery_study_is_refused_on_a_pack_that_cannot_drive_the_motors(
+        monkeypatch, capsys):
+    """``solve --battery`` models the pack, so the rule of ``--reserve``, ``--max-range`` and
+    ``endurance`` holds (issue 40: it flew the Phantom 2's 3S pack, whose 12.59 V is below
+    the 14.11 V its motors need in hover, and said "verification PASSED"); the refusal
+    names a file that has the pack, and that file is found from a checkout's root."""
+    root = Path(__file__).resolve().parents[1]
+    monkeypatch.chdir(root)
+    for argv in (["solve", "--battery"], ["endurance", "--vehicle", "phantom2"]):
+        assert main(argv) == 2
+        err = capsys.readouterr().err
+        assert len(message_lines(err)) == 1 and "Traceback" not in err, err
+        assert "motors need 14.11 V in hover" in err and "at least 4 cells" in err, err
+        assert "--vehicle docs/examples/phantom2-4s.toml" in err, err
+    assert main(["endurance", "--vehicle", "docs/examples/phantom2-4s.toml"]) == 0
+    capsys.readouterr()
+
+
+def test_the_pack_refusal_of_another_vehicle_says_how_to_get_the_cells(tmp_path):
+    from drake_energy.core.errors import InputError
+    from drake_energy.performance.endurance import check_pack_hovers
+    from drake_energy.vehicles.files import load_vehicle
+    src = (Path(__file__).resolve().parents[1] / "drake_energy" / "vehicles" / "phantom2.toml")
+    mine = tmp_path / "mine.toml"
+    mine.write_text(src.read_text().replace('name = "phantom2"', 'name = "mine"', 1))
+    with pytest.raises(InputError, match=r"copy the vehicle file and set \[battery\] cells = 4"):
+        check_pack_hovers(load_vehicle(mine))
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--tf-min", "5"], "--tf-min is for --free-time, --min-time or --energy-budget: it does "
+                        "not apply to a fixed end time"),
+    (["--tf", "10", "--tf-max", "30"], "--tf-max is for --free-time, --min-time or "
+                                       "--energy-budget"),
+    (["--max-range", "--tf-max", "100"], "--tf-max is for --free-time, --min-time or "
+                                         "--energy-budget: it does not apply to --max-range"),
+    (["--free-time", "--eta", "2"], "--eta is for --energy-budget: it does not apply to "
+                                    "--free-time"),
+    (["--min-time", "--effort-weight", "1"], "--effort-weight is for --energy-budget"),
+    (["--vehicle", "planar-morbidi2021", "--tf-min", "1"], "--tf-min is for --free-time"),
+    (["--heading", "0"], "--heading is for --max-range"),  # 0, the default, typed
+])
+def test_a_time_flag_the_time_mode_does_not_use_is_refused(args, message, capsys):
+    """issue 40: ``solve --tf-min 5`` without ``--free-time`` was ignored (exit 0), where
+    ``--heading`` without ``--max-range`` was refused; now every time-mode flag alike."""
+    assert main(["solve", *args]) == 2
+    err = capsys.readouterr().err
+    assert message in err and len(message_lines(err)) == 1, err
+
+
+def test_the_budget_refusal_names_only_flags_the_user_can_type(capsys):
+    """issue 40: it said "an energy budget with --effort-weight 0", a flag never typed."""
+    assert main(["solve", "--energy-budget", "22000"]) == 2
+    err = capsys.readouterr().err
+    assert "--effort-weight 0" not in err and "--energy-budget needs --max-rotor-accel" in err
+
+
+def test_a_waypoint_out_of_reach_by_its_time_is_refused_naming_the_least_time(capsys):
+    """issue 40: ``--via 100 100 100 --via-time 1`` ran 77 s to kInfeasibleConstraints.
+    From rest the speed grows at most at A (full thrust / m + g), so 173 m need
+    sqrt(2 d / A) s whatever the waypoint's velocity."""
+    import math
+
+    from drake_energy.problems import FixedTime, Problem
+    from drake_energy.problems.problem import Waypoint
+    from drake_energy.pipeline.feasibility import check_time_bounds, speed_growth_bound
+    from drake_energy.pipeline.feasibility import waypoint_time_bounds as bounds
+    from drake_energy.vehicles.files import phantom2
+    from drake_energy.core.errors import InputError
+    assert main(["solve", "--via", "100", "100", "100", "--via-time", "1"]) == 2
+    err = capsys.readouterr().err
+    assert len(message_lines(err)) == 1, err
+    assert ("waypoint 1 (100 100 100) cannot be reached by its --via-time 1 s: it needs at "
+            "least 3.90 s, 173 m from the start (at rest)") in err, err
+    v = phantom2()
+    A = 4 * v.kappa_b * v.w_max**2 / v.m + v.g
+    d = math.sqrt(3) * 100
+
+    def problem(*via, wind=(0.0, 0.0, 0.0)):
+        return Problem(vehicle=v.in_air(drag=(0.3, 0.3, 0.3), wind=wind), goal=(4, 5, 6),
+                       time=FixedTime(40.0), via=via)
+
+    def waypoint_time_bounds(p):
+        return bounds(p.start, p.via, speed_growth_bound(p.vehicle))
+    # the bound is the formula's, and a time just above it is not refused
+    (_, _, least, length, a, _), = waypoint_time_bounds(problem(Waypoint((100, 100, 100), 5)))
+    assert least == pytest.approx(math.sqrt(2 * d / A), rel=1e-12) and a == A
+    check_time_bounds(problem(Waypoint((100, 100, 100), least * 1.001)))
+    # the second waypoint: the untimed one between counts its leg; from a timed pass at
+    # t_j the speed may already be A t_j; from a stop it starts again from rest
+    mid, far = Waypoint((100, 0, 0)), Waypoint((100, 100, 0), 12.0)
+    first = Waypoint((50, 0, 0), 5.0)
+    rows = waypoint_time_bounds(problem(first, mid, far))
+    assert rows[1][2] == pytest.approx(math.sqrt(25 + 2 * 150 / A), rel=1e-12)
+    rows = waypoint_time_bounds(problem(Waypoint((50, 0, 0), 5.0, True), mid, far))
+    assert rows[1][2] == pytest.approx(5 + math.sqrt(2 * 150 / A), rel=1e-12)
+    with pytest.raises(InputError, match=r"waypoint 3 \(100 100 0\) .* from waypoint 1 at 5 s "
+                                         r"\(at rest\)"):
+        check_time_bounds(problem(Waypoint((50, 0, 0), 5.0, True), mid,
+                                  Waypoint((100, 100, 0), 6.0)))
+    # a wind pushes through the drag: the bound allows for it (smaller least time)
+    windy = waypoint_time_bounds(problem(Waypoint((100, 100, 100), 5), wind=(10, 0, 0)))
+    assert windy[0][4] == pytest.approx(A + 0.3 * 10) and windy[0][2] < least

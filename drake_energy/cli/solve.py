@@ -65,13 +65,20 @@ def _add_time(p) -> None:
                       help="fly as far as the battery allows along --heading, down to "
                            "--reserve: hover to hover, free end position and time (needs the "
                            "vehicle's [battery]; drag: --drag, else its reference drag)")
-    p.add_argument("--heading", type=float, default=0.0, metavar="DEG",
-                   help="with --max-range: direction of the flight, from +x towards +y [deg]")
-    p.add_argument("--tf-min", type=float, default=0.5, help="lower end-time bound [s]")
-    p.add_argument("--tf-max", type=float, default=60.0, help="upper end-time bound [s]")
-    p.add_argument("--eta", type=float, default=1.0, help="weight on time with --energy-budget")
-    p.add_argument("--effort-weight", type=float, default=0.0,
-                   help="Q = w I on rotor accelerations with --energy-budget [s^4/rad^2]")
+    p.add_argument("--heading", type=float, metavar="DEG",
+                   help="with --max-range: direction of the flight, from +x towards +y [deg] "
+                        "(default 0)")
+    # None when not given (the defaults: problem.TIME_DEFAULTS), so that a flag the time
+    # mode asked does not use is refused (problem.flag_conflicts), not ignored
+    p.add_argument("--tf-min", type=float, help="with --free-time, --min-time or "
+                   "--energy-budget: lower end-time bound [s] (default 0.5)")
+    p.add_argument("--tf-max", type=float, help="with --free-time, --min-time or "
+                   "--energy-budget: upper end-time bound [s] (default 60)")
+    p.add_argument("--eta", type=float,
+                   help="weight on time with --energy-budget (default 1)")
+    p.add_argument("--effort-weight", type=float,
+                   help="Q = w I on rotor accelerations with --energy-budget [s^4/rad^2] "
+                        "(default 0)")
 
 
 def _add_mesh(p) -> None:
@@ -330,6 +337,9 @@ def run(args) -> int:
     if args.battery and problem.vehicle.motor is None:  # say so before solving, not after
         raise InputError(f"--battery needs motor constants; vehicle '{problem.vehicle.name}' "
                          "is given by energy coefficients only")
+    if args.battery:  # the pack modelled: the same rule as every other use of it
+        from ..performance.endurance import check_pack_hovers
+        check_pack_hovers(problem.vehicle, _studied_pack(problem))
     if args.no_regen and not chosen.direct:
         raise InputError("--no-regen is for the rotor-acceleration transcription (--method "
                          "collocation or transcription, --inputs rotor-accel)")
@@ -352,10 +362,9 @@ def run(args) -> int:
         result = solve(problem, options, tolerances=tolerances(args), method=chosen.name,
                        progress=_Progress())
     if args.battery and result.solver_converged:
-        from ..apps.scenarios import SCENARIO1_BATTERY
-        pack = getattr(problem.vehicle, "battery", None) or SCENARIO1_BATTERY  # the file's
         result.battery = {**(result.battery or {}),
-                          **battery_summary(result, problem.vehicle, pack)}
+                          **battery_summary(result, problem.vehicle, _studied_pack(problem))}
+        _check_motor_voltage(result, tolerances(args))
     print(summary(result))
     if problem.time.energy_budget_J is not None and result.solver_converged:
         print(_budget_line(problem, options, result))
@@ -372,6 +381,27 @@ def run(args) -> int:
         result.extra["mesh_study"] = rows
         print(mesh_table(rows))
     return _finish(args, result, "" if result.success else _why_failed(problem, result))
+
+
+def _check_motor_voltage(result, tol) -> None:
+    """The --battery study's pack, as a battery plan's: motors that need more than its
+    terminal voltage fail the check ``motor_voltage`` (``problems.battery.
+    motor_voltage_check``), and the result is no success."""
+    from ..problems.battery import motor_voltage_check
+    fields, check = motor_voltage_check(result.battery, tol)
+    if not check or not result.verification:
+        return
+    v = result.verification
+    v.update(fields)
+    v["checks"] = {**v.get("checks", {}), **check}
+    v["passed"] = bool(v.get("passed")) and all(check.values())
+    result.success = bool(result.success) and v["passed"]
+
+
+def _studied_pack(problem):
+    """The pack ``--battery`` runs: the vehicle file's, else scenario 1's (the Phantom 2's)."""
+    from ..apps.scenarios import SCENARIO1_BATTERY
+    return getattr(problem.vehicle, "battery", None) or SCENARIO1_BATTERY
 
 
 def _print_scaling(problem, options) -> None:

@@ -78,11 +78,19 @@ COURTYARD = ("solve", "--scene", "courtyard", "--goal", "14", "0", "1", "--free-
              "--max-rotor-accel", "1000")
 WINDY = ("solve", "--goal", "40", "0", "0", "--free-time", "--drag", "0.3", "0.3", "0.3",
          "--wind", "-5", "0", "0", "--max-rotor-accel", "1000")
+POLES = ("solve", "--scene", "poles", "--goal", "10", "0", "2", "--free-time",
+         "--max-rotor-accel", "1000")  # the README's first thing to try (two routes)
 INDIRECT = ("solve", "--vehicle", "planar-morbidi2021", "--start", "0", "0", "--goal", "2",
             "10", "--free-time", "--tf-min", "2.2", "--tf-max", "10", "--method", "indirect")
 ENERGY, END_TIME = r"energy\s+(\d+\.\d+) J", r"end time\s+(\d+\.\d+) s"
 ITERATIONS = r"\), (\d+) iterations"
 BEFORE_BOUNDS = r"iterations \(\+ (\d+) before bounding"
+CHOSEN = r"candidates \(asked.*?\): chosen (\d+)"
+
+
+def _candidate(k: int) -> str:
+    """The route-candidate line ``k``'s energy (the summary's ``routes`` rows)."""
+    return rf"\n\s+{k}\s+[^\n]*?: (\d+\.\d+) J in"
 
 
 @functools.cache
@@ -130,6 +138,11 @@ NUMBERS = {
                            _solve(COURTYARD, END_TIME, lambda s: f"{float(s):.2f}", " s")),
     "courtyard_iterations": Number(  # the bounded solve's (+ the first pass's)
         " ".join(("drake-energy",) + COURTYARD), _iterations_and_before(COURTYARD)),
+    "poles_chosen": Number(" ".join(("drake-energy",) + POLES), _solve(POLES, CHOSEN)),
+    "poles_route1_energy": Number(" ".join(("drake-energy",) + POLES),
+                                  _solve(POLES, _candidate(1), unit=" J")),
+    "poles_route2_energy": Number(" ".join(("drake-energy",) + POLES),
+                                  _solve(POLES, _candidate(2), unit=" J")),
     "windy_energy": Number(" ".join(("drake-energy",) + WINDY),
                            _solve(WINDY, ENERGY, lambda s: f"{float(s):.1f}", " J")),
     "indirect_case2_free_energy": Number(" ".join(("drake-energy",) + INDIRECT),

@@ -99,12 +99,11 @@ def interior_constraint(tr, what, lb, ub=np.inf, *, key="g",
 def interior_linear(tr, what, lb, ub) -> None:
     """``interior_constraint`` of a linear ``what`` with fixed time steps: one
     sparse block of linear rows, in the knots' positions and velocities."""
-    axes = interior_axes(tr)
-    if axes is None:
+    rows = interior_linear_rows(tr, what, lb, ub)
+    if rows is None:
         return
-    pos, vel = axes
-    N, d = tr.options.knots, len(pos)
-    C, f0, lb, ub = linear_map(what, d, lb, ub)
+    pos, vel, C, f0, lb, ub = rows
+    N = tr.options.knots
     block = SparseRows()
     for k in range(1, N - 1):
         z0, z1, hk = tr.knot_state(k), tr.knot_state(k + 1), float(tr.fixed_steps[k])
@@ -128,12 +127,11 @@ def interior_bilinear(tr, what, lb, ub) -> None:
     free end time's keep their interior variables, as without ``variable_steps``: the
     courtyard's MPC flight took another way with these rows (9 re-plans adopted for 8,
     3.5 % more energy: IPOPT's path at the rotor limits)."""
-    axes = interior_axes(tr)
-    if axes is None:
+    rows = interior_linear_rows(tr, what, lb, ub)
+    if rows is None:
         return
-    pos, vel = axes
+    pos, vel, C, f0, lb, ub = rows
     N, d = tr.options.knots, len(pos)
-    C, f0, lb, ub = linear_map(what, d, lb, ub)
     for k in range(1, N - 1):
         z0, z1, h = tr.knot_state(k), tr.knot_state(k + 1), tr.mt.time_step(k)[0]
         for s in tr.interior_points:
@@ -152,6 +150,16 @@ def interior_bilinear(tr, what, lb, ub) -> None:
                                      + [z1[vel[i]] for i in axes_r])
                 tr.prog.AddConstraint(QuadraticConstraint(Q, b, lb[r] - f0[r],
                                                           ub[r] - f0[r]), variables)
+
+
+def interior_linear_rows(tr, what, lb, ub):
+    """The interior points' axes and a linear ``what`` read as ``C p + f0`` on them:
+    (positions, velocities, C, f0, lb, ub), or None where there are no interior points
+    (:func:`interior_axes`)."""
+    axes = interior_axes(tr)
+    if axes is None:
+        return None
+    return (*axes, *linear_map(what, len(axes[0]), lb, ub))
 
 
 def linear_map(what, d: int, lb, ub) -> tuple:

@@ -123,19 +123,19 @@ def test_bad_waypoints_are_named(capsys):
         assert message in capsys.readouterr().err
 
 
-def test_no_regen_case3_is_reached_by_lowering_the_smoothing_in_steps():
+def test_no_regen_case3_starts_from_the_regenerating_flight():
     """morbidi2021 Case 3 at T = 2.5 s without regeneration: the 0.5 W smoothing of
-    max(0, e*i) is not reached from the flatness guess (3000 iterations); lowering it from
-    20 W in steps, each solve warm from the last, converges and verifies."""
+    max(0, e*i) is not reached from the flatness guess (3000 iterations); from the
+    regenerating flight's optimum (smooth, solved first) it is, at 0.5 W, no steps."""
     import dataclasses
 
     from drake_energy import SolveOptions, solve
     p = dataclasses.replace(scenarios.planar_case(3, "compare"), regeneration=False)
     r = solve(p, SolveOptions(knots=101))
     assert r.success, r.verification.get("checks")
-    steps = r.extra["drawn_power_continuation"]
-    assert [s["drawn_power_eps_W"] for s in steps][:4] == [20.0, 5.0, 2.0, 1.0]
-    assert r.extra["drawn_power_eps_W"] <= 1.0
+    start = r.extra["regenerating_start"]  # the regenerating optimum, below this one
+    assert start["iterations"] > 0 and start["energy_J"] < r.energy_J
+    assert r.extra["drawn_power_eps_W"] == 0.5 and "drawn_power_continuation" not in r.extra
     from drake_energy.verification.verify import Tolerances, verify_result
     regen = solve(scenarios.planar_case(3, "compare"), SolveOptions(knots=101))
     drawn_by_regen = verify_result(regen, p, Tolerances())["energy_drawn_resimulated_J"]
@@ -143,3 +143,23 @@ def test_no_regen_case3_is_reached_by_lowering_the_smoothing_in_steps():
     # and less than what that optimum would draw from a drive that cannot regenerate
     assert regen.energy_J < r.energy_J < drawn_by_regen
     assert abs(r.verification["energy_rel_error"]) < 2e-3
+
+
+def test_no_regen_case3_is_reached_by_lowering_the_smoothing_in_steps():
+    """The fallback when the 0.5 W solve fails (here forced: from the flatness guess, as
+    before the regenerating start): lowering the smoothing from 20 W in steps, each solve
+    warm from the last, converges and verifies at 1 W or less."""
+    import dataclasses
+
+    from drake_energy import SolveOptions
+    from drake_energy.pipeline.planner import Planner
+    p = dataclasses.replace(scenarios.planar_case(3, "compare"), regeneration=False)
+    planner = Planner(p, SolveOptions(knots=101))
+    failed = planner.solve(dataclasses.replace(p, regeneration=True), verify=False)
+    failed.solver_converged = False  # (any Result: the steps only add to its time)
+    with planner.token.running():
+        r, used = planner._drawn_power_continuation(p, planner.options, None, failed)
+    assert r.success, r.verification.get("checks")
+    steps = r.extra["drawn_power_continuation"]
+    assert [s["drawn_power_eps_W"] for s in steps][:4] == [20.0, 5.0, 2.0, 1.0]
+    assert used.drawn_eps <= 1.0 and r.extra["drawn_power_eps_W"] <= 1.0

@@ -35,6 +35,28 @@ def test_the_units_are_the_vehicles_and_the_missions():
     assert "J" in rows["energy (state, objective)"] and "rad/s" in rows["rotor speed"]
 
 
+@pytest.mark.fast
+def test_without_regeneration_and_free_time_steps_the_energy_state_rides_at_its_size():
+    """The objective (the drawn energies) keeps the interval's hover energy; the net energy
+    state, carried along, takes the whole flight's P_h T where the steps are variables."""
+    from dataclasses import replace
+    free = replace(scenarios.planar_case(1, "free"), regeneration=False)
+    s = scaling_for(free, 101)
+    p_h, tf = hover_power(free.vehicle), free.tf_guess()
+    assert s.objective_unit_J == pytest.approx(p_h * tf / 100, rel=1e-12)
+    assert s.energy_J == pytest.approx(p_h * tf, rel=1e-12)
+    rows = dict(s.describe())
+    assert "rides along" in rows["energy state"] and "J" in rows["energy (objective, drawn)"]
+    for same in (scenarios.planar_case(1, "free"),  # regenerating: the state is the objective
+                 replace(scenarios.planar_case(3, "compare"), regeneration=False)):  # fixed T
+        u = scaling_for(same, 101)
+        assert u.objective_J is None and u.objective_unit_J == u.energy_J
+        assert u.energy_J == pytest.approx(hover_power(same.vehicle) * same.tf_guess() / 100,
+                                           rel=1e-12)
+    tr = Transcription(free, SolveOptions(knots=21))
+    assert tr.objective_unit == tr.scaling.objective_unit_J < tr.energy_unit
+
+
 def test_the_transcription_holds_its_scaling_and_the_energy_comes_back_in_joules():
     p = scenarios.scenario1()
     tr = Transcription(p, SolveOptions(knots=21))

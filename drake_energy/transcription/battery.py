@@ -270,6 +270,6 @@ def place_min_voltage(tr, L: _Layout, vmin: float, problem) -> None:
 
 def place_charge_objective(tr, L: _Layout) -> None:
     """The objective the time mode minimizes becomes the charge drawn, C (soc0 - s_N) [A s],
-    times the nominal voltage (in the energy state's unit, ``tr.energy_unit``)."""
+    times the nominal voltage (in the objective's unit, ``tr.objective_unit``)."""
     b = L.pack
-    tr.energy_final = (b.soc0 - L.soc[-1]) * b.C * b.voltage / tr.energy_unit
+    tr.energy_final = (b.soc0 - L.soc[-1]) * b.C * b.voltage / tr.objective_unit

@@ -15,7 +15,7 @@ from ..solvers import Template
 
 
 def final_cost(tr, what="energy", target=None, weight=None, *, states=None) -> None:
-    """"energy": the energy the objective sees (in ``energy_unit``, linear); state
+    """"energy": the energy the objective sees (in ``objective_unit``, linear); state
     indices: the
     terminal penalty ``weight`` ||z(T) - z_T||^2 [J] on those states' scaled values
     (rotor speeds / w_ref), ``target`` their SI values; or a function ``g(x)`` of the
@@ -31,7 +31,7 @@ def final_cost(tr, what="energy", target=None, weight=None, *, states=None) -> N
         tr.prog.AddLinearCost(tr.energy_final)
         return
     idx = list(what)
-    tr.prog.AddQuadraticErrorCost(np.eye(len(idx)) * weight / tr.energy_unit,
+    tr.prog.AddQuadraticErrorCost(np.eye(len(idx)) * weight / tr.objective_unit,
                                   tr.scaled_values(idx, target), final[idx])
 
 
@@ -59,13 +59,13 @@ def running_cost(tr, g):
 
 
 def drawn_energy(tr):
-    """Per-interval drawn energy D_k [energy_unit] = int sum_j max(0, e_j i_j) dt, one
+    """Per-interval drawn energy D_k [objective_unit] = int sum_j max(0, e_j i_j) dt, one
     variable per interval: the rotor speed is exactly quadratic and the acceleration
     linear inside an interval (first-order hold), so each motor's power is a known
     polynomial there, integrated by 8-point Gauss-Legendre of its smoothed positive part
     (``dynamics.drawn_power``), not only at the collocation points, which bang-bang
     accelerations between knots exploit (DESIGN.md).  Sets and returns
-    ``energy_final``, the expression of the total (in ``energy_unit``)."""
+    ``energy_final``, the expression of the total (in ``objective_unit``)."""
     mt, prog, m = tr.mt, tr.prog, tr.model
     N, energy = tr.options.knots, tr.problem.vehicle.energy
     if aero.flies_forward(tr.problem.vehicle):
@@ -78,7 +78,7 @@ def drawn_energy(tr):
     nodes, weights = 0.5 * (nodes + 1.0), 0.5 * weights  # on [0, 1]
     fixed = tr.fixed_steps is not None
     # One template, D - h sum_q weight_q drawn(w(c_q), a(c_q)) [J], in scaled variables
-    # (D [energy_unit], w0 / w_ref, a0 / w_ref, a1 / w_ref; h a variable or, fixed, a
+    # (D [objective_unit], w0 / w_ref, a0 / w_ref, a1 / w_ref; h a variable or, fixed, a
     # parameter).
     D, h = Variable("D"), Variable("h")
     w0 = [Variable(f"w{j}") for j in range(m.n_u)]
@@ -94,7 +94,7 @@ def drawn_energy(tr):
     slots = [D] + ([] if fixed else [h]) + w0 + a0 + (
         [] if a1 is a0 else a1)
     tr.templates = [Template(tuple(slots), (h,) if fixed else (),
-                             (D * tr.energy_unit - h * total,))]
+                             (D * tr.objective_unit - h * total,))]
     tr.drawn = prog.NewContinuousVariables(N - 1, "drawn")
     prog.AddBoundingBoxConstraint(0.0, np.inf, tr.drawn)
     h_fixed = tr.fixed_steps

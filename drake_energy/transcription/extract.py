@@ -29,7 +29,7 @@ def extract(tr, result, costates: bool = True) -> Result:
     if tr.drawn is not None:  # the energy the battery gives: drawn, per interval
         net = dict(energy_net_J=float(energy[-1]), drawn_power_eps_W=tr.drawn_eps)
         drawn = np.asarray(result.GetSolution(tr.drawn), float)
-        energy = np.concatenate([[0.0], np.cumsum(drawn)]) * tr.energy_unit
+        energy = np.concatenate([[0.0], np.cumsum(drawn)]) * tr.objective_unit
     elif not getattr(tr.problem, "regeneration", True):
         # a forward-flight drive, which does not regenerate: its energy state is the drawn
         # energy and its net energy (costs.drawn_energy)
@@ -39,7 +39,7 @@ def extract(tr, result, costates: bool = True) -> Result:
     cost = float(result.get_optimal_cost())
     # energy (+ penalty) [J]; a time objective (budget, minimum time) is in seconds
     energy_objective = tr.problem.time.energy_objective
-    objective = cost * tr.energy_unit if energy_objective else None
+    objective = cost * tr.objective_unit if energy_objective else None
     costate = (collocation_costate(tr, result, np.diff(t))
                if costates and result.is_success() else None)
     return Result.of_trajectory(
@@ -100,6 +100,6 @@ def collocation_costate(tr, result, h) -> list | None:
     if len(bindings) != len(h):
         return None
     scale = np.append(tr.state_scale(), 1.0 / tr.energy_unit)
-    rows = [1.5 / hk * np.asarray(result.GetDualSolution(b)) * tr.energy_unit * scale
+    rows = [1.5 / hk * np.asarray(result.GetDualSolution(b)) * tr.objective_unit * scale
             for b, hk in zip(bindings, h)]
     return np.array(rows).tolist()

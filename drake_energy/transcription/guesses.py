@@ -219,7 +219,7 @@ def set_guess(tr, t, x, u) -> None:
         drawn = dyn.cumulative_trapezoid(dyn.drawn_power(
             x[:, tr.model.rotors].T, np.asarray(u, float).T, tr.problem.vehicle.energy), t)
         knots = t[0] + np.concatenate([[0.0], np.cumsum(h)])
-        tr.prog.SetInitialGuess(tr.drawn, np.diff(np.interp(knots, t, drawn)) / tr.energy_unit)
+        tr.prog.SetInitialGuess(tr.drawn, np.diff(np.interp(knots, t, drawn)) / tr.objective_unit)
     for ext in tr.extensions.values():  # a term's own variables along this guess
         if hasattr(ext, "guess"):
             ext.guess(t, x, u)

@@ -75,6 +75,7 @@ class Transcription(placement.OlderVerbs, Restart):
         self.scaling = scaling_for(problem, options.knots) if scaling is None else scaling
         self.w_ref = self.scaling.rotor_speed_rad_s
         self.energy_unit = self.scaling.energy_J  # [J] per unit of the energy state
+        self.objective_unit = self.scaling.objective_unit_J  # [J] per unit of the objective
         self.plant = self._make_plant()
         self.context = self.plant.CreateDefaultContext()
         N, t = options.knots, problem.time

@@ -152,13 +152,13 @@ def test_no_regen_case3_is_reached_by_lowering_the_smoothing_in_steps():
     import dataclasses
 
     from drake_energy import SolveOptions
-    from drake_energy.pipeline.planner import Planner
+    from drake_energy.pipeline.planner import Planner, drawn_power_continuation
     p = dataclasses.replace(scenarios.planar_case(3, "compare"), regeneration=False)
     planner = Planner(p, SolveOptions(knots=101))
     failed = planner.solve(dataclasses.replace(p, regeneration=True), verify=False)
     failed.solver_converged = False  # (any Result: the steps only add to its time)
     with planner.token.running():
-        r, used = planner._drawn_power_continuation(p, planner.options, None, failed)
+        r, used = drawn_power_continuation(planner, p, planner.options, None, failed)
     assert r.success, r.verification.get("checks")
     steps = r.extra["drawn_power_continuation"]
     assert [s["drawn_power_eps_W"] for s in steps][:4] == [20.0, 5.0, 2.0, 1.0]

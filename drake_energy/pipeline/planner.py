@@ -24,7 +24,7 @@ from .rotor_bounds import LIMIT_COARSE_KNOTS, _solve_with_rotor_bounds, rides_ro
 from .steps import (_solve_once, _steps, _summary, capped, interior_start, on_mesh,
                     small_barrier, verify_with_certificate)
 
-DRAWN_EPS_STEPS = (20.0, 5.0, 2.0, 1.0, 0.5)  # [W], see Planner._drawn_power_continuation
+DRAWN_EPS_STEPS = (20.0, 5.0, 2.0, 1.0, 0.5)  # [W], see drawn_power_continuation
 NO_REGEN_FIRST = 300  # iterations allowed to the first 0.5 W solve and to each eps step
 
 
@@ -177,8 +177,8 @@ class Planner:
         if verify:
             verify_with_certificate(result, problem, self.tolerances)
             if not problem.regeneration and not result.success and not self.halted:
-                result, options = self._drawn_power_continuation(problem, options, guess,
-                                                                 result)
+                result, options = drawn_power_continuation(self, problem, options, guess,
+                                                           result)
             result = _refine(self, problem, options, result, self.tolerances)
         return result
 
@@ -260,31 +260,31 @@ class Planner:
                 return start
         return None
 
-    def _drawn_power_continuation(self, problem, options, guess, failed: Result):
-        """Without regeneration, when the solve at the smoothing eps = 0.5 W fails: solve
-        with a smooth max(0, e*i) (eps = 20 W) and lower eps in steps, each solve warm from
-        the last, down to 0.5 W, and keep the smallest eps whose result the verification
-        (the exact max(0, e*i)) accepts: near-zero motor powers can make the 0.5 W kink
-        too sharp to reach from the flatness guess (DESIGN.md).  Returns the result and the
-        options it was solved with (the failed ones if no step helps)."""
-        steps, start, best = [], guess, None
-        for eps in DRAWN_EPS_STEPS:
-            step_options = capped(replace(options, drawn_eps=eps), NO_REGEN_FIRST)
-            with stage(f"no regeneration: max(0, e*i) smoothed by {eps:g} W"):
-                r = _solve_with_rotor_bounds(self, problem, step_options, start, {})
-            steps.append(dict(_summary(r), drawn_power_eps_W=eps,
-                              converged=r.solver_converged))
-            if not r.solver_converged or self.halted:
-                break
-            verify_with_certificate(r, problem, self.tolerances)
-            start = r
-            if r.success:  # keep the smallest eps that verifies
-                best = (r, step_options)
-        spent = failed.solve_time_s + sum(s["solve_time_s"] for s in steps)
-        r, used = best or (failed, options)
-        r.solve_time_s = spent
-        r.extra["drawn_power_continuation"] = steps
-        return r, used
+def drawn_power_continuation(planner, problem, options, guess, failed: Result):
+    """Without regeneration, when the solve at the smoothing eps = 0.5 W fails: solve
+    with a smooth max(0, e*i) (eps = 20 W) and lower eps in steps, each solve warm from
+    the last, down to 0.5 W, and keep the smallest eps whose result the verification
+    (the exact max(0, e*i)) accepts: near-zero motor powers can make the 0.5 W kink
+    too sharp to reach from the flatness guess (DESIGN.md).  Returns the result and the
+    options it was solved with (the failed ones if no step helps)."""
+    steps, start, best = [], guess, None
+    for eps in DRAWN_EPS_STEPS:
+        step_options = capped(replace(options, drawn_eps=eps), NO_REGEN_FIRST)
+        with stage(f"no regeneration: max(0, e*i) smoothed by {eps:g} W"):
+            r = _solve_with_rotor_bounds(planner, problem, step_options, start, {})
+        steps.append(dict(_summary(r), drawn_power_eps_W=eps,
+                          converged=r.solver_converged))
+        if not r.solver_converged or planner.halted:
+            break
+        verify_with_certificate(r, problem, planner.tolerances)
+        start = r
+        if r.success:  # keep the smallest eps that verifies
+            best = (r, step_options)
+    spent = failed.solve_time_s + sum(s["solve_time_s"] for s in steps)
+    r, used = best or (failed, options)
+    r.solve_time_s = spent
+    r.extra["drawn_power_continuation"] = steps
+    return r, used
 
 
 # The refusals a time mode names in its ``refusals`` (drake_energy.problems.modes).

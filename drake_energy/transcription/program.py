@@ -74,8 +74,8 @@ class Transcription(placement.OlderVerbs, Restart):
         self.model = problem.model
         self.scaling = scaling_for(problem, options.knots) if scaling is None else scaling
         self.w_ref = self.scaling.rotor_speed_rad_s
-        self.energy_unit = self.scaling.energy_J  # [J] per unit of the energy state
-        self.objective_unit = self.scaling.objective_unit_J  # [J] per unit of the objective
+        # [J] per unit of the energy state and of the objective (equal where it is the state)
+        self.energy_unit, self.objective_unit = self.scaling.energy_J, self.scaling.objective_unit_J
         self.plant = self._make_plant()
         self.context = self.plant.CreateDefaultContext()
         N, t = options.knots, problem.time
@@ -135,7 +135,6 @@ class Transcription(placement.OlderVerbs, Restart):
         if amax is not None:
             self.prog.AddBoundingBoxConstraint(-amax / self.w_ref, amax / self.w_ref,
                                                self.knot_input(k))
-
 
     def knot_state(self, k: int) -> np.ndarray:
         """The (scaled) state variables at knot ``k``, ``mt.state(k)``, made once: pydrake

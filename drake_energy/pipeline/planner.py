@@ -45,7 +45,10 @@ class Planner:
     where the world's terms hold too; () none) and ``world_margin`` (how much more [m] they
     keep; 0), the last two the ``Transcription``'s arguments; ``scaling`` (the units its
     transcriptions hold, a ``Scaling``; None: each its problem's own, ``scaling_for``) with
-    ``solved_scaling`` (the units of the last solve); ``budget`` (a
+    ``solved_scaling`` (the units of the last solve); ``keep_program`` (False; True: the
+    session keeps its last program, ``program``, and a next solve that differs from it
+    only in the start, the goal or the end time restarts it, its solver translation kept,
+    instead of transcribing anew: ``steps._program``, the studio's slider moves); ``budget`` (a
     :class:`~drake_energy.core.session.Budget`: the iterations and wall time all the
     session's solves share, from ``options.iteration_budget`` and ``options.time_limit_s``;
     nested solves spend from it too; each :meth:`solve` of a planner made without one starts
@@ -77,6 +80,7 @@ class Planner:
         self.world_margin = 0.0
         self.scaling = None
         self.solved, self.solved_scaling = None, None
+        self.keep_program, self.program = False, None
         self.token = token or CancelToken()
         self.budget = budget or Budget(options.iteration_budget, options.time_limit_s)
         self._shared_budget = budget is not None  # a nested solve spends its caller's

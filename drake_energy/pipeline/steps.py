@@ -7,6 +7,8 @@ from __future__ import annotations
 import time
 from dataclasses import replace
 
+import numpy as np
+
 from ..methods.indirect import certifiable, certificate
 from ..problems.terms import rotor_speed_overshoot
 from ..core import session
@@ -14,7 +16,7 @@ from ..core.errors import Interrupted
 from ..core.progress import stage
 from ..outputs.results import Result
 from ..transcription import (Transcription, cruise_guess, interpolate_result, routed_guess,
-                             waypoint_guess)
+                             scaling_for, waypoint_guess)
 from ..verification.verify import Tolerances, verify_result
 
 
@@ -55,15 +57,52 @@ def interior_start(options, mu: float | None):
         options.solver_options) + (("bound_mult_init_method", "mu-based"),))
 
 
+def _program(planner, problem, options, between_knots) -> Transcription:
+    """``problem``'s program on ``options``' mesh with the rotor bounds between knots at
+    ``between_knots``: with ``planner.keep_program``, the program the planner kept
+    (``planner.program``) restarted for ``problem`` where only the numbers its bounding
+    boxes hold differ (the start, the goal, the end time:
+    :meth:`~drake_energy.transcription.Transcription.restart`; its solver translation
+    kept too), else a new one (then kept)."""
+    pairs = sorted(between_knots)
+    scaling = getattr(planner, "scaling", None)
+    keep = getattr(planner, "keep_program", False)
+    kept = getattr(planner, "program", None) if keep else None
+    if kept is not None:
+        built, built_pairs, tr = kept
+        if (built_pairs == pairs and _same_program_options(built, options)
+                and tr.interior_points == tuple(planner.interior_points)
+                and tr.world_margin == float(planner.world_margin)
+                and tr.scaling == (scaling or scaling_for(problem, options.knots))
+                and tr.restart(problem)):
+            tr.options = built  # (Planner.run caps a solve's options to its budget)
+            return tr
+    tr = Transcription(problem, options, between_knots=pairs,
+                       interior_points=planner.interior_points,
+                       world_margin=planner.world_margin, scaling=scaling,
+                       variable_steps=keep)
+    if keep:
+        planner.program = (options, pairs, tr) if tr.variable_steps else None
+    return tr
+
+
+def _same_program_options(a, b) -> bool:
+    """Whether two solves' options make the same program: equal but for their meshes'
+    rounding (a flight's mesh is read back from its knot times, to ~1e-15)."""
+    if (a.mesh is None) != (b.mesh is None):
+        return False
+    if a.mesh is not None and (len(a.mesh) != len(b.mesh)
+                               or not np.allclose(a.mesh, b.mesh, rtol=0, atol=1e-9)):
+        return False
+    return replace(a, mesh=None) == replace(b, mesh=None)
+
+
 def _solve_once(planner, problem, options, guess, between_knots) -> Result:
     """One transcription and solve in ``planner``'s session (``Planner.run``), from
-    ``guess`` (a Result) or the flatness guess."""
+    ``guess`` (a Result) or the flatness guess: the program is :func:`_program`'s."""
     start = time.perf_counter()
     with stage(f"building the program ({options.knots} knots) and its starting guess"):
-        tr = Transcription(problem, options, between_knots=sorted(between_knots),
-                           interior_points=planner.interior_points,
-                           world_margin=planner.world_margin,
-                           scaling=getattr(planner, "scaling", None))
+        tr = _program(planner, problem, options, between_knots)
         corners = None
         if guess is not None:
             tr.set_initial_guess(*interpolate_result(guess))

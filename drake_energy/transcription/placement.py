@@ -36,6 +36,8 @@ def knot_constraint(tr, what, lb, ub=np.inf, *, knots="all", states=None,
         boxes = [prog.AddBoundingBoxConstraint(lo, hi, tr.knot_state(k)[idx]) for k in ks]
         if knots == "initial":  # the start's box, set again by Transcription.restart
             tr._start_boxes += [(b, idx) for b in boxes]
+        elif knots == "final":  # the goal's (and any other end) box: restart's too
+            tr._final_boxes += [(b, idx) for b in boxes]
         return
     n = len(tr.state_names)
     states = list(range(n) if states is None else states)

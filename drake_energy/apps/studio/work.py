@@ -82,8 +82,12 @@ class Work:
         o = self.options
         if warm is None or warm.knots is None or len(warm.t) > MESH_GROWTH * o.knots:
             return o
-        fractions = tuple(float(f) for f in np.diff(warm.t) / (warm.t[-1] - warm.t[0]))
-        return dataclasses.replace(o, knots=len(warm.t), mesh=fractions)
+        fractions = np.diff(warm.t) / (warm.t[-1] - warm.t[0])
+        if len(warm.t) == o.knots and np.allclose(fractions, 1.0 / (o.knots - 1), rtol=0,
+                                                  atol=1e-9):
+            return o  # the even mesh (the program of the flight shown, kept: steps._program)
+        return dataclasses.replace(o, knots=len(warm.t),
+                                   mesh=tuple(float(f) for f in fractions))
 
     def solve(self, problem: Problem, warm: Result | None, *, full: bool = False) -> Result:
         """``problem`` solved warm from ``warm`` (None: the pipeline's guess): a slider solve
@@ -93,6 +97,9 @@ class Work:
         planner = self.planner
         planner.world_margin = WORLD_MARGIN * clearance_of(problem)  # [m]
         planner.options = self.options if full else self.mesh_of(warm)
+        # a slider move restarts the program it had where only its goal, end time or
+        # start moved (steps._program); the solve button transcribes as solve() does
+        planner.keep_program = not full
         planner.warm = warm
         mine, multipliers, units = self._multipliers
         ours = mine is warm and warm is not None
@@ -126,6 +133,7 @@ class Work:
         """``result``'s mesh refined (Planner.refine) until its verification passes."""
         self.planner.options = self.options
         self.planner.world_margin = WORLD_MARGIN * clearance_of(problem)
+        self.planner.keep_program = True  # the refined mesh's, for the moves after it
         out = self._run(lambda: self.planner.refine(result, problem))
         if out is not result and out.solver_converged and self.planner.solved is not None:
             self._multipliers = (out, self.planner.solved.multipliers,

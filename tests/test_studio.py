@@ -489,3 +489,46 @@ def test_a_slider_solve_holds_the_units_of_the_flight_it_starts_from():
     assert second.x[-1, [0, 2, 4]] == pytest.approx([4.5, 5.0, 6.0], abs=1e-6)
     full = work.solve(moved, second, full=True)  # (its mesh may be refined)
     assert work.planner.solved_scaling == scaling_for(moved, len(full.t))
+
+
+def test_a_slider_move_restarts_the_program_it_had():
+    """A move of the goal or the end time restarts the shown flight's program (its boxes set
+    again, its solver translation kept: no transcription, no translation) and is, within
+    IPOPT's tolerance, the solve of that problem's program transcribed afresh from the same
+    guess and multipliers; a moved obstacle or a wind transcribes anew."""
+    import dataclasses
+    from drake_energy.apps.studio.controls import Controls
+    from drake_energy.apps.studio.work import Work
+    from drake_energy.problems import FixedTime
+    from drake_energy.transcription import SolveOptions, Transcription, interpolate_result
+    base = scenario1()
+    work = Work(base, SolveOptions(knots=21), news=lambda: False)
+    shown = work.solve(base, None)
+    assert shown.solver_converged
+    planner = work.planner
+    _, pairs, kept = planner.program
+    translation = kept._kept["translation"]
+    for change in (dict(goal=(4.5, 5.2, 5.8), goal_yaw=0.5), dict(time=FixedTime(17.0))):
+        moved = dataclasses.replace(base, **change)
+        multipliers = work._multipliers[1]
+        got = work.solve(moved, shown)
+        assert got.solver_converged, got.solver_status
+        assert planner.program[2] is kept and kept._kept["translation"] is translation
+        fresh = Transcription(moved, work.options, between_knots=pairs,
+                              interior_points=planner.interior_points,
+                              world_margin=planner.world_margin, scaling=kept.scaling,
+                              variable_steps=True)
+        fresh.set_initial_guess(*interpolate_result(shown))
+        planner.multipliers = multipliers
+        want = fresh.extract(planner.run(fresh))
+        assert want.solver_converged and want.iterations == got.iterations
+        # the goal reached, the end time kept: the restart's boxes are the new problem's
+        assert got.x[-1, [0, 2, 4]] == pytest.approx(moved.goal, abs=1e-6)
+        assert got.t[-1] == pytest.approx(moved.time.tf_bounds[1], rel=1e-12)
+        # positions [m], velocities [m/s], angles [rad], rotor speeds [rad/s]: IPOPT's 1e-6
+        np.testing.assert_allclose(got.x, want.x, rtol=0, atol=1e-6)
+        assert got.energy_J == pytest.approx(want.energy_J, rel=1e-9)
+        shown = got
+    windy = work.problem(dataclasses.replace(Controls.of(base, base.vehicle.name),
+                                             wind_speed=2.0))  # the plant's numbers
+    assert work.solve(windy, shown).solver_converged and planner.program[2] is not kept

@@ -75,7 +75,7 @@ def _program(planner, problem, options, between_knots) -> Transcription:
                 and tr.world_margin == float(planner.world_margin)
                 and tr.scaling == (scaling or scaling_for(problem, options.knots))
                 and tr.restart(problem)):
-            tr.options = built  # (Planner.run caps a solve's options to its budget)
+            tr.options = replace(options, mesh=built.mesh)  # this solve's solver fields
             return tr
     tr = Transcription(problem, options, between_knots=pairs,
                        interior_points=planner.interior_points,
@@ -86,15 +86,21 @@ def _program(planner, problem, options, between_knots) -> Transcription:
     return tr
 
 
+# The options a program is made of (the others are the solver's: its iterations,
+# tolerances, barrier, objective weight, or the guess's route).
+PROGRAM_FIELDS = ("knots", "method", "plant", "drawn_eps", "solver")
+
+
 def _same_program_options(a, b) -> bool:
-    """Whether two solves' options make the same program: equal but for their meshes'
-    rounding (a flight's mesh is read back from its knot times, to ~1e-15)."""
+    """Whether two solves' options make the same program: the same
+    :data:`PROGRAM_FIELDS` and mesh, but for its rounding (a flight's mesh is read back
+    from its knot times, to ~1e-15)."""
     if (a.mesh is None) != (b.mesh is None):
         return False
     if a.mesh is not None and (len(a.mesh) != len(b.mesh)
                                or not np.allclose(a.mesh, b.mesh, rtol=0, atol=1e-9)):
         return False
-    return replace(a, mesh=None) == replace(b, mesh=None)
+    return all(getattr(a, f) == getattr(b, f) for f in PROGRAM_FIELDS)
 
 
 def _solve_once(planner, problem, options, guess, between_knots) -> Result:

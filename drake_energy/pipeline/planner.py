@@ -48,8 +48,8 @@ class Planner:
     ``solved_scaling`` (the units of the last solve); ``keep_program`` (False; True: the
     session keeps its last program, ``program``, and a next solve that differs from it
     only in the start, the goal or the end time restarts it, its solver translation kept,
-    instead of transcribing anew: ``steps._program``, the studio's slider moves); ``budget`` (a
-    :class:`~drake_energy.core.session.Budget`: the iterations and wall time all the
+    instead of transcribing anew: ``steps._kept_program``, the studio's slider moves);
+    ``budget`` (a :class:`~drake_energy.core.session.Budget`: the iterations and wall time all the
     session's solves share, from ``options.iteration_budget`` and ``options.time_limit_s``;
     nested solves spend from it too; each :meth:`solve` of a planner made without one starts
     a fresh one).  :meth:`solve` runs the pipeline;

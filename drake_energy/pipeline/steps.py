@@ -57,32 +57,22 @@ def interior_start(options, mu: float | None):
         options.solver_options) + (("bound_mult_init_method", "mu-based"),))
 
 
-def _program(planner, problem, options, between_knots) -> Transcription:
-    """``problem``'s program on ``options``' mesh with the rotor bounds between knots at
-    ``between_knots``: with ``planner.keep_program``, the program the planner kept
-    (``planner.program``) restarted for ``problem`` where only the numbers its bounding
-    boxes hold differ (the start, the goal, the end time:
-    :meth:`~drake_energy.transcription.Transcription.restart`; its solver translation
-    kept too), else a new one (then kept)."""
-    pairs = sorted(between_knots)
-    scaling = getattr(planner, "scaling", None)
-    keep = getattr(planner, "keep_program", False)
-    kept = getattr(planner, "program", None) if keep else None
-    if kept is not None:
-        built, built_pairs, tr = kept
-        if (built_pairs == pairs and _same_program_options(built, options)
-                and tr.interior_points == tuple(planner.interior_points)
-                and tr.world_margin == float(planner.world_margin)
-                and tr.scaling == (scaling or scaling_for(problem, options.knots))
-                and tr.restart(problem)):
-            tr.options = replace(options, mesh=built.mesh)  # this solve's solver fields
-            return tr
-    tr = Transcription(problem, options, between_knots=pairs,
-                       interior_points=planner.interior_points,
-                       world_margin=planner.world_margin, scaling=scaling,
-                       variable_steps=keep)
-    if keep:
-        planner.program = (options, pairs, tr) if tr.variable_steps else None
+def _kept_program(planner, options, pairs: list, units):
+    """The program ``planner`` kept (``planner.keep_program``: ``planner.program``) where it
+    was made on ``options``' mesh with the rotor bounds between knots at ``pairs``, the
+    planner's interior points and margin and the units ``units``, else None; the caller
+    restarts it for its problem
+    (:meth:`~drake_energy.transcription.Transcription.restart`: the start, the goal, the
+    end time set again as bounds, its solver translation kept)."""
+    kept = planner.program if getattr(planner, "keep_program", False) else None
+    if kept is None:
+        return None
+    built, built_pairs, tr = kept
+    if not (built_pairs == pairs and _same_program_options(built, options)
+            and tr.interior_points == tuple(planner.interior_points)
+            and tr.world_margin == float(planner.world_margin) and tr.scaling == units):
+        return None
+    tr.options = replace(options, mesh=built.mesh)  # this solve's solver fields
     return tr
 
 
@@ -105,10 +95,22 @@ def _same_program_options(a, b) -> bool:
 
 def _solve_once(planner, problem, options, guess, between_knots) -> Result:
     """One transcription and solve in ``planner``'s session (``Planner.run``), from
-    ``guess`` (a Result) or the flatness guess: the program is :func:`_program`'s."""
+    ``guess`` (a Result) or the flatness guess.  With ``planner.keep_program`` the program
+    the planner kept is restarted where only the numbers its boxes hold differ
+    (:func:`_kept_program`), else a new one is made (and kept)."""
     start = time.perf_counter()
     with stage(f"building the program ({options.knots} knots) and its starting guess"):
-        tr = _program(planner, problem, options, between_knots)
+        pairs, scaling = sorted(between_knots), getattr(planner, "scaling", None)
+        keep = getattr(planner, "keep_program", False)
+        tr = _kept_program(planner, options, pairs, scaling or scaling_for(
+            problem, options.knots)) if keep else None
+        if tr is None or not tr.restart(problem):
+            tr = Transcription(problem, options, between_knots=pairs,
+                               interior_points=planner.interior_points,
+                               world_margin=planner.world_margin, scaling=scaling,
+                               variable_steps=keep)
+            if keep:
+                planner.program = (options, pairs, tr) if tr.variable_steps else None
         corners = None
         if guess is not None:
             tr.set_initial_guess(*interpolate_result(guess))

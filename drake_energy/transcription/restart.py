@@ -58,50 +58,55 @@ class Restart:
         another time mode, waypoints, a term of the user's, which may read the start or
         the end time): transcribe that problem anew."""
         old = self.problem
-        if (type(problem) is not type(old) or len(self._start_boxes) != 1
-                or problem.extra_terms or problem.via):
-            return False
-        if not all(_same(getattr(problem, f.name), getattr(old, f.name))
-                   for f in dataclasses.fields(old)
-                   if f.name not in RESTART_FIELDS + GOAL_FIELDS):
-            return False
-        steps = self._steps_for(problem.time, old.time)
-        goal = self._goal_for(problem, old)
-        if steps is False or goal is False:
-            return False
+        ok = (type(problem) is type(old) and len(self._start_boxes) == 1
+              and not problem.extra_terms and not problem.via
+              and all(_same(getattr(problem, f.name), getattr(old, f.name))
+                      for f in dataclasses.fields(old)
+                      if f.name not in RESTART_FIELDS + GOAL_FIELDS))
+        steps = self._steps_for(problem.time, old.time) if ok else False
+        moved = not all(_same(getattr(problem, f, None), getattr(old, f, None))
+                        for f in GOAL_FIELDS)
+        goal = (self._goal_for(problem.x_goal, tuple(problem.terminal_indices)) if ok and moved
+                else None)
+        ok = ok and steps is not False and goal is not False
+        if ok:
+            self._set_boxes(problem.x_start, problem.time.fixed_tf is not None, steps, goal)
+            self.problem = problem
+        return ok
+
+    def _set_boxes(self, x_start, fixed_time: bool, steps, goal) -> None:
+        """The start's (``x_start``: SI, n_x), the time steps' (``steps``: (lo, hi) [s], or
+        None; ``fixed_time``: pinned) and the goal's (``goal``: (box, scaled bounds), or
+        None) boxes set again."""
         n = len(self.state_names)
         box, idx = self._start_boxes[0]
-        x0 = self.scaled_values(idx, np.append(problem.x_start[:n], 0.0)[idx])
+        x0 = self.scaled_values(idx, np.append(x_start[:n], 0.0)[idx])
         if steps is not None:
             lo, hi = steps
             index = {self.mt.time_step(k)[0].get_id(): k for k in range(len(lo))}
             for b in self._step_boxes:
                 at = [index[v.get_id()] for v in b.variables()]
                 b.evaluator().set_bounds(lo[at], hi[at])
-            if problem.time.fixed_tf is not None:
+            if fixed_time:
                 self.pinned_steps = lo
         box.evaluator().set_bounds(x0, x0)
         if goal is not None:
             goal[0].evaluator().set_bounds(goal[1], goal[1])
-        self.problem = problem
-        return True
 
-    def _goal_for(self, problem, old):
-        """The goal's box and its new (scaled) bounds for ``problem`` (the program's:
-        ``old``): None where the goal is the same, False where a restart cannot take it:
-        a soft end (a terminal penalty), other imposed end states, a time mode whose rows
+    def _goal_for(self, x_goal, terminal_indices: tuple):
+        """The goal's box and its new (scaled) bounds for another goal state ``x_goal``
+        (SI, n_x) imposed on ``terminal_indices``; False where a restart cannot take it: a
+        soft end (a terminal penalty), other imposed end states, a time mode whose rows
         read the goal, or another box at the end (the sign of a unit sphere's component,
         which follows the goal)."""
-        if all(_same(getattr(problem, f, None), getattr(old, f, None)) for f in GOAL_FIELDS):
-            return None
-        n = len(self.state_names)
-        fixed = [i for i in old.terminal_indices if i < n]
+        old = self.problem
+        fixed = [i for i in old.terminal_indices if i < len(self.state_names)]
         if (old.terminal_weight is not None or type(old.time) not in GOAL_FREE_MODES
                 or len(self._final_boxes) != 1 or self._final_boxes[0][1] != fixed
-                or tuple(problem.terminal_indices) != tuple(old.terminal_indices)):
+                or terminal_indices != tuple(old.terminal_indices)):
             return False
         box, idx = self._final_boxes[0]
-        return box, self.scaled_values(idx, problem.x_goal[idx])
+        return box, self.scaled_values(idx, np.asarray(x_goal)[idx])
 
 
     def _steps_for(self, t, t0):

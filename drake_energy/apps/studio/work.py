@@ -85,7 +85,7 @@ class Work:
         fractions = np.diff(warm.t) / (warm.t[-1] - warm.t[0])
         if len(warm.t) == o.knots and np.allclose(fractions, 1.0 / (o.knots - 1), rtol=0,
                                                   atol=1e-9):
-            return o  # the even mesh (the program of the flight shown, kept: steps._program)
+            return o  # the even mesh (the program of the flight shown, kept: steps._kept_program)
         return dataclasses.replace(o, knots=len(warm.t),
                                    mesh=tuple(float(f) for f in fractions))
 
@@ -98,7 +98,7 @@ class Work:
         planner.world_margin = WORLD_MARGIN * clearance_of(problem)  # [m]
         planner.options = self.options if full else self.mesh_of(warm)
         # a slider move restarts the program it had where only its goal, end time or
-        # start moved (steps._program); the solve button transcribes as solve() does
+        # start moved (steps._kept_program); the solve button transcribes as solve() does
         planner.keep_program = not full
         planner.warm = warm
         mine, multipliers, units = self._multipliers

@@ -45,17 +45,15 @@ class Planner:
     where the world's terms hold too; () none) and ``world_margin`` (how much more [m] they
     keep; 0), the last two the ``Transcription``'s arguments; ``scaling`` (the units its
     transcriptions hold, a ``Scaling``; None: each its problem's own, ``scaling_for``) with
-    ``solved_scaling`` (the units of the last solve); ``keep_program`` (False; True: the
-    session keeps its last program, ``program``, and a next solve that differs from it
-    only in the start, the goal or the end time restarts it, its solver translation kept,
-    instead of transcribing anew: ``steps._kept_program``, the studio's slider moves);
-    ``budget`` (a :class:`~drake_energy.core.session.Budget`: the iterations and wall time all the
-    session's solves share, from ``options.iteration_budget`` and ``options.time_limit_s``;
-    nested solves spend from it too; each :meth:`solve` of a planner made without one starts
-    a fresh one).  :meth:`solve` runs the pipeline;
-    :meth:`run` solves one transcription in the session.  The built solvers are cached for
-    the whole process (a built solver is a pure function of the program's structure and the
-    options).
+    ``solved_scaling`` (the units of the last solve); ``keep_program`` (True: its last
+    program, ``program``, restarted where only the start, goal or end time moved:
+    ``steps._kept_program``); ``budget`` (a :class:`~drake_energy.core.session.Budget`:
+    the iterations and wall time all the session's solves share, from
+    ``options.iteration_budget`` and ``options.time_limit_s``; nested solves spend from it
+    too; each :meth:`solve` of a planner made without one starts a fresh one).
+    :meth:`solve` runs the pipeline; :meth:`run` solves one transcription in the session.
+    The built solvers are cached for the whole process (a pure function of the program's
+    structure and the options).
     """
 
     def __init__(self, problem: Problem | PlanarProblem, options: SolveOptions | None = None,
@@ -78,9 +76,8 @@ class Planner:
         self.between_knots: dict | None = None
         self.interior_points: tuple = ()
         self.world_margin = 0.0
-        self.scaling = None
+        self.scaling, self.keep_program, self.program = None, False, None
         self.solved, self.solved_scaling = None, None
-        self.keep_program, self.program = False, None
         self.token = token or CancelToken()
         self.budget = budget or Budget(options.iteration_budget, options.time_limit_s)
         self._shared_budget = budget is not None  # a nested solve spends its caller's

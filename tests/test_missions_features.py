@@ -44,6 +44,23 @@ def test_a_headwind_costs_more_and_a_tailwind_less_on_a_long_flight():
 
 
 @pytest.mark.fast
+def test_body_drag_is_the_rotated_diagonal_for_any_coefficients():
+    """-R diag(d) R' (v - wind) for isotropic, axisymmetric and three different coefficients
+    (dynamics.body_drag rotates only the axes whose coefficient differs from the shared
+    one), at random attitudes."""
+    from drake_energy.models import dynamics as dyn
+    rng = np.random.default_rng(3)
+    wind = np.array([1.0, -2.0, 0.5])
+    for drag in [(0.3, 0.3, 0.3), (0.3, 0.3, 0.0), (0.0, 0.0, 0.5), (0.1, 0.2, 0.3),
+                 (0.2, 0.0, 0.2)]:
+        v = phantom2().in_air(drag=drag, wind=tuple(wind))
+        for x in rng.normal(size=(5, 16)):
+            R = np.array(dyn.body_axes(x[6], x[8], x[10]), float)  # rows: the body axes
+            want = -R.T @ np.diag(drag) @ R @ (x[[1, 3, 5]] - wind)
+            np.testing.assert_allclose(dyn.body_drag(x, v), want, rtol=0, atol=1e-13)
+
+
+@pytest.mark.fast
 def test_drag_and_wind_input_is_checked():
     from drake_energy import InputError
     with pytest.raises(InputError, match=r"drag coefficients \(--drag\) must be >= 0"):

@@ -532,3 +532,21 @@ def test_a_slider_move_restarts_the_program_it_had():
     windy = work.problem(dataclasses.replace(Controls.of(base, base.vehicle.name),
                                              wind_speed=2.0))  # the plant's numbers
     assert work.solve(windy, shown).solver_converged and planner.program[2] is not kept
+
+
+def test_a_goal_restart_only_where_its_box_is_all_that_reads_the_goal():
+    """Transcription.restart moves a hard goal's box; a soft end (morbidi2021's terminal
+    penalty, the goal in the objective) is transcribed anew, the program left as it was."""
+    import dataclasses
+    from drake_energy.apps.scenarios import planar_case
+    from drake_energy.transcription import SolveOptions, Transcription
+    o = SolveOptions(knots=11)
+    for hard in (True, False):
+        p = planar_case(1, hard_terminal=hard)
+        tr = Transcription(p, o, variable_steps=True)
+        moved = dataclasses.replace(p, goal=(p.goal[0] + 0.5, p.goal[1]))
+        box = tr._final_boxes[0][0].evaluator() if hard else None
+        assert tr.restart(moved) is hard and tr.problem is (moved if hard else p)
+        if hard:  # x is the planar state's first: the goal's box holds the new x
+            assert box.lower_bound()[0] == box.upper_bound()[0] == pytest.approx(
+                p.goal[0] + 0.5)

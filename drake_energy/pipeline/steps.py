@@ -7,6 +7,8 @@ from __future__ import annotations
 import time
 from dataclasses import replace
 
+import numpy as np
+
 from ..methods.indirect import certifiable, certificate
 from ..problems.terms import rotor_speed_overshoot
 from ..core import session
@@ -14,7 +16,7 @@ from ..core.errors import Interrupted
 from ..core.progress import stage
 from ..outputs.results import Result
 from ..transcription import (Transcription, cruise_guess, interpolate_result, routed_guess,
-                             waypoint_guess)
+                             scaling_for, waypoint_guess)
 from ..verification.verify import Tolerances, verify_result
 
 
@@ -55,15 +57,60 @@ def interior_start(options, mu: float | None):
         options.solver_options) + (("bound_mult_init_method", "mu-based"),))
 
 
+def _kept_program(planner, options, pairs: list, units):
+    """The program ``planner`` kept (``planner.keep_program``: ``planner.program``) where it
+    was made on ``options``' mesh with the rotor bounds between knots at ``pairs``, the
+    planner's interior points and margin and the units ``units``, else None; the caller
+    restarts it for its problem
+    (:meth:`~drake_energy.transcription.Transcription.restart`: the start, the goal, the
+    end time set again as bounds, its solver translation kept)."""
+    kept = planner.program if getattr(planner, "keep_program", False) else None
+    if kept is None:
+        return None
+    built, built_pairs, tr = kept
+    if not (built_pairs == pairs and _same_program_options(built, options)
+            and tr.interior_points == tuple(planner.interior_points)
+            and tr.world_margin == float(planner.world_margin) and tr.scaling == units):
+        return None
+    tr.options = replace(options, mesh=built.mesh)  # this solve's solver fields
+    return tr
+
+
+# The options a program is made of (the others are the solver's: its iterations,
+# tolerances, barrier, objective weight, or the guess's route).
+PROGRAM_FIELDS = ("knots", "method", "plant", "drawn_eps", "solver")
+
+
+def _same_program_options(a, b) -> bool:
+    """Whether two solves' options make the same program: the same
+    :data:`PROGRAM_FIELDS` and mesh, but for its rounding (a flight's mesh is read back
+    from its knot times, to ~1e-15)."""
+    if (a.mesh is None) != (b.mesh is None):
+        return False
+    if a.mesh is not None and (len(a.mesh) != len(b.mesh)
+                               or not np.allclose(a.mesh, b.mesh, rtol=0, atol=1e-9)):
+        return False
+    return all(getattr(a, f) == getattr(b, f) for f in PROGRAM_FIELDS)
+
+
 def _solve_once(planner, problem, options, guess, between_knots) -> Result:
     """One transcription and solve in ``planner``'s session (``Planner.run``), from
-    ``guess`` (a Result) or the flatness guess."""
+    ``guess`` (a Result) or the flatness guess.  With ``planner.keep_program`` the program
+    the planner kept is restarted where only the numbers its boxes hold differ
+    (:func:`_kept_program`), else a new one is made (and kept)."""
     start = time.perf_counter()
     with stage(f"building the program ({options.knots} knots) and its starting guess"):
-        tr = Transcription(problem, options, between_knots=sorted(between_knots),
-                           interior_points=planner.interior_points,
-                           world_margin=planner.world_margin,
-                           scaling=getattr(planner, "scaling", None))
+        pairs, scaling = sorted(between_knots), getattr(planner, "scaling", None)
+        keep = getattr(planner, "keep_program", False)
+        tr = _kept_program(planner, options, pairs, scaling or scaling_for(
+            problem, options.knots)) if keep else None
+        if tr is None or not tr.restart(problem):
+            tr = Transcription(problem, options, between_knots=pairs,
+                               interior_points=planner.interior_points,
+                               world_margin=planner.world_margin, scaling=scaling,
+                               variable_steps=keep)
+            if keep:
+                planner.program = (options, pairs, tr) if tr.variable_steps else None
         corners = None
         if guess is not None:
             tr.set_initial_guess(*interpolate_result(guess))

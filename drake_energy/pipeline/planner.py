@@ -223,14 +223,6 @@ class Planner:
     def starting_guess(self, problem, options, before: dict) -> Result | None:
         """A solution to start from, or None for the flatness guess; what was solved for it
         is recorded in ``before``."""
-        if not problem.regeneration and not self.halted:
-            # Drives that cannot regenerate start from the flight of drives that can: its
-            # smooth objective solves in a fraction of the iterations, and its optimum is
-            # the kinked one's lower bound and near it (DESIGN.md, "No regeneration").
-            start = self.nested(replace(problem, regeneration=True), options, verify=False)
-            before["regenerating_start"] = _summary(start)
-            if start.solver_converged:
-                return start
         coarse_knots = options.coarse_knots
         if (not coarse_knots and options.knots > LIMIT_COARSE_KNOTS + 14 and options.mesh is None
                 and ((problem.world.obstacles and problem.time.fixed_tf is None)
@@ -254,9 +246,16 @@ class Planner:
             if coarse is not None:
                 return coarse
         first = problem.time.continuation(problem)  # e.g. a soft free end: from fixed time
+        regenerating = not problem.regeneration  # drives that cannot regenerate start from
+        # the flight of drives that can, its own pipeline's (continuation included): a
+        # smooth objective, and its optimum the kinked one's lower bound, near it (DESIGN.md)
+        if regenerating:
+            first = replace(problem, regeneration=True)
         if first is not None and not self.halted:
-            start = _solve_once(self, first, options, None, ())
-            before["fixed_time_start"] = _summary(start)
+            start = (self.nested(first, options, verify=False) if regenerating
+                     else _solve_once(self, first, options, None, ()))
+            before["regenerating_start" if regenerating else "fixed_time_start"] = (
+                _summary(start))
             if start.solver_converged:
                 return start
         return None

@@ -152,6 +152,10 @@ def test_no_regen_case3_starts_from_the_regenerating_flight():
     assert r.success, r.verification.get("checks")
     start = r.extra["regenerating_start"]  # the regenerating optimum, below this one
     assert start["iterations"] > 0 and start["energy_J"] < r.energy_J
+    # the start's iterations are all its own solves', and the summary line says them
+    assert start["iterations"] + r.iterations == r.extra["iterations_total"]
+    from drake_energy.cli.report import _passes_note
+    assert f"+ {start['iterations']} for the regenerating flight first" in _passes_note(r)
     assert r.extra["drawn_power_eps_W"] == 0.5 and "drawn_power_continuation" not in r.extra
     from drake_energy.verification.verify import Tolerances, verify_result
     regen = solve(scenarios.planar_case(3, "compare"), SolveOptions(knots=101))

@@ -167,6 +167,9 @@ def after_the_limit(result) -> str:
 def _passes_note(result) -> str:
     notes = [f"{q['iterations']} before bounding {result.extra.get('between_knot_bounds')} "
              "intervals between knots" for q in result.extra.get("passes", [])[:1]]
+    if result.extra.get("regenerating_start"):
+        notes.append(f"{result.extra['regenerating_start']['iterations']} for the "
+                     "regenerating flight first")
     if result.extra.get("fixed_time_start"):
         notes.append(f"{result.extra['fixed_time_start']['iterations']} at fixed time first")
     c = result.extra.get("coarse")

@@ -252,13 +252,26 @@ class Planner:
         if regenerating:
             first = replace(problem, regeneration=True)
         if first is not None and not self.halted:
-            start = (self.nested(first, options, verify=False) if regenerating
-                     else _solve_once(self, first, options, None, ()))
-            before["regenerating_start" if regenerating else "fixed_time_start"] = (
-                _summary(start))
+            start, summary = (_nested_start(self, first, options) if regenerating
+                              else _start(self, first, options))
+            before["regenerating_start" if regenerating else "fixed_time_start"] = summary
             if start.solver_converged:
                 return start
         return None
+
+def _start(planner, problem, options) -> tuple:
+    """One solve of ``problem`` from the flatness guess, and its summary."""
+    r = _solve_once(planner, problem, options, None, ())
+    return r, _summary(r)
+
+
+def _nested_start(planner, problem, options) -> tuple:
+    """``problem``'s own pipeline (unverified) in ``planner``'s session, and its summary:
+    its iterations all its solves' (the session's budget counts them)."""
+    spent = planner.budget.spent
+    r = planner.nested(problem, options, verify=False)
+    return r, dict(_summary(r), iterations=planner.budget.spent - spent)
+
 
 def drawn_power_continuation(planner, problem, options, guess, failed: Result):
     """Without regeneration, when the solve at the smoothing eps = 0.5 W fails: solve

@@ -8,6 +8,7 @@ it: each problem solved by the package (method ``rk4``) from its default guess, 
     python benchmarks/bench_rehberg.py                       # four problems, 30 noisy runs
     python benchmarks/bench_rehberg.py --only flip --runs 5  # one problem, fewer runs
     python benchmarks/bench_rehberg.py --runs 0              # default guess and timing only
+    python benchmarks/bench_rehberg.py --runs 0 --lifted --max-iterations 600  # the stages
     python benchmarks/bench_rehberg.py --bldc crazyflie21    # beyond: the BLDC energy optimum
     python benchmarks/bench_rehberg.py --bldc phantom2 --length 16 --only flip  # Froude x16
     python benchmarks/bench_rehberg.py --bldc crazyflie21 --only flip --figures docs
@@ -18,6 +19,7 @@ this machine's 2 cores are shared.
 """
 
 import argparse
+import dataclasses
 import os
 import statistics
 import sys
@@ -37,6 +39,7 @@ from drake_energy.solvers.ipopt import clear_cache  # noqa: E402
 from drake_energy.vehicles.files import get_vehicle  # noqa: E402
 from drake_energy.vehicles.rehberg import CRAZYFLIE20_REHBERG  # noqa: E402
 from drake_energy.problems.benchmark import PROBLEMS, REFERENCE_COSTS  # noqa: E402
+from drake_energy.transcription import rk4  # noqa: E402
 from drake_energy.transcription.rk4_guess import benchmark_guess, default_guesses  # noqa: E402
 from drake_energy.verification.rehberg import check  # noqa: E402
 
@@ -47,19 +50,20 @@ def load() -> float:
     return os.getloadavg()[0]
 
 
-def default_runs(problem, repeat: int) -> dict:
+def default_runs(problem, repeat: int, lifted: bool = False, settings=None) -> dict:
     """The package and the baseline from the default starts (the flip's structured one,
     else the one default guess), ``repeat`` times each, alternating (so that both see the
     same load), each from cold: the package's built solvers are forgotten before each of
     its solves, as the baseline builds its own every time; with several starts, each
     side's time is the sum over them and its result the cheapest that passes the test
-    (iterations: the sum).  Wall and process CPU times [s] for both."""
+    (iterations: the sum).  Wall and process CPU times [s] for both; ``lifted``: the
+    package's program with the RK4 stages as variables (``RK4Program(lifted=True)``)."""
     starts = [g for _, g in default_guesses(problem)]
     ours, theirs, cpu, base_cpu = [], [], [], []
     for _ in range(repeat):
         clear_cache()
         start, c0 = time.perf_counter(), time.process_time()
-        s = solve_rk4(problem)
+        s = solve_rk4(problem, settings=settings, lifted=lifted)
         ours.append((time.perf_counter() - start, s))
         cpu.append(time.process_time() - c0)
         runs = []
@@ -83,12 +87,12 @@ def default_runs(problem, repeat: int) -> dict:
                 base_cpu=statistics.median(base_cpu))
 
 
-def noisy_runs(problem, runs: int) -> dict:
+def noisy_runs(problem, runs: int, lifted: bool = False, settings=None) -> dict:
     costs, iters, walls, ok = [], [], [], 0
     for seed in range(runs):
         g = benchmark_guess(problem, np.random.default_rng(seed))
         start = time.perf_counter()
-        s = solve_rk4(problem, g, guess_name=f"benchmark seed {seed}")
+        s = solve_rk4(problem, g, settings, f"benchmark seed {seed}", lifted=lifted)
         walls.append(time.perf_counter() - start)
         ok += bool(s.checks["success"])
         costs.append(s.cost)
@@ -154,22 +158,30 @@ def main(argv=None) -> int:
                     "Froude-scaled by this length factor (apps.rehberg.scaled)")
     ap.add_argument("--figures", metavar="DIR", help="with --bldc: draw each flight in 3D "
                     "(DIR/<maneuver>_<vehicle>.png)")
+    ap.add_argument("--lifted", action="store_true", help="the package's program with each "
+                    "RK4 step's stages as variables (transcription.rk4.RK4Program's lifted)")
+    ap.add_argument("--max-iterations", type=int, help="IPOPT's budget for the package's "
+                    "solves (default rk4.SETTINGS': 3000)")
     args = ap.parse_args(argv)
+    settings = None
+    if args.max_iterations:
+        settings = dataclasses.replace(rk4.SETTINGS, max_iterations=args.max_iterations)
     if args.bldc:
         return bldc(args.bldc, [n for n in args.only if n in BLDC_MANEUVERS], args.length,
                     args.figures)
-    print(f"load average at the start: {load():.1f} (2 cores)", flush=True)
+    print(f"load average at the start: {load():.1f} (2 cores)"
+          f"{'; the RK4 stages lifted' if args.lifted else ''}", flush=True)
     rows = []
     for name in args.only:
         p = PROBLEMS[name]
-        d = default_runs(p, args.repeat)
+        d = default_runs(p, args.repeat, args.lifted, settings)
         print(f"{name}: default guess cost {d['cost']:.9f} it {d['iterations']} "
               f"success {d['success']} wall {d['wall']:.2f} s (cpu {d['cpu']:.2f} s) | "
               f"CasADi formulation "
               f"{d['base_cost']:.9f} it {d['base_iterations']} success {d['base_success']}"
               f" wall {d['base_wall']:.2f} s (cpu {d['base_cpu']:.2f} s) | load {load():.1f}",
               flush=True)
-        n = noisy_runs(p, args.runs) if args.runs else None
+        n = noisy_runs(p, args.runs, args.lifted, settings) if args.runs else None
         rows.append((name, d, n))
     print()
     print("| problem | cost (default guess) | CASADI ref | KOMO ref | iterations | wall [s] (cpu)"

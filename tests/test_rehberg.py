@@ -105,6 +105,39 @@ def test_the_checker_and_the_program_integrate_alike_and_a_guess_fails():
 
 
 @pytest.mark.fast
+def test_the_lifted_rk4_rows_are_the_same_step_and_the_backend_rebuilds_them():
+    """The lifted program (the stages as variables, RK4Program(lifted=True)): at a noisy
+    guess with its stages, each step's last 13 rows are the composed program's RK4 defect
+    and its stage rows vanish; the backend's rebuilt rows equal Drake's evaluation of them,
+    also away from the stages (their rows nonzero)."""
+    from drake_energy.solvers import translated_values
+    from drake_energy.transcription.rk4 import RK4Program
+    from drake_energy.transcription.rk4_guess import benchmark_guess
+    p = PROBLEMS["recovery_flight"]
+    x, u = benchmark_guess(p, np.random.default_rng(5))
+    composed, lifted = RK4Program(p, lifted=False), RK4Program(p, lifted=True)
+    z = lifted.initial_guess(x, u)
+
+    def rows(program, z):
+        return {b.evaluator().get_description(): (ours, drakes) for b, ours, drakes
+                in translated_values(program.prog, z, dynamics=program.dynamics)
+                if b.evaluator().get_description().startswith("rk4_")}
+
+    ours = rows(lifted, z)
+    theirs = rows(composed, composed.initial_guess(x, u))
+    assert len(ours) == len(theirs) == 99
+    for name, (o, d) in ours.items():
+        assert o.shape == (65,) and np.abs(o - d).max() < 1e-12
+        assert np.abs(o[:52]).max() < 1e-14
+        assert np.allclose(o[52:], theirs[name][0], rtol=0, atol=1e-13)
+    assert max(np.abs(d).max() for _, d in theirs.values()) > 1e-3  # the guess is no flight
+    z[lifted.prog.FindDecisionVariableIndices(lifted.K.ravel())] += 0.01
+    moved = rows(lifted, z)
+    assert min(np.abs(o[:52]).max() for o, _ in moved.values()) > 1e-3
+    assert max(np.abs(o - d).max() for o, d in moved.values()) < 1e-12
+
+
+@pytest.mark.fast
 def test_the_flip_guesses_carry_the_extra_turn_the_raw_goal_sign_needs():
     """Each structured flip guess passes the via and the goal with their raw signs, stays
     on the unit sphere, moves continuously (no sign jump between steps) and turns by two

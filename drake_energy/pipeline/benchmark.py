@@ -17,8 +17,8 @@ from ..verification.rehberg import check
 
 
 def solve_rk4(problem: BenchmarkProblem, guess=None, settings=None,
-              guess_name: str | None = None, *, token: CancelToken | None = None
-              ) -> BenchmarkSolution:
+              guess_name: str | None = None, *, token: CancelToken | None = None,
+              lifted: bool | None = None) -> BenchmarkSolution:
     """Solve ``problem`` (from ``guess``: (x, u), default the package's) and check it:
     ``solution.checks`` is the success test's report, ``checks["success"]`` its verdict
     (False too when IPOPT did not converge).
@@ -32,22 +32,23 @@ def solve_rk4(problem: BenchmarkProblem, guess=None, settings=None,
     command line's Ctrl-C cancels while a start is solved; cancelled, IPOPT stops after
     its iteration and :class:`~drake_energy.core.errors.Interrupted` is raised, naming the
     start it stopped: a stopped start is no solution, and the cheapest of the starts
-    solved so far would not be the problem's."""
+    solved so far would not be the problem's.  ``lifted``: the RK4 stages as variables
+    (:class:`~drake_energy.transcription.rk4.RK4Program`; default its ``LIFTED``)."""
     if not isinstance(problem, BenchmarkProblem):
         raise InputError("the rk4 method solves the Rehberg et al. 2023 benchmark's problems "
                          "(drake-energy reproduce rehberg2023); use --method collocation")
     token = token or CancelToken()
     if guess is not None:
-        return _checked(_solved(problem, guess, settings, guess_name, token, ""))
+        return _checked(_solved(problem, guess, settings, guess_name, token, "", lifted))
     starts = default_guesses(problem)
     if len(starts) == 1:
-        return _checked(_solved(problem, starts[0][1], settings, "default", token, ""))
+        return _checked(_solved(problem, starts[0][1], settings, "default", token, "", lifted))
     solved = []
     for i, (name, g) in enumerate(starts, 1):
         where = f", start {i} of {len(starts)} ({name})"
         with stage(f"start {i} of {len(starts)}: {name}"):
             solved.append(_checked(_solved(problem, g, settings, f"default ({name})", token,
-                                           where)))
+                                           where, lifted)))
     best = min(solved, key=lambda s: (not s.checks["success"], s.cost))
     return dataclasses.replace(
         best, solve_seconds=sum(s.solve_seconds for s in solved),
@@ -58,13 +59,14 @@ def solve_rk4(problem: BenchmarkProblem, guess=None, settings=None,
 
 
 def _solved(problem, guess, settings, guess_name, token: CancelToken,
-            where: str) -> BenchmarkSolution:
+            where: str, lifted: bool | None = None) -> BenchmarkSolution:
     """One start solved in the session of ``token``; Interrupted once it is cancelled
     (``where``: which start, said in its note)."""
     if token.cancelled:
         raise Interrupted(f"rehberg2023 {problem.name}: stopped before its solve{where}")
     with token.running():
-        s = solve_benchmark(problem, guess, settings, guess_name, cancel=token)
+        s = solve_benchmark(problem, guess, settings, guess_name, cancel=token,
+                            lifted=lifted)
     if token.cancelled:
         raise Interrupted(f"rehberg2023 {problem.name}: its solve{where} was stopped after "
                           f"{s.iterations} IPOPT iterations, unconverged")

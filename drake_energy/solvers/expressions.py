@@ -67,6 +67,7 @@ class Dynamics:
     context: object
     time_step: float | None = None
     rk4: bool = False  # (not collocation) one RK4 step per interval, not explicit Euler
+    lifted: bool = False  # (rk4) the step's four stages as variables with their own rows
     row_scale: tuple | None = None  # collocation: the defect rows' factors, one per state
 
     @staticmethod
@@ -119,7 +120,7 @@ def defect_function(d: Dynamics):
     solver); returns ``(structure key, F, constants)``."""
     xv, uv, xdot = symbolic_dynamics(d.system, d.context)
     key = _printed(xdot, xv, uv)
-    skey, F, values = _walked(key and (d.collocation, d.rk4, d.time_step) + key,
+    skey, F, values = _walked(key and (d.collocation, d.rk4, d.lifted, d.time_step) + key,
                               lambda: _defect_function(d, xv, uv, xdot))
     if d.collocation:
         values = list(values) + d.row_factors(len(xv)).tolist()
@@ -155,12 +156,22 @@ def _defect_function(d: Dynamics, xv, uv, xdot):
         c = walker.constants
         u, x0, x1 = ca.SX.sym("u", m), ca.SX.sym("x0", n), ca.SX.sym("x1", n)
         f = ca.Function("f", [xs, us, c], [fx])
-        k1 = f(x0, u, c)
-        k2 = f(x0 + step / 2 * k1, u, c)
-        k3 = f(x0 + step / 2 * k2, u, c)
-        k4 = f(x0 + step * k3, u, c)
-        defect = x1 - (x0 + step / 6 * (k1 + 2 * k2 + 2 * k3 + k4))
-        args = ca.vertcat(u, x0, x1)  # the binding order of transcription.rk4
+        if d.lifted:  # the stages' increments k_i = h K_i are variables: 4 n rows more
+            ks = ca.SX.sym("k", 4 * n)
+            k = [ks[i * n:(i + 1) * n] for i in range(4)]
+            defect = ca.vertcat(k[0] - step * f(x0, u, c),
+                                k[1] - step * f(x0 + k[0] / 2, u, c),
+                                k[2] - step * f(x0 + k[1] / 2, u, c),
+                                k[3] - step * f(x0 + k[2], u, c),
+                                x1 - (x0 + (k[0] + 2 * k[1] + 2 * k[2] + k[3]) / 6))
+            args = ca.vertcat(u, x0, x1, ks)  # the binding order of transcription.rk4
+        else:
+            k1 = f(x0, u, c)
+            k2 = f(x0 + step / 2 * k1, u, c)
+            k3 = f(x0 + step / 2 * k2, u, c)
+            k4 = f(x0 + step * k3, u, c)
+            defect = x1 - (x0 + step / 6 * (k1 + 2 * k2 + 2 * k3 + k4))
+            args = ca.vertcat(u, x0, x1)  # the binding order of transcription.rk4
     else:
         # DirectTranscription, continuous plant: next - (x + h f(x, u)), h fixed.
         step = walker.constant(d.time_step)
@@ -171,7 +182,7 @@ def _defect_function(d: Dynamics, xv, uv, xdot):
         defect = x1 - (x0 + step * f(x0, u, c))
         args = ca.vertcat(u, x0, x1)  # Drake's binding order
     F = ca.Function("defect", [args, c], [defect])
-    return ("dynamics", d.collocation, d.rk4, n, m, key_f), F, values
+    return ("dynamics", d.collocation, d.rk4, d.lifted, n, m, key_f), F, values
 
 
 def template_function(template: "Template"):

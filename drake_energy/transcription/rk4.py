@@ -30,20 +30,29 @@ from ..solvers import Dynamics, solve_program
 from .options import SolveOptions
 
 NX, NU = len(STATE_NAMES), len(INPUT_NAMES)
+# The stages as variables (RK4Program's ``lifted``): measured slower on the four problems
+# (DESIGN.md, "The field's benchmark"), so not the default
+LIFTED = False
+
+
+def rk4_stages(x, u, dt, vehicle) -> np.ndarray:
+    """The increments k_i = dt K_i (4, 13) of one classic RK4 step of the benchmark's model
+    from ``x``, the input ``u`` held (scalar-generic)."""
+    x = np.asarray(x)
+
+    def f(z):
+        return dt * np.array(benchmark_rhs(z, u, vehicle))
+
+    k1 = f(x)
+    k2 = f(x + k1 / 2)
+    k3 = f(x + k2 / 2)
+    return np.array([k1, k2, k3, f(x + k3)])
 
 
 def rk4_step(x, u, dt, vehicle):
     """One classic RK4 step of the benchmark's model, the input held (scalar-generic)."""
-    x = np.asarray(x)
-
-    def f(z):
-        return np.array(benchmark_rhs(z, u, vehicle))
-
-    k1 = f(x)
-    k2 = f(x + dt / 2 * k1)
-    k3 = f(x + dt / 2 * k2)
-    k4 = f(x + dt * k3)
-    return x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    k1, k2, k3, k4 = rk4_stages(x, u, dt, vehicle)
+    return np.asarray(x) + (k1 + 2 * k2 + 2 * k3 + k4) / 6
 
 
 @dataclass
@@ -85,15 +94,21 @@ class BenchmarkSolution:
 
 
 class RK4Program:
-    """The program of one benchmark problem (see the module docstring)."""
+    """The program of one benchmark problem (see the module docstring); ``lifted``: each
+    step's four RK4 stages are decision variables (their increments k_i = dt K_i, K_i the
+    stage derivatives) with their own rows, k_1 = dt f(x, u), k_2 = dt f(x + k_1 / 2, u),
+    k_3 = dt f(x + k_2 / 2, u), k_4 = dt f(x + k_3, u), and the step x' = x + (k_1 + 2 k_2 +
+    2 k_3 + k_4) / 6: the same discrete problem, each row's Hessian the model's alone."""
 
-    def __init__(self, problem: BenchmarkProblem):
+    def __init__(self, problem: BenchmarkProblem, lifted: bool | None = None):
         self.problem = p = problem
+        self.lifted = LIFTED if lifted is None else bool(lifted)
         v = p.vehicle
         N = p.steps
         self.prog = prog = MathematicalProgram()
         self.X = prog.NewContinuousVariables(N, NX, "x")
         self.U = prog.NewContinuousVariables(N - 1, NU, "f")
+        self.K = prog.NewContinuousVariables(N - 1, 4 * NX, "k") if self.lifted else None
         lo, hi = v.state_box
         lo, hi = np.tile(lo, (N, 1)), np.tile(hi, (N, 1))
         lo[-1], hi[-1] = -np.inf, np.inf  # no box at the last step (the goal fixes it)
@@ -113,21 +128,44 @@ class RK4Program:
         dt = p.dt
 
         def defect(z):
-            u, x0, x1 = z[:NU], z[NU:NU + NX], z[NU + NX:]
+            u, x0, x1 = z[:NU], z[NU:NU + NX], z[NU + NX:NU + 2 * NX]
             return x1 - rk4_step(x0, u, dt, v)
 
+        def lifted_defect(z):
+            u, x0, x1 = z[:NU], z[NU:NU + NX], z[NU + NX:NU + 2 * NX]
+            k = np.reshape(z[NU + 2 * NX:], (4, NX))
+
+            def f(y):
+                return dt * np.array(benchmark_rhs(y, u, v))
+
+            return np.concatenate([k[0] - f(x0), k[1] - f(x0 + k[0] / 2),
+                                   k[2] - f(x0 + k[1] / 2), k[3] - f(x0 + k[2]),
+                                   x1 - x0 - (k[0] + 2 * k[1] + 2 * k[2] + k[3]) / 6])
+
+        rows = 5 * NX if self.lifted else NX
         for k in range(N - 1):
-            prog.AddConstraint(defect, np.zeros(NX), np.zeros(NX),
-                               np.concatenate([self.U[k], self.X[k], self.X[k + 1]]),
-                               description=f"rk4_{k}")
+            z = [self.U[k], self.X[k], self.X[k + 1]] + ([self.K[k]] if self.lifted else [])
+            prog.AddConstraint(lifted_defect if self.lifted else defect, np.zeros(rows),
+                               np.zeros(rows), np.concatenate(z), description=f"rk4_{k}")
         prog.AddQuadraticCost(2 * np.eye(NU * (N - 1)), np.zeros(NU * (N - 1)),
                               self.U.ravel(), is_convex=True)
-        self.dynamics = Dynamics(False, _symbolic_system(v), None, dt, rk4=True)
+        system = _symbolic_system(v)
+        self.dynamics = Dynamics(False, system, system.CreateDefaultContext(), dt, rk4=True,
+                                 lifted=self.lifted)
 
     def initial_guess(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """The decision variables from states ``x`` and actions ``u``; lifted, the stages
+        those of each step from the guess's own state and action (its stage rows hold, its
+        step rows carry the guess's mismatch)."""
+        x, u = np.asarray(x, float), np.asarray(u, float)
         z = np.zeros(self.prog.num_vars())
-        z[self.prog.FindDecisionVariableIndices(self.X.ravel())] = np.asarray(x).ravel()
-        z[self.prog.FindDecisionVariableIndices(self.U.ravel())] = np.asarray(u).ravel()
+        z[self.prog.FindDecisionVariableIndices(self.X.ravel())] = x.ravel()
+        z[self.prog.FindDecisionVariableIndices(self.U.ravel())] = u.ravel()
+        if self.lifted:
+            p = self.problem
+            k = np.array([rk4_stages(x[i], u[i], p.dt, p.vehicle).ravel()
+                          for i in range(p.steps - 1)])
+            z[self.prog.FindDecisionVariableIndices(self.K.ravel())] = k.ravel()
         return z
 
 
@@ -145,17 +183,17 @@ SETTINGS = SolveOptions(mu_strategy="monotone")  # see DESIGN.md, "The field's b
 
 
 def solve_benchmark(problem: BenchmarkProblem, guess=None, settings: SolveOptions | None
-                    = None, guess_name: str | None = None, *, cancel=None
-                    ) -> BenchmarkSolution:
+                    = None, guess_name: str | None = None, *, cancel=None,
+                    lifted: bool | None = None) -> BenchmarkSolution:
     """Solve ``problem`` from ``guess`` ((x (steps, 13), u (steps-1, 4)); default
     :func:`drake_energy.transcription.rk4_guess.default_guess`); ``cancel``: a
     ``CancelToken`` that stops IPOPT after its iteration (the solution then says
-    "interrupted" in its status and is not converged)."""
+    "interrupted" in its status and is not converged); ``lifted``: :class:`RK4Program`'s
+    (default :data:`LIFTED`)."""
     from .rk4_guess import default_guess
     start = time.perf_counter()
-    program = RK4Program(problem)
-    system = program.dynamics.system
-    dynamics = Dynamics(False, system, system.CreateDefaultContext(), problem.dt, rk4=True)
+    program = RK4Program(problem, lifted)
+    dynamics = program.dynamics
     x, u = default_guess(problem) if guess is None else guess
     z0 = program.initial_guess(x, u)
     build = time.perf_counter() - start

@@ -52,8 +52,10 @@ class Dynamics:
     """How a transcription's dynamic constraints are rebuilt: ``collocation`` for
     DirectCollocation's Hermite-Simpson defects, else one step of ``time_step`` [s] per
     interval, the input held: explicit Euler (DirectTranscription of a continuous plant) or,
-    with ``rk4``, one classic RK4 step (:mod:`drake_energy.transcription.rk4`); ``system``
-    and ``context`` are what the transcription was given.
+    with ``rk4``, one classic RK4 step (:mod:`drake_energy.transcription.rk4`), with
+    ``lifted`` its four stage increments k_i = h K_i as variables after the binding's
+    (u, x0, x1), the rows those of the stages then the step's; ``system`` and ``context``
+    are what the transcription was given.
 
     ``row_scale`` (collocation only; one factor per state, None: all 1): the solver's
     defect rows are Drake's times these factors.  Drake's Hermite-Simpson defect is a rate

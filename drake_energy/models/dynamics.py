@@ -85,17 +85,10 @@ def body_drag(x, vehicle: Vehicle):
     form of morbidi2021's B(theta) v (eq. 22), each body axis with its own coefficient
     [1/s], against the air moving at the vehicle's ``wind`` [m/s, world]."""
     vx, vy, vz = x[1] - vehicle.wind[0], x[3] - vehicle.wind[1], x[5] - vehicle.wind[2]
-    # The body axes b_i are orthonormal, so R diag(d) R' = c I + sum_i (d_i - c) b_i b_i'
-    # for any c: with c the coefficient most axes share, the shared part -c (v - wind) has
-    # no angle in it and only the other axes are rotated (isotropic drag, the presets'
-    # reference drag, is -d (v - wind): its trigonometry made every derivative of the
-    # dynamics, and a windy studio move's exact Hessian, several times dearer).
-    drag = tuple(float(d) for d in vehicle.drag)
-    c = max(drag, key=lambda d: (drag.count(d), d == 0.0))
-    out = [-c * vx, -c * vy, -c * vz] if c else [0.0, 0.0, 0.0]
-    for d, (bx, by, bz) in zip(drag, body_axes(x[6], x[8], x[10])):
-        if d != c:
-            along = (d - c) * (bx * vx + by * vy + bz * vz)
+    out = [0.0, 0.0, 0.0]
+    for d, (bx, by, bz) in zip(vehicle.drag, body_axes(x[6], x[8], x[10])):
+        if d:
+            along = d * (bx * vx + by * vy + bz * vz)
             out = [out[0] - along * bx, out[1] - along * by, out[2] - along * bz]
     return out
 

@@ -379,3 +379,51 @@ def test_the_battery_study_fails_a_flight_whose_motors_need_more_than_its_pack(
     assert main([*argv, "--vehicle", str(four), "--out", str(out)]) == 0
     d = json.loads(out.read_text())
     assert d["success"] and d["verification"]["checks"]["motor_voltage"] is True
+
+
+MY_QUAD = "docs/examples/my_quad.toml"
+
+
+@pytest.mark.parametrize("vehicle, flags", [
+    ("crazyflie21", ["--goal", "2", "0", "1", "--tf", "4", "--reserve", "1"]),
+    (MY_QUAD, ["--goal", "2", "1", "1.5", "--tf", "8", "--battery-soc", "95",
+               "--reserve", "85", "--min-voltage", "14"])])
+def test_an_undisturbed_tracked_flight_draws_the_plans_charge(vehicle, flags, tmp_path,
+                                                              capsys):
+    """``track`` runs the pack of the flight it flew through the computation ``solve``'s
+    replay uses (``problems.battery.flown_pack``): undisturbed, the charge, least voltage
+    and cells' energy are the plan's, to within what the tracked energy differs from the
+    planned (the trial's Crazyflie: 7.9 A s tracked against 7.1 planned, the avionics
+    counted twice; a vehicle file's plan from 95 %: no battery line at all)."""
+    import json
+    from pathlib import Path
+
+    from drake_energy.cli import main
+    root = Path(__file__).resolve().parents[1]
+    v = str(root / vehicle) if vehicle == MY_QUAD else vehicle
+    plan_file, flown_file = tmp_path / "plan.json", tmp_path / "flown.json"
+    assert main(["solve", "--vehicle", v, *flags, "--knots", "31",
+                 "--out", str(plan_file)]) == 0
+    assert main(["track", str(plan_file), "--out", str(flown_file)]) == 0
+    out = capsys.readouterr().out
+    plan, flown = (json.loads(f.read_text()) for f in (plan_file, flown_file))
+    a, b = plan["battery"], flown["battery"]
+    assert b is not None, out
+    # the tracked flight's energy differs from the plan's by its tracking (0.002..0.02 %);
+    # the charge by as much, and the pack's 50 Hz samples (1e-4) on top
+    rel = abs(flown["energy_J"] - plan["energy_J"]) / plan["energy_J"] + 1e-4
+    assert b["start_soc_pct"] == a["start_soc_pct"]
+    for key in ("charge_drawn_As", "battery_energy_J", "motor_energy_J"):
+        assert b[key] == pytest.approx(a[key], rel=rel), key
+    assert b["final_soc_pct"] == pytest.approx(a["final_soc_pct"], abs=1e-3)
+    # the flight's 50 Hz samples miss the sharpest load: 6 mV of the 4S pack's 14.43 V
+    assert b["min_voltage_V"] == pytest.approx(a["min_voltage_V"], abs=0.01)
+    # the meter counts the avionics once: the motors' and the avionics' energy are its
+    tf = plan["t"][-1]
+    avionics = (plan["problem"].get("avionics_power_W") or 0.0) * tf
+    assert b["avionics_energy_J"] == pytest.approx(avionics, rel=1e-9)
+    assert b["motor_energy_J"] + b["avionics_energy_J"] == pytest.approx(flown["energy_J"],
+                                                                         rel=1e-4)
+    line = next(s for s in out.splitlines()[::-1] if s.startswith("battery"))
+    assert f"{a['start_soc_pct']:.1f} -> {a['final_soc_pct']:.2f} %" in line, line
+    assert (f"J to the motors + {avionics:.2f} J avionics" in line) == (avionics > 0), line

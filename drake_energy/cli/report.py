@@ -141,7 +141,7 @@ def _battery_lines(b: dict) -> list:
         lines.append(f"battery        {b['start_soc_pct']:.1f} -> {b['final_soc_pct']:.2f} % "
                      f"charge ({b['charge_drawn_As']:.1f} A s drawn), lowest "
                      f"{b['min_voltage_V']:.2f} V under load; {b['battery_energy_J']:.1f} J "
-                     f"out of the cells for {b['motor_energy_J']:.1f} J to the motors "
+                     f"out of the cells for {_load_words(b)} "
                      f"({b['cells']}S, {b['R_internal_Ohm']:g} Ohm)")
     if b.get("motor_voltage_over_pack_V", 0.0) > 0:  # either block (--battery's too)
         lines.append(f"note           the motors need up to {b['max_motor_voltage_V']:.1f} V "
@@ -149,6 +149,16 @@ def _battery_lines(b: dict) -> list:
                      "pack's terminal voltage: not flyable on this pack (the check "
                      "motor_voltage fails)")
     return lines
+
+
+def _load_words(b: dict) -> str:
+    """Where the pack's load went: the motors' energy and the avionics' apart (a block
+    written before ``avionics_energy_J`` counted both as the motors')."""
+    av = b.get("avionics_energy_J")
+    if av is None:
+        return f"{b['motor_energy_J']:.1f} J to the motors and avionics"
+    return f"{b['motor_energy_J']:.1f} J to the motors" + (
+        f" + {av:.2f} J avionics" if av > 0 else "")
 
 
 def after_the_limit(result) -> str:

@@ -144,9 +144,10 @@ def run(args) -> int:
     r = Result.load(args.result)
     for path, flag in ((args.out, "--out"), (args.csv, "--csv"), (args.figure, "--figure")):
         _writable(path, flag)
-    from ..flight.tracking import planned_vehicle
+    from ..flight.tracking import planned_problem
     try:  # the plan's problem read back before any work: a damaged file is refused first
-        planned = planned_vehicle(r, args.vehicle)
+        problem = planned_problem(r, args.vehicle)
+        planned = problem.vehicle
     except InputError as e:
         raise InputError(f"{args.result}: its problem cannot be read back: {e}") from None
     d = disturbance(args)
@@ -165,7 +166,7 @@ def run(args) -> int:
     flown = track(r, d, vehicle=args.vehicle, end_tol=args.end_tol, tube=args.tube,
                   **limits)
     checkpoint()  # a press that C code swallowed: an interrupted flight has no summary
-    _pack(flown, args.vehicle or r.vehicle, r)
+    _pack(flown, problem, d)
     print(summary(flown))
     if flown.battery:
         from .report import _battery_lines
@@ -193,32 +194,19 @@ def _warn_if_riding(r, args) -> None:
         print(f"warning: {line}", file=sys.stderr, flush=True)
 
 
-def _pack(flown, vehicle_name, planned) -> None:
-    """The flown flight's pack (a vehicle with a [battery] circuit): the equivalent circuit
-    along the flight's metered power (the motors' e*i, its derivative) plus the avionics,
-    from the plan's starting charge; its state of charge and lowest voltage in
-    ``flown.battery``."""
-    import numpy as np
-
-    from ..core.errors import InputError
-    from ..problems.battery import avionics_W, battery_block, pack_flight
-    from ..vehicles.files import get_vehicle
-    try:
-        v = get_vehicle(vehicle_name)
-    except InputError:
+def _pack(flown, problem, d) -> None:
+    """The flown flight's pack, where the plan has a battery plan or its vehicle a [battery]
+    circuit: ``problems.battery.flown_pack`` -- the computation of the verification's
+    replay -- along the flown states and applied rotor accelerations of the vehicle that
+    flew (``d``'s errors applied), from the plan's starting charge; the block in
+    ``flown.battery``.  A pack with neither (the KiBaM alone, the papers' vehicles) has
+    no line, as in ``solve``."""
+    from ..problems.battery import battery_block, flown_pack, pack
+    b = getattr(problem.vehicle, "battery", None)
+    if b is None or (problem.battery is None and not b.R_internal):
         return
-    b = getattr(v, "battery", None)
-    if b is None or not b.R_internal:
-        return
-    soc0 = (planned.problem.get("battery") or {}).get("soc0")
-    if soc0:
-        from dataclasses import replace
-        b = replace(b, soc0=float(soc0))
-    k = flown.state_names.index("energy_J") if "energy_J" in flown.state_names else None
-    if k is None:
-        return
-    power = np.gradient(np.asarray(flown.x[:, k], float), flown.t) + avionics_W(v)
-    flown.battery = battery_block(pack_flight(b, flown.t, power), b, flown.energy_J)
+    circuit = flown_pack(problem, flown.t, flown.x, flown.u, vehicle=d.flown(problem.vehicle))
+    flown.battery = battery_block(circuit, pack(problem))
 
 
 # ReplanSettings' fields and the flags that set them (the argument: the flag's name)

@@ -238,31 +238,62 @@ def pack_flight(battery: Battery, t, power) -> dict:
 
 def _flights(flight) -> tuple:
     """(plan, replay): the circuit along the result's dense interpolant (the plan's power
-    model) and along the open-loop replay (the motors' e*i), memoised on the flight."""
+    model) and along the open-loop replay (:func:`flown_pack`, the motors' e*i), memoised
+    on the flight."""
     cached = getattr(flight, "_battery_flights", None)
     if cached is not None:
         return cached
     p = flight.problem
-    b, regen = pack(p), p.regeneration
     u_dense = flight.result.sample(flight.dense_t)[1]
-    plan = pack_flight(b, flight.dense_t, electrical_power(
-        p.vehicle, flight.dense_x, u_dense, regeneration=regen, motor_model=False))
+    plan = pack_flight(pack(p), flight.dense_t, electrical_power(
+        p.vehicle, flight.dense_x, u_dense, regeneration=p.regeneration, motor_model=False))
     sim = flight.sim
-    replay = pack_flight(b, sim["t"], electrical_power(p.vehicle, sim["x"], sim["u"],
-                                                       regeneration=regen))
+    replay = flown_pack(p, sim["t"], sim["x"], sim["u"])
     flight._battery_flights = (plan, replay)
     return plan, replay
 
 
-def battery_block(replay: dict, battery: Battery, motor_energy_J: float) -> dict:
-    """The result's ``battery`` block from the replay's circuit."""
-    return dict(final_soc_pct=100.0 * replay["final_soc"],
-                start_soc_pct=100.0 * battery.soc0,
-                min_voltage_V=replay["min_voltage_V"],
-                charge_drawn_As=replay["charge_drawn_As"],
-                battery_energy_J=replay["battery_energy_J"],
-                motor_energy_J=float(motor_energy_J),
-                R_internal_Ohm=battery.R_internal, cells=battery.cells)
+def flown_pack(problem, t, x, u, vehicle=None) -> dict:
+    """The pack along a flight that flew: the equivalent circuit (:func:`pack_flight`, from
+    the problem's start charge, the RC pair at rest) loaded by :func:`electrical_power` at
+    the flown states ``x`` (M, n_x) and rotor accelerations ``u`` (M, n_u) at times ``t``
+    -- the motors' e*i (drawn only, per motor, without the problem's regeneration) plus
+    the avionics once.  The one computation of a flown flight's pack: the verification's
+    replay (``solve``'s battery line) and the closed-loop flight (``track``'s) both call
+    it.  ``vehicle``: the one that flew (a disturbance's errors applied; default the
+    problem's).  :func:`pack_flight`'s dict plus ``load_J`` [J] (the load's energy, motors
+    and avionics), ``avionics_J`` [J] and, with motor constants, the motors' voltage
+    against the pack's (:func:`_motor_headroom`)."""
+    v = problem.vehicle if vehicle is None else vehicle
+    t = np.asarray(t, float)
+    load = electrical_power(v, x, u, regeneration=problem.regeneration)
+    out = pack_flight(pack(problem), t, load)
+    out.update(load_J=float(dyn.cumulative_trapezoid(load, t)[-1]),
+               avionics_J=avionics_W(v) * float(t[-1] - t[0]))
+    out.update(_motor_headroom(v, dict(x=x, u=u), out))
+    return out
+
+
+def battery_block(replay: dict, battery: Battery) -> dict:
+    """The result's ``battery`` block from a :func:`flown_pack` circuit: the charge, the
+    least voltage, the energy out of the cells (``battery_energy_J``, the load plus the
+    internal losses) for the motors' (``motor_energy_J``) and the avionics'
+    (``avionics_energy_J``), and the motors' voltage headroom where it is known."""
+    block = dict(final_soc_pct=100.0 * replay["final_soc"],
+                 start_soc_pct=100.0 * battery.soc0,
+                 min_voltage_V=replay["min_voltage_V"],
+                 charge_drawn_As=replay["charge_drawn_As"],
+                 battery_energy_J=replay["battery_energy_J"],
+                 motor_energy_J=replay["load_J"] - replay["avionics_J"],
+                 avionics_energy_J=replay["avionics_J"],
+                 R_internal_Ohm=battery.R_internal, cells=battery.cells)
+    block.update({k: replay[k] for k in HEADROOM if k in replay})
+    return block
+
+
+# _motor_headroom's fields
+HEADROOM = ("max_motor_voltage_V", "motor_voltage_over_pack_V",
+            "top_speed_at_lowest_voltage_rad_s")
 
 
 def charge_needed(battery: Battery, energy_J: float) -> float:
@@ -321,10 +352,9 @@ class BatteryStates(Term):
     def check(self, flight, tol) -> tuple[dict, dict]:
         plan, replay = _flights(flight)
         b = pack(self.problem)
-        block = battery_block(replay, b, flight.energy_resimulated_J)
+        block = battery_block(replay, b)
         block.update(plan_final_soc_pct=100.0 * plan["final_soc"],
                      plan_charge_drawn_As=plan["charge_drawn_As"])
-        block.update(_motor_headroom(self.problem.vehicle, flight.sim, replay))
         flight.result.battery = {**(flight.result.battery or {}), **block}
         q_plan, q_sim = plan["charge_drawn_As"], replay["charge_drawn_As"]
         rel = abs(q_sim - q_plan) / max(abs(q_sim), 1e-12)
@@ -359,8 +389,7 @@ def pack_motor_voltage_check(flight, tol) -> tuple[dict, dict]:
     """:func:`motor_voltage_check` along the replay's circuit on the problem's pack (the
     vehicle's, at its start charge, for a problem without a battery plan)."""
     _, replay = _flights(flight)
-    return motor_voltage_check(_motor_headroom(flight.problem.vehicle, flight.sim, replay),
-                               tol)
+    return motor_voltage_check(replay, tol)
 
 
 def _motor_headroom(vehicle, sim: dict, replay: dict) -> dict:

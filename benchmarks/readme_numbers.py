@@ -85,7 +85,7 @@ INDIRECT = ("solve", "--vehicle", "planar-morbidi2021", "--start", "0", "0", "--
 ENERGY, END_TIME = r"energy\s+(\d+\.\d+) J", r"end time\s+(\d+\.\d+) s"
 ITERATIONS = r"\), (\d+) iterations"
 BEFORE_BOUNDS = r"iterations \(\+ (\d+) before bounding"
-CHOSEN = r"candidates \(asked.*?\): chosen (\d+)"
+CHOSEN = r"candidates \((?:asked|default).*?\): chosen (\d+)"
 
 
 def _candidate(k: int) -> str:

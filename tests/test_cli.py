@@ -363,14 +363,47 @@ def test_summary_says_what_a_solver_did_not_report_and_judges_costates():
         "iterations not reported by the solver")  # SNOPT printed "None iterations"
     line = _costate_line(dict(x=0.2, z=0.01, w_r=0.03), dict(x=1e-9, z=5.0, w_r=2.0))
     assert line.startswith("costates       a diagnosis, not a check")
-    assert "within 5 % for 2 of 2 states" in line
-    assert "x ~0" in line and "z 1.0 %" in line
+    assert "within 5 % for 2 of 2 states (z 1.0 %, w_r 3.0 %)" in line
+    assert line.endswith("; adjoint ~0, not compared: x")
+    # the trial's planar line said "2 of 4 states" and listed 8: the count is of the list
+    rel = dict(x=0.1, vx=0.1, z=0.008, vz=0.011, w_r=0.182, w_l=0.182)
+    line = _costate_line(rel, dict(x=1e-9, vx=1e-9, z=5.0, vz=3.0, w_r=2.0, w_l=2.0))
+    assert ("for 2 of 4 states (z 0.8 %, vz 1.1 %, w_r 18.2 % (beyond), w_l 18.2 % "
+            "(beyond));") in line
+    assert line.endswith("not compared: x, vx")
     assert "(beyond)" in _costate_line(dict(z=0.3), dict(z=1.0))
     # a refinement whose last mesh did not converge has no defect there: "-", not a
     # TypeError traceback (a --via-stop flight that ran away printed one in an experiment)
     from drake_energy.cli.report import _defects
     assert _defects([dict(knots=101, worst_defect_m=3.1e-5),
                      dict(knots=187, worst_defect_m=None)]) == "3.1e-05 -> -"
+
+
+@pytest.mark.fast
+def test_a_distance_prints_in_metres_from_one_metre():
+    """A strayed flight's end printed "13141.22 cm from the planned end": centimetres below
+    1 m, metres from 1 m up (core.units.distance, which every such line uses)."""
+    from drake_energy.core.units import distance
+    assert distance(0.0037) == "0.37 cm" and distance(0.9999) == "99.99 cm"
+    assert distance(1.0) == "1.00 m" and distance(131.4122) == "131.41 m"
+
+
+@pytest.mark.fast
+def test_the_routes_line_says_default_when_not_asked():
+    """The routes line said "(asked 2 ...)" to a user who asked nothing: the CLI marks the
+    choice made by the default."""
+    from types import SimpleNamespace
+
+    from drake_energy.cli.report import route_lines
+    cands = [dict(index=1, route="right of 1", status="solved", energy_J=1.0, tf_s=2.0,
+                  success=True, chosen=True)]
+
+    def first(**choice):
+        extra = dict(route_candidates=cands, route_choice=dict(
+            asked=2, workers=2, wall_time_s=1.0, chosen=1, **choice))
+        return route_lines(SimpleNamespace(extra=extra, success=True))[0]
+    assert "(default 2; 2 workers" in first(default=True)
+    assert "(asked 2; 2 workers" in first(default=False) == first()
 
 
 def test_an_energy_budget_is_said_spent_exactly_with_the_fastest_flight(capsys):

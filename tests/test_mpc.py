@@ -251,6 +251,14 @@ def test_a_replan_whose_path_cuts_the_world_between_knots_is_not_adopted():
     problem["world"] = World(floor=None, obstacles=(Sphere(tuple(mid), 0.2),)).describe()
     why = cuts_world(plan, problem, vehicle, model)
     assert why.startswith("cuts the world between its knots") and "sphere" in why, why
+    # the tube check: its reason is counted in the summary ("3 out of the 1 m tube round the
+    # plan"), so it reads for one and for many (it said "3 leaves the 1 m tube")
+    from drake_energy.flight.mpc import _positions, leaves_tube
+    path = _positions(plan, model)
+    assert leaves_tube(plan, path, 1.0, model) == ""
+    why = leaves_tube(plan, path + np.array([0.0, 0.0, 5.0]), 1.0, model)
+    assert why.startswith("out of the 1 m tube round the plan: "), why
+    assert float(why.split(": ")[1].split(" m")[0]) > 1.0, why
 
 
 def test_a_replan_keeps_the_world_inside_its_intervals():

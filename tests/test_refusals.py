@@ -223,6 +223,10 @@ def test_a_waypoint_out_of_reach_by_its_time_is_refused_naming_the_least_time(ca
     assert len(message_lines(err)) == 1, err
     assert ("waypoint 1 (100 100 100) cannot be reached by its --via-time 1 s: it needs at "
             "least 3.90 s, 173 m from the start (at rest)") in err, err
+    # the bound is thrust plus gravity, said so (a thrust/weight of 1.32 is 12.9 m/s^2 of
+    # thrust: "the 22.7 m/s^2 the rotors' full thrust can give" misled)
+    assert ("growing at most at 22.7 m/s^2 (a bound: the rotors' full thrust over the mass, "
+            "12.9 m/s^2, plus gravity's 9.81)") in err, err
     v = phantom2()
     A = 4 * v.kappa_b * v.w_max**2 / v.m + v.g
     d = math.sqrt(3) * 100

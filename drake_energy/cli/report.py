@@ -256,7 +256,8 @@ def route_lines(result) -> list:
         return []
     choice = result.extra.get("route_choice", {})
     lines = [f"routes         {len(cands)} candidate{'s' if len(cands) > 1 else ''} "
-             f"(asked {choice.get('asked')}; {choice.get('workers')} worker"
+             f"({'default' if choice.get('default') else 'asked'} {choice.get('asked')}; "
+             f"{choice.get('workers')} worker"
              f"{'s' if choice.get('workers', 1) > 1 else ''}, "
              f"{choice.get('wall_time_s', float('nan')):.1f} s): chosen "
              f"{choice.get('chosen')}, " + ("the lowest verified energy" if result.success
@@ -297,14 +298,12 @@ def _costate_line(rel: dict, scale: dict) -> str:
     (a diagnosis of the multipliers, not a verification check: they converge with the
     mesh); a state whose adjoint is ~0 next to the largest (1e-3 of it) is said so."""
     tiny = 1e-3 * max(scale.values(), default=0.0)
-    parts, within, compared = [], 0, 0
-    for name, r in rel.items():
-        if scale.get(name, 1.0) < tiny:
-            parts.append(f"{name} ~0")
-            continue
-        compared += 1
-        within += r <= COSTATE_TOL
-        parts.append(f"{name} {100 * r:.1f} %{'' if r <= COSTATE_TOL else ' (beyond)'}")
+    zero = [name for name in rel if scale.get(name, 1.0) < tiny]
+    parts = [f"{name} {100 * r:.1f} %{'' if r <= COSTATE_TOL else ' (beyond)'}"
+             for name, r in rel.items() if name not in zero]
+    within = sum(r <= COSTATE_TOL for name, r in rel.items() if name not in zero)
+    # the count is of the listed states; those not compared are named apart
     return (f"costates       a diagnosis, not a check (they converge with the mesh): "
             f"collocation vs RK4 adjoint within {100 * COSTATE_TOL:g} % for {within} of "
-            f"{compared} states ({', '.join(parts)})")
+            f"{len(parts)} states ({', '.join(parts)})"
+            + (f"; adjoint ~0, not compared: {', '.join(zero)}" if zero else ""))

@@ -155,7 +155,7 @@ def _add_world(p) -> None:
                    help="least distance [m] from the vehicle's centre to any obstacle and "
                         "geofence wall (default: the vehicle's radius + 0.1 m)")
     from ..apps.routes import DEFAULT_ROUTES
-    p.add_argument("--routes", type=int, default=DEFAULT_ROUTES, metavar="N",
+    p.add_argument("--routes", type=int, metavar="N",
                    help="solve along up to N candidate routes that pass the obstacles on "
                         "different sides, in parallel, and keep the lowest verified energy; "
                         f"1: the shortest route only (default {DEFAULT_ROUTES})")
@@ -283,6 +283,10 @@ def check(args) -> None:
     if args.via_time is not None and len(args.via_time) != len(args.via):
         raise InputError(f"--via-time needs one time per --via: {len(args.via)} waypoints, "
                          f"{len(args.via_time)} times")
+    args.routes_default = args.routes is None  # the routes line says "default", not "asked"
+    if args.routes_default:
+        from ..apps.routes import DEFAULT_ROUTES
+        args.routes = DEFAULT_ROUTES
     if args.routes < 1:  # (apps.routes says so too, for Python callers)
         raise InputError(f"--routes must be an integer >= 1, got {args.routes}")
     _time_mode(args, default_tf=PLANAR_DEFAULT["tf"] if planar else 20.0)
@@ -358,6 +362,8 @@ def run(args) -> int:
         result = solve_routes(problem, options, routes=args.routes, tolerances=tolerances(args),
                               workers=args.workers, dask_scheduler=args.dask_scheduler,
                               progress=_Progress())
+        if "route_choice" in result.extra:
+            result.extra["route_choice"]["default"] = args.routes_default
     else:
         result = solve(problem, options, tolerances=tolerances(args), method=chosen.name,
                        progress=_Progress())

@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 
 from ..core.errors import InputError
+from ..core.units import distance
 from .common import (VEHICLE_HELP, _finish, _writable, add_disturbance, add_parallel,
                      disturbance, save_figure, study_rows)
 
@@ -304,7 +305,7 @@ def _baseline_comparison(r, d, flown, vehicle) -> str:
     err = b.verification["terminal_position_error_m"]
     saved = b.energy_J - flown.energy_J
     return (f"baseline       sliding mode, same disturbance: {b.energy_J:.2f} J, ends "
-            f"{err * 100:.2f} cm from the goal\n"
+            f"{distance(err)} from the goal\n"
             f"saving         {saved:.2f} J ({100 * saved / b.energy_J:.2f} %) by the "
             "optimal trajectory + tracking")
 
@@ -329,7 +330,7 @@ def _monte_carlo(args, r, d, limits) -> int:
         sd = math.sqrt(sum((v - mean) ** 2 for v in e) / max(1, len(e) - 1))
         print(f"energy         planned {flown[0]['planned_energy_J']:.2f} J, realized "
               f"{mean:.2f} +- {sd:.2f} J (min {min(e):.2f}, max {max(e):.2f})\n"
-              f"end error      mean {100 * sum(t) / len(t):.2f} cm, max {100 * max(t):.2f} cm")
+              f"end error      mean {distance(sum(t) / len(t))}, max {distance(max(t))}")
     if args.figure:
         from ..outputs.plots import plot_monte_carlo
         save_figure(plot_monte_carlo(rows), args.figure)

@@ -2,6 +2,6 @@
 
 ``errors`` (:class:`InputError`, documents read with errors that name the file),
 ``progress`` (stages and the said lines), ``interpolation`` (the inputs' holds between
-knots, found by name), ``lazy`` (names that load their modules when first used) and
-``aliases`` (the old module paths, kept one release).
+knots, found by name), ``lazy`` (names that load their modules when first used), ``units`` (how a
+printed line says a distance) and ``aliases`` (the old module paths, kept one release).
 """

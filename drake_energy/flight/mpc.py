@@ -84,7 +84,7 @@ def leaves_tube(plan: Result, path: np.ndarray, radius: float, model) -> str:
     ``path`` (the original plan's positions, (M, dim)), or "" where it stays inside."""
     from .clearance import tube_distance
     d = float(np.max(tube_distance(path, _positions(plan, model))))
-    return (f"leaves the {radius:g} m tube round the plan: {d:.3g} m from its path"
+    return (f"out of the {radius:g} m tube round the plan: {d:.3g} m from its path"
             if d > radius else "")
 
 

@@ -23,6 +23,7 @@ from ..core.errors import InputError
 from ..core.lru import LRU
 from ..models import model_of
 from ..core.progress import stage
+from ..core.units import distance
 from ..problems import Problem
 from ..problems.problem import described_vehicle
 from ..vehicles.params import Disturbance
@@ -405,10 +406,10 @@ def summary(r: Result) -> str:
         + (", ".join(what) or "none"),
         f"energy         planned {e['planned_energy_J']:.2f} J, realized "
         f"{e['realized_energy_J']:.2f} J ({e['energy_change_pct']:+.3f} %, motors' e*i)",
-        f"end            {e['terminal_error_m'] * 100:.2f} cm from the planned end; largest "
-        f"tracking error {e['max_tracking_error_m'] * 100:.2f} cm"
+        f"end            {distance(e['terminal_error_m'])} from the planned end; largest "
+        f"tracking error {distance(e['max_tracking_error_m'])}"
         + (" (to the plan in force); largest distance from the original plan "
-           f"{e['max_distance_from_original_plan_m'] * 100:.2f} cm" if mpc else ""),
+           f"{distance(e['max_distance_from_original_plan_m'])}" if mpc else ""),
         f"rotor limits   active {e['time_at_rotor_limit_s']:.2f} s; top rotor speed "
         f"{e['max_rotor_speed_rad_s']:.1f} rad/s",
         *replans,

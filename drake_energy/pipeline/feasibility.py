@@ -93,6 +93,16 @@ def speed_growth_bound(vehicle) -> float | None:
     return A + max(drag) * wind
 
 
+def said_bound(vehicle, A: float) -> str:
+    """:func:`speed_growth_bound`'s A as a refusal says it: what it adds up (the full thrust's
+    acceleration alone is less: a thrust/weight of 1.32 gives 12.9 m/s^2, A 22.7 m/s^2)."""
+    thrust = vehicle.n_rotors * vehicle.kappa_b * vehicle.w_max**2 / vehicle.m
+    rest = A - thrust - vehicle.g  # the drag's part in a wind, else 0
+    return (f"{A:.3g} m/s^2 (a bound: the rotors' full thrust over the mass, "
+            f"{thrust:.3g} m/s^2, plus gravity's {vehicle.g:.3g}"
+            + (f" and the wind's drag {rest:.3g}" if rest > 1e-9 else "") + ")")
+
+
 def waypoint_time_bounds(start, via, A: float) -> list:
     """For each waypoint of ``via`` (``Waypoint``) with a passing time, the least time it can
     be reached at [s] from ``start`` [m], a necessary bound: the speed grows at most at A
@@ -131,16 +141,15 @@ def check_time_bounds(problem) -> None:
             raise InputError(
                 f"waypoint {i + 1} ({where}) cannot be reached by its --via-time {t:g} s: "
                 f"it needs at least {least:.2f} s, {length:.3g} m from {since} with the "
-                f"speed growing at most at the {A:.3g} m/s^2 the rotors' full thrust can "
-                "give")
+                f"speed growing at most at {said_bound(problem.vehicle, A)}")
     bound, d, A = rest_to_rest_bound(problem)
     tf = problem.time.tf_bounds[1]
     if tf < bound:
         flag = "--tf" if problem.time.fixed_tf is not None else "--tf-max"
         raise InputError(
             f"this flight needs more than {bound:.2f} s: {d:.3g} m from rest to rest"
-            + (" through the waypoints" if problem.via else "") + " at the "
-            f"{A:.3g} m/s^2 the rotors' full thrust can give; {flag} is {tf:g} s")
+            + (" through the waypoints" if problem.via else "") + " with the speed "
+            f"growing at most at {said_bound(problem.vehicle, A)}; {flag} is {tf:g} s")
 
 
 def _check_end_time(problem: Problem, options: SolveOptions, minimum_time):

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from ...core.errors import InputError
+from ...core.units import distance
 
 
 def save(session) -> None:
@@ -42,5 +43,5 @@ def fly(session) -> None:
     e = flown.extra
     session.say(busy="", flown=(
         f"flown in closed loop (blue): {flown.energy_J:.1f} J, ends "
-        f"{100 * e['terminal_error_m']:.2f} cm from the plan's end, tracks it within "
-        f"{100 * e['max_tracking_error_m']:.1f} cm (Open Controls > Animations: play)"))
+        f"{distance(e['terminal_error_m'])} from the plan's end, tracks it within "
+        f"{distance(e['max_tracking_error_m'])} (Open Controls > Animations: play)"))

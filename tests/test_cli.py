@@ -105,6 +105,21 @@ def test_plot_writes_figures_and_names_a_missing_file(tmp_path, capsys):
     assert main(["plot", str(out), "--out", str(tmp_path / "old.png")]) == 0
     assert sorted(p.name for p in (tmp_path / "old.png").iterdir()) == ["r_path.png",
                                                                        "r_states.png"]
+    # the benchmark's X.result.json (beside its X.json) gives X_states.png, as plot's help says
+    flip = tmp_path / "flip.result.json"
+    flip.write_text(out.read_text())
+    capsys.readouterr()
+    assert main(["plot", str(flip), "--out", str(tmp_path / "f.png")]) == 2
+    assert "(flip_states.png, flip_path.png)" in capsys.readouterr().err
+
+
+@pytest.mark.fast
+def test_figures_are_named_after_the_result_without_json_and_result():
+    from drake_energy.cli.plot import figure_stem
+    assert figure_stem("bench/flip.result.json") == "flip"
+    assert figure_stem("r.json") == "r" and figure_stem("a.b/s3h.json") == "s3h"
+    assert figure_stem("x.results.json") == "x.results" and figure_stem(".result.json") == (
+        ".result")
 
 
 def test_a_files_command_leaves_no_variable_for_later_child_processes(tmp_path, monkeypatch):

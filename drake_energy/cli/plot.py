@@ -13,7 +13,17 @@ def add_arguments(p) -> None:
     p.add_argument("result", help="result JSON written by drake-energy solve --out")
     p.add_argument("--out", default=".", help="the folder the PNG files go to (made if "
                    "missing), named after RESULT: RESULT_states.png, RESULT_path.png, and "
-                   "RESULT_top.png, _convergence.png, _tracking.png where they apply")
+                   "RESULT_top.png, _convergence.png, _tracking.png where they apply (RESULT "
+                   "without .json, and without .result: X.result.json gives X_states.png)")
+
+
+def figure_stem(result_file: str) -> str:
+    """What a result file's figures are named after: its name without ``.json``, and without
+    ``.result`` too (the benchmark's ``flip.result.json`` beside its ``flip.json`` gives
+    ``flip_states.png``, not ``flip.result_states.png``)."""
+    from pathlib import Path
+    stem = Path(result_file).stem
+    return stem[:-len(".result")] if stem.endswith(".result") and stem != ".result" else stem
 
 
 def figure_names(r, stem: str) -> list:
@@ -38,7 +48,7 @@ def _folder(args, r):
     from ..core.errors import InputError
     out = Path(args.out)
     if out.suffix.lower() in IMAGE_SUFFIXES and not out.is_dir():
-        names = [n for n, _ in figure_names(r, Path(args.result).stem)]
+        names = [n for n, _ in figure_names(r, figure_stem(args.result))]
         raise InputError(f"--out is a folder, not an image file: got {args.out}; plot writes "
                          f"{len(names)} figures into it ({', '.join(names)}): give a folder, "
                          f"e.g. --out {out.parent}")
@@ -52,8 +62,6 @@ def check(args) -> None:
 
 
 def run(args) -> int:
-    from pathlib import Path
-
     from ..outputs import plots
     from ..outputs.results import Result
     r = Result.load(args.result)
@@ -61,6 +69,6 @@ def run(args) -> int:
     draw = dict(states=plots.plot_histories, path=lambda r: plots.plot_path([r]),
                 top=lambda r: plots.plot_top_view([r]), convergence=plots.plot_convergence,
                 tracking=plots.plot_tracking)
-    for name, what in figure_names(r, Path(args.result).stem):
+    for name, what in figure_names(r, figure_stem(args.result)):
         save_figure(draw[what](r), out / name)
     return 0

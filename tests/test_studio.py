@@ -72,17 +72,18 @@ def test_a_slider_re_solves_warm_and_an_infeasible_request_keeps_the_last_good_f
     assert "inside the clearance of the sphere" in s.message
     assert s.result is around and s.problem.goal == (4.0, 5.0, 7.0)
     assert "inside the clearance" in s.readout()["message"]
-    s.press("undo")  # undo a refused request: the sliders back on the flight shown
-    assert s.wait_idle()
-    assert s.message == "" and s.result is around and s.sliders["goal_z"] == 7.0
-    # An end time shorter than the fastest flight: refused with that time
-    s.set(goal_x=4.0, goal_y=5.0, goal_z=7.0, tf=0.5)
+    # a refused request leaves the sliders on the flight shown (its reason still said)
+    assert s.sliders["goal_z"] == 7.0 and s.sliders["goal_x"] == 4.0
+    # An end time shorter than the fastest flight: refused with that time, and undone on the
+    # sliders, so the next button is not refused for it (it was, with the old reason)
+    s.set(tf=0.5)
     assert s.wait_idle()
     assert "this flight needs" in s.message and s.result is around
-    # Back to a feasible request: solved again, the reason gone
-    s.set(tf=15.0)
+    assert s.sliders["tf"] == pytest.approx(around.tf_s)
+    s.press("vehicle")
     assert s.wait_idle()
     assert s.message == "" and s.result is not around and s.result.success
+    assert s.result.vehicle != around.vehicle and s.result.tf_s == pytest.approx(around.tf_s)
     # undo: back to the flight before (the obstacle's), then the one before it
     s.press("undo")
     assert s.wait_idle() and s.result is around
@@ -115,7 +116,11 @@ def test_wind_another_vehicle_free_end_time_and_fly_it(studio):
     s.press("vehicle")  # q1: its file has no drag for the wind to act through
     assert s.wait_idle()
     assert "wind acts through drag" in s.message and s.problem.vehicle.name == "phantom2"
+    # the refused press is not kept: still air alone is the phantom's flight, then q1's
     s.set(wind_speed=0.0)
+    assert s.wait_idle()
+    assert s.problem.vehicle.name == "phantom2" and s.message == "" and s.result.success
+    s.press("vehicle")
     assert s.wait_idle()
     assert s.problem.vehicle.name == "q1" and s.message == "" and s.result.success
     s.press("free")

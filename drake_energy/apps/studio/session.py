@@ -138,13 +138,20 @@ class Session:
                                     time.process_time() - cpu, r.iterations))
 
     def _refuse(self, reason: str) -> None:
+        """Say why a request is refused and go back to the shown flight's controls (on the
+        sliders too): a refused value left set (an end time of 0.5 s) refused every later
+        button (an obstacle added, another vehicle) with its old reason."""
         self.say(message=reason, busy="")
+        shown = self.flights.current
+        if shown is not None:
+            self.requested = shown.controls
+            self.view.show_controls(shown.controls)
         self.view.draw_world(self.requested, self.result)
 
     def _undo(self) -> bool:
         self.unsolved = False
         shown = self.flights.current
-        if shown is not None and self.requested != shown.controls:  # a refused request
+        if shown is not None and self.requested != shown.controls:  # a stopped request
             self.requested = shown.controls  # back to the flight shown
             self.say(message="")
             self.view.show_controls(shown.controls)

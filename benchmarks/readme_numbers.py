@@ -109,6 +109,76 @@ def scenario1():
     return solve(scenarios.scenario1(), SolveOptions(knots=101))
 
 
+@functools.cache
+def run(*args: str) -> tuple:
+    """``drake-energy ARGS`` run in this process, any exit: (exit code, stdout, stderr)."""
+    from drake_energy.cli import main
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        code = main(list(args))
+    return code, out.getvalue(), err.getvalue()
+
+
+# closed-loop.md's scenario 3 (morbidi2016's 22 kJ budget, no floor), planned with a headroom
+S3 = ("solve", "--goal", "4", "5", "6", "--goal-yaw", "0.7853981634", "--energy-budget", "22000",
+      "--eta", "1", "--max-rotor-accel", "1000", "--knots", "61", "--floor", "none")
+S3_9S = tuple(a for a in S3 if a not in ("--energy-budget", "22000", "--eta", "1")) + (
+    "--tf", "9")
+_PLANS = tempfile.TemporaryDirectory()
+
+
+def s3(headroom: int = 0, fixed: bool = False) -> tuple:
+    """The scenario-3 solve's arguments with ``--headroom`` (0: none)."""
+    return (S3_9S if fixed else S3) + (("--headroom", str(headroom)) if headroom else ())
+
+
+def s3_plan(headroom: int) -> str:
+    """The scenario-3 plan file (the page's s3.json, s3h.json), solved once (:func:`s3_out`)."""
+    return str(Path(_PLANS.name) / f"s3h{headroom}.json")
+
+
+def s3_out(headroom: int) -> str:
+    """The scenario-3 solve's printed summary, the plan written to :func:`s3_plan`."""
+    return cli(*s3(headroom), "--out", s3_plan(headroom))
+
+
+def _s3_tf(headroom: int) -> str:
+    return f"{float(field(s3_out(headroom), END_TIME)):.2f} s"
+
+
+def _track_cell(headroom: int, mpc: bool) -> str:
+    """One cell of closed-loop.md's scenario-3 table: the tracked flight's end and tube (and
+    for the MPC its re-plans, the discarded ones' reasons, and the energy), its exit code."""
+    s3_out(headroom)
+    code, out, _ = run("track", s3_plan(headroom), *(("--controller", "mpc") if mpc else ()))
+    end = field(out, r"\nend\s+(.+?) from the planned end")
+    tube = field(out, r"flown within (\d+\.\d+ m) of the planned path")
+    text = f"{end}, {tube}"
+    if mpc:
+        made, discarded = field(out, r"re-plans\s+(\d+):"), field(out, r"(\d+) discarded")
+        why = field(out, r"\d+ discarded((?:, \d+ [^,;]+)*);")
+        why = [w.replace(" round the plan", "") for w in why.split(", ") if w]
+        text += f", {made} re-plans ({discarded} discarded" + (
+            ": " + ", ".join(why) if why else "") + ")"
+    if code == 0:  # the energy of a flight that kept its plan
+        text += ", " + field(out, r"realized (\d+\.\d+) J") + " J"
+    return f"{text} (exit {code})"
+
+
+def _riding() -> str:
+    """The share of scenario 3's flight the pre-flight warning says rides the rotor limit."""
+    s3_out(0)
+    return field(run("track", s3_plan(0))[2], r"rotor limit for (\d+ %) of the flight")
+
+
+def _s3_fastest(headroom: int) -> str:
+    """The fastest flight the budget line names: "4.71 s on 6310 J"."""
+    return field(s3_out(headroom), r"the fastest flight \(--min-time\) takes (.+? J)")
+
+
+S3_CMD = "drake-energy " + " ".join(S3)
+
+
 @dataclass(frozen=True)
 class Number:
     command: str  # what is run, as the README reader would run it
@@ -147,6 +217,22 @@ NUMBERS = {
                            _solve(WINDY, ENERGY, lambda s: f"{float(s):.1f}", " J")),
     "indirect_case2_free_energy": Number(" ".join(("drake-energy",) + INDIRECT),
                                          _solve(INDIRECT, ENERGY, unit=" J")),
+    "s3_tf": Number(S3_CMD, lambda: _s3_tf(0)),
+    "s3h5_tf": Number(S3_CMD + " --headroom 5", lambda: _s3_tf(5)),
+    "s3h10_tf": Number(S3_CMD + " --headroom 10", lambda: _s3_tf(10)),
+    "s3h10_time_cost": Number(S3_CMD + " [--headroom 10]", lambda: "{:+.0f} %".format(100 * (
+        float(field(s3_out(10), END_TIME)) / float(field(s3_out(0), END_TIME)) - 1))),
+    "s3_fastest": Number(S3_CMD, lambda: _s3_fastest(0)),
+    "s3h10_fastest": Number(S3_CMD + " --headroom 10", lambda: _s3_fastest(10)),
+    "s3_9s_energy": Number("drake-energy " + " ".join(s3(0, True)),
+                           _solve(s3(0, True), ENERGY, unit=" J")),
+    "s3h10_9s_energy": Number("drake-energy " + " ".join(s3(10, True)),
+                              _solve(s3(10, True), ENERGY, unit=" J")),
+    "s3_riding": Number("drake-energy track s3.json (its warning, on stderr)", _riding),
+    **{f"s3{h}_{c}": Number(f"drake-energy track s3{h}.json" + (" --controller mpc" if c == "mpc"
+                                                                else ""),
+                            functools.partial(_track_cell, int(h[1:] or 0), c == "mpc"))
+       for h in ("", "h5", "h10") for c in ("tvlqr", "mpc")},
     "scenario1_energy": Number("solve(scenarios.scenario1(), SolveOptions(knots=101))",
                                lambda: f"{scenario1().energy_J:.3f} J"),
     "scenario1_iterations": Number("solve(scenarios.scenario1(), SolveOptions(knots=101))",

@@ -70,3 +70,23 @@ def test_a_quoted_output_is_regenerated_line_by_label():
         "...", "energy         2.00 J  (x)", "..."]
     assert rn.requoted(["...", "no such label  1"], printed) == ["...", "no such label  1"]
     assert rn.requoted(["energy  1 J"], printed) == [p for p in printed if p]
+
+
+def test_a_scenario3_track_cell_is_read_from_the_summary(monkeypatch):
+    """closed-loop.md's scenario-3 table cells (s3_mpc, ...) are formed from track's summary:
+    the end, the tube, the re-plans and why they were discarded, the energy of a flight that
+    succeeded, the exit code (the trial's MPC summary, its reasons as the tree words them)."""
+    rn = _script()
+    out = ("flight         phantom2, 13.22 s re-planned every 0.5 s\n"
+           "energy         planned 22000.00 J, realized 22046.66 J (+0.212 %, motors' e*i)\n"
+           "end            37.84 cm from the planned end; largest tracking error 37.84 cm\n"
+           "re-plans       24: 12 adopted, 12 discarded, 3 out of the 1 m tube round the plan, "
+           "9 not converged; median 54.5 iterations\n"
+           "tube           flown within 0.909 m of the planned path (tube 1 m)\n")
+    monkeypatch.setattr(rn, "s3_out", lambda headroom: "")
+    monkeypatch.setattr(rn, "run", lambda *args: (1, out, ""))
+    assert rn._track_cell(0, True) == ("37.84 cm, 0.909 m, 24 re-plans (12 discarded: 3 out of "
+                                       "the 1 m tube, 9 not converged) (exit 1)")
+    monkeypatch.setattr(rn, "run", lambda *args: (0, out.replace("37.84 cm from", "1.31 m from"),
+                                                  ""))
+    assert rn._track_cell(10, False) == "1.31 m, 0.909 m, 22046.66 J (exit 0)"

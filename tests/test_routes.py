@@ -126,9 +126,14 @@ def test_cli_lists_the_candidates_and_refuses_bad_input(tmp_path):
     run = subprocess.run(cmd + ["--routes", "2", "--out", str(out)], capture_output=True,
                          text=True, timeout=900)
     assert run.returncode == 0, run.stderr
-    assert "routes         2 candidates" in run.stdout and "chosen" in run.stdout
+    assert "routes         2 candidates (asked 2;" in run.stdout and "chosen" in run.stdout
     saved = json.loads(out.read_text())
     assert len(saved["route_candidates"]) == 2 and saved["route_choice"]["candidates"] == 2
+    assert saved["route_choice"]["default"] is False
+    # without --routes the line says the default, not "asked" (the trial's user asked none)
+    quiet = subprocess.run(cmd, capture_output=True, text=True, timeout=900)
+    assert quiet.returncode == 0, quiet.stderr
+    assert f"routes         2 candidates (default {DEFAULT_ROUTES};" in quiet.stdout
     bad = subprocess.run(cmd + ["--routes", "0"], capture_output=True, text=True, timeout=300)
     assert bad.returncode == 2
     assert message_lines(bad.stderr) == [

@@ -315,3 +315,29 @@ def test_the_rotor_limit_hint_comes_with_the_failures_it_explains():
     tube_only = track(r, end_tol=1e4)
     assert not tube_only.success and not tube_only.extra["flown_tube_kept"]
     assert "controller no room" not in summary(tube_only)
+
+
+def test_a_crazyflie_fast_hop_is_tracked_to_its_end_with_the_planned_energy():
+    """The LQR horizon's hover past the end holds the end state with zero inputs from the end
+    on (issue 38): the Crazyflie's 1.5 s hop ends with its rotors accelerating at ~1e4
+    rad/s^2, and a hold that carried those rates into its cubic segment (or ramped the
+    inputs down over it) swung the held rotor speeds by thousands of rad/s; the regulator's
+    affine term followed that swing back into the flight, which ended 14.7 cm off (exit 1)
+    with 6.6 % more energy at these 41 knots (now 0.16 cm, +0.05 %)."""
+    from drake_energy.problems import FixedTime, Problem
+    from drake_energy.vehicles.files import get_vehicle
+    from drake_energy.flight.tracking import TrackingWeights, tvlqr_gains
+    r = solve(Problem(vehicle=get_vehicle("crazyflie21"), goal=(2.0, 0.0, 1.0),
+                      time=FixedTime(1.5)), SolveOptions(knots=41))
+    assert r.success
+    # the plan ends with its rotors accelerating hard: the case the hold must not carry on
+    assert np.abs(r.u[-1]).max() > 0.5 * planned_vehicle(r).max_rotor_accel
+    flown = track(r)
+    e = flown.extra
+    assert flown.success and e["terminal_error_m"] < 0.01
+    assert abs(e["energy_change_pct"]) < 0.5
+    # past the end the reference is a still hover: the affine term is nil there
+    gains = tvlqr_gains(r, planned_vehicle(r))
+    after = gains.t > r.t[-1] + 0.1
+    assert after.any() and TrackingWeights().hold > 0
+    assert np.abs(gains.k0[after]).max() < 1e-6

@@ -104,14 +104,31 @@ def _plan(result: Result, model, hold: float = 0.0):
     X = result.state_trajectory().Block(0, 0, n, 1)
     U = result.input_trajectory()
     if hold > 0:
+        # The hover holds the end state with zero inputs (a still state, x0' = 0 = f(x0, 0)).
+        # Reached at once from the plan's end, it is an equilibrium that the Riccati equation
+        # sees; a cubic segment that starts with the plan's end rates (the rotor
+        # accelerations: the Crazyflie hop ends at ~9000 rad/s^2) swings the held rotor
+        # speeds by thousands of rad/s over the hold, and a ramp of the inputs down to zero
+        # asks them to change, an inconsistency x0' != f(x0, u0) the regulator's affine term
+        # k0 answers with up to 1.7e5 rad/s^2, felt back to mid-flight through s_x.  The
+        # plan's rates and inputs go to zero over a thousandth of its last knot interval
+        # instead (a rotor-speed swing of ~|u_N| dt / 4, ~0.05 rad/s on that hop).
         end, still = result.x[-1:, :n].T, np.zeros((n, 1))
         u_end = np.zeros((result.u.shape[1], 1))
+        tf = float(result.t[-1])
+        ramp = 1e-3 * float(result.t[-1] - result.t[-2])
         held = result.input_interpolation.held
-        if held:  # a hold appends no segment to a zero-order hold: rebuild it with the knots
-            t = np.concatenate([result.t, result.t[-1] + hold * np.array([0.5, 1.0])])
-            U = result.input_interpolation.trajectory(t, np.hstack([result.u.T, u_end, u_end]))
+        if held:  # a hold appends no segment to a zero-order hold: rebuild it with the knots,
+            # zero from the end time on (its last value holds only from there)
+            t = np.concatenate([result.t, tf + hold * np.array([0.5, 1.0])])
+            U = result.input_interpolation.trajectory(
+                t, np.hstack([result.u[:-1].T, u_end, u_end, u_end]))
+        else:
+            U.AppendFirstOrderSegment(tf + ramp, u_end)
+        if result.xdot is not None:
+            X.AppendCubicHermiteSegment(tf + ramp, end, still)
         for s in (0.5, 1.0):
-            t_s = result.t[-1] + hold * s
+            t_s = tf + hold * s
             if result.xdot is not None:
                 X.AppendCubicHermiteSegment(t_s, end, still)
             else:

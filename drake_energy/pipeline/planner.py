@@ -163,6 +163,7 @@ class Planner:
             before["coarse"] = _summary(least)
         if guess is None:
             guess = self.starting_guess(problem, options, before)
+            options = from_coarse(options, guess, problem.time, problem.terminal_weight)
         first = options
         if not problem.regeneration:  # a failing 0.5 W solve falls back on the eps steps
             first = capped(options, NO_REGEN_FIRST)
@@ -225,12 +226,12 @@ class Planner:
         coarse_knots = options.coarse_knots
         if (not coarse_knots and options.knots > LIMIT_COARSE_KNOTS + 14 and options.mesh is None
                 and ((problem.world.obstacles and problem.time.fixed_tf is None)
+                     or coarse_start(problem.time, problem.terminal_weight, options)
                      or rides_rotor_limit(problem, None, options.route))):
-            # see rotor_bounds.LIMIT_COARSE_KNOTS, and DESIGN.md ("the mesh ladder") for a
-            # free end time round obstacles
             coarse_knots = LIMIT_COARSE_KNOTS
         if 2 < coarse_knots < options.knots:
             coarse = _solve_once(self, problem, on_mesh(options, coarse_knots), None, ())
+            options = from_coarse(options, coarse, problem.time, problem.terminal_weight)
             before["coarse"] = _summary(coarse)
             if not coarse.solver_converged:
                 coarse = None
@@ -277,6 +278,23 @@ class Planner:
         r.solve_time_s = spent
         r.extra["drawn_power_continuation"] = steps
         return r, used
+
+
+def coarse_start(mode, soft_end, options) -> float | None:
+    """The mu of the interior start of the solves from a coarse optimum, where the time mode
+    ``mode`` starts a fine mesh from one (``coarse_start``): hard ends only (``soft_end``,
+    a terminal weight, starts from fixed time: ``continuation``), on an even mesh the
+    caller did not give, of more than ``LIMIT_COARSE_KNOTS + 14`` knots; else None."""
+    if soft_end or options.mesh is not None or options.knots <= LIMIT_COARSE_KNOTS + 14:
+        return None
+    return mode.coarse_start
+
+
+def from_coarse(options, guess, mode, soft_end):
+    """``options`` for the solves from ``guess``, a coarse optimum (None: none): with the
+    interior start of :func:`coarse_start` where the time mode asks for it."""
+    mu = None if guess is None else coarse_start(mode, soft_end, options)
+    return interior_start(options, mu)
 
 
 # The refusals a time mode names in its ``refusals`` (drake_energy.problems.modes).

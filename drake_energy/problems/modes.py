@@ -61,6 +61,13 @@ class _Mode:
     # (pipeline.steps.interior_start, for hard ends only); None: IPOPT's own start, every
     # multiplier 1 and mu 0.1
     start_multipliers: float | None = None
+    # A fine mesh (pipeline.planner.Planner.starting_guess) starts from the optimum on
+    # rotor_bounds.LIMIT_COARSE_KNOTS knots, up the mesh ladder, for hard ends; every solve
+    # from that optimum (the rungs, the fine solve, its between-knot passes) starts IPOPT's
+    # bound multipliers at ``coarse_start`` over the guess's slack (pipeline.steps.
+    # interior_start): the guess is a near optimum, and IPOPT's own start (every multiplier
+    # 1, mu 0.1) threw it away.  None: no coarse start (but the world's and the rotor limit's).
+    coarse_start: float | None = None
 
     @property
     def energy_budget_J(self) -> float | None:
@@ -131,7 +138,8 @@ class _Mode:
 # (multipliers 0 at the optimum of a flight that does not ride them).  Each multiplier at
 # mu / its slack instead, mu a thousandth of that unit: one number for every vehicle,
 # because the units are the vehicle's.  Free time, soft ends and waypoints keep IPOPT's
-# start (slower with this one, or run away: the measurements are in DESIGN.md).
+# start (slower with this one, or run away: the measurements are in DESIGN.md), but a free
+# end time's solves from its coarse optimum (FreeTime.coarse_start) take it too.
 START_MULTIPLIERS_MU = 1e-3
 
 
@@ -171,6 +179,11 @@ class FreeTime(_Mode):
     tf_min: float
     tf_max: float
     kind = "free_time"
+    # From the flatness guess a fine mesh ran to the iteration limit (solve --goal 2 1 1
+    # --free-time at 101 and 241 knots: IPOPT's first steps of 1e3-1e4 hover speeds per
+    # second into rotor accelerations whose collocated power runs the energy negative) or
+    # crawled (the interior start: 1024 iterations at 241 knots); see DESIGN.md
+    coarse_start = START_MULTIPLIERS_MU
 
     def __post_init__(self):
         _check_time_range(self.tf_min, self.tf_max)

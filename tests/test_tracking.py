@@ -341,3 +341,15 @@ def test_a_crazyflie_fast_hop_is_tracked_to_its_end_with_the_planned_energy():
     after = gains.t > r.t[-1] + 0.1
     assert after.any() and TrackingWeights().hold > 0
     assert np.abs(gains.k0[after]).max() < 1e-6
+
+
+@pytest.mark.fast
+def test_the_tracked_energy_line_says_what_the_meter_counts():
+    """The meter integrates the motors' e*i and the avionics' draw: the line names both."""
+    from types import SimpleNamespace
+
+    from drake_energy.flight.tracking import _metered
+    with_avionics = {"vehicle_params": {"energy": {"avionics_power": 0.687}}}
+    assert _metered(SimpleNamespace(problem=with_avionics)) == "motors' e*i + 0.687 W avionics"
+    without = {"vehicle_params": {"energy": {"avionics_power": 0.0}}}
+    assert _metered(SimpleNamespace(problem=without)) == "motors' e*i"

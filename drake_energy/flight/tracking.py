@@ -368,6 +368,13 @@ def _missed_end_or_world(r: Result) -> bool:
         tol is not None and e.get("terminal_error_m", 0.0) > tol)
 
 
+def _metered(r: Result) -> str:
+    """What the energy meter counts: the motors' e*i, and the avionics' draw if any."""
+    energy = ((r.problem or {}).get("vehicle_params") or {}).get("energy")
+    avionics = energy.get("avionics_power", 0.0) if isinstance(energy, dict) else 0.0
+    return f"motors' e*i + {avionics:g} W avionics" if avionics else "motors' e*i"
+
+
 def summary(r: Result) -> str:
     """The lines ``drake-energy track`` prints."""
     e = r.extra
@@ -423,7 +430,7 @@ def summary(r: Result) -> str:
         f"flight         {r.vehicle}, {r.tf_s:.2f} s {by}; disturbance: "
         + (", ".join(what) or "none"),
         f"energy         planned {e['planned_energy_J']:.2f} J, realized "
-        f"{e['realized_energy_J']:.2f} J ({e['energy_change_pct']:+.3f} %, motors' e*i)",
+        f"{e['realized_energy_J']:.2f} J ({e['energy_change_pct']:+.3f} %, {_metered(r)})",
         f"end            {distance(e['terminal_error_m'])} from the planned end; largest "
         f"tracking error {distance(e['max_tracking_error_m'])}"
         + (" (to the plan in force); largest distance from the original plan "

@@ -476,24 +476,3 @@ def test_interior_floor_rows_with_variable_steps_are_the_hermite_of_the_knots():
     want = sorted(h00 * s0[z] + h10 * h * s0[vz] + h01 * s1[z] + h11 * h * s1[vz]
                   for h00, h10, h01, h11 in map(placement.hermite, INTERIOR_POINTS))
     assert np.allclose(got, want, atol=1e-12)
-
-
-def test_a_short_crazyflie_hop_is_re_planned_up_to_its_own_last_twentieth():
-    """The end that is not re-planned is the flight's own share of its time (issue 38): a
-    fixed last second left a 1.4 s hop no re-plan at all with the 0.5 s period (the first
-    due at 0.5 s had 0.9 s left); its last 70 ms now, so it is re-planned at 0.5 and 1 s.
-    Scenario 1's 20 s keep their last second."""
-    from drake_energy.flight.replan import HORIZON_SHARE
-    from drake_energy.problems import FixedTime, Problem
-    from drake_energy.vehicles.files import get_vehicle
-    assert ReplanSettings().for_flight(20.0).min_horizon_s == pytest.approx(1.0)
-    assert ReplanSettings(min_horizon_s=0.3).for_flight(20.0).min_horizon_s == 0.3
-    r = solve(Problem(vehicle=get_vehicle("crazyflie21"), goal=(2.0, 0.0, 1.0),
-                      time=FixedTime(1.4)), SolveOptions(knots=41))
-    assert r.success
-    flown = track(r, controller="mpc")
-    e = flown.extra
-    assert e["replan_min_horizon_s"] == pytest.approx(HORIZON_SHARE * 1.4)
-    assert e["replans"] == e["replans_adopted"] == 2
-    assert flown.success and e["terminal_error_m"] < 0.01
-    assert abs(e["energy_change_pct"]) < 0.5

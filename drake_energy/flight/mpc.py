@@ -123,7 +123,6 @@ class Mpc(Tvlqr):
                  tube: float = TUBE_M):
         super().__init__(gains, model, k_i, period)
         self.result, self.vehicle, self.model = result, vehicle, model
-        settings = settings.for_flight(float(result.t[-1]))  # its shortest horizon
         self.settings = settings
         self.tube, self.path = float(tube), _positions(result, model)  # see leaves_tube
         self.replanner = Replanner(result, vehicle, settings)
@@ -254,7 +253,7 @@ class Mpc(Tvlqr):
             key = r.why.split(":")[0]
             reasons[key] = reasons.get(key, 0) + 1
         return dict(
-            controller="mpc", replan_period_s=s.period, replan_min_horizon_s=s.min_horizon_s,
+            controller="mpc", replan_period_s=s.period,
             replan_knots=s.knots, estimate_wind=s.estimate_wind,
             replan_clock=s.clock, replan_budget_s=s.budget_s,
             replan_delay_model=(f"{s.latency_s:g} s + {s.iteration_cost_s:g} s per IPOPT "

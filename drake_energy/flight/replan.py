@@ -59,20 +59,12 @@ SOLVER_OPTIONS = (("mumps_permuting_scaling", 0), ("mumps_scaling", 0))
 RTI_FEASIBILITY = 1e-4
 CLOCKS = ("simulated", "wall")  # ReplanSettings.clock: how a re-plan's delay is measured
 
-# The end of a flight that is not re-planned (its last plan flown to the end), as a share of
-# the flight's planned time [-]: the flight's own time scale, not a fixed second.  A
-# twentieth keeps scenario 1's 20 s flight's last second (the 1 s every flight had), where a
-# fixed second left the Crazyflie's 1.5 s hop no re-plan at all with the 0.5 s period (issue
-# 38); its last 75 ms now, past the re-plans at 0.5 and 1 s.
-HORIZON_SHARE = 0.05
-
 
 @dataclass(frozen=True)
 class ReplanSettings:
     """How the controller re-plans: every ``period`` [s] of flight, on ``knots`` knots, to
     IPOPT's ``tol`` in at most ``max_iterations``; no re-plan once less than
-    ``min_horizon_s`` [s] remains (the last plan is flown to the end; None: the flight's
-    own, :data:`HORIZON_SHARE` of its planned time, :meth:`for_flight`); ``estimate_wind``:
+    ``min_horizon_s`` [s] remains (the last plan is flown to the end); ``estimate_wind``:
     plan in the constant wind estimated from the last period's acceleration residual;
     ``warm_multipliers``: start IPOPT from the last converged re-plan's multipliers too;
     ``world_margin_m`` [m]: each re-plan keeps the world this much further than the plan
@@ -92,7 +84,7 @@ class ReplanSettings:
     knots: int = 31
     time_budget_s: float | None = None
     max_iterations: int = 200
-    min_horizon_s: float | None = None
+    min_horizon_s: float = 1.0
     estimate_wind: bool = False
     tol: float = 1e-6  # IPOPT's tolerance on the scaled re-plan (the plan's solve: 1e-8)
     clock: str = "simulated"
@@ -120,7 +112,7 @@ class ReplanSettings:
                            ("time_budget_s", "--replan-budget"),
                            ("iteration_cost_s", "--replan-iteration-cost")):
             value = getattr(self, name)
-            if value is None and name in ("time_budget_s", "min_horizon_s"):
+            if value is None and name == "time_budget_s":
                 continue
             if not (isinstance(value, (int, float)) and np.isfinite(value) and value > 0):
                 raise InputError(f"{flag} must be a positive number of seconds, got {value}")
@@ -150,13 +142,6 @@ class ReplanSettings:
                 f"--replan-budget {self.budget_s:g} s leaves no IPOPT iteration after the "
                 f"modelled latency ({self.latency_s:g} s + {self.iteration_cost_s:g} s per "
                 "iteration): raise it")
-
-    def for_flight(self, tf: float) -> "ReplanSettings":
-        """These settings for a flight planned to last ``tf`` [s]: the shortest horizon
-        re-planned, where none was given, :data:`HORIZON_SHARE` of it."""
-        if self.min_horizon_s is not None:
-            return self
-        return dataclasses.replace(self, min_horizon_s=HORIZON_SHARE * float(tf))
 
     @property
     def budget_s(self) -> float:
@@ -258,9 +243,8 @@ class Replanner:
     def __init__(self, result: Result, vehicle, settings: ReplanSettings = ReplanSettings()):
         check_replannable(result, settings)
         p = result.problem
-        self.tf = float(result.t[-1])
-        settings = settings.for_flight(self.tf)
         self.result, self.vehicle, self.settings = result, vehicle, settings
+        self.tf = float(result.t[-1])
         # the plan's own problem: its state bounds, its world, its terms
         self.planned = Problem.from_dict(p, vehicle=vehicle)
         self.latest_end = self.planned.time.latest_end(self.tf)  # [s]

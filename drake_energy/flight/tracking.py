@@ -412,8 +412,7 @@ def summary(r: Result) -> str:
         f"built in {e['replan_build_s']:.2f} s"] if mpc else []
     if mpc and not e["replans"]:
         replans.append("hint           no re-plan: the flight is shorter than --replan-period "
-                       f"plus its last {e.get('replan_min_horizon_s', 1.0):.3g} s, which is "
-                       "never re-planned")
+                       "plus the last second, which is never re-planned")
     elif mpc and e["replans"] == e["replan_failures"]:
         replans.append("hint           no re-plan was adopted (see replan_failure_reasons in "
                        "--out): the flight was tracked as by TVLQR")

@@ -202,6 +202,17 @@ def test_flown_clearance_of_a_synthetic_path_names_the_broken_term():
     assert f["flown_world_kept"] is False
     assert f["flown_world_breach"] == ("the flown path is below the floor at z = 0 m by 0.01 m"
                                        " at t = 4.00 s")
+    # a path that ends through the floor far from the goal flew through it: not "on the
+    # ground" (the trial's strayed MPC flight sank 2 m, 10 m off its goal, and passed)
+    strayed = x.copy()
+    strayed[:, 4] = 0.5 * t - 0.002
+    strayed[90:, 4] = -2.0
+    strayed[90:, 0] = 14.0
+    f = flown_clearance(problem, phantom2(), model, t, strayed)
+    assert f["flown_world_kept"] is False and "below the floor" in f["flown_world_breach"]
+    strayed[90:, 0] = 4.3  # landed within the tube of the goal: the ground
+    assert flown_clearance(problem, phantom2(), model, t, strayed)["flown_floor_sink_on_ground_m"
+                                                                  ] == pytest.approx(2.0)
     # within the 1 mm tolerance the world is kept; an empty world reports nothing
     x[40:45, 4] = -0.0009
     assert flown_clearance(problem, phantom2(), model, t, x)["flown_world_kept"] is True

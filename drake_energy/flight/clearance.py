@@ -20,23 +20,28 @@ WORLD_TOL_M = 1e-3  # a flown path may break a world term by this much [m]
 AIRBORNE_M = 0.05  # above the floor by this much [m], the vehicle has left the ground
 
 
-def _airborne(P: np.ndarray, floor: float) -> np.ndarray:
-    """Samples between the first and the last time the path is AIRBORNE_M above the floor.
-    Before and after, a real vehicle rests on the ground; the simulation has no ground
-    contact, so a vehicle heavier than planned sinks through it at take-off (scenario 1
-    with +10 % mass: 4.9 cm), which is not a flight through the floor."""
+def _on_ground(P: np.ndarray, floor: float, start, goal) -> np.ndarray:
+    """Samples before the first and after the last time the path is AIRBORNE_M above the
+    floor, within TUBE_M (across the ground) of where the flight takes off or lands (the
+    planned start, the planned goal).  There a real vehicle rests on the ground; the
+    simulation has no ground contact, so a vehicle heavier than planned sinks through it at
+    take-off (scenario 1 with +10 % mass: 4.9 cm), which is not a flight through the floor.
+    A path that goes down through the floor anywhere else (a flight that strayed 10 m off
+    and sank 2 m) flies through it."""
     up = np.nonzero(P[:, -1] > floor + AIRBORNE_M)[0]
-    mask = np.zeros(len(P), bool)
-    if len(up):
-        mask[up[0]:up[-1] + 1] = True
-    return mask
+    first, last = (up[0], up[-1]) if len(up) else (len(P), len(P))
+    index = np.arange(len(P))
+
+    def near(point):
+        return np.linalg.norm(P[:, :-1] - np.asarray(point, float)[:-1], axis=1) <= TUBE_M
+    return ((index < first) & near(start)) | ((index > last) & near(goal))
 
 
 def flown_clearance(problem: dict, vehicle, model, t, x, tol: float = WORLD_TOL_M) -> dict:
     """Report fields of the flown path ``x`` (N, n_x) at times ``t`` (N,) in the world of
     ``problem`` (a result's problem dict, or that problem read back; no world or an empty
     one: {}).  The floor counts
-    while airborne (:func:`_airborne`); the sink on the ground at take-off and landing is
+    while airborne (:func:`_on_ground`); the sink on the ground at take-off and landing is
     reported as ``flown_floor_sink_on_ground_m``.  Per term
     ``flown_<term>_min_margin_m``, ``flown_<term>_closest`` (label) and
     ``flown_<term>_closest_time_s``; with obstacles ``flown_min_clearance_m`` (distance to
@@ -58,7 +63,7 @@ def flown_clearance(problem: dict, vehicle, model, t, x, tol: float = WORLD_TOL_
     for term in world.terms(planned):
         M = term.margins(P)
         if term.name == "floor":
-            ground = ~_airborne(P, world.floor)
+            ground = _on_ground(P, world.floor, planned.start, planned.goal)
             if ground.any():
                 fields["flown_floor_sink_on_ground_m"] = float(max(0.0, -M[ground].min()))
             M = np.where(ground[:, None], np.inf, M) if (~ground).any() else M

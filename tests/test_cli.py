@@ -427,3 +427,14 @@ def test_an_energy_budget_is_said_spent_exactly_with_the_fastest_flight(capsys):
     out = capsys.readouterr().out
     assert "budget         6000 J spent exactly" in out
     assert "the fastest flight (--min-time) takes" in out
+
+
+@pytest.mark.fast
+def test_the_solver_line_names_a_failed_retry_with_the_objective_scaled():
+    """A retry that did not converge either is said beside the result's own iterations
+    (the trial's battery flight spent 1430 of its iterations there, unsaid)."""
+    from types import SimpleNamespace
+
+    from drake_energy.cli.report import _passes_note
+    r = SimpleNamespace(extra=dict(scaled_retry=dict(iterations=1430, objective_scale=100.0)))
+    assert _passes_note(r) == " (+ 1430 with the objective scaled by 100, not converged either)"

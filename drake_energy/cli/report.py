@@ -185,6 +185,10 @@ def _passes_note(result) -> str:
     c = result.extra.get("coarse")
     if c:
         notes.append(f"{c['iterations']} on {c['knots']} knots first")
+    q = result.extra.get("scaled_retry")
+    if q:
+        notes.append(f"{q['iterations']} with the objective scaled by "
+                     f"{q['objective_scale']:g}, not converged either")
     u = result.extra.get("unscaled")
     if u:
         notes.append(f"{u['iterations']} unscaled first, not converged; then the objective "

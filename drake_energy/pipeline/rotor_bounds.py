@@ -126,8 +126,11 @@ def _solve_with_rotor_bounds(planner, problem, options, guess, before: dict) -> 
         if retry.solver_converged:
             before["unscaled"] = _summary(result)
             result, options, scaled = retry, alternative, True
-        elif first is not options and not planner.halted:  # neither: the full budget
-            result = _solve_once(planner, problem, options, guess, pairs)
+        else:  # said beside the result's own line, not lost
+            before["scaled_retry"] = dict(_summary(retry), objective_scale=float(
+                alternative.objective_scale), status=retry.solver_status)
+            if first is not options and not planner.halted:  # neither: the full budget
+                result = _solve_once(planner, problem, options, guess, pairs)
     if scaled:
         result.extra["objective_scale"] = options.objective_scale
     margin = BETWEEN_KNOTS_MARGIN * problem.vehicle.w_max

@@ -137,8 +137,10 @@ def s3_plan(headroom: int) -> str:
     return str(Path(_PLANS.name) / f"s3h{headroom}.json")
 
 
+@functools.cache
 def s3_out(headroom: int) -> str:
-    """The scenario-3 solve's printed summary, the plan written to :func:`s3_plan`."""
+    """The scenario-3 solve's printed summary, the plan written to :func:`s3_plan` (once:
+    the table's cells and the warning read the same plan)."""
     return cli(*s3(headroom), "--out", s3_plan(headroom))
 
 

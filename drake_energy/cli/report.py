@@ -316,9 +316,10 @@ def _costate_line(rel: dict, scale: dict) -> str:
     mesh); a state whose adjoint is ~0 next to the largest (1e-3 of it) is said so."""
     tiny = 1e-3 * max(scale.values(), default=0.0)
     zero = [name for name in rel if scale.get(name, 1.0) < tiny]
+    compared = {name: r for name, r in rel.items() if name not in zero}
     parts = [f"{name} {100 * r:.1f} %{'' if r <= COSTATE_TOL else ' (beyond)'}"
-             for name, r in rel.items() if name not in zero]
-    within = sum(r <= COSTATE_TOL for name, r in rel.items() if name not in zero)
+             for name, r in compared.items()]
+    within = sum(r <= COSTATE_TOL for r in compared.values())
     # the count is of the listed states; those not compared are named apart
     return (f"costates       a diagnosis, not a check (they converge with the mesh): "
             f"collocation vs RK4 adjoint within {100 * COSTATE_TOL:g} % for {within} of "

@@ -26,7 +26,7 @@ from .guesses import junction_knots, set_guess, waypoint_mesh
 from .options import SolveOptions
 from .plant import plant_for, scale_state
 from .restart import Restart
-from .scaling import scaling_for
+from .scaling import free_steps, scaling_for
 
 
 class Transcription(placement.OlderVerbs, Restart):
@@ -85,7 +85,7 @@ class Transcription(placement.OlderVerbs, Restart):
         self.junctions = junction_knots(problem, fr) if problem.via else ()
         tf = t.fixed_tf
         # a fixed end time's steps [s], pinned by bounds (the rows': fixed_steps)
-        self.pinned_steps = tf * fr if tf is not None and not problem.via else None
+        self.pinned_steps = None if free_steps(tf, problem.via) else tf * fr
         self.interpolation = options.direct.interpolation
         self.mt = steps.program(self, N, fr)
         self.prog = self.mt.prog()

@@ -75,6 +75,13 @@ class Scaling:
         return asdict(self)
 
 
+def free_steps(fixed_tf: float | None, via) -> bool:
+    """Whether a problem's time steps are variables of its program: its end time free
+    (``fixed_tf`` None), or waypoints ``via`` passed at free times (else the fixed end time
+    pins them)."""
+    return fixed_tf is None or bool(via)
+
+
 def scaling_for(problem, knots: int) -> Scaling:
     """The units of ``problem``'s program on ``knots`` knots (see the module)."""
     import math
@@ -89,9 +96,8 @@ def scaling_for(problem, knots: int) -> Scaling:
     if not (math.isfinite(p_h) and p_h > 0):  # a vehicle that hovers on nothing (never
         p_h = v.m * v.g * 1.0  # seen): its weight lifted at 1 m/s [W] keeps the unit > 0
     length = math.dist(tuple(problem.start), tuple(problem.goal))
-    free_steps = problem.time.fixed_tf is None or bool(getattr(problem, "via", ()))
     ride_along = (not getattr(problem, "regeneration", True) and not flies_forward(v)
-                  and free_steps)
+                  and free_steps(problem.time.fixed_tf, getattr(problem, "via", ())))
     return Scaling(rotor_speed_rad_s=w_h, energy_J=p_h * (tf if ride_along else interval),
                    hover_power_W=p_h, time_s=tf, interval_s=interval, length_m=length,
                    objective_J=p_h * interval if ride_along else None)

@@ -312,8 +312,9 @@ def coarse_start(mode, soft_end, options) -> float | None:
 
 
 def from_coarse(options, guess, mode, soft_end):
-    """``options`` for the solves from ``guess``, a coarse optimum (None: none): with the
-    interior start of :func:`coarse_start` where the time mode asks for it."""
+    """``options`` for the solves from ``guess``, a near optimum (the coarse one, or the
+    starting flight :meth:`Planner.starting_guess` solved; None: none): with the interior
+    start of :func:`coarse_start` where the time mode asks for it."""
     mu = None if guess is None else coarse_start(mode, soft_end, options)
     return interior_start(options, mu)
 

@@ -9,13 +9,17 @@ it: each problem solved by the package (method ``rk4``) from its default guess, 
     python benchmarks/bench_rehberg.py --only flip --runs 5  # one problem, fewer runs
     python benchmarks/bench_rehberg.py --runs 0              # default guess and timing only
     python benchmarks/bench_rehberg.py --runs 0 --lifted --max-iterations 600  # the stages
+    python benchmarks/bench_rehberg.py --runs 0 --virtual-machine  # blocks not compiled
+    python benchmarks/bench_rehberg.py --runs 0 --cold-cache  # the first solve compiles
     python benchmarks/bench_rehberg.py --bldc crazyflie21    # beyond: the BLDC energy optimum
     python benchmarks/bench_rehberg.py --bldc phantom2 --length 16 --only flip  # Froude x16
     python benchmarks/bench_rehberg.py --bldc crazyflie21 --only flip --figures docs
 
 Wall times are medians of ``--repeat`` solves (build included: the program, its
 translation and the solver's derivatives), with the load average printed beside them:
-this machine's 2 cores are shared.
+this machine's 2 cores are shared.  The RK4 steps' derivative blocks are compiled to C once
+per machine (``solvers.compiled``, kept in its cache directory); ``--cold-cache`` starts
+from an empty one, so the first problem's first solve includes the compiler's run.
 """
 
 import argparse
@@ -79,7 +83,8 @@ def default_runs(problem, repeat: int, lifted: bool = False, settings=None) -> d
                            iterations=sum(b["iterations"] for b in runs)))
     s = ours[0][1]
     its = sum(st["iterations"] for st in s.starts) if s.starts else s.iterations
-    return dict(cost=s.cost, iterations=its, success=s.checks["success"],
+    return dict(cost=s.cost, iterations=its, success=s.checks["success"], blocks=s.blocks,
+                first_wall=ours[0][0],
                 wall=statistics.median(w for w, _ in ours), cpu=statistics.median(cpu),
                 base_cost=theirs[0]["cost"], base_iterations=theirs[0]["iterations"],
                 base_success=theirs[0]["success"],
@@ -160,12 +165,21 @@ def main(argv=None) -> int:
                     "(DIR/<maneuver>_<vehicle>.png)")
     ap.add_argument("--lifted", action="store_true", help="the package's program with each "
                     "RK4 step's stages as variables (transcription.rk4.RK4Program's lifted)")
+    ap.add_argument("--virtual-machine", action="store_true", help="the steps' blocks "
+                    "evaluated by CasADi's virtual machine, not compiled (rk4.COMPILED)")
+    ap.add_argument("--cold-cache", action="store_true", help="compile the blocks into a "
+                    "new, empty cache directory (DRAKE_ENERGY_CACHE) first")
     ap.add_argument("--max-iterations", type=int, help="IPOPT's budget for the package's "
                     "solves (default rk4.SETTINGS': 3000)")
     args = ap.parse_args(argv)
     settings = None
     if args.max_iterations:
         settings = dataclasses.replace(rk4.SETTINGS, max_iterations=args.max_iterations)
+    if args.virtual_machine:
+        rk4.COMPILED = False
+    if args.cold_cache:
+        import tempfile
+        os.environ["DRAKE_ENERGY_CACHE"] = tempfile.mkdtemp(prefix="drake_energy_cache_")
     if args.bldc:
         return bldc(args.bldc, [n for n in args.only if n in BLDC_MANEUVERS], args.length,
                     args.figures)
@@ -176,7 +190,8 @@ def main(argv=None) -> int:
         p = PROBLEMS[name]
         d = default_runs(p, args.repeat, args.lifted, settings)
         print(f"{name}: default guess cost {d['cost']:.9f} it {d['iterations']} "
-              f"success {d['success']} wall {d['wall']:.2f} s (cpu {d['cpu']:.2f} s) | "
+              f"success {d['success']} wall {d['wall']:.2f} s (cpu {d['cpu']:.2f} s; first "
+              f"{d['first_wall']:.2f} s; blocks {d['blocks']}) | "
               f"CasADi formulation "
               f"{d['base_cost']:.9f} it {d['base_iterations']} success {d['base_success']}"
               f" wall {d['base_wall']:.2f} s (cpu {d['base_cpu']:.2f} s) | load {load():.1f}",

@@ -333,3 +333,40 @@ def test_the_crazyflie_and_the_phantom_2_flip_with_the_bldc_motor_verified(vehic
     assert r.verification["min_rotor_speed_rad_s"] > -1e-3
     assert r.tf_s == pytest.approx(0.99 * 2.7 * np.sqrt(length))
     assert r.energy_J > 0 and r.verification["energy_rel_error"] < 0.002
+
+
+def test_compiled_blocks_solve_as_the_virtual_machine_does(tmp_path, monkeypatch):
+    """The steps' derivative blocks compiled to C (solvers.compiled, into a fresh cache
+    directory) give the loop the same IPOPT iterations and the same solution as CasADi's
+    virtual machine evaluating them: the same arithmetic."""
+    from drake_energy.solvers import clear_cache
+    from drake_energy.transcription.rk4 import solve_benchmark
+    monkeypatch.setenv("DRAKE_ENERGY_CACHE", str(tmp_path))
+    clear_cache()
+    fast = solve_benchmark(PROBLEMS["loop"], compiled=True)
+    assert fast.blocks == "compiled"
+    assert len(list((tmp_path / "compiled").glob("blocks_*.so"))) == 1
+    slow = solve_benchmark(PROBLEMS["loop"], compiled=False)
+    assert slow.blocks == "virtual machine"
+    assert fast.converged and slow.converged
+    assert fast.iterations == slow.iterations
+    assert np.abs(fast.x - slow.x).max() < 1e-9 and np.abs(fast.u - slow.u).max() < 1e-9
+
+
+@pytest.mark.fast
+def test_without_a_compiler_the_blocks_stay_in_the_virtual_machine_and_say_why(
+        tmp_path, monkeypatch):
+    """No C compiler (CC names none): load() returns the functions it was given, they
+    evaluate as before, and last_fallback() names the missing compiler; nothing is left
+    in the cache."""
+    import casadi as ca
+
+    from drake_energy.solvers import compiled
+    monkeypatch.setenv("DRAKE_ENERGY_CACHE", str(tmp_path))
+    monkeypatch.setenv("CC", str(tmp_path / "no-such-cc"))
+    w = ca.SX.sym("w", 2)
+    f = ca.Function("fallback_probe", [w], [ca.sin(w[0]) * w[1]])
+    (g,) = compiled.load([f])
+    assert g is f and float(g([0.5, 2.0])) == pytest.approx(2 * np.sin(0.5), abs=1e-15)
+    assert "no C compiler" in compiled.last_fallback()
+    assert not list(tmp_path.rglob("*.so"))

@@ -119,10 +119,13 @@ class _Group:
     the dynamics' own, passed once and broadcast by the map) then each member's
     ``values`` (a template instance's numbers, a walked binding's constants)."""
 
-    def __init__(self, function, n_out: int, shared=(), cse: bool = False):
+    def __init__(self, function, n_out: int, shared=(), cse: bool = False,
+                 compiled: bool = False):
         self.function = function
         self.n_out = n_out
         self.cse = cse  # CasADi's common subexpressions (a template's repeated ones)
+        self.compiled = compiled  # the block functions as machine code (.compiled)
+        self.compile_note = None  # why they were not, when asked (compiled.last_fallback)
         self.shared = list(shared)
         self.indices: list = []
         self.values: list = []
@@ -154,6 +157,10 @@ class _Group:
         Jf = ca.Function("block_jac", [w, cm, cs], [ca.jacobian(y, w)], cse)
         Hf = ca.Function("block_hess", [w, cm, cs, lam], [ca.hessian(ca.dot(lam, y), w)[0]],
                          cse)
+        if self.compiled:  # the derivatives only: nlpsol differentiates the values' graph
+            from . import compiled
+            Jf, Hf = compiled.load([Jf, Hf])
+            self.compile_note = compiled.last_fallback()
 
         def mapped(f):  # the shared constants (input 2) broadcast, not repeated
             return f.map(f.name() + "_map", "serial", K, [2], []) if K > 1 else f

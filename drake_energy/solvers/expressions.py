@@ -71,6 +71,7 @@ class Dynamics:
     rk4: bool = False  # (not collocation) one RK4 step per interval, not explicit Euler
     lifted: bool = False  # (rk4) the step's four stages as variables with their own rows
     row_scale: tuple | None = None  # collocation: the defect rows' factors, one per state
+    compiled: bool = False  # the interval's functions as machine code (solvers.compiled)
 
     @staticmethod
     def of(trajectory_program, system, context, row_scale=None) -> "Dynamics":

@@ -303,7 +303,8 @@ class _Translation(_Kept, _DrakeUnits):
             raise UnsupportedBinding("DirectCollocationConstraint with euler dynamics")
         if self._dyn is None:  # the plant's constants, shared by every interval
             key, F, values = defect_function(d)
-            self._dyn = (_Key(key), _Group(F, F.size1_out(0), shared=values))
+            self._dyn = (_Key(key + (d.compiled,)),
+                         _Group(F, F.size1_out(0), shared=values, compiled=d.compiled))
             if d.collocation:
                 self._dyn_factors = d.row_factors(F.size1_out(0))
         key, group = self._dyn

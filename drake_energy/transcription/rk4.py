@@ -27,12 +27,17 @@ from pydrake.symbolic import MakeVectorContinuousVariable
 from ..models.quaternion import benchmark_rhs
 from ..problems.benchmark import INPUT_NAMES, STATE_NAMES, BenchmarkProblem
 from ..solvers import Dynamics, solve_program
+from ..solvers import compiled as compiled_blocks
 from .options import SolveOptions
 
 NX, NU = len(STATE_NAMES), len(INPUT_NAMES)
 # The stages as variables (RK4Program's ``lifted``): measured slower on the four problems
 # (DESIGN.md, "The field's benchmark"), so not the default
 LIFTED = False
+# The step's value, Jacobian and Hessian blocks compiled to C once per machine
+# (solvers.compiled; RK4Program's ``compiled``): each evaluation about a tenth of CasADi's
+# virtual machine's (DESIGN.md, "The field's benchmark")
+COMPILED = True
 
 
 def rk4_stages(x, u, dt, vehicle) -> np.ndarray:
@@ -72,6 +77,8 @@ class BenchmarkSolution:
     solve_seconds: float
     build_seconds: float
     guess: str = "default"
+    blocks: str = "compiled"  # how the steps' derivative blocks were evaluated: "compiled"
+    # (solvers.compiled) or "virtual machine" (CasADi's; with the reason when compiling failed)
     checks: dict = field(default_factory=dict)
     starts: list = field(default_factory=list)  # each start's guess, cost, iterations,
     # success and wall time [s] when several were solved (pipeline.benchmark.solve_rk4)
@@ -89,7 +96,8 @@ class BenchmarkSolution:
                     t=self.t.tolist(), x=self.x.tolist(), u=self.u.tolist(), cost=self.cost,
                     status=self.status, converged=self.converged,
                     iterations=self.iterations, solve_seconds=self.solve_seconds,
-                    build_seconds=self.build_seconds, guess=self.guess, checks=self.checks,
+                    build_seconds=self.build_seconds, guess=self.guess, blocks=self.blocks,
+                    checks=self.checks,
                     starts=self.starts)
 
 
@@ -100,9 +108,11 @@ class RK4Program:
     k_3 = dt f(x + k_2 / 2, u), k_4 = dt f(x + k_3, u), and the step x' = x + (k_1 + 2 k_2 +
     2 k_3 + k_4) / 6: the same discrete problem, each row's Hessian the model's alone."""
 
-    def __init__(self, problem: BenchmarkProblem, lifted: bool | None = None):
+    def __init__(self, problem: BenchmarkProblem, lifted: bool | None = None,
+                 compiled: bool | None = None):
         self.problem = p = problem
         self.lifted = LIFTED if lifted is None else bool(lifted)
+        self.compiled = COMPILED if compiled is None else bool(compiled)
         v = p.vehicle
         N = p.steps
         self.prog = prog = MathematicalProgram()
@@ -151,7 +161,7 @@ class RK4Program:
                               self.U.ravel(), is_convex=True)
         system = _symbolic_system(v)
         self.dynamics = Dynamics(False, system, system.CreateDefaultContext(), dt, rk4=True,
-                                 lifted=self.lifted)
+                                 lifted=self.lifted, compiled=self.compiled)
 
     def initial_guess(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         """The decision variables from states ``x`` and actions ``u``; lifted, the stages
@@ -184,15 +194,17 @@ SETTINGS = SolveOptions(mu_strategy="monotone")  # see DESIGN.md, "The field's b
 
 def solve_benchmark(problem: BenchmarkProblem, guess=None, settings: SolveOptions | None
                     = None, guess_name: str | None = None, *, cancel=None,
-                    lifted: bool | None = None) -> BenchmarkSolution:
+                    lifted: bool | None = None,
+                    compiled: bool | None = None) -> BenchmarkSolution:
     """Solve ``problem`` from ``guess`` ((x (steps, 13), u (steps-1, 4)); default
     :func:`drake_energy.transcription.rk4_guess.default_guess`); ``cancel``: a
     ``CancelToken`` that stops IPOPT after its iteration (the solution then says
     "interrupted" in its status and is not converged); ``lifted``: :class:`RK4Program`'s
-    (default :data:`LIFTED`)."""
+    (default :data:`LIFTED`); ``compiled``: the steps' blocks as machine code (default
+    :data:`COMPILED`; the solution's ``blocks`` says whether they were)."""
     from .rk4_guess import default_guess
     start = time.perf_counter()
-    program = RK4Program(problem, lifted)
+    program = RK4Program(problem, lifted, compiled)
     dynamics = program.dynamics
     x, u = default_guess(problem) if guess is None else guess
     z0 = program.initial_guess(x, u)
@@ -201,7 +213,11 @@ def solve_benchmark(problem: BenchmarkProblem, guess=None, settings: SolveOption
                       cancel=cancel)
     X = np.asarray(r.GetSolution(program.X), float)
     U = np.asarray(r.GetSolution(program.U), float)
+    fallback = compiled_blocks.last_fallback()
+    blocks = ("virtual machine" if not program.compiled else
+              "compiled" if fallback is None else f"virtual machine: {fallback}")
     return BenchmarkSolution(problem, problem.times, X, U, float(np.sum(U**2)), r.status,
                              bool(r.is_success()), int(r.iterations or 0), r.seconds,
                              build + r.build_seconds,
-                             guess_name or ("default" if guess is None else "given"))
+                             guess_name or ("default" if guess is None else "given"),
+                             blocks=blocks)

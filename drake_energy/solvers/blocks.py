@@ -157,9 +157,9 @@ class _Group:
         Jf = ca.Function("block_jac", [w, cm, cs], [ca.jacobian(y, w)], cse)
         Hf = ca.Function("block_hess", [w, cm, cs, lam], [ca.hessian(ca.dot(lam, y), w)[0]],
                          cse)
-        if self.compiled:  # the derivatives only: nlpsol differentiates the values' graph
+        if self.compiled:  # the values with their Jacobian: nlpsol differentiates their graph
             from . import compiled
-            Jf, Hf = compiled.load([Jf, Hf])
+            Ff, Jf, Hf = compiled.load([Ff, Jf, Hf], differentiable=(0,))
             self.compile_note = compiled.last_fallback()
 
         def mapped(f):  # the shared constants (input 2) broadcast, not repeated

@@ -42,13 +42,17 @@ def last_fallback() -> str | None:
     return _FALLBACK[0]
 
 
-def load(functions: list) -> list:
+def load(functions: list, differentiable: tuple = ()) -> list:
     """``functions`` (CasADi SX functions, distinct names) as compiled externals, in order;
+    those at the indices ``differentiable`` with their Jacobian compiled beside them
+    (``jac_<name>``, which ``casadi.external`` finds: CasADi can differentiate them once);
     on any failure to compile, ``functions`` themselves (:func:`last_fallback` says why)."""
     import casadi as ca
     gen = ca.CodeGenerator("blocks.c", {"with_header": False})
     for f in functions:
         gen.add(f)
+    for i in differentiable:
+        gen.add(functions[i].jacobian())
     source = gen.dump()
     digest = hashlib.sha256((ca.__version__ + " ".join(FLAGS) + source).encode()).hexdigest()
     path = cache_dir() / f"blocks_{digest[:24]}.so"

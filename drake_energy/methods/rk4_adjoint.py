@@ -84,27 +84,11 @@ class Compiled:
 
 
 def _jit(f):
-    """``f`` compiled to C by CasADi's JIT (compiled once; a sweep then runs faster than in
-    CasADi's virtual machine), or ``f`` itself where no C compiler works.  The C source and
-    the library are written to a private temporary folder, removed as soon as the library is
-    loaded (CasADi wrote them to the working directory and left them there)."""
-    import shutil
-    import tempfile
-    import casadi as ca
-    if shutil.which("gcc") is None:
-        return f
-    folder = tempfile.mkdtemp(prefix="drake_energy_jit_")
-    try:
-        g = ca.Function(f.name(), f.mx_in(), f.call(f.mx_in()), dict(
-            jit=True, compiler="shell", jit_cleanup=False,
-            jit_options=dict(compiler="gcc", flags=["-O2"], verbose=False,
-                             directory=folder + "/", cleanup=False)))
-        g(*[np.zeros(g.size_in(i)) for i in range(g.n_in())])  # compile now, or fail here
-        return g
-    except RuntimeError:
-        return f
-    finally:
-        shutil.rmtree(folder, ignore_errors=True)
+    """``f`` compiled to C once per machine (:mod:`drake_energy.solvers.compiled`: a sweep
+    then runs faster than in CasADi's virtual machine), or ``f`` itself where no C compiler
+    works."""
+    from ..solvers import compiled
+    return compiled.load([f])[0]
 
 
 @functools.lru_cache(maxsize=8)

@@ -427,3 +427,34 @@ def test_an_undisturbed_tracked_flight_draws_the_plans_charge(vehicle, flags, tm
     line = next(s for s in out.splitlines()[::-1] if s.startswith("battery"))
     assert f"{a['start_soc_pct']:.1f} -> {a['final_soc_pct']:.2f} %" in line, line
     assert (f"J to the motors + {avionics:.2f} J avionics" in line) == (avionics > 0), line
+    # the plan's own floor and reserve ride along, and the summary says when the flown
+    # pack went below them (the plan keeps them; a tracked flight need not)
+    assert ("plan_min_voltage_V" in b) == ("--min-voltage" in flags)
+    assert ("plan_reserve_pct" in b) == ("--reserve" in flags)
+    below = b["min_voltage_V"] < (b.get("plan_min_voltage_V", -np.inf)
+                                  - b.get("plan_min_voltage_slack_V", 0.0))
+    assert ("below the plan's --min-voltage" in out) == below, out
+
+
+@pytest.mark.fast
+def test_a_flown_pack_below_the_plans_floor_or_reserve_is_said():
+    """``track``'s battery lines: a note for each of the plan's --min-voltage and
+    --reserve that the flown pack went below, with both numbers; none when it kept them
+    or the plan asked neither (solve's blocks carry no plan_* fields)."""
+    from drake_energy.cli.report import _battery_lines
+    base = dict(start_soc_pct=95.0, final_soc_pct=84.5, charge_drawn_As=100.0,
+                min_voltage_V=3.4978, battery_energy_J=1000.0, motor_energy_J=990.0,
+                avionics_energy_J=10.0, cells=1, R_internal_Ohm=0.05)
+    assert not any(s.startswith("note") for s in _battery_lines(base))
+    lines = _battery_lines(dict(base, plan_min_voltage_V=3.5, plan_reserve_pct=85.0))
+    notes = [s for s in lines if s.startswith("note")]
+    assert len(notes) == 2, lines
+    assert "3.4978 V is 2.2 mV below the plan's --min-voltage 3.5 V" in notes[0]
+    assert "ends at 84.50 % charge, 0.50 points below the plan's --reserve 85 %" in notes[1]
+    kept = _battery_lines(dict(base, min_voltage_V=3.51, final_soc_pct=86.0,
+                               plan_min_voltage_V=3.5, plan_reserve_pct=85.0))
+    assert not any(s.startswith("note") for s in kept)
+    # within the check's slack (the energy tolerance's share): kept, as solve's check says
+    slack = _battery_lines(dict(base, min_voltage_V=3.4999, plan_min_voltage_V=3.5,
+                                plan_min_voltage_slack_V=1.4e-3))
+    assert not any(s.startswith("note") for s in slack)

@@ -355,3 +355,17 @@ def test_the_new_users_bad_inputs_load_no_heavy_module(issue40_files):
 def test_the_least_knot_count_the_refusal_names_solves(argv, capsys):
     assert main(["solve", *argv]) == 0
     assert "success        True" in capsys.readouterr().out
+
+
+@pytest.mark.fast
+def test_a_model_error_below_a_half_is_flown_with_a_warning_that_it_is_a_factor(capsys):
+    """--mass-error 0.03 (meant as +3 %) flies 3 % of the planned mass: one warning line
+    saying the flag is a factor; 1.1 (+10 %) and 0.5 say nothing."""
+    from drake_energy.cli.checks import _factor_warning
+    _factor_warning("mass", 0.03)
+    err = capsys.readouterr().err
+    assert err.strip() == ("warning: --mass-error is a factor of the planned mass "
+                           "(1.1 = +10 %): 0.03 flies 3 % of it")
+    for ok in (1.1, 0.5, None):
+        _factor_warning("thrust", ok)
+    assert capsys.readouterr().err == ""

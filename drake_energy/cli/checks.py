@@ -150,6 +150,16 @@ def disturbance(args, dim: int = 3) -> None:
         nonnegative("--drag", c, "1/s", hi=1e3)
     for name in MODEL_ERRORS:
         positive(f"--{name}-error", getattr(args, f"{name}_error"), hi=100.0)
+        _factor_warning(name, getattr(args, f"{name}_error"))
+
+
+def _factor_warning(name: str, factor) -> None:
+    """One line on stderr for a model error below 0.5: the flag is a factor (1.1 = +10 %),
+    and 0.03 read as "+3 %" flies a vehicle of 3 % of the planned one (it flies as asked)."""
+    if factor is not None and factor < 0.5:
+        import sys
+        print(f"warning: --{name}-error is a factor of the planned {name} (1.1 = +10 %): "
+              f"{_say(factor)} flies {100 * factor:g} % of it", file=sys.stderr, flush=True)
 
 
 def parallel(args) -> None:

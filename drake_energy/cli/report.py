@@ -143,6 +143,16 @@ def _battery_lines(b: dict) -> list:
                      f"{b['min_voltage_V']:.2f} V under load; {b['battery_energy_J']:.1f} J "
                      f"out of the cells for {_load_words(b)} "
                      f"({b['cells']}S, {b['R_internal_Ohm']:g} Ohm)")
+    floor = b.get("plan_min_voltage_V")  # a flown flight's block (track) has the plan's
+    if floor is not None and b["min_voltage_V"] < floor - b.get("plan_min_voltage_slack_V", 0.0):
+        lines.append(f"note           the flown pack's lowest voltage {b['min_voltage_V']:.4f} V "
+                     f"is {1e3 * (floor - b['min_voltage_V']):.1f} mV below the plan's "
+                     f"--min-voltage {floor:g} V")
+    reserve = b.get("plan_reserve_pct")
+    if reserve is not None and b["final_soc_pct"] < reserve - 0.005:  # (as printed)
+        lines.append(f"note           the flown pack ends at {b['final_soc_pct']:.2f} % charge, "
+                     f"{reserve - b['final_soc_pct']:.2f} points below the plan's --reserve "
+                     f"{reserve:g} %")
     if b.get("motor_voltage_over_pack_V", 0.0) > 0:  # either block (--battery's too)
         lines.append(f"note           the motors need up to {b['max_motor_voltage_V']:.1f} V "
                      f"(e = R i + K_E w), {b['motor_voltage_over_pack_V']:.1f} V above the "

@@ -200,14 +200,24 @@ def _pack(flown, problem, d) -> None:
     circuit: ``problems.battery.flown_pack`` -- the computation of the verification's
     replay -- along the flown states and applied rotor accelerations of the vehicle that
     flew (``d``'s errors applied), from the plan's starting charge; the block in
-    ``flown.battery``.  A pack with neither (the KiBaM alone, the papers' vehicles) has
-    no line, as in ``solve``."""
+    ``flown.battery``, with the plan's ``--min-voltage`` and ``--reserve`` beside it (the
+    summary says when the flown pack went below them: the plan keeps them, a flight that
+    strays from it may not).  A pack with neither (the KiBaM alone, the papers' vehicles)
+    has no line, as in ``solve``."""
     from ..problems.battery import battery_block, flown_pack, pack
     b = getattr(problem.vehicle, "battery", None)
     if b is None or (problem.battery is None and not b.R_internal):
         return
     circuit = flown_pack(problem, flown.t, flown.x, flown.u, vehicle=d.flown(problem.vehicle))
     flown.battery = battery_block(circuit, pack(problem))
+    plan = problem.battery  # the plan's own terms, against which the flown pack is said
+    if plan is not None and plan.min_voltage_V is not None:
+        from ..problems.battery import min_voltage_slack
+        from ..verification.verify import Tolerances
+        flown.battery.update(plan_min_voltage_V=plan.min_voltage_V,
+                             plan_min_voltage_slack_V=min_voltage_slack(problem, Tolerances()))
+    if plan is not None and plan.reserve is not None:
+        flown.battery["plan_reserve_pct"] = 100.0 * plan.reserve
 
 
 # ReplanSettings' fields and the flags that set them (the argument: the flag's name)

@@ -436,6 +436,15 @@ class Reserve(Term):
                             reserve_replay=replay["final_soc"] >= reserve - slack)
 
 
+def min_voltage_slack(problem, tol) -> float:
+    """How far below ``--min-voltage`` [V] a flight's least voltage may be and still keep it:
+    what the energy tolerance allows the load to differ, on the pack's span above the floor
+    (:class:`MinVoltage`'s check; ``track`` says a flown pack below it)."""
+    b = pack(problem)
+    return tol.energy_rel * max(float(dyn.battery_ocv(b, b.soc0))
+                                - problem.battery.min_voltage_V, 0.0) + 1e-6
+
+
 @dataclass(frozen=True)
 class MinVoltage(Term):
     """The terminal voltage under load at least ``min_voltage_V`` at the interval's
@@ -450,9 +459,7 @@ class MinVoltage(Term):
         tr.extension("battery").min_voltage(self.problem.battery.min_voltage_V)
 
     def _slack(self, flight, tol) -> float:
-        b = pack(self.problem)
-        return tol.energy_rel * max(float(dyn.battery_ocv(b, b.soc0))
-                                    - self.problem.battery.min_voltage_V, 0.0) + 1e-6
+        return min_voltage_slack(self.problem, tol)
 
     def check(self, flight, tol) -> tuple[dict, dict]:
         plan, replay = _flights(flight)

@@ -172,6 +172,8 @@ def main(argv=None) -> int:
     ap.add_argument("--max-iterations", type=int, help="IPOPT's budget for the package's "
                     "solves (default rk4.SETTINGS': 3000)")
     args = ap.parse_args(argv)
+    if args.runs < 0 or args.repeat < 1:
+        ap.error(f"--runs must be >= 0 and --repeat >= 1, got {args.runs} and {args.repeat}")
     settings = None
     if args.max_iterations:
         settings = dataclasses.replace(rk4.SETTINGS, max_iterations=args.max_iterations)
@@ -180,6 +182,8 @@ def main(argv=None) -> int:
     if args.cold_cache:
         import tempfile
         os.environ["DRAKE_ENERGY_CACHE"] = tempfile.mkdtemp(prefix="drake_energy_cache_")
+        print(f"an empty cache: {os.environ['DRAKE_ENERGY_CACHE']} (the first solve compiles"
+              "; with --repeat 3 or more the median is of the later ones)", flush=True)
     if args.bldc:
         return bldc(args.bldc, [n for n in args.only if n in BLDC_MANEUVERS], args.length,
                     args.figures)

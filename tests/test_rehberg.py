@@ -210,7 +210,7 @@ def test_tracking_a_benchmark_result_is_refused_in_one_line(tmp_path, capsys):
     u = np.full((p.steps - 1, 4), CF.m * CF.g / 4)
     s = SimpleNamespace(problem=p, t=p.times, x=x, u=u, checks={"success": True},
                         status="Solve_Succeeded", iterations=1, solve_seconds=0.0,
-                        converged=True, cost=0.0, guess="hover", starts=1)
+                        converged=True, cost=0.0, guess="hover", starts=1, blocks="compiled")
     path = tmp_path / "loop.result.json"
     as_result(s).save(path)
     assert main(["track", str(path)]) == 2
@@ -370,3 +370,34 @@ def test_without_a_compiler_the_blocks_stay_in_the_virtual_machine_and_say_why(
     assert g is f and float(g([0.5, 2.0])) == pytest.approx(2 * np.sin(0.5), abs=1e-15)
     assert "no C compiler" in compiled.last_fallback()
     assert not list(tmp_path.rglob("*.so"))
+
+
+@pytest.mark.fast
+@pytest.mark.parametrize("args, message", [
+    (["--out", "", "--only", "flip"], "--out is empty: give a folder name"),
+    (["--out", "x", "--quick"], "--quick has no effect on rehberg2023"),
+    (["--out", "x", "--only", "flip", "lop"], "unknown rehberg2023 problem 'lop'"),
+])
+def test_reproduce_refuses_an_empty_out_a_quick_and_an_unknown_problem_among_several(
+        args, message, capsys):
+    """An empty --out (it had written into the working directory), --quick (it did
+    nothing for the benchmark) and a typo among several --only problems: one line, 2."""
+    assert main(["reproduce", "rehberg2023", *args]) == 2
+    err = capsys.readouterr().err
+    assert message in err and len(err.strip().splitlines()) == 1, err
+
+
+@pytest.mark.fast
+def test_the_report_notes_blocks_left_in_the_virtual_machine():
+    """report.md ends with a note naming why the RK4 blocks were not compiled; none when
+    every solution's were."""
+    from types import SimpleNamespace
+
+    from drake_energy.apps.rehberg import blocks_notes
+    fast = SimpleNamespace(blocks="compiled")
+    slow = SimpleNamespace(blocks="virtual machine: not compiled (OSError: no C compiler "
+                                  "'/no/cc')")
+    assert blocks_notes([fast, fast]) == []
+    (note,) = blocks_notes([fast, slow, slow])
+    assert "(not compiled (OSError: no C compiler '/no/cc'))" in note
+    assert "twice as slow" in note

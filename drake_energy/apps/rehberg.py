@@ -82,6 +82,16 @@ NOTES = [
 ]
 
 
+def blocks_notes(solutions) -> list[str]:
+    """A note where the RK4 steps' blocks were not compiled (solvers.compiled: no working C
+    compiler, or a cache it cannot write): the solutions are the same, each iteration
+    about twice as slow as the timings the docs give."""
+    slow = sorted({s.blocks for s in solutions if s.blocks != "compiled"})
+    return [f"Note: the RK4 steps' blocks were evaluated in CasADi's virtual machine "
+            f"({'; '.join(b.removeprefix('virtual machine: ') for b in slow)}): the same "
+            "solutions, each iteration about twice as slow as compiled."] if slow else []
+
+
 def as_result(solution):
     """A benchmark solution as a package Result (``drake-energy plot``, ``replay`` and
     ``export`` read it): the 13 states at the step times, the forces f1..f4 [N] held over
@@ -102,7 +112,7 @@ def as_result(solution):
         solver_name="IPOPT (CasADi, exact Hessian)", solver_converged=s.converged,
         problem=dict(s.problem.describe(), model="quaternion", vehicle=s.problem.vehicle.name),
         verification=dict(s.checks, passed=bool(s.checks.get("success"))),
-        extra=dict(cost_N2=s.cost, guess=s.guess, starts=s.starts,
+        extra=dict(cost_N2=s.cost, guess=s.guess, starts=s.starts, blocks=s.blocks,
                    energy_note="the benchmark's vehicle has no motor model: no energy; "
                                "cost_N2 is its cost, the sum of the squared rotor forces"))
 
@@ -123,7 +133,8 @@ def reproduce_rehberg2023(out, only=None, progress: bool = True, writing=None) -
     figures = _figures(solutions, out)
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     lines = ["# Rehberg et al. 2023 (arXiv 2304.14062): the field's benchmark", "",
-             *table(solutions), *NOTES, f"Load average during the run: {load:.1f}."]
+             *table(solutions), *NOTES, f"Load average during the run: {load:.1f}.",
+             *blocks_notes(solutions)]
     if figures:
         lines += ["", "Figures: " + ", ".join(f"`{f}`" for f in figures)]
     report = out / "report.md"

@@ -74,6 +74,8 @@ def _writable(path, flag: str, *, directory: bool = False):
     from pathlib import Path
     if path is None:
         return None
+    if not str(path).strip():  # Path("") is the working directory: never what was meant
+        raise InputError(f"{flag} is empty: give a {'folder' if directory else 'file'} name")
     p = Path(path)
     folder = p if directory else p.parent
     try:

@@ -18,6 +18,8 @@ def summary(result) -> str:
     goal = f"{_goal(result.problem.get('goal'))} m"
     lines = [
         f"vehicle        {result.vehicle}   problem {result.problem.get('kind')}   "
+        + (f"model {result.problem['model']}   "  # a model other than the vehicle's own
+           if result.problem.get("model") == "quaternion" else "")
         + (f"guess's end {goal} ({', '.join(free)} free)" if free else f"goal {goal}"),
         f"energy         {result.energy_J:.2f} J  ({result.energy_J / 1e3:.4f} kJ)"
         + _avionics_note(result),

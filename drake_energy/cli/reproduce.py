@@ -18,9 +18,9 @@ def add_arguments(p) -> None:
                                  "ganchaudhuri or rehberg2023 (the field's benchmark)")
     p.add_argument("--out", required=True, help="output directory")
     p.add_argument("--quick", action="store_true", help="fewer cases and knots")
-    p.add_argument("--only", action="append", default=None, metavar="PROBLEM",
-                   help="rehberg2023: solve only this problem (repeatable): "
-                        + ", ".join(REHBERG_PROBLEMS))
+    p.add_argument("--only", action="extend", nargs="+", default=None, metavar="PROBLEM",
+                   help="rehberg2023: solve only these problems (one or more, or the flag "
+                        "repeated): " + ", ".join(REHBERG_PROBLEMS))
 
 
 def check(args) -> None:
@@ -30,6 +30,9 @@ def check(args) -> None:
         raise InputError(f"unknown paper '{args.paper}'; known: {', '.join(PAPERS)}")
     if args.only and args.paper != "rehberg2023":
         raise InputError("--only picks rehberg2023's problems; the other papers have none")
+    if args.quick and args.paper == "rehberg2023":
+        raise InputError("--quick has no effect on rehberg2023: its problems have one size "
+                         "(pick fewer with --only)")
     for name in args.only or ():
         if name not in REHBERG_PROBLEMS:
             raise InputError(f"unknown rehberg2023 problem '{name}' (--only); known: "

@@ -1,8 +1,9 @@
 """A group's block functions compiled to C, once per machine: CasADi's code generator
 writes the functions (value, Jacobian, Hessian of one binding), the C compiler (``$CC``,
-else ``cc``, ``-O1``) makes a shared library named by the SHA-256 of the source, kept in
-the cache directory (``$DRAKE_ENERGY_CACHE``, else ``$XDG_CACHE_HOME/drake_energy``, else
-``~/.cache/drake_energy``, then ``compiled/``), and ``casadi.external`` loads it.  The same
+else ``cc``, ``-O1``) makes a shared library named by the first 24 hex digits of the
+SHA-256 of the source, kept in the folder ``compiled/`` of the cache directory
+(``$DRAKE_ENERGY_CACHE``, else ``$XDG_CACHE_HOME/drake_energy``, else
+``~/.cache/drake_energy``), and ``casadi.external`` loads it.  The same
 functions, evaluated as machine code instead of CasADi's virtual machine: the same
 arithmetic in the same order (no fused multiply-add at ``-O1`` on x86-64).
 
@@ -76,7 +77,7 @@ def _compile(source: str, path: Path) -> None:
     into place (processes compiling the same source at once each write their own)."""
     cc = os.environ.get("CC") or "cc"
     if shutil.which(cc) is None:
-        raise OSError(f"no C compiler {cc!r} on PATH")
+        raise OSError(f"no C compiler {cc!r}" + ("" if os.path.dirname(cc) else " on PATH"))
     path.parent.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(dir=path.parent) as tmp:
         c_file, lib = Path(tmp) / "blocks.c", Path(tmp) / path.name

@@ -174,6 +174,8 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     if args.runs < 0 or args.repeat < 1:
         ap.error(f"--runs must be >= 0 and --repeat >= 1, got {args.runs} and {args.repeat}")
+    if (args.length != 1.0 or args.figures) and not args.bldc:
+        ap.error("--length and --figures go with --bldc VEHICLE")
     settings = None
     if args.max_iterations:
         settings = dataclasses.replace(rk4.SETTINGS, max_iterations=args.max_iterations)
@@ -181,13 +183,17 @@ def main(argv=None) -> int:
         rk4.COMPILED = False
     if args.cold_cache:
         import tempfile
+        import atexit
+        import shutil
         os.environ["DRAKE_ENERGY_CACHE"] = tempfile.mkdtemp(prefix="drake_energy_cache_")
-        print(f"an empty cache: {os.environ['DRAKE_ENERGY_CACHE']} (the first solve compiles"
-              "; with --repeat 3 or more the median is of the later ones)", flush=True)
+        atexit.register(shutil.rmtree, os.environ["DRAKE_ENERGY_CACHE"], True)
+        print(f"an empty cache: {os.environ['DRAKE_ENERGY_CACHE']}, removed at the end (the "
+              "first solve compiles, in a child process whose CPU time is not counted; with "
+              "--repeat 3 or more the median is of the later solves)", flush=True)
     if args.bldc:
         return bldc(args.bldc, [n for n in args.only if n in BLDC_MANEUVERS], args.length,
                     args.figures)
-    print(f"load average at the start: {load():.1f} (2 cores)"
+    print(f"load average at the start: {load():.1f} ({os.cpu_count()} cores)"
           f"{'; the RK4 stages lifted' if args.lifted else ''}", flush=True)
     rows = []
     for name in args.only:
@@ -218,7 +224,10 @@ def main(argv=None) -> int:
               f"{d['base_wall']:.2f} ({d['base_cpu']:.2f}; {d['base_iterations']}) | "
               f"{d['wall'] / d['base_wall']:.2f} ({d['cpu'] / d['base_cpu']:.2f}) | {noisy} |")
     print(f"\nload average at the end: {load():.1f}")
-    return 0
+    failed = [name for name, d, _ in rows if not d["success"]]
+    if failed:
+        print(f"failed the benchmark's test from the default guess: {', '.join(failed)}")
+    return 1 if failed else 0
 
 
 if __name__ == "__main__":

@@ -320,3 +320,30 @@ def test_a_thrust_torque_result_plots_replays_exports_and_is_refused_by_track(tm
     capsys.readouterr()
     assert main(["track", str(out)]) == 2
     assert "has no rotor states to track" in capsys.readouterr().err
+
+
+@pytest.mark.fast
+def test_position_targets_of_a_flight_that_turns_upside_down_come_with_a_warning():
+    """The largest tilt from each attitude form (quaternion of any norm, roll and pitch,
+    the planar pitch) and the warning beyond 90 degrees that setpoints and missions keep
+    the path only (the benchmark's flip exported as setpoints had said nothing)."""
+    from types import SimpleNamespace
+
+    from drake_energy.outputs.exports import FORMATS, attitude_warning, largest_tilt_deg
+
+    def flight(names, rows):
+        return SimpleNamespace(state_names=names, x=np.array(rows, float))
+
+    q = ["x", "qw", "qx", "qy", "qz"]
+    flip = flight(q, [[0, 1, 0, 0, 0], [0, 0, 2, 0, 0], [0, 1, 0, 0, 0]])  # |q| = 2 at the top
+    assert largest_tilt_deg(flip) == pytest.approx(180.0)
+    assert "tilts up to 180 degrees" in attitude_warning(flip)
+    yawed = flight(q, [[0, np.cos(1.0), 0, 0, np.sin(1.0)]])  # a yaw turn tilts nothing
+    assert largest_tilt_deg(yawed) == pytest.approx(0.0, abs=1e-6)
+    euler = flight(["phi", "theta"], [[0.3, 0.4]])
+    assert largest_tilt_deg(euler) == pytest.approx(np.degrees(np.arccos(np.cos(0.3)
+                                                                         * np.cos(0.4))))
+    assert attitude_warning(euler) is None
+    assert attitude_warning(flight(["x", "theta"], [[0, np.radians(100)]])) is not None
+    assert largest_tilt_deg(flight(["x", "vx"], [[0, 0]])) is None
+    assert {k for k, f in FORMATS.items() if f.positions} == {"setpoints", "mission", "plan"}

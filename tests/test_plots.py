@@ -87,7 +87,8 @@ def loop():
     u = np.full((p.steps - 1, 4), 0.09)
     s = SimpleNamespace(problem=p, t=p.times, x=x, u=u, checks={"success": True},
                         status="Solve_Succeeded", iterations=1, solve_seconds=0.0,
-                        converged=True, cost=3.06, guess="hover", starts=())
+                        converged=True, cost=3.06, guess="hover", starts=(),
+                        blocks="compiled")
     return as_result(s), p
 
 

@@ -62,7 +62,7 @@ def check(args) -> None:
 
 
 def run(args) -> int:
-    from ..outputs.exports import FORMATS, export, mission_warning
+    from ..outputs.exports import FORMATS, attitude_warning, export, mission_warning
     from ..outputs.results import Result
     r = Result.load(args.result)
     out = _writable(args.out, "--out")
@@ -74,7 +74,8 @@ def run(args) -> int:
             "LON ALT of the take-off point)" if f.mission and args.home is None else "")
     print(f"wrote {out}: {n} {f.counts} ({args.format}{frame}, {r.tf_s:.2f} s of flight"
           f"{home})")
-    warning = mission_warning(n) if f.mission else None
-    if warning:
-        print(warning, file=sys.stderr)
+    for warning in (mission_warning(n) if f.mission else None,
+                    attitude_warning(r) if f.positions else None):
+        if warning:
+            print(warning, file=sys.stderr)
     return 0

@@ -358,6 +358,34 @@ def plan(result: Result, rate: float, home=None,
     }
 
 
+def largest_tilt_deg(result: Result) -> float | None:
+    """The largest angle [deg] between the body's thrust axis and the world's up at the
+    result's states: from the quaternion (w, x, y, z; any norm), else roll and pitch, else
+    the planar pitch; None for a result with no attitude."""
+    names, x = list(result.state_names), np.asarray(result.x, float)
+    if {"qw", "qx", "qy", "qz"} <= set(names):
+        w, qx, qy, qz = (x[:, names.index(n)] for n in ("qw", "qx", "qy", "qz"))
+        cos = 1.0 - 2.0 * (qx**2 + qy**2) / np.maximum(w**2 + qx**2 + qy**2 + qz**2, 1e-300)
+    elif {"phi", "theta"} <= set(names):
+        cos = np.cos(x[:, names.index("phi")]) * np.cos(x[:, names.index("theta")])
+    elif "theta" in names:
+        cos = np.cos(x[:, names.index("theta")])
+    else:
+        return None
+    return float(np.degrees(np.arccos(np.clip(cos, -1.0, 1.0))).max())
+
+
+def attitude_warning(result: Result) -> str | None:
+    """One line when the flight tilts beyond 90 degrees (a flip, a recovery): position and
+    yaw targets keep its path, not how it turns, so an autopilot flies another flight."""
+    tilt = largest_tilt_deg(result)
+    if tilt is None or tilt <= 90.0:
+        return None
+    return (f"warning: the flight tilts up to {tilt:.0f} degrees (upside down); position and "
+            "yaw targets keep its path, not its attitude, so an autopilot's position "
+            "controller will not fly this maneuver")
+
+
 def mission_warning(n_items: int) -> str | None:
     """One line when a mission of ``n_items`` (home included) exceeds
     :data:`MISSION_ITEM_LIMIT`, else None."""
@@ -414,6 +442,7 @@ class Format(NamedTuple):
     rate: float
     holds: str
     mission: bool = False
+    positions: bool = False  # an autopilot's position (and yaw) targets, no attitude
 
 
 _DENSE = "every state, input, power and energy with units"
@@ -423,12 +452,12 @@ FORMATS = {
     "npz": Format(_write_dense_npz, "samples", 50.0, _DENSE),
     "setpoints": Format(_write_setpoints, "samples", 50.0,
                         "t, position, velocity, acceleration, yaw (an offboard position "
-                        "controller's input; --frame enu or ned)"),
+                        "controller's input; --frame enu or ned)", positions=True),
     "mission": Format(_write_mission, _ITEMS, 50.0,
                       "a QGC WPL 110 waypoint list (take-off, speed changes, waypoints "
-                      "--acceptance-radius apart)", True),
+                      "--acceptance-radius apart)", True, True),
     "plan": Format(_write_plan, _ITEMS, 50.0, "QGroundControl's .plan JSON (the same "
-                   "items, the geofence)", True),
+                   "items, the geofence)", True, True),
 }
 
 

@@ -158,8 +158,12 @@ class Result:
         required = ["t", "state_names", "x", "input_names", "u", "energy_J", "tf_s", "success"]
         missing = [k for k in required if k not in d]
         if missing:
+            bench = (isinstance(d.get("problem"), dict)
+                     and d["problem"].get("kind") == "rehberg2023" and source.endswith(".json"))
             raise InputError(f"{source}: not a drake_energy result, missing keys: "
-                             + ", ".join(missing))
+                             + ", ".join(missing)
+                             + (f" (a benchmark solution in its own form: its package result "
+                                f"is {source[:-5]}.result.json)" if bench else ""))
         if "type" in d:  # files written before the type key have none
             find(d["type"], Result, "result")
         known = {f for f in Result.__dataclass_fields__ if f != "extra"} | {"type"}

@@ -24,8 +24,9 @@ def plot_attitude_path(p, q, *, every: int = 3, length: float = 0.12, title: str
     blue upright, red upside down; in 3D and seen from the side (the y-z plane).
     ``axes``: a 3D axes and a 2D one, or None for a new figure."""
     if axes is None:
-        fig = plt.figure(figsize=(11, 4.8))
+        fig = plt.figure(figsize=(11.5, 4.8))
         axes = (fig.add_subplot(1, 2, 1, projection="3d"), fig.add_subplot(1, 2, 2))
+        fig.subplots_adjust(wspace=0.3)  # the 3D axes' z label clear of the side view's
     ax3, ax2 = axes
     fig = ax3.figure
     p = np.asarray(p, float)

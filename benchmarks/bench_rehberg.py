@@ -153,7 +153,8 @@ def _figure(result, title: str, path: Path) -> None:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
+                                 formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     ap.add_argument("--only", nargs="+", choices=list(PROBLEMS), default=list(FOUR))
     ap.add_argument("--runs", type=int, default=30, help="noisy guesses per problem")
     ap.add_argument("--repeat", type=int, default=3, help="default-guess solves to time")
@@ -176,8 +177,12 @@ def main(argv=None) -> int:
         ap.error(f"--runs must be >= 0 and --repeat >= 1, got {args.runs} and {args.repeat}")
     if (args.length != 1.0 or args.figures) and not args.bldc:
         ap.error("--length and --figures go with --bldc VEHICLE")
+    if args.max_iterations is not None and args.max_iterations < 1:
+        ap.error(f"--max-iterations must be >= 1, got {args.max_iterations}")
+    if not (args.length > 0 and np.isfinite(args.length)):
+        ap.error(f"--length must be a positive factor, got {args.length}")
     settings = None
-    if args.max_iterations:
+    if args.max_iterations is not None:
         settings = dataclasses.replace(rk4.SETTINGS, max_iterations=args.max_iterations)
     if args.virtual_machine:
         rk4.COMPILED = False
@@ -191,6 +196,11 @@ def main(argv=None) -> int:
               "first solve compiles, in a child process whose CPU time is not counted; with "
               "--repeat 3 or more the median is of the later solves)", flush=True)
     if args.bldc:
+        from drake_energy.core.errors import InputError
+        try:
+            get_vehicle(args.bldc)
+        except InputError as e:
+            ap.error(str(e))
         return bldc(args.bldc, [n for n in args.only if n in BLDC_MANEUVERS], args.length,
                     args.figures)
     print(f"load average at the start: {load():.1f} ({os.cpu_count()} cores)"

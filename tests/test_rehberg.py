@@ -400,4 +400,15 @@ def test_the_report_notes_blocks_left_in_the_virtual_machine():
     assert blocks_notes([fast, fast]) == []
     (note,) = blocks_notes([fast, slow, slow])
     assert "(not compiled (OSError: no C compiler '/no/cc'))" in note
-    assert "twice as slow" in note
+    assert "times as slow as compiled" in note
+
+
+@pytest.mark.fast
+def test_reproduce_solves_a_problem_asked_twice_once():
+    """--only flip flip: the problem once (it was solved, listed and drawn twice)."""
+    from argparse import Namespace
+
+    from drake_energy.cli.reproduce import check
+    args = Namespace(paper="rehberg2023", only=["flip", "loop", "flip"], quick=False)
+    check(args)
+    assert args.only == ["flip", "loop"]

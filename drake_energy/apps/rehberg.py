@@ -85,11 +85,11 @@ NOTES = [
 def blocks_notes(solutions) -> list[str]:
     """A note where the RK4 steps' blocks were not compiled (solvers.compiled: no working C
     compiler, or a cache it cannot write): the solutions are the same, each iteration
-    about twice as slow as the timings the docs give."""
+    1.5 to 2 times as slow as the timings the docs give."""
     slow = sorted({s.blocks for s in solutions if s.blocks != "compiled"})
     return [f"Note: the RK4 steps' blocks were evaluated in CasADi's virtual machine "
             f"({'; '.join(b.removeprefix('virtual machine: ') for b in slow)}): the same "
-            "solutions, each iteration about twice as slow as compiled."] if slow else []
+            "solutions, each iteration 1.5 to 2 times as slow as compiled."] if slow else []
 
 
 def as_result(solution):

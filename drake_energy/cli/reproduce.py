@@ -33,6 +33,8 @@ def check(args) -> None:
     if args.quick and args.paper == "rehberg2023":
         raise InputError("--quick has no effect on rehberg2023: its problems have one size "
                          "(pick fewer with --only)")
+    if args.only:  # each once, in the order asked (twice was solved and drawn twice)
+        args.only = list(dict.fromkeys(args.only))
     for name in args.only or ():
         if name not in REHBERG_PROBLEMS:
             raise InputError(f"unknown rehberg2023 problem '{name}' (--only); known: "

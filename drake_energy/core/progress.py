@@ -86,6 +86,6 @@ def _beat() -> None:
         if not stack:
             continue
         names = " > ".join(name for name, _ in stack)  # the outer stages give the context
-        print(f"{_newline()}  {names}: {now - stack[-1][1]:.1f} s", file=sys.stderr,
+        print(f"{_newline()}  {names}: {now - stack[-1][1]:.1f} s so far", file=sys.stderr,
               flush=True)
         said()

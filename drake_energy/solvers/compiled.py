@@ -85,5 +85,6 @@ def _compile(source: str, path: Path) -> None:
         done = subprocess.run([cc, *FLAGS, str(c_file), "-o", str(lib)],
                               capture_output=True, text=True, timeout=600)
         if done.returncode != 0:
-            raise RuntimeError(f"{cc} failed: {done.stderr.strip()[:200]}")
+            said = done.stderr.strip()[:200] or "nothing on stderr"
+            raise RuntimeError(f"{cc} failed with exit status {done.returncode}: {said}")
         os.replace(lib, path)

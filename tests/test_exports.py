@@ -347,3 +347,29 @@ def test_position_targets_of_a_flight_that_turns_upside_down_come_with_a_warning
     assert attitude_warning(flight(["x", "theta"], [[0, np.radians(100)]])) is not None
     assert largest_tilt_deg(flight(["x", "vx"], [[0, 0]])) is None
     assert {k for k, f in FORMATS.items() if f.positions} == {"setpoints", "mission", "plan"}
+
+
+@pytest.mark.fast
+def test_an_exported_quaternion_stays_on_the_unit_sphere_between_knots():
+    """The dense export of a fast flip (0.65 rad a step, the benchmark's): the interpolated
+    quaternion is put back to |q| = 1 (it was 0.99 between knots), at the knots unchanged."""
+    from types import SimpleNamespace
+
+    from drake_energy.apps.rehberg import as_result
+    from drake_energy.outputs.exports import dense
+    from drake_energy.problems.benchmark import PROBLEMS
+    p = PROBLEMS["flip"]
+    angle = np.linspace(0.0, 0.65 * (p.steps - 1), p.steps)  # about the body x axis
+    x = np.tile(np.asarray(p.x0, float), (p.steps, 1))
+    x[:, 6], x[:, 7] = np.cos(angle / 2), np.sin(angle / 2)
+    s = SimpleNamespace(problem=p, t=p.times, x=x, u=np.full((p.steps - 1, 4), 0.08),
+                        checks={"success": True}, status="Solve_Succeeded", iterations=1,
+                        solve_seconds=0.0, converged=True, cost=0.0, guess="test", starts=(),
+                        blocks="compiled")
+    cols = dense(as_result(s), 50.0)
+    q = np.stack([cols[n] for n in ("qw", "qx", "qy", "qz")], axis=1)
+    assert np.abs(np.linalg.norm(q, axis=1) - 1).max() < 1e-12
+    at_knots = np.isin(np.round(cols["t"], 9), np.round(p.times, 9))
+    assert at_knots.sum() >= 2
+    assert np.allclose(q[at_knots, 1], np.interp(cols["t"][at_knots], p.times, x[:, 7]),
+                       atol=1e-9)

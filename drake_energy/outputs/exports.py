@@ -83,11 +83,18 @@ def sample_times(result: Result, rate: float) -> np.ndarray:
 def dense(result: Result, rate: float) -> dict:
     """Name -> samples at ``rate`` [Hz]: t, every state and input, and the electrical power
     power_W = dE/dt of the energy interpolant (the motors' e*i of the dynamics at the knots
-    of a collocation result).  The states are the model's own (ENU world frame)."""
+    of a collocation result).  The states are the model's own (ENU world frame); an
+    attitude quaternion (qw, qx, qy, qz) is put back on the unit sphere after its
+    interpolation, which shortens it between knots (to |q| = 0.99 in the benchmark's flip,
+    turning 0.65 rad a step)."""
     t = sample_times(result, rate)
     x, u = result.sample(t)
     out = {"t": t}
     out.update({n: x[:, i] for i, n in enumerate(result.state_names)})
+    quaternion = ("qw", "qx", "qy", "qz")
+    if set(quaternion) <= set(out):
+        norm = np.sqrt(sum(out[n]**2 for n in quaternion))
+        out.update({n: out[n] / np.maximum(norm, 1e-300) for n in quaternion})
     out.update({n: u[:, i] for i, n in enumerate(result.input_names)})
     power = result.power(t)
     if power is not None:

@@ -247,3 +247,20 @@ def test_the_progress_stats_compute_the_constraint_violation_when_read():
     assert all(unread and by_get == by_key >= 0 for _, unread, by_get, by_key in seen)
     assert [i for i, *_ in seen] == list(range(1, len(seen) + 1))
     assert seen[0][3] > 1e-3 and seen[-1][3] <= 1e-8
+
+
+def test_compiled_blocks_give_the_same_solve_of_a_package_flight(tmp_path, monkeypatch):
+    """SolveOptions(compiled=True) (solve --compile): every group's blocks compiled into a
+    fresh cache, scenario 1's free-time flight takes the same iterations to the same
+    energy and states as in CasADi's virtual machine (a structure of its own: not the
+    uncompiled solver reused)."""
+    monkeypatch.setenv("DRAKE_ENERGY_CACHE", str(tmp_path))
+    solvers.clear_cache()
+    problem = replace(scenarios.scenario1(), time=FreeTime(5.0, 40.0))
+    a = solve(problem, SolveOptions(knots=21), verify=False)
+    b = solve(problem, SolveOptions(knots=21, compiled=True), verify=False)
+    assert not b.extra["solver_cached"]
+    assert list((tmp_path / "compiled").glob("blocks_*.so"))
+    assert b.iterations == a.iterations
+    assert b.energy_J == pytest.approx(a.energy_J, rel=1e-10)
+    assert np.abs(np.asarray(b.x) - np.asarray(a.x)).max() < 1e-6

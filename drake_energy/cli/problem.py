@@ -43,6 +43,9 @@ def build_problem(args):
         vehicle = with_quaternion(vehicle)
     if args.max_iter is not None and args.max_iter < 1:
         raise InputError(f"--max-iter must be a positive integer, got {args.max_iter}")
+    if getattr(args, "compile", False) and args.solver != "ipopt":
+        raise InputError(f"--compile compiles the exact-Hessian backend's blocks (--solver "
+                         f"ipopt); --solver {args.solver} has none")
     if args.time_limit is not None and not args.time_limit > 0:
         raise InputError(f"--time-limit must be a positive number of seconds, got "
                          f"{args.time_limit}")
@@ -51,6 +54,7 @@ def build_problem(args):
                            max_iterations=args.max_iter or SolveOptions.max_iterations,
                            iteration_budget=args.max_iter, time_limit_s=args.time_limit,
                            print_level=5 if args.verbose else 0,
+                           compiled=bool(getattr(args, "compile", False)),
                            max_knots=max(args.knots, DEFAULT_MAX_KNOTS) if
                            args.max_knots is None else args.max_knots)
     chosen.check_power_model(vehicle)  # a method that prices only the static power

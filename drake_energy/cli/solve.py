@@ -206,6 +206,10 @@ def _add_studies(p) -> None:
 
 def _add_run(p) -> None:
     """The solver's caps and log, and the result file."""
+    p.add_argument("--compile", action="store_true",
+                   help="compile the solver's derivative blocks to C (with --solver ipopt; "
+                        "kept for this machine, ~2 s for each new program structure): the "
+                        "same iterations and result, each iteration cheaper")
     p.add_argument("--max-iter", type=int, metavar="N",
                    help="cap on the solver's iterations in all: every solve the command "
                         "runs (retries, coarse meshes, refinement, candidate routes) "

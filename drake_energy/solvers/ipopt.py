@@ -253,11 +253,12 @@ def solve(prog: MathematicalProgram, s, x0: np.ndarray, dynamics: Dynamics | Non
     same ``prog``, which only re-reads its bounding boxes (``Transcription.restart``: a
     re-plan's program, its start and end time set again)."""
     start = time.perf_counter()
+    compiled = bool(getattr(s, "compiled", False))
     tr = None if kept is None else kept.get("translation")
-    if tr is not None and tr.prog is prog:
+    if tr is not None and tr.prog is prog and tr.compiled == compiled:
         tr.reread_boxes()
     else:
-        tr = _Translation(prog, dynamics, templates)
+        tr = _Translation(prog, dynamics, templates, compiled)
         if kept is not None:
             kept["translation"] = tr
     structure = tr.structure_key()

@@ -139,8 +139,9 @@ class _Translation(_Kept, _DrakeUnits):
     """One program, translated: the structure key and the numbers of this instance."""
 
     def __init__(self, prog: MathematicalProgram, dynamics: Dynamics | None,
-                 templates=()):
+                 templates=(), compiled: bool = False):
         self.prog = prog
+        self.compiled = bool(compiled)  # every group's blocks compiled (solvers.compiled)
         self.n = prog.num_vars()
         self.lbx = np.full(self.n, -np.inf)
         self.ubx = np.full(self.n, np.inf)
@@ -245,6 +246,7 @@ class _Translation(_Kept, _DrakeUnits):
         self.where[self._binding_key(b, idx)] = ("rows", first, len(lb))
 
     def _new_group(self, groups, key, group: _Group):
+        group.compiled = group.compiled or self.compiled
         groups[key] = group
         if groups is self.con_groups:
             self.con_group_lb[key], self.con_group_ub[key] = [], []
@@ -341,7 +343,7 @@ class _Translation(_Kept, _DrakeUnits):
                        for k, g in self.cost_groups.items())
         cgroups = tuple((k, len(g.indices), np.asarray(g.indices, int).tobytes())
                         for k, g in self.con_groups.items())
-        return (self.n, self.cost_rows.key, self.con_rows.key, groups, cgroups)
+        return (self.n, self.cost_rows.key, self.con_rows.key, groups, cgroups, self.compiled)
 
     def build_nlp(self):
         """The CasADi NLP (x, p, f, g) and its exact derivatives (:func:`assemble_nlp`)."""

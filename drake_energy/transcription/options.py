@@ -71,6 +71,9 @@ class SolveOptions:
     method_options: object = field(default=None, compare=False)  # see the docstring
     route: tuple | None = None  # corners [m] the starting guess flies through, round the
     # obstacles (None: problems.routing.route, the shortest; () the straight line)
+    compiled: bool = False  # the exact-Hessian backend's block functions compiled to C,
+    # once per machine (solvers.compiled): the same iterations, each cheaper; a new
+    # structure pays ~2 s of compiling first
     objective_scale: float = 1.0  # the solver weighs the objective this many times its
     # unit (IPOPT: obj_scaling_factor); pipeline.rotor_bounds sets it for flights that ride
     # the rotor limit (rotor_bounds.limit_objective_scale)

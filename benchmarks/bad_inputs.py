@@ -237,7 +237,7 @@ CASES = [
     C("reproduce rehberg2023 --only nope --out {d}/r"),
     C("reproduce morbidi2016 --only simple_flight --out {d}/r"),
     C("reproduce rehberg2023 --out '' --only flip"), C("solve --out ''"),
-    C("solve --compile --solver drake-ipopt"),
+    C("solve --compile --solver drake-ipopt"), C(f"track {PLAN} --replan-compile"),
     C("reproduce rehberg2023 --quick --out {d}/r"),
     C("reproduce rehberg2023 --only flip lop --out {d}/r"),
     C("vehicles show nope"), C("vehicles show {toml_syntax}"), C("vehicles show {toml_no_motor}"),

@@ -476,3 +476,15 @@ def test_interior_floor_rows_with_variable_steps_are_the_hermite_of_the_knots():
     want = sorted(h00 * s0[z] + h10 * h * s0[vz] + h01 * s1[z] + h11 * h * s1[vz]
                   for h00, h10, h01, h11 in map(placement.hermite, INTERIOR_POINTS))
     assert np.allclose(got, want, atol=1e-12)
+
+
+def test_compiled_replans_fly_the_same_flight(scenario1_file, tmp_path, monkeypatch):
+    """ReplanSettings(compiled=True) (track --replan-compile): the re-plans' blocks compiled
+    into a fresh cache fly the same flight: the same re-plan iterations, the same energy."""
+    monkeypatch.setenv("DRAKE_ENERGY_CACHE", str(tmp_path))
+    r, _ = scenario1_file
+    a = track(r, controller="mpc", replan=ReplanSettings(period=4.0))
+    b = track(r, controller="mpc", replan=ReplanSettings(period=4.0, compiled=True))
+    assert list((tmp_path / "compiled").glob("blocks_*.so"))
+    assert b.extra["replan_iterations"] == a.extra["replan_iterations"]
+    assert b.energy_J == pytest.approx(a.energy_J, rel=1e-9)

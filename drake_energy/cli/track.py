@@ -68,6 +68,11 @@ def add_arguments(p) -> None:
                    help="--controller mpc: estimate a constant wind from the last period's "
                         "acceleration residual and re-plan in it (3D; the vehicle's reference "
                         "drag)")
+    p.add_argument("--replan-compile", action="store_true",
+                   help="--controller mpc: compile the re-plans' derivative blocks to C, "
+                        "kept for this machine (the same re-plans, each iteration cheaper; "
+                        "the first flight of a program on a machine compiles it first, "
+                        "minutes for a forward-flight vehicle)")
     p.add_argument("--end-tol", type=float, default=0.1, metavar="M",
                    help="success: the flight ends within M metres of the planned end")
     from ..vehicles.params import TUBE_M  # (light: the parser loads no pydrake)
@@ -226,13 +231,14 @@ REPLAN_FLAGS = (("period", "--replan-period"), ("knots", "--replan-knots"),
                 ("latency_s", "--replan-latency"),
                 ("iteration_cost_s", "--replan-iteration-cost"),
                 ("world_margin_m", "--replan-margin"), ("rti_iterations", "--replan-rti"),
-                ("estimate_wind", "--estimate-wind"))
+                ("estimate_wind", "--estimate-wind"), ("compiled", "--replan-compile"))
 
 
 def _replan_given(args) -> dict:
     """The ReplanSettings fields the flags give; refused without --controller mpc."""
     values = {flag: getattr(args, flag[2:].replace("-", "_")) for _, flag in REPLAN_FLAGS}
-    values["--estimate-wind"] = values["--estimate-wind"] or None  # a switch: set or not
+    for switch in ("--estimate-wind", "--replan-compile"):  # switches: set or not
+        values[switch] = values[switch] or None
     given = {name: values[flag] for name, flag in REPLAN_FLAGS if values[flag] is not None}
     if args.controller != "mpc" and given:
         flag = dict(REPLAN_FLAGS)[next(iter(given))]

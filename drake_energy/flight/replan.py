@@ -92,6 +92,10 @@ class ReplanSettings:
     # plan only); measured (benchmarks/bench_replan.py) it saves iterations where a re-plan
     # is nearly the last one and costs convergence where the horizon's knots move far
     warm_multipliers: bool = False
+    # the re-plans' derivative blocks compiled to C (solvers.compiled, SolveOptions.compiled):
+    # the same iterations, each cheaper; the first flight of a program structure on a
+    # machine pays the compiler (the m100's forward-flight re-plans: minutes)
+    compiled: bool = False
     # real-time iterations: at most this many IPOPT iterations per re-plan, and the last
     # iterate adopted when it keeps every constraint row to RTI_FEASIBILITY (converged or
     # not), as acados' RTI adopts its one SQP step; None: solve to the tolerance
@@ -308,7 +312,8 @@ class Replanner:
         s = self.settings
         return SolveOptions(knots=s.knots, max_iterations=s.iteration_cap,
                             time_limit_s=s.budget_s if s.clock == "wall" else None,
-                            tol=s.tol, constr_viol_tol=s.tol, solver_options=SOLVER_OPTIONS)
+                            tol=s.tol, constr_viol_tol=s.tol, solver_options=SOLVER_OPTIONS,
+                            compiled=s.compiled)
 
     def transcription(self, problem) -> Transcription:
         """The re-plan's program for ``problem``: the flight's kept program restarted from

@@ -369,3 +369,18 @@ def test_a_model_error_below_a_half_is_flown_with_a_warning_that_it_is_a_factor(
     for ok in (1.1, 0.5, None):
         _factor_warning("thrust", ok)
     assert capsys.readouterr().err == ""
+
+
+@pytest.mark.fast
+def test_a_compile_that_fell_back_is_said_in_the_summary(monkeypatch):
+    """--compile / --replan-compile whose blocks stayed in CasADi's virtual machine: one
+    note naming the flag and why; none when they compiled or nobody asked."""
+    from drake_energy.cli.common import compile_note
+    from drake_energy.solvers import compiled
+    monkeypatch.setattr(compiled, "_FALLBACK", ["not compiled (OSError: no C compiler 'x')"])
+    note = compile_note("--compile", True)
+    assert note.startswith("note           --compile: the blocks stayed in CasADi's")
+    assert "no C compiler 'x'" in note
+    assert compile_note("--compile", False) is None
+    monkeypatch.setattr(compiled, "_FALLBACK", [None])
+    assert compile_note("--replan-compile", True) is None

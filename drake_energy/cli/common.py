@@ -196,3 +196,15 @@ def tolerances(args):
             raise InputError(f"{flag} must be a positive number of metres, got {value}")
     return Tolerances(defect_position_m=args.defect_tol, defect_attitude_rad=args.defect_tol,
                       position_m=args.end_tol)
+
+
+def compile_note(flag: str, asked: bool) -> str | None:
+    """The summary's line when ``flag`` (--compile, --replan-compile) asked for compiled
+    blocks and the last of them stayed in CasADi's virtual machine (solvers.compiled: no
+    working C compiler, or a cache it cannot write): the same result, not the speed."""
+    if not asked:
+        return None
+    from ..solvers import compiled
+    why = compiled.last_fallback()
+    return None if why is None else (f"note           {flag}: the blocks stayed in CasADi's "
+                                     f"virtual machine, {why}: the same result, uncompiled")

@@ -8,7 +8,7 @@ import math
 from ..core.errors import InputError
 from ..core.units import distance
 from .common import (VEHICLE_HELP, _finish, _writable, add_disturbance, add_parallel,
-                     disturbance, save_figure, study_rows)
+                     compile_note, disturbance, save_figure, study_rows)
 
 DESCRIPTION = ("Track the planned trajectory with a time-varying LQR (the Riccati equations of "
                "Drake's FiniteHorizonLinearQuadraticRegulator on the vehicle model's symbolic "
@@ -174,6 +174,9 @@ def run(args) -> int:
     checkpoint()  # a press that C code swallowed: an interrupted flight has no summary
     _pack(flown, problem, d)
     print(summary(flown))
+    note = compile_note("--replan-compile", bool(args.replan_compile))
+    if note:
+        print(note)
     if flown.battery:
         from .report import _battery_lines
         print("\n".join(_battery_lines(flown.battery)))

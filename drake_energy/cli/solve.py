@@ -208,8 +208,10 @@ def _add_run(p) -> None:
     """The solver's caps and log, and the result file."""
     p.add_argument("--compile", action="store_true",
                    help="compile the solver's derivative blocks to C (with --solver ipopt; "
-                        "kept for this machine, ~2 s for each new program structure): the "
-                        "same iterations and result, each iteration cheaper")
+                        "$CC, else cc; kept for this machine in $DRAKE_ENERGY_CACHE, default "
+                        "~/.cache/drake_energy): the same iterations and result, each "
+                        "iteration cheaper; each new program structure compiles first, "
+                        "seconds, minutes for a forward-flight vehicle (the m100: ~3 min)")
     p.add_argument("--max-iter", type=int, metavar="N",
                    help="cap on the solver's iterations in all: every solve the command "
                         "runs (retries, coarse meshes, refinement, candidate routes) "
@@ -379,6 +381,9 @@ def run(args) -> int:
     note = compile_note("--compile", options.compiled)
     if note:
         print(note)
+    if options.compiled:  # what --compile did, in the result file too
+        from ..solvers import compiled
+        result.extra["compiled_blocks"] = compiled.last_fallback() or "compiled"
     if problem.time.energy_budget_J is not None and result.solver_converged:
         print(_budget_line(problem, options, result))
     from ..problems.modes import MaxRange

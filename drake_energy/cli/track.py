@@ -70,9 +70,10 @@ def add_arguments(p) -> None:
                         "drag)")
     p.add_argument("--replan-compile", action="store_true",
                    help="--controller mpc: compile the re-plans' derivative blocks to C, "
-                        "kept for this machine (the same re-plans, each iteration cheaper; "
-                        "the first flight of a program on a machine compiles it first, "
-                        "minutes for a forward-flight vehicle)")
+                        "kept for this machine as solve --compile's (the same re-plans, each "
+                        "iteration cheaper; the first flight of a program structure on a "
+                        "machine compiles it first: seconds, minutes for a forward-flight "
+                        "vehicle)")
     p.add_argument("--end-tol", type=float, default=0.1, metavar="M",
                    help="success: the flight ends within M metres of the planned end")
     from ..vehicles.params import TUBE_M  # (light: the parser loads no pydrake)
@@ -177,6 +178,9 @@ def run(args) -> int:
     note = compile_note("--replan-compile", bool(args.replan_compile))
     if note:
         print(note)
+    if args.replan_compile:  # what --replan-compile did, in the result file too
+        from ..solvers import compiled
+        flown.extra["replan_compiled_blocks"] = compiled.last_fallback() or "compiled"
     if flown.battery:
         from .report import _battery_lines
         print("\n".join(_battery_lines(flown.battery)))

@@ -61,7 +61,10 @@ def load(functions: list, differentiable: tuple = ()) -> list:
         with _LOCK:
             if str(path) not in _LOADED:
                 if not path.exists():
-                    _compile(source, path)
+                    from ..core.progress import stage
+                    with stage(f"compiling the solver's blocks to C (once per machine: "
+                               f"{len(source) / 1e6:.1f} MB of C, into {path.parent})"):
+                        _compile(source, path)
                 _LOADED[str(path)] = {f.name(): ca.external(f.name(), str(path))
                                       for f in functions}
             loaded = _LOADED[str(path)]

@@ -73,7 +73,7 @@ class SolveOptions:
     # obstacles (None: problems.routing.route, the shortest; () the straight line)
     compiled: bool = False  # the exact-Hessian backend's block functions compiled to C,
     # once per machine (solvers.compiled): the same iterations, each cheaper; a new
-    # structure pays ~2 s of compiling first
+    # structure compiles first (seconds; minutes for a forward-flight model)
     objective_scale: float = 1.0  # the solver weighs the objective this many times its
     # unit (IPOPT: obj_scaling_factor); pipeline.rotor_bounds sets it for flights that ride
     # the rotor limit (rotor_bounds.limit_objective_scale)

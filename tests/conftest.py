@@ -1,3 +1,6 @@
+import os
+import shutil
+
 import pytest
 
 from drake_energy.apps import scenarios
@@ -27,6 +30,11 @@ def message_lines(err: str) -> list:
 
 
 HEAVY_MODULES = ("pydrake", "casadi", "matplotlib", "scipy", "meshcat")
+
+# a machine without a C compiler keeps the blocks uncompiled (solvers.compiled's fallback,
+# tested on its own): the tests that compare compiled with uncompiled need one
+NO_COMPILER = pytest.mark.skipif(
+    shutil.which(os.environ.get("CC") or "cc") is None, reason="no C compiler ($CC, else cc)")
 
 
 def fresh_cli_codes(cases: list) -> dict:

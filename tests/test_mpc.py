@@ -14,7 +14,8 @@ from drake_energy.flight.replan import ReplanSettings, Replanner
 from drake_energy.flight.tracking import planned_vehicle, summary, track
 from drake_energy.transcription import placement
 from drake_energy.vehicles.params import Disturbance
-from conftest import message_lines
+from conftest import NO_COMPILER, message_lines
+
 
 REPORT = ("controller", "replans", "replan_failures", "replan_solve_time_median_s",
           "replan_solve_time_max_s", "planned_energy_J", "realized_energy_J",
@@ -478,6 +479,7 @@ def test_interior_floor_rows_with_variable_steps_are_the_hermite_of_the_knots():
     assert np.allclose(got, want, atol=1e-12)
 
 
+@NO_COMPILER
 def test_compiled_replans_fly_the_same_flight(scenario1_file, tmp_path, monkeypatch):
     """ReplanSettings(compiled=True) (track --replan-compile): the re-plans' blocks compiled
     into a fresh cache fly the same flight: the same re-plan iterations, the same energy."""

@@ -18,6 +18,8 @@ from drake_energy.problems.via import ViaState
 from drake_energy.vehicles.files import get_vehicle
 from drake_energy.vehicles.rehberg import CRAZYFLIE20_REHBERG as CF
 from drake_energy.verification import rehberg as checker
+from conftest import NO_COMPILER
+
 
 
 def _rk4(f, x, dt):
@@ -335,6 +337,7 @@ def test_the_crazyflie_and_the_phantom_2_flip_with_the_bldc_motor_verified(vehic
     assert r.energy_J > 0 and r.verification["energy_rel_error"] < 0.002
 
 
+@NO_COMPILER
 def test_compiled_blocks_solve_as_the_virtual_machine_does(tmp_path, monkeypatch):
     """The steps' derivative blocks compiled to C (solvers.compiled, into a fresh cache
     directory) give the loop the same IPOPT iterations and the same solution as CasADi's

@@ -12,6 +12,8 @@ from drake_energy import FixedEnergy, FreeTime, InputError, solvers
 from drake_energy.apps import scenarios
 from drake_energy.pipeline import SolveOptions, rotor_speed_overshoot, solve
 from drake_energy.transcription import Transcription
+from conftest import NO_COMPILER
+
 
 pytestmark = pytest.mark.fast  # the fast tier: python3 -m pytest -m fast
 
@@ -249,6 +251,7 @@ def test_the_progress_stats_compute_the_constraint_violation_when_read():
     assert seen[0][3] > 1e-3 and seen[-1][3] <= 1e-8
 
 
+@NO_COMPILER
 def test_compiled_blocks_give_the_same_solve_of_a_package_flight(tmp_path, monkeypatch):
     """SolveOptions(compiled=True) (solve --compile): every group's blocks compiled into a
     fresh cache, scenario 1's free-time flight takes the same iterations to the same

@@ -36,6 +36,7 @@ STATE_NAMES = ("x y z vx vy vz qw qx qy qz wx wy wz w1 w2 w3 w4").split()
 INPUT_NAMES = ("a1", "a2", "a3", "a4")
 STATE_UNITS = ("m",) * 3 + ("m/s",) * 3 + ("-",) * 4 + ("rad/s",) * 3 + ("rad/s",) * 4
 INPUT_UNITS = ("rad/s^2",) * 4
+ATTITUDE = tuple(STATE_NAMES[6:10])  # the quaternion's states, w x y z
 BENCHMARK_STATE_NAMES = tuple(STATE_NAMES[:13])
 BENCHMARK_INPUT_NAMES = ("f1", "f2", "f3", "f4")  # rotor forces [N]
 NORM_GAIN = 1.0  # [1/s] pull of the quaternion kinematics back onto the unit sphere (see rhs)
@@ -77,6 +78,15 @@ def rotate(q, v, normalise: bool = True):
         n2 = w * w + x * x + y * y + z * z
         out = [c / n2 for c in out]
     return out
+
+
+def thrust_axes(q) -> np.ndarray:
+    """The body z axis in the world frame (M, 3) of quaternions ``q`` (M, 4: w, x, y, z),
+    normalised first."""
+    q = np.asarray(q, float)
+    w, x, y, z = (q / np.linalg.norm(q, axis=1, keepdims=True)).T
+    return np.column_stack([2 * (x * z + w * y), 2 * (y * z - w * x),
+                            w * w - x * x - y * y + z * z])
 
 
 def quaternion_rate(q, rates, gain: float = 0.0):

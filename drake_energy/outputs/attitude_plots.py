@@ -7,14 +7,7 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
-
-def thrust_axes(q) -> np.ndarray:
-    """The body z axis in the world frame (M, 3) of quaternions ``q`` (M, 4: w, x, y, z),
-    normalised first."""
-    q = np.asarray(q, float)
-    w, x, y, z = (q / np.linalg.norm(q, axis=1, keepdims=True)).T
-    return np.column_stack([2 * (x * z + w * y), 2 * (y * z - w * x),
-                            w * w - x * x - y * y + z * z])
+from ..models.quaternion import thrust_axes
 
 
 def plot_attitude_path(p, q, *, every: int = 3, length: float = 0.12, title: str = "",

@@ -91,10 +91,10 @@ def dense(result: Result, rate: float) -> dict:
     x, u = result.sample(t)
     out = {"t": t}
     out.update({n: x[:, i] for i, n in enumerate(result.state_names)})
-    quaternion = ("qw", "qx", "qy", "qz")
-    if set(quaternion) <= set(out):
-        norm = np.sqrt(sum(out[n]**2 for n in quaternion))
-        out.update({n: out[n] / np.maximum(norm, 1e-300) for n in quaternion})
+    from ..models.quaternion import ATTITUDE
+    if set(ATTITUDE) <= set(out):
+        norm = np.sqrt(sum(out[n]**2 for n in ATTITUDE))
+        out.update({n: out[n] / np.maximum(norm, 1e-300) for n in ATTITUDE})
     out.update({n: u[:, i] for i, n in enumerate(result.input_names)})
     power = result.power(t)
     if power is not None:
@@ -369,10 +369,10 @@ def largest_tilt_deg(result: Result) -> float | None:
     """The largest angle [deg] between the body's thrust axis and the world's up at the
     result's states: from the quaternion (w, x, y, z; any norm), else roll and pitch, else
     the planar pitch; None for a result with no attitude."""
+    from ..models.quaternion import ATTITUDE, thrust_axes
     names, x = list(result.state_names), np.asarray(result.x, float)
-    if {"qw", "qx", "qy", "qz"} <= set(names):
-        w, qx, qy, qz = (x[:, names.index(n)] for n in ("qw", "qx", "qy", "qz"))
-        cos = 1.0 - 2.0 * (qx**2 + qy**2) / np.maximum(w**2 + qx**2 + qy**2 + qz**2, 1e-300)
+    if set(ATTITUDE) <= set(names):
+        cos = thrust_axes(x[:, [names.index(n) for n in ATTITUDE]])[:, 2]
     elif {"phi", "theta"} <= set(names):
         cos = np.cos(x[:, names.index("phi")]) * np.cos(x[:, names.index("theta")])
     elif "theta" in names:

@@ -198,6 +198,18 @@ def tolerances(args):
                       position_m=args.end_tol)
 
 
+def say_compiled(flag: str, asked: bool, extra: dict, key: str) -> None:
+    """What ``flag`` did where it was ``asked``: ``extra[key]`` (the result file's) "compiled"
+    or why not, and :func:`compile_note`'s line when not."""
+    if not asked:
+        return
+    from ..solvers import compiled
+    extra[key] = compiled.last_fallback() or "compiled"
+    note = compile_note(flag, asked)
+    if note:
+        print(note)
+
+
 def compile_note(flag: str, asked: bool) -> str | None:
     """The summary's line when ``flag`` (--compile, --replan-compile) asked for compiled
     blocks and the last of them stayed in CasADi's virtual machine (solvers.compiled: no

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from ..core.errors import InputError
 from .common import (_finish, _Progress, _writable, add_parallel, add_tolerances, add_vehicle,
-                     compile_note, tolerances)
+                     say_compiled, tolerances)
 from . import checks
 from .problem import INPUT_METHODS, build_problem, chosen_method
 from .report import mesh_table, summary, thrust_torque_summary
@@ -378,12 +378,7 @@ def run(args) -> int:
                           **battery_summary(result, problem.vehicle, _studied_pack(problem))}
         _check_motor_voltage(result, tolerances(args))
     print(summary(result))
-    note = compile_note("--compile", options.compiled)
-    if note:
-        print(note)
-    if options.compiled:  # what --compile did, in the result file too
-        from ..solvers import compiled
-        result.extra["compiled_blocks"] = compiled.last_fallback() or "compiled"
+    say_compiled("--compile", options.compiled, result.extra, "compiled_blocks")
     if problem.time.energy_budget_J is not None and result.solver_converged:
         print(_budget_line(problem, options, result))
     from ..problems.modes import MaxRange

@@ -8,7 +8,7 @@ import math
 from ..core.errors import InputError
 from ..core.units import distance
 from .common import (VEHICLE_HELP, _finish, _writable, add_disturbance, add_parallel,
-                     compile_note, disturbance, save_figure, study_rows)
+                     disturbance, save_figure, say_compiled, study_rows)
 
 DESCRIPTION = ("Track the planned trajectory with a time-varying LQR (the Riccati equations of "
                "Drake's FiniteHorizonLinearQuadraticRegulator on the vehicle model's symbolic "
@@ -175,12 +175,8 @@ def run(args) -> int:
     checkpoint()  # a press that C code swallowed: an interrupted flight has no summary
     _pack(flown, problem, d)
     print(summary(flown))
-    note = compile_note("--replan-compile", bool(args.replan_compile))
-    if note:
-        print(note)
-    if args.replan_compile:  # what --replan-compile did, in the result file too
-        from ..solvers import compiled
-        flown.extra["replan_compiled_blocks"] = compiled.last_fallback() or "compiled"
+    say_compiled("--replan-compile", args.replan_compile, flown.extra,
+                 "replan_compiled_blocks")
     if flown.battery:
         from .report import _battery_lines
         print("\n".join(_battery_lines(flown.battery)))

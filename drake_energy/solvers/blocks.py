@@ -125,7 +125,6 @@ class _Group:
         self.n_out = n_out
         self.cse = cse  # CasADi's common subexpressions (a template's repeated ones)
         self.compiled = compiled  # the block functions as machine code (.compiled)
-        self.compile_note = None  # why they were not, when asked (compiled.last_fallback)
         self.shared = list(shared)
         self.indices: list = []
         self.values: list = []
@@ -160,7 +159,6 @@ class _Group:
         if self.compiled:  # the values with their Jacobian: nlpsol differentiates their graph
             from . import compiled
             Ff, Jf, Hf = compiled.load([Ff, Jf, Hf], differentiable=(0,))
-            self.compile_note = compiled.last_fallback()
 
         def mapped(f):  # the shared constants (input 2) broadcast, not repeated
             return f.map(f.name() + "_map", "serial", K, [2], []) if K > 1 else f
